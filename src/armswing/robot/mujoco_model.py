@@ -1,0 +1,239 @@
+"""The MuJoCo model of a :class:`~armswing.robot.robot.Robot`, and the maps between engines.
+
+MuJoCo reads the same model file as Pinocchio (MJCF directly, URDF through
+``mujoco.MjSpec``, which adds the free joint), so the simulated robot is the
+controller's robot. armswing then adds, through the spec:
+
+- the same joint armature as the Pinocchio model, and no joint damping or friction;
+- contact: one small sphere at each sole corner of the config, the only geoms that
+  collide (with the floor), so that contact happens where the controller expects it;
+- one torque motor (``<motor>``, gear 1) per actuated joint, no position servos;
+- a floor plane, a light and a tracking camera.
+
+Conventions (MuJoCo side) and the map to Pinocchio's (see :mod:`armswing.robot.robot`):
+
+==========================  ==============================  ===========================
+quantity                    MuJoCo                          Pinocchio
+==========================  ==============================  ===========================
+base position               ``qpos[0:3]`` world             ``q[0:3]`` world
+base orientation            ``qpos[3:7]`` (w, x, y, z)      ``q[3:7]`` (x, y, z, w)
+base linear velocity        ``qvel[0:3]`` in world          ``v[0:3]`` in base frame
+base angular velocity       ``qvel[3:6]`` in base frame     ``v[3:6]`` in base frame
+joints                      by name (``jnt_qposadr``)       by name (``idx_q``)
+==========================  ==============================  ===========================
+
+So ``v_pin = T(q) v_mj`` with ``T = blkdiag(R^T, I_3, P)``, ``R`` the base rotation and
+``P`` the joint permutation, and, by virtual power, the generalised forces map as
+``f_mj = T^T f_pin``. Hence ``M_mj = T^T M_pin T`` and
+``h_mj = T^T (h_pin + M_pin c)`` with ``c = dT/dt v_mj = [-omega x v_base; 0]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from armswing.robot.robot import Robot
+
+CORNER_SPHERE_RADIUS_M = 0.005
+FLOOR_NAME = "floor"
+
+
+@dataclass(frozen=True)
+class IndexMap:
+    """Index maps between MuJoCo and Pinocchio vectors of one robot.
+
+    Attributes:
+        free_qpos_adr: First ``qpos`` index of the free joint.
+        free_dof_adr: First ``qvel`` index of the free joint.
+        joint_qpos_adr: (nu,) ``qpos`` index of each joint of ``Robot.joint_names``.
+        joint_dof_adr: (nu,) ``qvel`` index of each joint of ``Robot.joint_names``.
+        actuator_ids: (nu,) MuJoCo actuator driving each joint of ``Robot.joint_names``.
+        foot_body_ids: MuJoCo body carrying each foot frame.
+        corner_geom_ids: (2, n_corners) contact-sphere geoms of each foot.
+        floor_geom_id: The floor plane (-1 when built without floor).
+    """
+
+    free_qpos_adr: int
+    free_dof_adr: int
+    joint_qpos_adr: np.ndarray
+    joint_dof_adr: np.ndarray
+    actuator_ids: np.ndarray
+    foot_body_ids: tuple[int, int]
+    corner_geom_ids: np.ndarray
+    floor_geom_id: int
+
+
+def _body_of_joint(spec: mujoco.MjSpec, joint_name: str) -> mujoco.MjsBody:
+    joint = spec.joint(joint_name)
+    if joint is None:
+        raise KeyError(joint_name)
+    return joint.parent
+
+
+def corner_name(foot: int, corner: int) -> str:
+    return f"armswing_contact_{'lr'[foot]}{corner}"
+
+
+def build_mujoco_spec(robot: Robot, timestep_s: float = 0.0005, floor: bool = True) -> mujoco.MjSpec:
+    """The MuJoCo spec of ``robot``: its model file plus contact, motors, floor (see module doc)."""
+    cfg = robot.config
+    spec = mujoco.MjSpec.from_file(str(cfg.model_path))
+    spec.compiler.fusestatic = False
+    spec.compiler.discardvisual = False
+    spec.option.timestep = timestep_s
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    model_pin = robot.model
+    root_name = model_pin.frames[int(model_pin.getFrameId(model_pin.names[1]))].name
+    if cfg.model_path.suffix.lower() == ".urdf":
+        # The URDF root link becomes the first body below the world: give it the free joint.
+        root_body = spec.worldbody.first_body()
+        root_body.add_freejoint(name="armswing_root")
+    del root_name
+    for actuator in list(spec.actuators):
+        spec.delete(actuator)
+    for geom in spec.geoms:
+        geom.contype = 0
+        geom.conaffinity = 0
+        geom.group = 1
+    for i, name in enumerate(robot.joint_names):
+        joint = spec.joint(name)
+        joint.armature = float(model_pin.armature[6 + i])
+        joint.damping = [0.0, 0.0, 0.0]
+        joint.frictionloss = 0.0
+        joint.stiffness = [0.0, 0.0, 0.0]
+        limit = float(robot.limits.torque_nm[i])
+        spec.add_actuator(
+            name=f"armswing_motor_{name}",
+            target=name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gainprm=[1.0] + [0.0] * 9,
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            ctrlrange=[-limit, limit],
+        )
+    for foot, fid in enumerate(robot.foot_frame_ids):
+        frame = model_pin.frames[fid]
+        joint_name = model_pin.names[frame.parentJoint]
+        body = _body_of_joint(spec, joint_name)
+        for c, corner in enumerate(cfg.corners_in_foot_m):
+            pos = frame.placement.act(corner)
+            body.add_geom(
+                name=corner_name(foot, c),
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[CORNER_SPHERE_RADIUS_M, 0, 0],
+                pos=pos.tolist(),
+                contype=1,
+                conaffinity=0,
+                condim=3,
+                friction=[cfg.friction, 0.005, 0.0001],
+                mass=0.0,
+                group=2,
+                rgba=[0.9, 0.2, 0.2, 1.0],
+            )
+    if floor:
+        tex = spec.add_texture(
+            name="armswing_grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+            builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
+            rgb1=[0.82, 0.84, 0.88], rgb2=[0.70, 0.72, 0.76],
+        )
+        del tex
+        spec.add_material(name="armswing_floor", texrepeat=[4, 4],
+                          textures=["", "armswing_grid"] + [""] * 8)
+        spec.worldbody.add_geom(
+            name=FLOOR_NAME, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5.0, 5.0, 0.1],
+            contype=1, conaffinity=1, condim=3, friction=[cfg.friction, 0.005, 0.0001],
+            material="armswing_floor",
+        )
+        spec.worldbody.add_light(pos=[0, -1.0, 3.0], dir=[0, 0.3, -1.0], diffuse=[0.8, 0.8, 0.8])
+    return spec
+
+
+def build_mujoco_model(
+    robot: Robot, timestep_s: float = 0.0005, floor: bool = True
+) -> tuple[mujoco.MjModel, IndexMap]:
+    """Compile the MuJoCo model of ``robot`` and its :class:`IndexMap`."""
+    spec = build_mujoco_spec(robot, timestep_s=timestep_s, floor=floor)
+    model = spec.compile()
+    return model, index_map(robot, model)
+
+
+def index_map(robot: Robot, model: mujoco.MjModel) -> IndexMap:
+    """Name-based index maps between ``model`` (MuJoCo) and ``robot`` (Pinocchio)."""
+    free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+    if len(free) != 1:
+        raise ValueError(f"expected one free joint in the MuJoCo model, found {len(free)}")
+    jids = [model.joint(n).id for n in robot.joint_names]
+    act = [model.actuator(f"armswing_motor_{n}").id for n in robot.joint_names]
+    feet = []
+    for fid in robot.foot_frame_ids:
+        joint_name = robot.model.names[robot.model.frames[fid].parentJoint]
+        feet.append(int(model.jnt_bodyid[model.joint(joint_name).id]))
+    n_corners = len(robot.config.corners_in_foot_m)
+    corners = np.array(
+        [[model.geom(corner_name(f, c)).id for c in range(n_corners)] for f in range(2)]
+    )
+    floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_NAME)
+    return IndexMap(
+        free_qpos_adr=int(model.jnt_qposadr[free[0]]),
+        free_dof_adr=int(model.jnt_dofadr[free[0]]),
+        joint_qpos_adr=np.array([model.jnt_qposadr[j] for j in jids]),
+        joint_dof_adr=np.array([model.jnt_dofadr[j] for j in jids]),
+        actuator_ids=np.array(act),
+        foot_body_ids=(feet[0], feet[1]),
+        corner_geom_ids=corners,
+        floor_geom_id=int(floor_id),
+    )
+
+
+def pin_state_from_mujoco(
+    imap: IndexMap, qpos: np.ndarray, qvel: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pinocchio ``(q, v)`` from MuJoCo ``(qpos, qvel)`` (see the module's table)."""
+    a, d = imap.free_qpos_adr, imap.free_dof_adr
+    nu = len(imap.joint_qpos_adr)
+    q = np.empty(7 + nu)
+    v = np.empty(6 + nu)
+    q[0:3] = qpos[a : a + 3]
+    w, x, y, z = qpos[a + 3 : a + 7]
+    q[3:7] = (x, y, z, w)
+    rotation_base_to_world = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
+    v[0:3] = rotation_base_to_world.T @ qvel[d : d + 3]
+    v[3:6] = qvel[d + 3 : d + 6]
+    q[7:] = qpos[imap.joint_qpos_adr]
+    v[6:] = qvel[imap.joint_dof_adr]
+    return q, v
+
+
+def mujoco_state_from_pin(
+    imap: IndexMap, q: np.ndarray, v: np.ndarray, nq_mj: int, nv_mj: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo ``(qpos, qvel)`` of sizes ``nq_mj, nv_mj`` from Pinocchio ``(q, v)``."""
+    a, d = imap.free_qpos_adr, imap.free_dof_adr
+    qpos = np.zeros(nq_mj)
+    qvel = np.zeros(nv_mj)
+    qpos[a : a + 3] = q[0:3]
+    x, y, z, w = q[3:7]
+    qpos[a + 3 : a + 7] = (w, x, y, z)
+    rotation_base_to_world = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
+    qvel[d : d + 3] = rotation_base_to_world @ v[0:3]
+    qvel[d + 3 : d + 6] = v[3:6]
+    qpos[imap.joint_qpos_adr] = q[7:]
+    qvel[imap.joint_dof_adr] = v[6:]
+    return qpos, qvel
+
+
+def velocity_map(imap: IndexMap, q: np.ndarray, nv_mj: int) -> np.ndarray:
+    """The matrix ``T`` (nv_pin, nv_mj) with ``v_pin = T v_mj`` at configuration ``q``."""
+    nu = len(imap.joint_dof_adr)
+    T = np.zeros((6 + nu, nv_mj))
+    d = imap.free_dof_adr
+    x, y, z, w = q[3:7]
+    rotation_base_to_world = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
+    T[0:3, d : d + 3] = rotation_base_to_world.T
+    T[3:6, d + 3 : d + 6] = np.eye(3)
+    T[6 + np.arange(nu), imap.joint_dof_adr] = 1.0
+    return T

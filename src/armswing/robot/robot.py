@@ -1,0 +1,219 @@
+"""The :class:`Robot`: one biped model (Pinocchio) built from a robot config.
+
+Pinocchio conventions used throughout armswing (the controller's side):
+
+- ``q = [p_base_in_world (3), quat_base_to_world (x, y, z, w), joint angles (nu)]``
+- ``v = [v_base_in_base (3), omega_base_in_base (3), joint rates (nu)]``
+
+The MuJoCo side and the maps between the two are in
+:mod:`armswing.robot.mujoco_model`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.errors import RobotModelError
+from armswing.robot.config import RobotConfig, load_robot_config
+
+FLAT_FOOT_TOL_RAD = 1e-6
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """Per-joint actuator limits, in the order of :attr:`Robot.joint_names`.
+
+    Attributes:
+        torque_nm: Peak torque [N m], shape (nu,).
+        speed_rad_s: No-load speed [rad/s], shape (nu,).
+        torque_speed_knee: Fraction of the no-load speed up to which peak torque is
+            available; above it the available torque falls linearly to zero.
+    """
+
+    torque_nm: np.ndarray
+    speed_rad_s: np.ndarray
+    torque_speed_knee: float
+
+
+def _load_pinocchio_model(path: Path) -> pin.Model:
+    if not path.is_file():
+        raise RobotModelError(f"robot model file '{path}' does not exist: expected a URDF or MJCF file")
+    try:
+        if path.suffix.lower() == ".urdf":
+            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+        else:
+            model = pin.buildModelFromMJCF(str(path))
+    except Exception as e:  # Pinocchio raises bare ValueError/RuntimeError
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise RobotModelError(f"robot model file '{path}' could not be read: {first}") from None
+    if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
+        raise RobotModelError(
+            f"robot model file '{path}' is not a floating-base robot: expected a free joint at "
+            "its root (MJCF: <freejoint/> in the root body; URDF: added by armswing)"
+        )
+    return model
+
+
+class Robot:
+    """A floating-base biped with arms, as Pinocchio sees it.
+
+    Attributes:
+        config: The robot config it was built from.
+        model: Pinocchio model (free-flyer root, ``nu`` revolute joints).
+        data: Pinocchio data for ``model`` (scratch space of the owner of this Robot).
+        joint_names: Actuated joints in Pinocchio order; the order of every ``(nu,)`` vector.
+        limits: Actuator limits.
+        position_lower_rad, position_upper_rad: Joint ranges, shape (nu,).
+        torso_frame_id, foot_frame_ids: Pinocchio frame ids.
+        arm_mask: Boolean mask over ``joint_names`` of the arm joints.
+        swing_mask: Boolean mask over ``joint_names`` of the flywheel (swing) joints.
+        mass_kg: Total mass.
+    """
+
+    def __init__(self, config: RobotConfig) -> None:
+        self.config = config
+        model = _load_pinocchio_model(config.model_path)
+        src = config.source_path
+        names = tuple(model.names[j] for j in range(2, model.njoints))
+        for j in range(2, model.njoints):
+            if model.joints[j].nq != 1 or model.joints[j].nv != 1:
+                raise RobotModelError(
+                    f"robot model file '{config.model_path}': joint '{model.names[j]}' is a "
+                    f"{model.joints[j].shortname()}; armswing expects 1-DoF revolute joints"
+                )
+        self.joint_names = names
+        self.nu = len(names)
+        self.nq = model.nq
+        self.nv = model.nv
+
+        def check_joints(field: str, joints: list[str] | tuple[str, ...]) -> None:
+            unknown = [j for j in joints if j not in names]
+            if unknown:
+                raise RobotModelError(
+                    f"{src}: field '{field}' names unknown joint(s) {unknown}; the model "
+                    f"'{config.model_path.name}' has {list(names)}"
+                )
+
+        frames = {"frames.torso": config.torso_frame, "frames.left_foot": config.foot_frames[0],
+                  "frames.right_foot": config.foot_frames[1]}
+        for field, frame in frames.items():
+            if not model.existFrame(frame):
+                available = sorted({f.name for f in model.frames if f.name != "universe"})
+                raise RobotModelError(
+                    f"{src}: field '{field}' = '{frame}' is not a frame of "
+                    f"'{config.model_path.name}'; frames are {available}"
+                )
+        check_joints("arms.joints", config.arm_joints)
+        for name, posture in config.postures.items():
+            check_joints(f"postures.{name}", list(posture))
+        for table in ("armature_kg_m2", "peak_torque_nm", "max_speed_rad_s"):
+            values = {"armature_kg_m2": config.armature_kg_m2,
+                      "peak_torque_nm": config.torque_limit_nm,
+                      "max_speed_rad_s": config.speed_limit_rad_s}[table]
+            check_joints(f"actuators.{table}", [k for k in values if k != "default"])
+
+        self.torso_frame_id = model.getFrameId(config.torso_frame)
+        self.foot_frame_ids = tuple(model.getFrameId(f) for f in config.foot_frames)
+        self._check_biped(model)
+
+        for i, name in enumerate(names):
+            model.armature[6 + i] = config.armature_kg_m2.get(name, config.armature_default_kg_m2)
+        self.limits = ActuatorLimits(
+            torque_nm=self._limit(model.effortLimit[6:], config.torque_limit_nm, "peak_torque_nm"),
+            speed_rad_s=self._limit(model.velocityLimit[6:], config.speed_limit_rad_s,
+                                    "max_speed_rad_s"),
+            torque_speed_knee=config.torque_speed_knee,
+        )
+        model.effortLimit[6:] = self.limits.torque_nm
+        model.velocityLimit[6:] = self.limits.speed_rad_s
+        self.position_lower_rad = np.array(model.lowerPositionLimit[7:])
+        self.position_upper_rad = np.array(model.upperPositionLimit[7:])
+        self.arm_mask = np.array([n in config.arm_joints for n in names])
+        self.swing_mask = np.array([n in config.swing_joints for n in names])
+        self.model = model
+        self.data = model.createData()
+        self.mass_kg = float(pin.computeTotalMass(model))
+        self._postures = {name: self._place_on_ground(name, p) for name, p in config.postures.items()}
+
+    def _limit(self, from_model: np.ndarray, override: dict[str, float], field: str) -> np.ndarray:
+        out = np.array(from_model, dtype=float)
+        for i, name in enumerate(self.joint_names):
+            if name in override:
+                out[i] = override[name]
+            elif "default" in override and not (0.0 < out[i] < 1e10):
+                out[i] = override["default"]
+            if not (0.0 < out[i] < 1e10):
+                raise RobotModelError(
+                    f"{self.config.source_path}: joint '{name}' has no finite {field}: give it in "
+                    f"the model file (URDF <limit effort=... velocity=...>) or in 'actuators.{field}'"
+                )
+        return out
+
+    def _check_biped(self, model: pin.Model) -> None:
+        """Both feet must hang from the floating base on separate chains (two legs)."""
+        chains = [set(model.supports[model.frames[f].parentJoint]) - {0, 1}
+                  for f in self.foot_frame_ids]
+        if not chains[0] or not chains[1] or chains[0] & chains[1]:
+            raise RobotModelError(
+                f"{self.config.source_path}: the foot frames {list(self.config.foot_frames)} must "
+                "lie on two separate legs below the floating base; this model is not a biped"
+            )
+
+    # ------------------------------------------------------------------ postures
+    def joint_vector(self, angles_rad: dict[str, float]) -> np.ndarray:
+        """Joint angles (nu,) from a name -> angle table; joints not named are 0."""
+        out = np.zeros(self.nu)
+        for name, value in angles_rad.items():
+            out[self.joint_names.index(name)] = value
+        return out
+
+    def _place_on_ground(self, name: str, angles_rad: dict[str, float]) -> np.ndarray:
+        """Configuration with the given joint angles, torso upright, soles flat on z = 0.
+
+        The base is placed so that the midpoint of the two sole frames is at x = y = 0 and
+        the lowest sole corner touches z = 0.
+        """
+        q = pin.neutral(self.model)
+        q[7:] = self.joint_vector(angles_rad)
+        data = self.model.createData()
+        pin.framesForwardKinematics(self.model, data, q)
+        for fid, fname in zip(self.foot_frame_ids, self.config.foot_frames, strict=True):
+            z_axis = data.oMf[fid].rotation[:, 2]
+            tilt = float(np.arccos(np.clip(z_axis[2], -1.0, 1.0)))
+            if tilt > FLAT_FOOT_TOL_RAD:
+                raise RobotModelError(
+                    f"{self.config.source_path}: posture '{name}' tilts sole '{fname}' by "
+                    f"{tilt:.4f} rad; postures must keep both soles flat (e.g. ankle pitch = "
+                    "-(hip pitch + knee))"
+                )
+        corners_z = [
+            (data.oMf[fid].act(c))[2]
+            for fid in self.foot_frame_ids
+            for c in self.config.corners_in_foot_m
+        ]
+        mid = 0.5 * (data.oMf[self.foot_frame_ids[0]].translation
+                     + data.oMf[self.foot_frame_ids[1]].translation)
+        q[0] -= mid[0]
+        q[1] -= mid[1]
+        q[2] -= min(corners_z)
+        return q
+
+    def posture(self, name: str) -> np.ndarray:
+        """Configuration ``q`` (nq,) of a named posture of the config, feet flat on the ground."""
+        if name not in self._postures:
+            raise RobotModelError(
+                f"{self.config.source_path}: no posture '{name}'; postures are {sorted(self._postures)}"
+            )
+        return self._postures[name].copy()
+
+    def posture_names(self) -> list[str]:
+        return sorted(self._postures)
+
+
+def load_robot(path: str | Path | None = None) -> Robot:
+    """Load a robot from its config TOML (default: Purple)."""
+    return Robot(load_robot_config(path))
