@@ -169,7 +169,7 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
     armature_default = armature.pop("default", 0.0)
     postures_table = top.sub("postures")
     postures = {}
-    for name in ("standing", "crouch"):
+    for name in ("standing", "crouch", "extended"):
         postures[name] = postures_table.sub(name).angles()
     for name in postures_table.table:
         if name not in postures:

@@ -1,0 +1,80 @@
+"""The ``armswing`` command line: parse, load config, call one function, print.
+
+Every :class:`~armswing.errors.ArmswingError` is printed as one line
+``armswing: error: ...`` on stderr with exit code 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable, Sequence
+
+from armswing import __version__
+from armswing.errors import ArmswingError
+
+# Subcommands contributed by the package's layers: (name, module). Each module has
+# ``add_arguments(parser)`` and ``run(args) -> int``.
+SUBCOMMANDS: tuple[tuple[str, str, str], ...] = (
+    ("plan", "armswing.fslip.command", "plan a jump with the F-SLIP model (paper sec. III)"),
+    ("jump", "armswing.experiment.command", "simulate one jump: plan, track, land"),
+    ("replay", "armswing.experiment.replay_command", "replay a logged jump in MuJoCo's viewer"),
+    ("compare", "armswing.evaluation.command", "run AS and NAS and write the report"),
+)
+
+
+def _robot_info(args: argparse.Namespace) -> int:
+    from armswing.robot.describe import describe_robot
+    from armswing.robot.robot import load_robot
+
+    print(describe_robot(load_robot(args.robot)))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="armswing",
+        description="Swing arms for highly dynamic biped jumps: F-SLIP planning, QP whole-body "
+        "control, MuJoCo simulation and the paper's evaluation (agility, stability, energy).",
+    )
+    parser.add_argument("--version", action="version", version=f"armswing {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    robot = sub.add_parser("robot", help="inspect a robot model")
+    robot_sub = robot.add_subparsers(dest="robot_command", metavar="ROBOT_COMMAND")
+    info = robot_sub.add_parser("info", help="degrees of freedom, masses, limits, F-SLIP quantities")
+    info.add_argument("--robot", default=None, metavar="CONFIG",
+                      help="robot config TOML (default: Purple)")
+    info.set_defaults(handler=_robot_info)
+    for name, module_name, help_text in SUBCOMMANDS:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as e:
+            if e.name is not None and module_name.startswith(e.name):
+                continue  # that layer is not part of this build
+            raise
+        p = sub.add_parser(name, help=help_text)
+        module.add_arguments(p)
+        p.set_defaults(handler=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handler: Callable[[argparse.Namespace], int] | None = getattr(args, "handler", None)
+    if handler is None:
+        parser.print_help()
+        return 0 if args.command is None else 2
+    try:
+        return handler(args)
+    except ArmswingError as e:
+        print(f"armswing: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("armswing: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,134 @@
+"""Quantities of a robot that the F-SLIP model (paper sec. II-A) is built from.
+
+All are pure functions of a :class:`~armswing.robot.robot.Robot` and a configuration.
+The F-SLIP "foot" is the midpoint of the two sole frames and its "leg" the segment
+from there to the whole-body centre of mass (docs/paper-notes.md, "F-SLIP leg").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.robot.robot import Robot
+
+PITCH = 1  # index of the pitch (y) axis in a 3-vector
+ANGULAR_PITCH_ROW = 3 + PITCH  # row of the pitch angular momentum in a (6, nv) centroidal matrix
+
+
+def _fresh(robot: Robot, q: np.ndarray) -> pin.Data:
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    pin.centerOfMass(robot.model, data, q, False)
+    return data
+
+
+def foot_midpoint_in_world_m(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """Midpoint of the two sole frames in world [m], shape (3,)."""
+    data = _fresh(robot, q)
+    left, right = (data.oMf[f].translation for f in robot.foot_frame_ids)
+    return 0.5 * (left + right)
+
+
+def leg_vector_in_world_m(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """F-SLIP leg: vector from the foot midpoint to the CoM in world [m], shape (3,)."""
+    data = _fresh(robot, q)
+    left, right = (data.oMf[f].translation for f in robot.foot_frame_ids)
+    return np.asarray(data.com[0] - 0.5 * (left + right))
+
+
+def leg_length_m(robot: Robot, q: np.ndarray) -> float:
+    """F-SLIP leg length r [m] in the sagittal (x-z) plane: ``|(x_com - x_foot, z_com - z_foot)|``."""
+    leg = leg_vector_in_world_m(robot, q)
+    return float(np.hypot(leg[0], leg[2]))
+
+
+def leg_angle_rad(robot: Robot, q: np.ndarray) -> float:
+    """F-SLIP leg angle beta [rad] from the vertical, positive with the CoM ahead (+x) of the foot.
+
+    This is the angle of eqs. (1)-(2): the spring force acts along (sin beta, cos beta).
+    """
+    leg = leg_vector_in_world_m(robot, q)
+    return float(np.arctan2(leg[0], leg[2]))
+
+
+def arms_pitch_inertia_about_com_kg_m2(robot: Robot, q: np.ndarray) -> float:
+    """Rotational inertia [kg m^2] of all arm links about the pitch (y) axis through the whole-body CoM.
+
+    ``I = sum_links (I_yy,link + m_link ((x - x_com)^2 + (z - z_com)^2))``, links as placed at ``q``.
+    """
+    data = _fresh(robot, q)
+    com = data.com[0]
+    total = 0.0
+    for name in robot.config.arm_joints:
+        jid = robot.model.getJointId(name)
+        inertia_in_world = data.oMi[jid].act(robot.model.inertias[jid])
+        offset = inertia_in_world.lever - com
+        total += float(inertia_in_world.inertia[PITCH, PITCH])
+        total += inertia_in_world.mass * float(offset[0] ** 2 + offset[2] ** 2)
+    return total
+
+
+def flywheel_inertia_kg_m2(robot: Robot, q: np.ndarray) -> float:
+    """F-SLIP flywheel inertia I [kg m^2] (eq. 3): centroidal pitch momentum per unit swing rate.
+
+    With the base still and all swing joints turning together at 1 rad/s (other joints
+    still), the pitch component of the centroidal angular momentum is
+    ``h_pitch = A_g[pitch, swing] @ 1`` (A_g: Pinocchio's centroidal momentum matrix), and
+    the flywheel of eq. (3) carries ``I theta_dot``, so ``I = sum(A_g[pitch, swing])``.
+    """
+    data = robot.model.createData()
+    A = pin.computeCentroidalMap(robot.model, data, q)  # (6, nv)
+    swing_v = 6 + np.flatnonzero(robot.swing_mask)
+    # Pitch angular momentum of a backward-positive rotation about +y: sign kept as is.
+    return float(abs(A[ANGULAR_PITCH_ROW, swing_v].sum()))
+
+
+@dataclass(frozen=True)
+class FslipQuantities:
+    """The robot-derived numbers the F-SLIP model needs (units in the names)."""
+
+    mass_kg: float
+    leg_length_standing_m: float
+    leg_length_crouch_m: float
+    leg_length_extended_m: float
+    leg_angle_standing_rad: float
+    com_height_standing_m: float
+    arms_pitch_inertia_about_com_kg_m2: float
+    flywheel_inertia_kg_m2: float
+    flywheel_torque_limit_nm: float
+    flywheel_rate_limit_rad_s: float
+    arm_mass_kg: float
+
+
+def arm_mass_kg(robot: Robot) -> float:
+    """Total mass of the arm links [kg] (bodies moved by the arm joints)."""
+    return float(sum(robot.model.inertias[robot.model.getJointId(n)].mass
+                     for n in robot.config.arm_joints))
+
+
+def fslip_quantities(robot: Robot) -> FslipQuantities:
+    """F-SLIP-relevant quantities at the robot's standing, crouch and extended postures.
+
+    The flywheel torque limit is the sum of the swing joints' peak torques (their
+    reaction on the torso is the flywheel torque tau of eq. 3); the rate limit is the
+    smallest no-load speed among them.
+    """
+    standing = robot.posture("standing")
+    crouch = robot.posture("crouch")
+    data = _fresh(robot, standing)
+    return FslipQuantities(
+        mass_kg=robot.mass_kg,
+        leg_length_standing_m=leg_length_m(robot, standing),
+        leg_length_crouch_m=leg_length_m(robot, crouch),
+        leg_length_extended_m=leg_length_m(robot, robot.posture("extended")),
+        leg_angle_standing_rad=leg_angle_rad(robot, standing),
+        com_height_standing_m=float(data.com[0][2]),
+        arms_pitch_inertia_about_com_kg_m2=arms_pitch_inertia_about_com_kg_m2(robot, standing),
+        flywheel_inertia_kg_m2=flywheel_inertia_kg_m2(robot, standing),
+        flywheel_torque_limit_nm=float(robot.limits.torque_nm[robot.swing_mask].sum()),
+        flywheel_rate_limit_rad_s=float(robot.limits.speed_rad_s[robot.swing_mask].min()),
+        arm_mass_kg=arm_mass_kg(robot),
+    )
