@@ -42,9 +42,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     robot = sub.add_parser("robot", help="inspect a robot model")
     robot_sub = robot.add_subparsers(dest="robot_command", metavar="ROBOT_COMMAND")
-    info = robot_sub.add_parser("info", help="degrees of freedom, masses, limits, F-SLIP quantities")
-    info.add_argument("--robot", default=None, metavar="CONFIG",
-                      help="robot config TOML (default: Purple)")
+    info = robot_sub.add_parser(
+        "info", help="degrees of freedom, masses, limits, F-SLIP quantities"
+    )
+    info.add_argument(
+        "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
+    )
     info.set_defaults(handler=_robot_info)
     for name, module_name, help_text in SUBCOMMANDS:
         try:

@@ -82,7 +82,9 @@ class _Fields:
     def sub(self, key: str, required: bool = True) -> _Fields:
         value = self.table.get(key, None if required else {})
         if value is None:
-            raise ConfigError(f"{self._where(key)} is missing: expected a table [{self.prefix}{key}]")
+            raise ConfigError(
+                f"{self._where(key)} is missing: expected a table [{self.prefix}{key}]"
+            )
         if not isinstance(value, dict):
             raise ConfigError(f"{self._where(key)} must be a table, got {type(value).__name__}")
         return _Fields(self.path, value, f"{self.prefix}{key}.")
@@ -93,13 +95,22 @@ class _Fields:
             raise ConfigError(f"{self._where(key)} must be a non-empty string, got {value!r}")
         return value
 
-    def number(self, key: str, default: float | None = None, lo: float | None = None,
-               hi: float | None = None) -> float:
+    def number(
+        self,
+        key: str,
+        default: float | None = None,
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> float:
         value = self.get(key, default)
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{self._where(key)} must be a number, got {value!r}")
         value = float(value)
-        if not np.isfinite(value) or (lo is not None and value < lo) or (hi is not None and value > hi):
+        if (
+            not np.isfinite(value)
+            or (lo is not None and value < lo)
+            or (hi is not None and value > hi)
+        ):
             raise ConfigError(f"{self._where(key)} = {value} is outside [{lo}, {hi}]")
         return value
 

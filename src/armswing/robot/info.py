@@ -71,19 +71,62 @@ def arms_pitch_inertia_about_com_kg_m2(robot: Robot, q: np.ndarray) -> float:
     return total
 
 
-def flywheel_inertia_kg_m2(robot: Robot, q: np.ndarray) -> float:
-    """F-SLIP flywheel inertia I [kg m^2] (eq. 3): centroidal pitch momentum per unit swing rate.
+def swing_pitch_momentum_per_rate_kg_m2(robot: Robot, q: np.ndarray) -> float:
+    """Signed centroidal pitch momentum [kg m^2] per 1 rad/s of all swing joints together.
 
     With the base still and all swing joints turning together at 1 rad/s (other joints
     still), the pitch component of the centroidal angular momentum is
-    ``h_pitch = A_g[pitch, swing] @ 1`` (A_g: Pinocchio's centroidal momentum matrix), and
-    the flywheel of eq. (3) carries ``I theta_dot``, so ``I = sum(A_g[pitch, swing])``.
+    ``h_pitch = sum(A_g[pitch, swing])`` (A_g: Pinocchio's centroidal momentum matrix,
+    pitch about world +y). Its sign says which way the swing joints must turn for the
+    flywheel of eq. (3) to turn about +y.
     """
     data = robot.model.createData()
     A = pin.computeCentroidalMap(robot.model, data, q)  # (6, nv)
     swing_v = 6 + np.flatnonzero(robot.swing_mask)
-    # Pitch angular momentum of a backward-positive rotation about +y: sign kept as is.
-    return float(abs(A[ANGULAR_PITCH_ROW, swing_v].sum()))
+    return float(A[ANGULAR_PITCH_ROW, swing_v].sum())
+
+
+def flywheel_inertia_kg_m2(robot: Robot, q: np.ndarray) -> float:
+    """F-SLIP flywheel inertia I [kg m^2] (eq. 3): centroidal pitch momentum per unit swing rate.
+
+    The flywheel of eq. (3) carries ``I theta_dot``, so
+    ``I = |swing_pitch_momentum_per_rate_kg_m2|``.
+    """
+    return abs(swing_pitch_momentum_per_rate_kg_m2(robot, q))
+
+
+def swing_acceleration_limit_rad_s2(robot: Robot, q: np.ndarray) -> float:
+    """Largest swing-joint acceleration [rad/s^2] every swing joint's peak torque can give at ``q``.
+
+    Each swing joint ``j`` accelerating alone needs ``tau_j = M_jj qdd_j`` (``M``: joint-space
+    mass matrix, armature included), so the common bound is ``min_j tau_max_j / M_jj``.
+    This is the flywheel acceleration bound of eq. (9).
+    """
+    M = pin.crba(robot.model, robot.model.createData(), q)  # (nv, nv)
+    swing = np.flatnonzero(robot.swing_mask)
+    diag = np.diag(M)[6 + swing]
+    return float(np.min(robot.limits.torque_nm[swing] / diag))
+
+
+def vertical_leg_force_limit_n(robot: Robot, q: np.ndarray) -> float:
+    """Largest vertical ground force [N] both legs together can hold at ``q`` within peak torques.
+
+    A vertical force ``f`` at a sole loads its leg's joints with ``tau = J_z^T f`` (``J_z``:
+    the sole's vertical Jacobian row over that leg's joints, world-aligned), so one leg
+    holds at most ``min_j tau_max_j / |J_z,j|``; the two legs share the F-SLIP leg force.
+    """
+    data = robot.model.createData()
+    pin.computeJointJacobians(robot.model, data, q)
+    pin.framesForwardKinematics(robot.model, data, q)
+    total = 0.0
+    for fid in robot.foot_frame_ids:
+        J = pin.getFrameJacobian(robot.model, data, fid, pin.LOCAL_WORLD_ALIGNED)  # (6, nv)
+        chain = [j for j in robot.model.supports[robot.model.frames[fid].parentJoint] if j > 1]
+        leg_v = np.array([robot.model.joints[j].idx_v for j in chain])
+        arm = np.abs(J[2, leg_v])
+        loaded = arm > 1e-9
+        total += float(np.min(robot.limits.torque_nm[leg_v[loaded] - 6] / arm[loaded]))
+    return total
 
 
 @dataclass(frozen=True)
@@ -105,8 +148,9 @@ class FslipQuantities:
 
 def arm_mass_kg(robot: Robot) -> float:
     """Total mass of the arm links [kg] (bodies moved by the arm joints)."""
-    return float(sum(robot.model.inertias[robot.model.getJointId(n)].mass
-                     for n in robot.config.arm_joints))
+    return float(
+        sum(robot.model.inertias[robot.model.getJointId(n)].mass for n in robot.config.arm_joints)
+    )
 
 
 def fslip_quantities(robot: Robot) -> FslipQuantities:

@@ -5,8 +5,9 @@ MuJoCo reads the same model file as Pinocchio (MJCF directly, URDF through
 controller's robot. armswing then adds, through the spec:
 
 - the same joint armature as the Pinocchio model, and no joint damping or friction;
-- contact: one small sphere at each sole corner of the config, the only geoms that
-  collide (with the floor), so that contact happens where the controller expects it;
+- contact: one small sphere at each sole corner of the config, its lowest point on the
+  corner (centre one radius above the sole plane), the only geoms that collide (with the
+  floor), so that contact happens where the controller expects it;
 - one torque motor (``<motor>``, gear 1) per actuated joint, no position servos;
 - a floor plane, a light and a tracking camera.
 
@@ -78,7 +79,9 @@ def corner_name(foot: int, corner: int) -> str:
     return f"armswing_contact_{'lr'[foot]}{corner}"
 
 
-def build_mujoco_spec(robot: Robot, timestep_s: float = 0.0005, floor: bool = True) -> mujoco.MjSpec:
+def build_mujoco_spec(
+    robot: Robot, timestep_s: float = 0.0005, floor: bool = True
+) -> mujoco.MjSpec:
     """The MuJoCo spec of ``robot``: its model file plus contact, motors, floor (see module doc)."""
     cfg = robot.config
     spec = mujoco.MjSpec.from_file(str(cfg.model_path))
@@ -88,12 +91,10 @@ def build_mujoco_spec(robot: Robot, timestep_s: float = 0.0005, floor: bool = Tr
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     model_pin = robot.model
-    root_name = model_pin.frames[int(model_pin.getFrameId(model_pin.names[1]))].name
     if cfg.model_path.suffix.lower() == ".urdf":
         # The URDF root link becomes the first body below the world: give it the free joint.
         root_body = spec.worldbody.first_body()
         root_body.add_freejoint(name="armswing_root")
-    del root_name
     for actuator in list(spec.actuators):
         spec.delete(actuator)
     for geom in spec.geoms:
@@ -119,8 +120,13 @@ def build_mujoco_spec(robot: Robot, timestep_s: float = 0.0005, floor: bool = Tr
         frame = model_pin.frames[fid]
         joint_name = model_pin.names[frame.parentJoint]
         body = _body_of_joint(spec, joint_name)
+        # MuJoCo's body frame is Pinocchio's BODY frame of the same name (which, in MJCF,
+        # may be offset from the joint frame by the joint's pos).
+        body_frame = model_pin.frames[model_pin.getFrameId(body.name, pin.BODY)]
+        foot_in_body = body_frame.placement.actInv(frame.placement)
         for c, corner in enumerate(cfg.corners_in_foot_m):
-            pos = frame.placement.act(corner)
+            # Sphere centre one radius above the sole plane: its lowest point is the corner.
+            pos = foot_in_body.act(corner + np.array([0.0, 0.0, CORNER_SPHERE_RADIUS_M]))
             body.add_geom(
                 name=corner_name(foot, c),
                 type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -136,16 +142,26 @@ def build_mujoco_spec(robot: Robot, timestep_s: float = 0.0005, floor: bool = Tr
             )
     if floor:
         tex = spec.add_texture(
-            name="armswing_grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-            builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
-            rgb1=[0.82, 0.84, 0.88], rgb2=[0.70, 0.72, 0.76],
+            name="armswing_grid",
+            type=mujoco.mjtTexture.mjTEXTURE_2D,
+            builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+            width=256,
+            height=256,
+            rgb1=[0.82, 0.84, 0.88],
+            rgb2=[0.70, 0.72, 0.76],
         )
         del tex
-        spec.add_material(name="armswing_floor", texrepeat=[4, 4],
-                          textures=["", "armswing_grid"] + [""] * 8)
+        spec.add_material(
+            name="armswing_floor", texrepeat=[4, 4], textures=["", "armswing_grid"] + [""] * 8
+        )
         spec.worldbody.add_geom(
-            name=FLOOR_NAME, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5.0, 5.0, 0.1],
-            contype=1, conaffinity=1, condim=3, friction=[cfg.friction, 0.005, 0.0001],
+            name=FLOOR_NAME,
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            size=[5.0, 5.0, 0.1],
+            contype=1,
+            conaffinity=1,
+            condim=3,
+            friction=[cfg.friction, 0.005, 0.0001],
             material="armswing_floor",
         )
         spec.worldbody.add_light(pos=[0, -1.0, 3.0], dir=[0, 0.3, -1.0], diffuse=[0.8, 0.8, 0.8])

@@ -41,7 +41,9 @@ class ActuatorLimits:
 
 def _load_pinocchio_model(path: Path) -> pin.Model:
     if not path.is_file():
-        raise RobotModelError(f"robot model file '{path}' does not exist: expected a URDF or MJCF file")
+        raise RobotModelError(
+            f"robot model file '{path}' does not exist: expected a URDF or MJCF file"
+        )
     try:
         if path.suffix.lower() == ".urdf":
             model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
@@ -98,8 +100,11 @@ class Robot:
                     f"'{config.model_path.name}' has {list(names)}"
                 )
 
-        frames = {"frames.torso": config.torso_frame, "frames.left_foot": config.foot_frames[0],
-                  "frames.right_foot": config.foot_frames[1]}
+        frames = {
+            "frames.torso": config.torso_frame,
+            "frames.left_foot": config.foot_frames[0],
+            "frames.right_foot": config.foot_frames[1],
+        }
         for field, frame in frames.items():
             if not model.existFrame(frame):
                 available = sorted({f.name for f in model.frames if f.name != "universe"})
@@ -111,9 +116,11 @@ class Robot:
         for name, posture in config.postures.items():
             check_joints(f"postures.{name}", list(posture))
         for table in ("armature_kg_m2", "peak_torque_nm", "max_speed_rad_s"):
-            values = {"armature_kg_m2": config.armature_kg_m2,
-                      "peak_torque_nm": config.torque_limit_nm,
-                      "max_speed_rad_s": config.speed_limit_rad_s}[table]
+            values = {
+                "armature_kg_m2": config.armature_kg_m2,
+                "peak_torque_nm": config.torque_limit_nm,
+                "max_speed_rad_s": config.speed_limit_rad_s,
+            }[table]
             check_joints(f"actuators.{table}", [k for k in values if k != "default"])
 
         self.torso_frame_id = model.getFrameId(config.torso_frame)
@@ -124,8 +131,9 @@ class Robot:
             model.armature[6 + i] = config.armature_kg_m2.get(name, config.armature_default_kg_m2)
         self.limits = ActuatorLimits(
             torque_nm=self._limit(model.effortLimit[6:], config.torque_limit_nm, "peak_torque_nm"),
-            speed_rad_s=self._limit(model.velocityLimit[6:], config.speed_limit_rad_s,
-                                    "max_speed_rad_s"),
+            speed_rad_s=self._limit(
+                model.velocityLimit[6:], config.speed_limit_rad_s, "max_speed_rad_s"
+            ),
             torque_speed_knee=config.torque_speed_knee,
         )
         model.effortLimit[6:] = self.limits.torque_nm
@@ -137,7 +145,9 @@ class Robot:
         self.model = model
         self.data = model.createData()
         self.mass_kg = float(pin.computeTotalMass(model))
-        self._postures = {name: self._place_on_ground(name, p) for name, p in config.postures.items()}
+        self._postures = {
+            name: self._place_on_ground(name, p) for name, p in config.postures.items()
+        }
 
     def _limit(self, from_model: np.ndarray, override: dict[str, float], field: str) -> np.ndarray:
         out = np.array(from_model, dtype=float)
@@ -155,8 +165,9 @@ class Robot:
 
     def _check_biped(self, model: pin.Model) -> None:
         """Both feet must hang from the floating base on separate chains (two legs)."""
-        chains = [set(model.supports[model.frames[f].parentJoint]) - {0, 1}
-                  for f in self.foot_frame_ids]
+        chains = [
+            set(model.supports[model.frames[f].parentJoint]) - {0, 1} for f in self.foot_frame_ids
+        ]
         if not chains[0] or not chains[1] or chains[0] & chains[1]:
             raise RobotModelError(
                 f"{self.config.source_path}: the foot frames {list(self.config.foot_frames)} must "
@@ -195,8 +206,10 @@ class Robot:
             for fid in self.foot_frame_ids
             for c in self.config.corners_in_foot_m
         ]
-        mid = 0.5 * (data.oMf[self.foot_frame_ids[0]].translation
-                     + data.oMf[self.foot_frame_ids[1]].translation)
+        mid = 0.5 * (
+            data.oMf[self.foot_frame_ids[0]].translation
+            + data.oMf[self.foot_frame_ids[1]].translation
+        )
         q[0] -= mid[0]
         q[1] -= mid[1]
         q[2] -= min(corners_z)

@@ -150,28 +150,60 @@ def urdf_text() -> str:
         j = LEG_JOINTS
         parts += [
             _link(p + "hip_yaw_link", HIP_YAW),
-            _joint(p + "hip_yaw", "torso", p + "hip_yaw_link", (0, sign * HIP_Y_M, HIP_YAW_Z_M), j["hip_yaw"]),
+            _joint(
+                p + "hip_yaw",
+                "torso",
+                p + "hip_yaw_link",
+                (0, sign * HIP_Y_M, HIP_YAW_Z_M),
+                j["hip_yaw"],
+            ),
             _link(p + "hip_roll_link", HIP_ROLL),
-            _joint(p + "hip_roll", p + "hip_yaw_link", p + "hip_roll_link", (0, 0, HIP_ROLL_Z_M), j["hip_roll"]),
+            _joint(
+                p + "hip_roll",
+                p + "hip_yaw_link",
+                p + "hip_roll_link",
+                (0, 0, HIP_ROLL_Z_M),
+                j["hip_roll"],
+            ),
             _link(p + "thigh", THIGH),
             _joint(p + "hip_pitch", p + "hip_roll_link", p + "thigh", (0, 0, 0), j["hip_pitch"]),
             _link(p + "shank", SHANK),
             _joint(p + "knee", p + "thigh", p + "shank", (0, 0, -THIGH_LENGTH_M), j["knee"]),
             _link(p + "ankle_link", ANKLE),
-            _joint(p + "ankle_pitch", p + "shank", p + "ankle_link", (0, 0, -SHANK_LENGTH_M), j["ankle_pitch"]),
+            _joint(
+                p + "ankle_pitch",
+                p + "shank",
+                p + "ankle_link",
+                (0, 0, -SHANK_LENGTH_M),
+                j["ankle_pitch"],
+            ),
             _link(p + "foot", FOOT, "0.3 0.3 0.3 1"),
             _joint(p + "ankle_roll", p + "ankle_link", p + "foot", (0, 0, 0), j["ankle_roll"]),
             _link(p + "sole", None),
-            _joint(p + "sole_fixed", p + "foot", p + "sole", (SOLE_X_M, 0, ANKLE_TO_SOLE_Z_M), None),
+            _joint(
+                p + "sole_fixed", p + "foot", p + "sole", (SOLE_X_M, 0, ANKLE_TO_SOLE_Z_M), None
+            ),
         ]
     for side, sign in (("left", 1.0), ("right", -1.0)):
         p = f"{side}_"
         j = ARM_JOINTS
         parts += [
             _link(p + "upper_arm", UPPER_ARM, "0.6 0.4 0.8 1"),
-            _joint(p + "shoulder_pitch", "torso", p + "upper_arm", (0, sign * SHOULDER_Y_M, SHOULDER_Z_M), j["shoulder_pitch"]),
+            _joint(
+                p + "shoulder_pitch",
+                "torso",
+                p + "upper_arm",
+                (0, sign * SHOULDER_Y_M, SHOULDER_Z_M),
+                j["shoulder_pitch"],
+            ),
             _link(p + "forearm", FOREARM, "0.6 0.4 0.8 1"),
-            _joint(p + "elbow_pitch", p + "upper_arm", p + "forearm", (0, 0, -UPPER_ARM_LENGTH_M), j["elbow_pitch"]),
+            _joint(
+                p + "elbow_pitch",
+                p + "upper_arm",
+                p + "forearm",
+                (0, 0, -UPPER_ARM_LENGTH_M),
+                j["elbow_pitch"],
+            ),
         ]
     parts.append("</robot>\n")
     return "".join(parts)
