@@ -19,8 +19,8 @@ demo: $(STAMP)
 	$(BIN)/armswing robot info
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests $(wildcard benchmarks/*.py)
+	$(BIN)/ruff format --check src tests $(wildcard benchmarks/*.py)
 	$(BIN)/mypy
 
 test: lint
