@@ -1,0 +1,129 @@
+"""One robot state per control tick: kinematics and dynamics computed once, read by every task.
+
+Conventions (Pinocchio, see :mod:`armswing.robot.robot`): ``q = [p, quat xyzw, joints]``,
+``v = [v_base_in_base, omega_base_in_base, joint rates]``. Every Jacobian and drift term
+given here is expressed in the world frame at the point named (Pinocchio's
+``LOCAL_WORLD_ALIGNED``), so that ``J v`` is the world velocity and ``J a + drift`` the world
+(classical) acceleration for any generalised acceleration ``a``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.errors import SimulationError
+from armswing.robot.robot import Robot
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class RobotState:
+    """Kinematics and dynamics of a :class:`Robot` at one ``(q, v)``.
+
+    Built once per tick with :meth:`update`; tasks and constraints only read it. It owns its
+    own ``pinocchio.Data`` so that several states (or the robot's own data) never mix.
+
+    Attributes:
+        robot: The robot.
+        q: Configuration (nq,).
+        v: Generalised velocity (nv,).
+        mass_matrix: M(q) of eq. (5) incl. armature, (nv, nv).
+        nonlinear_effects: V(q, v) + G(q) of eq. (5), (nv,).
+        com_position_in_world_m: (3,).
+        com_velocity_in_world_m_s: (3,).
+        com_jacobian_in_world: J_p of eq. (17), (3, nv).
+        com_drift_in_world_m_s2: Jdot_p v of eq. (18), (3,).
+        centroidal_momentum_matrix: A_g (6, nv), rows [linear; angular] about the CoM in
+            world axes; its pitch (y) angular row is A_r of eq. (20).
+        centroidal_momentum: h_g = A_g v, (6,) [N s; N m s].
+        centroidal_drift: Adot_g v, (6,).
+    """
+
+    def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None):
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self._zero_a = np.zeros(robot.nv)
+        self.q = pin.neutral(robot.model)
+        self.v = np.zeros(robot.nv)
+        self._frames: dict[int, tuple[np.ndarray, np.ndarray, pin.SE3]] = {}
+        self._velocities: dict[int, np.ndarray] = {}
+        if q is not None:
+            self.update(q, np.zeros(robot.nv) if v is None else v)
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> RobotState:
+        """Recompute everything at ``(q, v)``; returns ``self``.
+
+        Calls, in order: ``dccrba`` (A_g, Adot_g, CoM), ``crba`` and ``nonLinearEffects``
+        (eq. 5), then ``forwardKinematics(q, v, 0)`` (joint placements, velocities and the
+        zero-acceleration terms used as drifts), ``computeJointJacobians`` and
+        ``updateFramePlacements``.
+        """
+        model, data = self.model, self.data
+        if q.shape != (model.nq,) or v.shape != (model.nv,):
+            raise SimulationError(
+                f"state (q, v) must have shapes ({model.nq},), ({model.nv},); got {q.shape}, {v.shape}"
+            )
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise SimulationError("state (q, v) is not finite: the simulation diverged")
+        self.q = np.array(q, dtype=float)
+        self.v = np.array(v, dtype=float)
+        q, v = self.q, self.v
+        pin.dccrba(model, data, q, v)
+        self.centroidal_momentum_matrix = data.Ag  # (6, nv), view into data
+        self.centroidal_drift = data.dAg @ v  # (6,)
+        self.centroidal_momentum = data.Ag @ v  # (6,)
+        mass = self.robot.mass_kg
+        self.com_position_in_world_m = np.array(data.com[0])
+        self.com_jacobian_in_world = data.Ag[:3] / mass  # (3, nv)
+        self.com_velocity_in_world_m_s = self.centroidal_momentum[:3] / mass
+        self.com_drift_in_world_m_s2 = self.centroidal_drift[:3] / mass
+        self.mass_matrix = pin.crba(model, data, q)
+        self.nonlinear_effects = np.array(pin.nonLinearEffects(model, data, q, v))
+        pin.forwardKinematics(model, data, q, v, self._zero_a)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        self._frames.clear()
+        self._velocities.clear()
+        return self
+
+    # ------------------------------------------------------------------ frames
+    def _frame(self, frame_id: int) -> tuple[np.ndarray, np.ndarray, pin.SE3]:
+        cached = self._frames.get(frame_id)
+        if cached is None:
+            jac = pin.getFrameJacobian(self.model, self.data, frame_id, _LWA)  # (6, nv)
+            acc = pin.getFrameClassicalAcceleration(self.model, self.data, frame_id, _LWA)
+            cached = (jac, np.concatenate((acc.linear, acc.angular)), self.data.oMf[frame_id])
+            self._frames[frame_id] = cached
+        return cached
+
+    def frame_jacobian_in_world(self, frame_id: int) -> np.ndarray:
+        """Frame Jacobian (6, nv), rows [linear velocity of the origin; angular velocity], world axes."""
+        return self._frame(frame_id)[0]
+
+    def frame_drift_in_world(self, frame_id: int) -> np.ndarray:
+        """Jdot v of the frame (6,): classical acceleration of its origin at qdd = 0, world axes."""
+        return self._frame(frame_id)[1]
+
+    def frame_placement_in_world(self, frame_id: int) -> pin.SE3:
+        """Placement of the frame in world (``oMf``)."""
+        return self._frame(frame_id)[2]
+
+    def frame_velocity_in_world(self, frame_id: int) -> np.ndarray:
+        """Velocity (6,) [linear of the origin; angular] in world axes, ``J v``."""
+        vel = self._velocities.get(frame_id)
+        if vel is None:
+            vel = self.frame_jacobian_in_world(frame_id) @ self.v
+            self._velocities[frame_id] = vel
+        return vel
+
+    @property
+    def joint_positions_rad(self) -> np.ndarray:
+        """Actuated joint angles (nu,)."""
+        return self.q[7:]
+
+    @property
+    def joint_velocities_rad_s(self) -> np.ndarray:
+        """Actuated joint rates (nu,)."""
+        return self.v[6:]

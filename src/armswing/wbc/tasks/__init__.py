@@ -1,0 +1,21 @@
+"""Tasks of the whole-body controller, each a small class giving J, Jdot v and a_c."""
+
+from armswing.wbc.tasks.base import Task, TaskKind
+from armswing.wbc.tasks.com import ComTask
+from armswing.wbc.tasks.frame import FootLevelTask, FootTask, OrientationTask, TorsoLevelTask
+from armswing.wbc.tasks.momentum import CentroidalPitchMomentumTask
+from armswing.wbc.tasks.posture import ArmHoldTask, JointTask, PostureTask
+
+__all__ = [
+    "ArmHoldTask",
+    "CentroidalPitchMomentumTask",
+    "ComTask",
+    "FootLevelTask",
+    "FootTask",
+    "JointTask",
+    "OrientationTask",
+    "PostureTask",
+    "Task",
+    "TaskKind",
+    "TorsoLevelTask",
+]

@@ -1,0 +1,158 @@
+"""Frame tasks: foot trajectory (eqs. 24-26), foot level (27-29) and torso level (32-34)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.wbc.config import TaskGains
+from armswing.wbc.state import RobotState
+from armswing.wbc.tasks.base import Task
+
+
+class FootTask(Task):
+    """Track a foot (sole frame origin) trajectory (eqs. 24-26, cost 30).
+
+    ``pdot_f = J_f v`` (24), ``pddot_f = J_f qdd + Jdot_f v`` (25) and
+    ``pddot_fc = pddot_fd + K_D (pdot_fd - pdot_f) + K_P (p_fd - p_f)`` (26), in world axes.
+    With ``relative_to_com`` (the default) ``p_f`` is the foot position from the CoM,
+    ``p_sole - p_com``: the flight trajectory of the paper is a leg angle and length, i.e. a
+    foot placement relative to the CoM, which is ballistic in flight (docs/notes/wbc.md).
+
+    Attributes:
+        frame_id: Pinocchio frame of the sole.
+        relative_to_com: Whether the task quantity is ``p_sole - p_com`` (else ``p_sole``).
+        position_m, velocity_m_s, acceleration_m_s2: Reference p_fd, pdot_fd, pddot_fd (3,),
+            world axes, from the CoM if ``relative_to_com``.
+    """
+
+    name = "foot"
+    dim = 3
+
+    def __init__(self, gains: TaskGains, frame_id: int, relative_to_com: bool = True) -> None:
+        super().__init__(gains)
+        self.frame_id = int(frame_id)
+        self.relative_to_com = relative_to_com
+        self.position_m = np.zeros(3)
+        self.velocity_m_s = np.zeros(3)
+        self.acceleration_m_s2 = np.zeros(3)
+
+    def set_reference(
+        self,
+        position_m: np.ndarray,
+        velocity_m_s: np.ndarray | None = None,
+        acceleration_m_s2: np.ndarray | None = None,
+    ) -> None:
+        """Set p_fd [m], pdot_fd [m/s], pddot_fd [m/s^2] (missing derivatives are zero)."""
+        self.position_m = np.asarray(position_m, dtype=float)
+        self.velocity_m_s = np.zeros(3) if velocity_m_s is None else np.asarray(velocity_m_s)
+        self.acceleration_m_s2 = (
+            np.zeros(3) if acceleration_m_s2 is None else np.asarray(acceleration_m_s2)
+        )
+
+    def value(self, state: RobotState) -> np.ndarray:
+        p = state.frame_placement_in_world(self.frame_id).translation
+        return p - state.com_position_in_world_m if self.relative_to_com else np.array(p)
+
+    def jacobian(self, state: RobotState) -> np.ndarray:
+        J = state.frame_jacobian_in_world(self.frame_id)[:3]
+        return J - state.com_jacobian_in_world if self.relative_to_com else J
+
+    def drift(self, state: RobotState) -> np.ndarray:
+        d = state.frame_drift_in_world(self.frame_id)[:3]
+        return d - state.com_drift_in_world_m_s2 if self.relative_to_com else d
+
+    def velocity(self, state: RobotState) -> np.ndarray:
+        vel = state.frame_velocity_in_world(self.frame_id)[:3]
+        return vel - state.com_velocity_in_world_m_s if self.relative_to_com else vel
+
+    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
+        """Eq. (26) [m/s^2]."""
+        g = self.gains
+        return (
+            self.acceleration_m_s2
+            + g.kd * (self.velocity_m_s - self.velocity(state))
+            + g.kp * (self.position_m - self.value(state))
+        )
+
+
+class OrientationTask(Task):
+    """Track the orientation of a frame: the common form of eqs. (27)-(29) and (32)-(34).
+
+    ``thetadot = J_w v``, ``thetaddot = J_w qdd + Jdot_w v`` and
+    ``thetaddot_c = thetaddot_d + K_D (thetadot_d - thetadot) + K_P log3(R_d R^T)``, all in
+    world axes; the orientation error ``theta_d - theta`` of the paper is the rotation vector
+    ``log3(R_d R^T)`` that takes the frame to its reference.
+
+    Attributes:
+        frame_id: Pinocchio frame.
+        rotation_to_world: Reference R_d (3, 3); identity = level (and yaw 0).
+        angular_velocity_in_world_rad_s, angular_acceleration_in_world_rad_s2: (3,) each.
+    """
+
+    dim = 3
+    kind = "rotation"
+
+    def __init__(self, gains: TaskGains, frame_id: int) -> None:
+        super().__init__(gains)
+        self.frame_id = int(frame_id)
+        self.rotation_to_world = np.eye(3)
+        self.angular_velocity_in_world_rad_s = np.zeros(3)
+        self.angular_acceleration_in_world_rad_s2 = np.zeros(3)
+
+    def set_reference(
+        self,
+        rotation_to_world: np.ndarray | None = None,
+        angular_velocity_in_world_rad_s: np.ndarray | None = None,
+        angular_acceleration_in_world_rad_s2: np.ndarray | None = None,
+    ) -> None:
+        """Set R_d, omega_d [rad/s], omegadot_d [rad/s^2] (defaults: level and still)."""
+        self.rotation_to_world = np.eye(3) if rotation_to_world is None else rotation_to_world
+        self.angular_velocity_in_world_rad_s = (
+            np.zeros(3)
+            if angular_velocity_in_world_rad_s is None
+            else np.asarray(angular_velocity_in_world_rad_s)
+        )
+        self.angular_acceleration_in_world_rad_s2 = (
+            np.zeros(3)
+            if angular_acceleration_in_world_rad_s2 is None
+            else np.asarray(angular_acceleration_in_world_rad_s2)
+        )
+
+    def value(self, state: RobotState) -> np.ndarray:
+        return state.frame_placement_in_world(self.frame_id).rotation
+
+    def error_in_world_rad(self, state: RobotState) -> np.ndarray:
+        """Rotation vector ``log3(R_d R^T)`` [rad] in world axes, (3,)."""
+        R = state.frame_placement_in_world(self.frame_id).rotation
+        return np.asarray(pin.log3(self.rotation_to_world @ R.T))
+
+    def jacobian(self, state: RobotState) -> np.ndarray:
+        return state.frame_jacobian_in_world(self.frame_id)[3:]
+
+    def drift(self, state: RobotState) -> np.ndarray:
+        return state.frame_drift_in_world(self.frame_id)[3:]
+
+    def velocity(self, state: RobotState) -> np.ndarray:
+        return state.frame_velocity_in_world(self.frame_id)[3:]
+
+    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
+        """Eq. (29) / (34) [rad/s^2]."""
+        g = self.gains
+        return (
+            self.angular_acceleration_in_world_rad_s2
+            + g.kd * (self.angular_velocity_in_world_rad_s - self.velocity(state))
+            + g.kp * self.error_in_world_rad(state)
+        )
+
+
+class FootLevelTask(OrientationTask):
+    """Keep a foot level (eqs. 27-29, cost 31): ``thetadot_f = J_fw v``, reference level."""
+
+    name = "foot_level"
+
+
+class TorsoLevelTask(OrientationTask):
+    """Keep the torso level (eqs. 32-34, cost 36): reference posture and rates 0 (identity)."""
+
+    name = "torso_level"

@@ -1,0 +1,86 @@
+"""Joint-space tasks: posture regularisation and the arm hold used without arm swing."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from armswing.errors import ConfigError
+from armswing.wbc.config import TaskGains
+from armswing.wbc.state import RobotState
+from armswing.wbc.tasks.base import Task
+
+BASE_DOF = 6  # free-flyer velocity coordinates before the joint rates
+
+
+class JointTask(Task):
+    """PD on a subset of joint angles: ``qddot_c = K_P (q_d - q) + K_D (0 - qdot)``.
+
+    Not in the paper: a low-weight regularisation that makes the QP's joint-space solution
+    unique (redundant DoF, e.g. the arms when no task uses them).
+
+    Attributes:
+        joint_mask: (nu,) boolean mask of the joints the task acts on.
+        positions_rad: Reference angles (n_selected,).
+    """
+
+    name = "joints"
+
+    def __init__(self, gains: TaskGains, nv: int, joint_mask: np.ndarray) -> None:
+        super().__init__(gains)
+        mask = np.asarray(joint_mask, dtype=bool)
+        if mask.shape != (nv - BASE_DOF,) or not mask.any():
+            raise ConfigError(
+                f"joint task mask must be a non-empty boolean (nu,) = ({nv - BASE_DOF},) array, "
+                f"got shape {mask.shape} with {int(mask.sum())} joints"
+            )
+        self.joint_mask = mask
+        self._joint_idx = np.flatnonzero(mask)
+        self.dim = int(mask.sum())
+        self._J = np.zeros((self.dim, nv))
+        self._J[np.arange(self.dim), BASE_DOF + self._joint_idx] = 1.0
+        self._drift = np.zeros(self.dim)
+        self.positions_rad = np.zeros(self.dim)
+
+    def set_reference(self, joint_positions_rad: np.ndarray) -> None:
+        """Set the reference from a full (nu,) vector of joint angles [rad]."""
+        self.positions_rad = np.asarray(joint_positions_rad, dtype=float)[self._joint_idx]
+
+    def value(self, state: RobotState) -> np.ndarray:
+        return state.joint_positions_rad[self._joint_idx]
+
+    def jacobian(self, state: RobotState) -> np.ndarray:
+        return self._J
+
+    def drift(self, state: RobotState) -> np.ndarray:
+        return self._drift
+
+    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
+        g = self.gains
+        return (
+            g.kp * (self.positions_rad - self.value(state))
+            - g.kd * state.v[BASE_DOF + self._joint_idx]
+        )
+
+    def add_cost(self, state: RobotState, hessian: np.ndarray, gradient: np.ndarray) -> None:
+        """As :meth:`Task.add_cost`, exploiting that J is a selection matrix."""
+        w = self.gains.weight
+        if w == 0.0:
+            return
+        idx = BASE_DOF + self._joint_idx
+        hessian[idx, idx] += w
+        gradient[idx] -= w * self.commanded_acceleration(state)
+
+
+class PostureTask(JointTask):
+    """Low-weight regularisation of all joints towards a reference posture."""
+
+    name = "posture"
+
+    def __init__(self, gains: TaskGains, nv: int) -> None:
+        super().__init__(gains, nv, np.ones(nv - BASE_DOF, dtype=bool))
+
+
+class ArmHoldTask(JointTask):
+    """Hold the arm joints at their reference: used when arm swing is off (the NAS case)."""
+
+    name = "arm_hold"
