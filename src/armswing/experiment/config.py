@@ -1,0 +1,163 @@
+"""Configuration of one jump run (paper sec. V), as a frozen dataclass read from TOML.
+
+A run is described completely by a :class:`JumpConfig`; its ``to_dict()`` goes into
+``run.json`` so that any run can be repeated and any log re-analysed.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+from typing import Any
+
+from armswing.errors import ConfigError
+
+SCENARIOS = ("AS", "NAS")
+
+
+@dataclass(frozen=True)
+class JumpConfig:
+    """One simulated jump.
+
+    Attributes:
+        scenario: "AS" (arm swing: flywheel free in the plan, arms moved by the WBC) or
+            "NAS" (no arm swing: flywheel locked, arms held at their nominal posture).
+        height_m: Motion height h: CoM apex above its standing height (docs/paper-notes.md).
+        distance_m: Motion distance d: CoM displacement from the initial to the final rest.
+        robot: Robot config TOML; None for Purple.
+        control_rate_hz: Whole-body controller rate.
+        sim_timestep_s: MuJoCo time step (the control period is a whole number of steps).
+        stand_s: Standing still before anything moves.
+        crouch_s: Moving from standing to the plan's crouch (smooth CoM trajectory).
+        settle_s: Holding the crouch before the push-off.
+        takeoff_guard_s: Still in contact this long after the planned take-off: the jump is
+            reported as failed to take off and the landing controller takes over.
+        touchdown_min_flight_s: No touch-down is accepted this soon after take-off.
+        timeout_after_touchdown_s: The run ends this long after touch-down if not at rest.
+        rest_speed_m_per_s: |vx| and |vz| of the CoM below this count as rest.
+        rest_momentum_n_m_s: |pitch centroidal momentum| below this counts as rest.
+        rest_dwell_s: Rest must hold this long for the run to end.
+        ground_height_m: Height of the floor (shifted to test early and late touch-downs).
+        arm_momentum_tracking: Track the planned flywheel momentum rate in the jumping phase
+            instead of the paper's zero pitch-momentum rate (docs/paper-notes.md).
+    """
+
+    scenario: str = "AS"
+    height_m: float = 0.15
+    distance_m: float = 0.10
+    robot: str | None = None
+    control_rate_hz: float = 1000.0
+    sim_timestep_s: float = 0.0005
+    stand_s: float = 0.3
+    crouch_s: float = 0.8
+    settle_s: float = 0.3
+    takeoff_guard_s: float = 0.15
+    touchdown_min_flight_s: float = 0.05
+    timeout_after_touchdown_s: float = 4.0
+    rest_speed_m_per_s: float = 0.01
+    rest_momentum_n_m_s: float = 0.05
+    rest_dwell_s: float = 0.2
+    ground_height_m: float = 0.0
+    arm_momentum_tracking: bool = False
+
+    def __post_init__(self) -> None:
+        if self.scenario not in SCENARIOS:
+            raise ConfigError(f"scenario must be one of {SCENARIOS}, got {self.scenario!r}")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.type == "float" and not (isinstance(value, int | float) and math.isfinite(value)):
+                raise ConfigError(
+                    f"jump config field '{f.name}' must be a finite number, got {value!r}"
+                )
+        positive = (
+            "control_rate_hz",
+            "sim_timestep_s",
+            "rest_dwell_s",
+            "rest_speed_m_per_s",
+            "rest_momentum_n_m_s",
+            "timeout_after_touchdown_s",
+        )
+        for name in positive:
+            if getattr(self, name) <= 0.0:
+                raise ConfigError(
+                    f"jump config field '{name}' must be > 0, got {getattr(self, name)}"
+                )
+        for name in (
+            "stand_s",
+            "crouch_s",
+            "settle_s",
+            "takeoff_guard_s",
+            "touchdown_min_flight_s",
+        ):
+            if getattr(self, name) < 0.0:
+                raise ConfigError(
+                    f"jump config field '{name}' must be >= 0, got {getattr(self, name)}"
+                )
+        if self.height_m <= 0.0:
+            raise ConfigError(f"jump height must be > 0 m, got {self.height_m}")
+        if self.distance_m < 0.0:
+            raise ConfigError(f"jump distance must be >= 0 m, got {self.distance_m}")
+        steps = 1.0 / (self.control_rate_hz * self.sim_timestep_s)
+        if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+            raise ConfigError(
+                f"the control period 1/{self.control_rate_hz} s must be a whole number of "
+                f"simulation steps of {self.sim_timestep_s} s"
+            )
+
+    @property
+    def arm_swing(self) -> bool:
+        return self.scenario == "AS"
+
+    @property
+    def control_dt_s(self) -> float:
+        return 1.0 / self.control_rate_hz
+
+    @property
+    def substeps(self) -> int:
+        return round(1.0 / (self.control_rate_hz * self.sim_timestep_s))
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def with_overrides(self, **overrides: Any) -> JumpConfig:
+        return replace(self, **{k: v for k, v in overrides.items() if v is not None})
+
+
+def jump_config_from_table(table: dict[str, Any], source: str = "<config>") -> JumpConfig:
+    """A :class:`JumpConfig` from a TOML ``[jump]`` table, refusing unknown or mistyped keys."""
+    known = {f.name: f for f in fields(JumpConfig)}
+    kwargs: dict[str, Any] = {}
+    for key, value in table.items():
+        if key not in known:
+            raise ConfigError(
+                f"{source}: unknown field 'jump.{key}'; known fields are {sorted(known)}"
+            )
+        kind = known[key].type
+        if kind == "float" and (isinstance(value, bool) or not isinstance(value, int | float)):
+            raise ConfigError(f"{source}: field 'jump.{key}' must be a number, got {value!r}")
+        if kind == "bool" and not isinstance(value, bool):
+            raise ConfigError(f"{source}: field 'jump.{key}' must be true or false, got {value!r}")
+        if kind in ("str", "str | None") and not isinstance(value, str):
+            raise ConfigError(f"{source}: field 'jump.{key}' must be a string, got {value!r}")
+        kwargs[key] = float(value) if kind == "float" else value
+    try:
+        return JumpConfig(**kwargs)
+    except ConfigError as e:
+        raise ConfigError(f"{source}: {e}") from None
+
+
+def load_jump_config(path: str | Path) -> JumpConfig:
+    """Read the ``[jump]`` table of a TOML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"jump config '{path}' does not exist: expected a TOML file")
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"jump config '{path}' is not valid TOML: {e}") from None
+    table = raw.get("jump", {})
+    if not isinstance(table, dict):
+        raise ConfigError(f"{path}: 'jump' must be a table [jump]")
+    return jump_config_from_table(table, str(path))
