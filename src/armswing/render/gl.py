@@ -21,6 +21,7 @@ class directly (:func:`create_gl_context`), so rendering works headless even whe
 
 from __future__ import annotations
 
+import ctypes.util
 import os
 from typing import Any
 
@@ -105,7 +106,13 @@ def _no_backend_error(backend: str, reason: BaseException | str) -> SimulationEr
     )
 
 
+_BACKEND_LIBRARY = {"osmesa": "OSMesa", "egl": "EGL"}
+
+
 def _context_class(backend: str) -> Any:
+    library = _BACKEND_LIBRARY.get(backend)
+    if library is not None and ctypes.util.find_library(library) is None:
+        raise _no_backend_error(backend, f"shared library lib{library} not found")
     platform = os.environ.get("PYOPENGL_PLATFORM", "").lower().strip()
     if backend in ("osmesa", "egl"):
         if platform and platform != backend:
