@@ -1,12 +1,15 @@
 # armswing: the two commands of the README.
 #   make demo   sets up .venv (if missing) and runs the main job
 #   make test   sets up .venv (if missing) and runs lint, types and the test suite
+# Set-up also installs the few Debian packages armswing needs (headless OpenGL, Chromium)
+# through .ci/install-system-deps.sh, which does nothing when they are present.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-$(STAMP): pyproject.toml constraints.txt
+$(STAMP): pyproject.toml constraints.txt .ci/install-system-deps.sh
+	bash .ci/install-system-deps.sh
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[dev]"
