@@ -1,0 +1,76 @@
+"""The actuator model of the robot: peak torque and a torque-speed limit.
+
+Each joint's motor gives its peak torque up to ``knee * no_load_speed``; above, the torque it
+can give *in the direction of motion* falls linearly to zero at the no-load speed. Braking
+(torque against the motion, the motor as a generator) keeps the full peak torque by default
+(docs/notes/wbc.md, "Torque-speed limit when braking"); ``braking_full_torque=False`` limits
+both directions alike.
+
+This module only depends on :mod:`armswing.robot`: the controller (its torque-limit
+constraint) and the simulation (what reaches ``d.ctrl``) use the same model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from armswing.errors import ConfigError
+from armswing.robot.robot import ActuatorLimits
+
+
+@dataclass(frozen=True)
+class ActuatorConfig:
+    """Options of the actuator model.
+
+    Attributes:
+        braking_full_torque: Peak torque is available against the motion at any speed.
+    """
+
+    braking_full_torque: bool = True
+
+
+class ActuatorModel:
+    """Torque bounds of every actuated joint at its current speed.
+
+    Attributes:
+        peak_torque_nm: (nu,) peak torques.
+        no_load_speed_rad_s: (nu,) no-load speeds.
+        knee: Fraction of the no-load speed up to which the peak torque is available.
+    """
+
+    def __init__(self, limits: ActuatorLimits, config: ActuatorConfig | None = None) -> None:
+        self.config = config or ActuatorConfig()
+        self.peak_torque_nm = np.asarray(limits.torque_nm, dtype=float)
+        self.no_load_speed_rad_s = np.asarray(limits.speed_rad_s, dtype=float)
+        self.knee = float(limits.torque_speed_knee)
+        if not 0.0 <= self.knee <= 1.0:
+            raise ConfigError(f"torque_speed_knee = {self.knee} must be within [0, 1]")
+        self._knee_speed = self.knee * self.no_load_speed_rad_s
+        self._slope_span = np.maximum(self.no_load_speed_rad_s - self._knee_speed, 1e-12)
+
+    def available_torque_nm(self, joint_velocity_rad_s: np.ndarray) -> np.ndarray:
+        """Torque magnitude available in the direction of motion at each speed [N m], (nu,).
+
+        ``tau_peak`` for ``|w| <= knee w0``, ``tau_peak (w0 - |w|) / (w0 - knee w0)`` above,
+        0 at and beyond the no-load speed ``w0``.
+        """
+        speed = np.abs(joint_velocity_rad_s)
+        fraction = np.clip((self.no_load_speed_rad_s - speed) / self._slope_span, 0.0, 1.0)
+        return self.peak_torque_nm * fraction
+
+    def torque_bounds_nm(self, joint_velocity_rad_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper torque bounds [N m] at the joint speeds, each (nu,)."""
+        available = self.available_torque_nm(joint_velocity_rad_s)
+        if not self.config.braking_full_torque:
+            return -available, available
+        forward = joint_velocity_rad_s > 0.0
+        upper = np.where(forward, available, self.peak_torque_nm)
+        lower = np.where(joint_velocity_rad_s < 0.0, -available, -self.peak_torque_nm)
+        return lower, upper
+
+    def apply(self, torque_nm: np.ndarray, joint_velocity_rad_s: np.ndarray) -> np.ndarray:
+        """The torque the motors give for a command: the command clipped to the bounds, (nu,)."""
+        lower, upper = self.torque_bounds_nm(joint_velocity_rad_s)
+        return np.clip(torque_nm, lower, upper)

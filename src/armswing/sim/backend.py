@@ -1,0 +1,82 @@
+"""The simulation interface: a backend with ``reset``, ``step`` and ``observe``.
+
+Controllers only see :class:`Observation` (Pinocchio-convention state, contacts) and send
+joint torques, so they run the same against MuJoCo (:class:`~armswing.sim.mujoco_backend.
+MujocoBackend`) and against the physics-free :class:`~armswing.sim.mock_backend.MockBackend`.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the controller reads each tick.
+
+    Attributes:
+        time_s: Simulation time [s].
+        q: Configuration (nq,), Pinocchio convention (:mod:`armswing.robot.robot`).
+        v: Generalised velocity (nv,), Pinocchio convention.
+        foot_wrenches_in_world: (2, 6) ground reaction on each foot (left, right):
+            [force (N), torque about the sole frame origin (N m)], world axes.
+        corner_contacts: (2, n_corners) True where a sole corner touches the ground.
+        applied_torques_nm: (nu,) torques the motors gave (after the actuator model).
+    """
+
+    time_s: float
+    q: np.ndarray
+    v: np.ndarray
+    foot_wrenches_in_world: np.ndarray
+    corner_contacts: np.ndarray
+    applied_torques_nm: np.ndarray
+
+    @property
+    def foot_contacts(self) -> tuple[bool, bool]:
+        """Whether each foot (left, right) has at least one corner in contact."""
+        per_foot = np.asarray(self.corner_contacts).any(axis=1).tolist()
+        return bool(per_foot[0]), bool(per_foot[1])
+
+
+@dataclass(frozen=True)
+class Push:
+    """A constant external force on the torso body over a time window.
+
+    Attributes:
+        force_in_world_n: (3,) force [N] applied at the torso body's centre of mass.
+        start_s: Start time [s].
+        duration_s: Duration [s]; the impulse is ``force * duration`` [N s].
+    """
+
+    force_in_world_n: np.ndarray
+    start_s: float
+    duration_s: float
+
+    def active(self, time_s: float) -> bool:
+        return self.start_s <= time_s < self.start_s + self.duration_s
+
+
+class Backend(ABC):
+    """A simulator of the robot, stepped at the control period with torques held in between."""
+
+    control_dt_s: float
+
+    @property
+    @abstractmethod
+    def time_s(self) -> float:
+        """Current simulation time [s]."""
+
+    @abstractmethod
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> Observation:
+        """Put the robot at ``(q, v)`` (Pinocchio convention), time 0."""
+
+    @abstractmethod
+    def step(self, torques_nm: np.ndarray) -> Observation:
+        """Apply joint torques (nu,) for one control period; returns the new observation."""
+
+    @abstractmethod
+    def observe(self) -> Observation:
+        """The observation of the current state."""

@@ -1,0 +1,66 @@
+"""A backend without physics, for controller tests that do not need a simulator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.robot.robot import Robot
+from armswing.sim.actuator import ActuatorModel
+from armswing.sim.backend import Backend, Observation
+
+
+class MockBackend(Backend):
+    """Integrates the state kinematically at constant velocity; records the commands.
+
+    No dynamics: ``q <- integrate(q, v dt)``, ``v`` unchanged (or as set by :meth:`reset`).
+    The foot contacts are whatever :attr:`foot_contacts` says (default both), with zero
+    wrenches. The torque commands go through the actuator model and are kept in
+    :attr:`commands`.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        control_dt_s: float = 0.001,
+        foot_contacts: tuple[bool, bool] = (True, True),
+    ) -> None:
+        self.robot = robot
+        self.control_dt_s = control_dt_s
+        self.foot_contacts = foot_contacts
+        self.actuators = ActuatorModel(robot.limits)
+        self.commands: list[np.ndarray] = []
+        self._q = robot.posture("standing")
+        self._v = np.zeros(robot.nv)
+        self._time_s = 0.0
+        self._applied = np.zeros(robot.nu)
+
+    @property
+    def time_s(self) -> float:
+        return self._time_s
+
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> Observation:
+        self._q = np.array(q, dtype=float)
+        self._v = np.zeros(self.robot.nv) if v is None else np.array(v, dtype=float)
+        self._time_s = 0.0
+        self.commands.clear()
+        return self.observe()
+
+    def step(self, torques_nm: np.ndarray) -> Observation:
+        self._applied = self.actuators.apply(np.asarray(torques_nm), self._v[6:])
+        self.commands.append(self._applied.copy())
+        self._q = pin.integrate(self.robot.model, self._q, self._v * self.control_dt_s)
+        self._time_s += self.control_dt_s
+        return self.observe()
+
+    def observe(self) -> Observation:
+        n_c = self.robot.config.corners_in_foot_m.shape[0]
+        contacts = np.repeat(np.asarray(self.foot_contacts, dtype=bool)[:, None], n_c, axis=1)
+        return Observation(
+            time_s=self._time_s,
+            q=self._q.copy(),
+            v=self._v.copy(),
+            foot_wrenches_in_world=np.zeros((2, 6)),
+            corner_contacts=contacts,
+            applied_torques_nm=self._applied.copy(),
+        )

@@ -1,0 +1,175 @@
+"""Constraints of the whole-body QP, apart from the tasks.
+
+The QP variables are ``x = [qdd (nv), F (3 n_forces)]``: the torques are eliminated with the
+actuated rows of eq. (5), ``tau = M_a qdd + h_a - J_a^T F`` (``_a``: the rows of the joints),
+which leaves the underactuated (floating-base) rows as the dynamics equality. This is the
+same problem as keeping tau as a variable (tau is an affine function of the other
+variables), with 16 fewer variables and 16 fewer equalities.
+
+Each constraint returns ``(A, b)`` for ``A x = b``, ``(C, l, u)`` for ``l <= C x <= u``, or
+bounds ``(lower, upper)`` on a block of ``x``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from armswing.robot.robot import Robot
+from armswing.sim.actuator import ActuatorModel
+from armswing.wbc.config import ContactConfig, JointLimitConfig
+from armswing.wbc.contacts import ContactGeometry
+from armswing.wbc.state import RobotState
+
+BASE_DOF = 6
+INFINITY = 1e10  # bound used for "no bound" (finite: both solvers accept it)
+
+
+class DynamicsConstraint:
+    """Floating-base rows of eq. (5): ``M_u qdd + h_u = J_u^T F`` (no actuation there)."""
+
+    def equality(
+        self, state: RobotState, contact: ContactGeometry
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, b)``, A (6, nv + 3 n_forces)."""
+        nv = state.robot.nv
+        A = np.empty((BASE_DOF, nv + 3 * contact.n_forces))
+        A[:, :nv] = state.mass_matrix[:BASE_DOF]
+        A[:, nv:] = -contact.corner_jacobian[:, :BASE_DOF].T
+        return A, -state.nonlinear_effects[:BASE_DOF]
+
+    @staticmethod
+    def torques_nm(
+        state: RobotState, contact: ContactGeometry, qdd: np.ndarray, forces: np.ndarray
+    ) -> np.ndarray:
+        """Actuated rows of eq. (5): ``tau = M_a qdd + h_a - J_a^T F`` [N m], (nu,)."""
+        return (
+            state.mass_matrix[BASE_DOF:] @ qdd
+            + state.nonlinear_effects[BASE_DOF:]
+            - contact.corner_jacobian[:, BASE_DOF:].T @ forces
+        )
+
+    @staticmethod
+    def residual(
+        state: RobotState,
+        contact: ContactGeometry,
+        qdd: np.ndarray,
+        forces: np.ndarray,
+        torques_nm: np.ndarray,
+    ) -> np.ndarray:
+        """Full eq. (5) residual ``M qdd + h - S^T tau - J_s^T F``, (nv,)."""
+        r = state.mass_matrix @ qdd + state.nonlinear_effects - contact.corner_jacobian.T @ forces
+        r[BASE_DOF:] -= torques_nm
+        return r
+
+
+class ContactConstraint:
+    """Stance feet do not move: ``J_c qdd + Jdot_c v = -k J_c v`` (eq. 5, second line).
+
+    ``k = ContactConfig.velocity_damping_1_s`` (0: the paper's condition exactly; > 0 also
+    damps any residual foot velocity, a Baumgarte-type term).
+    """
+
+    def __init__(self, config: ContactConfig) -> None:
+        self.config = config
+
+    def equality(
+        self, state: RobotState, contact: ContactGeometry
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, b)``, A (6 n_feet, nv + 3 n_forces)."""
+        nv = state.robot.nv
+        A = np.zeros((contact.foot_jacobian.shape[0], nv + 3 * contact.n_forces))
+        A[:, :nv] = contact.foot_jacobian
+        b = -contact.foot_drift - self.config.velocity_damping_1_s * contact.foot_velocity
+        return A, b
+
+    def residual(self, state: RobotState, contact: ContactGeometry, qdd: np.ndarray) -> np.ndarray:
+        A, b = self.equality(state, contact)
+        return A[:, : state.robot.nv] @ qdd - b
+
+
+class FrictionConstraint:
+    """Friction pyramid (eq. 10 in x and in y) and unilateral, bounded normal force per corner.
+
+    ``|f_x| <= mu f_z``, ``|f_y| <= mu f_z`` (world axes: the ground is the plane z = const),
+    ``0 <= f_z <= f_max``.
+    """
+
+    def __init__(self, friction: float, config: ContactConfig) -> None:
+        self.mu = friction * config.friction_scale
+        self.max_normal_force_n = config.max_normal_force_n
+
+    def inequality(self, nv: int, n_forces: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(C, l, u)``, C (4 n_forces, nv + 3 n_forces): ``-inf <= +-f_t - mu f_z <= 0``."""
+        C = np.zeros((4 * n_forces, nv + 3 * n_forces))
+        for i in range(n_forces):
+            col = nv + 3 * i
+            for j, (axis, sign) in enumerate(((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0))):
+                C[4 * i + j, col + axis] = sign
+                C[4 * i + j, col + 2] = -self.mu
+        return C, np.full(4 * n_forces, -INFINITY), np.zeros(4 * n_forces)
+
+    def bounds(self, n_forces: int) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds on F (3 n_forces,): tangential free, normal in [0, f_max]."""
+        lower = np.full((n_forces, 3), -INFINITY)
+        upper = np.full((n_forces, 3), INFINITY)
+        lower[:, 2] = 0.0
+        upper[:, 2] = self.max_normal_force_n
+        return lower.ravel(), upper.ravel()
+
+    def violation(self, forces: np.ndarray) -> float:
+        """Largest violation of the pyramid and normal bounds [N] (0 when satisfied)."""
+        f = forces.reshape(-1, 3)
+        if f.size == 0:
+            return 0.0
+        tangential = np.abs(f[:, :2]).max(axis=1) - self.mu * f[:, 2]
+        return float(
+            max(tangential.max(), (-f[:, 2]).max(), (f[:, 2] - self.max_normal_force_n).max(), 0.0)
+        )
+
+
+class TorqueLimitConstraint:
+    """Actuator torque bounds at the current joint speeds on ``tau = M_a qdd + h_a - J_a^T F``."""
+
+    def __init__(self, actuators: ActuatorModel) -> None:
+        self.actuators = actuators
+
+    def bounds_nm(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
+        """Torque bounds [N m] at the state's joint speeds, each (nu,)."""
+        return self.actuators.torque_bounds_nm(state.joint_velocities_rad_s)
+
+    def inequality(
+        self, state: RobotState, contact: ContactGeometry
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(C, l, u)``, C (nu, nv + 3 n_forces)."""
+        nv = state.robot.nv
+        C = np.empty((nv - BASE_DOF, nv + 3 * contact.n_forces))
+        C[:, :nv] = state.mass_matrix[BASE_DOF:]
+        C[:, nv:] = -contact.corner_jacobian[:, BASE_DOF:].T
+        lower, upper = self.bounds_nm(state)
+        h_a = state.nonlinear_effects[BASE_DOF:]
+        return C, lower - h_a, upper - h_a
+
+
+class JointLimitConstraint:
+    """Joint position limits as acceleration bounds over a horizon h.
+
+    ``2 (q_min - q - v h) / h^2 <= qdd <= 2 (q_max - q - v h) / h^2``, capped to
+    ``+-max_acceleration`` and made consistent (lower <= upper) so that the QP stays feasible
+    when a joint is already past a limit.
+    """
+
+    def __init__(self, robot: Robot, config: JointLimitConfig) -> None:
+        self.lower_rad = robot.position_lower_rad
+        self.upper_rad = robot.position_upper_rad
+        self.config = config
+
+    def bounds(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds on the joint accelerations [rad/s^2], each (nu,)."""
+        h = self.config.horizon_s
+        a_max = self.config.max_acceleration_rad_s2
+        q = state.joint_positions_rad
+        v = state.joint_velocities_rad_s
+        upper = np.clip(2.0 * (self.upper_rad - q - v * h) / (h * h), -a_max, a_max)
+        lower = np.clip(2.0 * (self.lower_rad - q - v * h) / (h * h), -a_max, a_max)
+        lower = np.minimum(lower, upper)
+        return lower, upper

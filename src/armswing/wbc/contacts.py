@@ -1,0 +1,61 @@
+"""Contact geometry of one tick: forces at the sole corners of the feet in contact.
+
+Each foot in contact carries one force per sole corner (``robot.config.corners_in_foot_m``,
+where MuJoCo's contact spheres are), expressed in world axes: ``F = [f_1; ...; f_nc]``.
+The generalised force of eq. (5) is ``J_s^T F`` with ``J_s`` the stacked corner point
+Jacobians ``J_i = J_lin - [r_i]_x J_ang`` (``r_i`` the corner from the sole origin).
+The contact condition uses each foot's 6D sole Jacobian (a rigid foot: 6 independent rows).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from armswing.robot.robot import Robot
+from armswing.wbc.state import RobotState
+
+ContactSet = tuple[bool, ...]
+"""Which feet touch the ground, in the order of ``robot.foot_frame_ids`` (left, right)."""
+
+
+class ContactGeometry:
+    """Corner Jacobians and foot Jacobians/drifts of the feet in contact at one state.
+
+    Attributes:
+        feet: Indices of the feet in contact.
+        n_forces: Number of corner forces (4 per foot in contact).
+        corner_jacobian: J_s (3 n_forces, nv), world axes.
+        corner_positions_in_world_m: (n_forces, 3).
+        foot_jacobian: Stacked 6D sole Jacobians (6 n_feet, nv), world axes.
+        foot_drift: Stacked sole drifts Jdot v (6 n_feet,).
+        foot_velocity: Stacked sole velocities J v (6 n_feet,).
+    """
+
+    def __init__(self, robot: Robot, state: RobotState, contacts: ContactSet) -> None:
+        corners = robot.config.corners_in_foot_m  # (n_c, 3)
+        n_c = corners.shape[0]
+        self.feet = [k for k, c in enumerate(contacts) if c]
+        self.n_forces = n_c * len(self.feet)
+        nv = robot.nv
+        self.corner_jacobian = np.empty((3 * self.n_forces, nv))
+        self.corner_positions_in_world_m = np.empty((self.n_forces, 3))
+        self.foot_jacobian = np.empty((6 * len(self.feet), nv))
+        self.foot_drift = np.empty(6 * len(self.feet))
+        self.foot_velocity = np.empty(6 * len(self.feet))
+        for i, k in enumerate(self.feet):
+            fid = robot.foot_frame_ids[k]
+            J = state.frame_jacobian_in_world(fid)
+            placement = state.frame_placement_in_world(fid)
+            self.foot_jacobian[6 * i : 6 * i + 6] = J
+            self.foot_drift[6 * i : 6 * i + 6] = state.frame_drift_in_world(fid)
+            self.foot_velocity[6 * i : 6 * i + 6] = state.frame_velocity_in_world(fid)
+            arms = corners @ placement.rotation.T  # (n_c, 3) corner from sole origin, world
+            self.corner_positions_in_world_m[n_c * i : n_c * (i + 1)] = placement.translation + arms
+            J_lin, J_ang = J[:3], J[3:]
+            for c in range(n_c):
+                r = arms[c]
+                rows = self.corner_jacobian[3 * (n_c * i + c) : 3 * (n_c * i + c) + 3]
+                # J_lin - [r]x J_ang, row by row: [r]x = [[0,-rz,ry],[rz,0,-rx],[-ry,rx,0]]
+                rows[0] = J_lin[0] + r[2] * J_ang[1] - r[1] * J_ang[2]
+                rows[1] = J_lin[1] - r[2] * J_ang[0] + r[0] * J_ang[2]
+                rows[2] = J_lin[2] + r[1] * J_ang[0] - r[0] * J_ang[1]

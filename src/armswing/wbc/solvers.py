@@ -1,0 +1,158 @@
+"""Dense QP solvers with warm start behind one small interface: daqp and proxsuite.
+
+Both solve ``min 0.5 x'Hx + g'x`` s.t. ``A x = b``, ``l <= C x <= u``, ``x_lo <= x <= x_hi``.
+``benchmarks/bench_wbc.py`` compares them on the controller's problems (docs/notes/wbc.md).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import daqp
+import numpy as np
+import proxsuite
+
+from armswing.errors import ConfigError
+
+DAQP_EQUALITY = 5
+DAQP_ACTIVE = 1
+DAQP_OPTIMAL = 1
+
+
+@dataclass
+class SolverResult:
+    """What a solve gave: ``x`` (None on failure), success and a one-line status."""
+
+    x: np.ndarray | None
+    success: bool
+    status: str
+    iterations: int = 0
+
+
+class QpSolver(ABC):
+    """A dense QP solver that warm-starts from its previous solve of the same shape."""
+
+    name: str = "solver"
+
+    @abstractmethod
+    def solve(
+        self,
+        H: np.ndarray,
+        g: np.ndarray,
+        A: np.ndarray,
+        b: np.ndarray,
+        C: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        x_lower: np.ndarray,
+        x_upper: np.ndarray,
+    ) -> SolverResult:
+        """Solve the QP (see module doc); never raises on a failed solve."""
+
+    @abstractmethod
+    def reset(self) -> None:
+        """Forget the warm start."""
+
+
+class DaqpSolver(QpSolver):
+    """daqp (dual active set); warm start from the previous active set."""
+
+    name = "daqp"
+
+    def __init__(self, primal_tol: float = 1e-9, iter_limit: int = 1000) -> None:
+        self.primal_tol = primal_tol
+        self.iter_limit = iter_limit
+        self._sense: np.ndarray | None = None
+        self._active: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self._sense = None
+        self._active = None
+
+    def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper):
+        n, m_eq, m_in = H.shape[0], A.shape[0], C.shape[0]
+        rows = np.vstack((A, C)) if m_in else A
+        bu = np.concatenate((x_upper, b, upper))
+        bl = np.concatenate((x_lower, b, lower))
+        m = n + m_eq + m_in
+        if self._sense is None or self._sense.shape[0] != m:
+            self._sense = np.zeros(m, dtype=np.int32)
+            self._sense[n : n + m_eq] = DAQP_EQUALITY
+            self._active = None
+        sense = self._sense.copy()
+        if self._active is not None:
+            sense[self._active] = DAQP_ACTIVE
+        try:
+            x, _, flag, info = daqp.solve(
+                H, g, rows, bu, bl, sense, primal_tol=self.primal_tol, iter_limit=self.iter_limit
+            )
+        except Exception as e:  # the wrapper raises on malformed input
+            self._active = None
+            return SolverResult(None, False, f"daqp raised {type(e).__name__}: {e}")
+        if flag != DAQP_OPTIMAL or not np.all(np.isfinite(x)):
+            self._active = None
+            return SolverResult(
+                None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))
+            )
+        lam = np.asarray(info["lam"])
+        active = np.flatnonzero(lam != 0.0)
+        self._active = active[(active < n) | (active >= n + m_eq)]
+        return SolverResult(np.asarray(x), True, "optimal", int(info.get("iterations", 0)))
+
+
+class ProxsuiteSolver(QpSolver):
+    """proxsuite ProxQP dense with box constraints; warm start from the previous result."""
+
+    name = "proxsuite"
+
+    def __init__(self, eps_abs: float = 1e-9, max_iter: int = 1000) -> None:
+        self.eps_abs = eps_abs
+        self.max_iter = max_iter
+        self._qp: proxsuite.proxqp.dense.QP | None = None
+        self._shape: tuple[int, int, int] | None = None
+
+    def reset(self) -> None:
+        self._qp = None
+        self._shape = None
+
+    def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper):
+        shape = (H.shape[0], A.shape[0], C.shape[0])
+        try:
+            if self._qp is None or self._shape != shape:
+                qp = proxsuite.proxqp.dense.QP(shape[0], shape[1], shape[2], True)
+                qp.settings.eps_abs = self.eps_abs
+                qp.settings.eps_rel = 0.0
+                qp.settings.max_iter = self.max_iter
+                qp.settings.verbose = False
+                qp.init(H, g, A, b, C, lower, upper, x_lower, x_upper)
+                qp.solve()
+                # Warm start only once a previous result exists (proxsuite 0.8 segfaults
+                # when WARM_START_WITH_PREVIOUS_RESULT is set before the first solve).
+                qp.settings.initial_guess = (
+                    proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+                )
+                self._qp, self._shape = qp, shape
+            else:
+                self._qp.update(H, g, A, b, C, lower, upper, x_lower, x_upper)
+                self._qp.solve()
+        except Exception as e:
+            self.reset()
+            return SolverResult(None, False, f"proxsuite raised {type(e).__name__}: {e}")
+        info = self._qp.results.info
+        x = np.array(self._qp.results.x)
+        if info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(
+            np.isfinite(x)
+        ):
+            self.reset()
+            return SolverResult(None, False, f"proxsuite status {info.status}", int(info.iter))
+        return SolverResult(x, True, "optimal", int(info.iter))
+
+
+def make_solver(name: str) -> QpSolver:
+    """A solver by name: ``"daqp"`` or ``"proxsuite"``."""
+    if name == "daqp":
+        return DaqpSolver()
+    if name == "proxsuite":
+        return ProxsuiteSolver()
+    raise ConfigError(f"unknown QP solver '{name}': expected 'daqp' or 'proxsuite'")
