@@ -1,0 +1,115 @@
+"""``armswing compare``: run the AS and NAS jumps and write the comparison report.
+
+For each scenario it calls :func:`armswing.experiment.run.run_jump_to_dir` (which
+reuses ``DIR/<scenario>`` when its ``run.json`` has the same config), then
+:func:`armswing.evaluation.report.write_report` writes ``metrics.json``, ``tables.md``,
+the CSVs, ``figures/`` and ``report.html`` into ``DIR``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from armswing.errors import ConfigError
+from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
+from armswing.evaluation.run_log import SCENARIOS
+from armswing.evaluation.summary import EvaluationConfig
+
+#: Notes read into the report when ``--notes`` is not given, relative to the current
+#: directory (the repository root when run through the README's command).
+DEFAULT_NOTES: tuple[str, ...] = ("docs/paper-notes.md",)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``armswing compare``."""
+    parser.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="output folder: DIR/AS, DIR/NAS runs, metrics.json, tables.md, figures/, report.html",
+    )
+    parser.add_argument(
+        "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
+    )
+    parser.add_argument(
+        "--height", type=float, default=0.15, metavar="M", help="jump height [m] (paper: 0.15)"
+    )
+    parser.add_argument(
+        "--distance", type=float, default=0.1, metavar="M", help="jump distance [m] (paper: 0.1)"
+    )
+    parser.add_argument(
+        "--video",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="render the video and filmstrip of each run (default: yes)",
+    )
+    parser.add_argument(
+        "--notes",
+        type=Path,
+        action="append",
+        default=None,
+        metavar="MD",
+        help="Markdown file of interpretation choices to include in the "
+        "report (repeatable; default: docs/paper-notes.md if present)",
+    )
+    parser.add_argument(
+        "--dwell",
+        type=float,
+        default=EvaluationConfig.dwell_s,
+        metavar="S",
+        help="time each signal must stay in its rest band [s] "
+        f"(default: {EvaluationConfig.dwell_s})",
+    )
+
+
+def _headline(out: Path) -> str:
+    doc = json.loads((out / METRICS_FILE).read_text(encoding="utf-8"))
+    rows = [
+        ("HDMA [m/s]", "hdma_m_per_s"),
+        ("stabilization time [s]", "stabilization_time_s"),
+        ("energy total [J]", "energy_total_j"),
+    ]
+    lines = [f"{'':24s}{'AS':>12s}{'NAS':>12s}{'AS vs NAS':>12s}"]
+    for label, key in rows:
+        values = [doc.get(s, {}).get(key) for s in SCENARIOS]
+        change = doc.get("relative_change_as_vs_nas", {}).get(key)
+        cells = [
+            f"{v:12.4g}" if isinstance(v, float) and math.isfinite(v) else f"{'n/a':>12s}"
+            for v in values
+        ]
+        rel = f"{100 * change:+11.1f}%" if isinstance(change, float) else f"{'n/a':>12s}"
+        lines.append(f"{label:24s}{''.join(cells)}{rel}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run both scenarios (or reuse them) and write the report; 0 on success."""
+    from armswing.experiment.run import run_jump_to_dir  # the simulation layer, loaded late
+
+    if not args.height > 0.0:
+        raise ConfigError(f"--height must be positive, got {args.height}")
+    if not math.isfinite(args.distance):
+        raise ConfigError(f"--distance must be a finite number, got {args.distance}")
+    if not args.dwell >= 0.0:
+        raise ConfigError(f"--dwell must be >= 0, got {args.dwell}")
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    run_dirs: dict[str, Path] = {}
+    for scenario in SCENARIOS:
+        print(f"armswing compare: {scenario} ...", flush=True)
+        run_dirs[scenario] = Path(
+            run_jump_to_dir(
+                scenario, out / scenario, args.robot, args.height, args.distance, args.video
+            )
+        )
+    notes = args.notes if args.notes is not None else [Path(p) for p in DEFAULT_NOTES]
+    write_report(
+        run_dirs, out, [p for p in notes if p.is_file()], EvaluationConfig(dwell_s=args.dwell)
+    )
+    print(_headline(out))
+    print(f"report: {out / REPORT_FILE}")
+    return 0

@@ -1,0 +1,379 @@
+"""The metrics of one logged run, and of the AS-versus-NAS comparison.
+
+Thin adapters: :func:`evaluate_run` cuts a :class:`~armswing.evaluation.run_log.Run`
+into phases and applies the pure functions of :mod:`armswing.evaluation.metrics`.
+Every key of :attr:`ScenarioMetrics.values` carries its unit (``_m``, ``_s``,
+``_m_per_s``, ``_j``, ``_n``, ``_nm``, ...). A value that cannot be computed is
+``nan`` and :attr:`ScenarioMetrics.reasons` says why.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from armswing import __version__
+from armswing.evaluation import metrics as m
+from armswing.evaluation.run_log import FEET, PHASES, Run
+
+MetricValue = float | int | bool | dict[str, float]
+
+
+@dataclass(frozen=True)
+class EvaluationConfig:
+    """Parameters of the evaluation, with the defaults used for the report.
+
+    Attributes:
+        rest_vx_m_per_s: Half-width of the rest band of the CoM vx [m/s].
+        rest_vz_m_per_s: Half-width of the rest band of the CoM vz [m/s].
+        rest_pitch_n_m_s: Half-width of the rest band of the pitch centroidal
+            angular momentum [N m s].
+        dwell_s: How long each signal must stay in its band to count as at rest [s].
+        contact_force_min_n: Normal force above which a foot counts as loaded for the
+            friction ratio [N].
+    """
+
+    rest_vx_m_per_s: float = 0.01
+    rest_vz_m_per_s: float = 0.01
+    rest_pitch_n_m_s: float = 0.05
+    dwell_s: float = 0.3
+    contact_force_min_n: float = 5.0
+
+    def thresholds(self) -> dict[str, float]:
+        """Rest thresholds by signal name (``vx``, ``vz``, ``pitch``)."""
+        return {
+            "vx": self.rest_vx_m_per_s,
+            "vz": self.rest_vz_m_per_s,
+            "pitch": self.rest_pitch_n_m_s,
+        }
+
+
+@dataclass(frozen=True)
+class ScenarioMetrics:
+    """Every metric of one run.
+
+    Attributes:
+        scenario: ``"AS"`` or ``"NAS"``.
+        values: Metric name (unit in the name) -> value; ``nan`` where not computable.
+        reasons: Metric name -> why it is ``nan`` or what caveat applies.
+    """
+
+    scenario: str
+    values: dict[str, MetricValue]
+    reasons: dict[str, str] = field(default_factory=dict)
+
+    def get(self, key: str) -> float:
+        """A scalar metric as a float (``nan`` if missing)."""
+        value = self.values.get(key, math.nan)
+        if isinstance(value, dict):
+            raise KeyError(f"metric '{key}' is per joint, not a scalar")
+        return float(value)
+
+
+@dataclass(frozen=True)
+class LandingWindow:
+    """The landing phase as evaluated: from touch-down to rest (or the end of the log)."""
+
+    touchdown_s: float
+    end_s: float
+    reached_rest: bool
+
+
+def signals_for_rest(run: Run) -> dict[str, np.ndarray]:
+    """The three signals whose rest defines the stabilization time (sec. V-B)."""
+    return {
+        "vx": run.column("com_vx_m_per_s"),
+        "vz": run.column("com_vz_m_per_s"),
+        "pitch": run.column("hg_pitch_n_m_s"),
+    }
+
+
+def stabilization(run: Run, config: EvaluationConfig) -> m.StabilizationTime:
+    """The stabilization time of a run (Table III), from its touch-down on."""
+    phases = m.phase_times_s(run.time_s, run.phase)
+    return m.stabilization_time_s(
+        run.time_s, signals_for_rest(run), config.thresholds(), phases.touchdown_s, config.dwell_s
+    )
+
+
+def landing_window(run: Run, config: EvaluationConfig) -> LandingWindow:
+    """Touch-down to rest; to the end of the log if the run never comes to rest."""
+    phases = m.phase_times_s(run.time_s, run.phase)
+    stab = stabilization(run, config)
+    end = float(run.time_s[-1])
+    if math.isfinite(stab.rest_time_s):
+        return LandingWindow(phases.touchdown_s, stab.rest_time_s, True)
+    return LandingWindow(phases.touchdown_s, end, False)
+
+
+def _mask(time_s: np.ndarray, start_s: float, end_s: float) -> np.ndarray:
+    if not (math.isfinite(start_s) and math.isfinite(end_s)):
+        return np.zeros(len(time_s), dtype=bool)
+    return (time_s >= start_s) & (time_s <= end_s)
+
+
+def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMetrics:
+    """All metrics of one run (paper sec. V: agility, stability, energy, and more).
+
+    Args:
+        run: A logged run.
+        config: Thresholds and dwell time; defaults of :class:`EvaluationConfig`.
+    """
+    cfg = config or EvaluationConfig()
+    t = run.time_s
+    phase = run.phase
+    values: dict[str, MetricValue] = {}
+    reasons: dict[str, str] = {}
+    ph = m.phase_times_s(t, phase)
+    end_s = float(t[-1])
+    values["duration_s"] = end_s - float(t[0])
+    values["sample_rate_hz"] = 1.0 / float(np.median(np.diff(t)))
+    values["jumping_onset_s"] = ph.jumping_s
+    values["takeoff_time_s"] = ph.takeoff_s
+    values["touchdown_time_s"] = ph.touchdown_s
+    if not math.isfinite(ph.jumping_s):
+        reasons["jumping_onset_s"] = "the log has no 'jumping' phase"
+    if not math.isfinite(ph.takeoff_s):
+        reasons["takeoff_time_s"] = "no flight phase: the robot never left the ground"
+    if not math.isfinite(ph.touchdown_s):
+        reasons["touchdown_time_s"] = "no landing phase in the log"
+    has_flight = math.isfinite(ph.takeoff_s)
+    has_landing = math.isfinite(ph.touchdown_s) and (
+        not has_flight or ph.touchdown_s > ph.takeoff_s
+    )
+
+    # --- agility (sec. V-A, eq. 37)
+    com_x = run.column("com_x_m")
+    com_z = run.column("com_z_m")
+    t_stance = ph.stance_duration_s
+    t_flight = ph.flight_duration_s if has_flight and has_landing else math.nan
+    values["stance_duration_s"] = t_stance
+    values["flight_duration_s"] = t_flight
+    if not math.isfinite(t_stance):
+        reasons["stance_duration_s"] = "needs both a push-off ('jumping') and a take-off"
+    if not math.isfinite(t_flight):
+        reasons["flight_duration_s"] = (
+            "no flight phase" if not has_flight else "no touch-down after take-off"
+        )
+    after_onset = t >= ph.jumping_s if math.isfinite(ph.jumping_s) else np.ones(len(t), bool)
+    h = m.apex_height_m(com_z[after_onset], run.com_height_standing_m)
+    values["reached_height_m"] = h
+    t_apogee = math.nan
+    if has_flight:
+        flight_end = ph.touchdown_s if has_landing else end_s
+        in_flight = _mask(t, ph.takeoff_s, flight_end)
+        apex_idx = int(np.flatnonzero(in_flight)[np.argmax(com_z[in_flight])])
+        t_apogee = float(t[apex_idx]) - ph.takeoff_s
+    else:
+        reasons["apogee_duration_s"] = "no flight phase"
+    values["apogee_duration_s"] = t_apogee
+
+    stab = stabilization(run, cfg)
+    window = landing_window(run, cfg)
+    i_rest = int(np.searchsorted(t, window.end_s, side="left")) if has_landing else len(t) - 1
+    i_rest = min(i_rest, len(t) - 1)
+    d = float(com_x[i_rest] - com_x[0])
+    values["distance_m"] = d
+    values["distance_end_of_log_m"] = float(com_x[-1] - com_x[0])
+    if not window.reached_rest:
+        reasons["distance_m"] = "the robot never comes to rest: measured to the end of the log"
+
+    hdma = m.hdma_m_per_s(h, d, t_stance, t_flight)
+    agility = m.vertical_jumping_agility_m_per_s(h, t_stance, t_apogee)
+    values["hdma_m_per_s"] = hdma
+    values["vertical_agility_m_per_s"] = agility
+    if not math.isfinite(hdma):
+        reasons["hdma_m_per_s"] = reasons.get("flight_duration_s") or reasons.get(
+            "stance_duration_s", "t_stance or t_flight is not positive"
+        )
+    if not math.isfinite(agility):
+        reasons["vertical_agility_m_per_s"] = reasons.get("apogee_duration_s") or reasons.get(
+            "stance_duration_s", "t_stance is not positive"
+        )
+
+    # take-off velocity versus plan (eqs. 6-7)
+    vx = run.column("com_vx_m_per_s")
+    vz = run.column("com_vz_m_per_s")
+    plan = dict(run.metadata.get("plan") or {})
+    for axis, v, ref in (("vx", vx, "ref_com_vx_m_per_s"), ("vz", vz, "ref_com_vz_m_per_s")):
+        key = f"takeoff_{axis}_m_per_s"
+        plan_key = f"plan_takeoff_{axis}_m_per_s"
+        if has_flight:
+            i_to = int(np.searchsorted(t, ph.takeoff_s))
+            achieved = float(v[i_to])
+            planned = plan.get(f"takeoff_{axis}_m_per_s")
+            if isinstance(planned, int | float):
+                planned_value = float(planned)
+            else:  # the reference at the last push-off sample
+                planned_value = float(run.column(ref)[max(i_to - 1, 0)])
+            values[key] = achieved
+            values[plan_key] = planned_value
+            values[f"takeoff_{axis}_error_m_per_s"] = achieved - planned_value
+        else:
+            for k in (key, plan_key, f"takeoff_{axis}_error_m_per_s"):
+                values[k] = math.nan
+                reasons[k] = "no take-off"
+
+    # --- stability (sec. V-B, Tables II and III)
+    values["stabilization_time_s"] = stab.duration_s
+    for name, duration in stab.per_signal_s.items():
+        values[f"stabilization_time_{name}_s"] = duration
+        if not math.isfinite(duration):
+            reasons[f"stabilization_time_{name}_s"] = (
+                "no touch-down"
+                if not has_landing
+                else f"{name} never stays within its rest band for {cfg.dwell_s} s before the log ends"
+            )
+    values["rest_time_s"] = stab.rest_time_s
+    if not math.isfinite(stab.duration_s):
+        reasons["stabilization_time_s"] = (
+            "no touch-down"
+            if not has_landing
+            else (
+                "never at rest: "
+                + ", ".join(k for k, v in sorted(stab.per_signal_s.items()) if not math.isfinite(v))
+                + " never settle within the log"
+            )
+        )
+        reasons["rest_time_s"] = reasons["stabilization_time_s"]
+    landing = _mask(t, window.touchdown_s, window.end_s) if has_landing else np.zeros(len(t), bool)
+    units = {"vx": ("m_per_s", "m"), "vz": ("m_per_s", "m"), "pitch": ("n_m_s", "n_m_s2")}
+    for name, signal in signals_for_rest(run).items():
+        sum_unit, int_unit = units[name]
+        k_sum, k_int = f"tlse_{name}_sum_{sum_unit}", f"tlse_{name}_integral_{int_unit}"
+        if has_landing:
+            values[k_sum] = m.tlse_sum(signal[landing])
+            values[k_int] = m.tlse_integral(t[landing], signal[landing])
+            if not window.reached_rest:
+                reasons[k_sum] = reasons[k_int] = "never at rest: summed to the end of the log"
+        else:
+            values[k_sum] = values[k_int] = math.nan
+            reasons[k_sum] = reasons[k_int] = "no landing phase"
+    values["landing_window_s"] = window.end_s - window.touchdown_s if has_landing else math.nan
+
+    # --- energy (sec. V-C, Fig. 12)
+    joints = run.joint_names
+    tau = run.joint_matrix("tau_", "_nm", joints)
+    qd = run.joint_matrix("qd_", "_rad_s", joints)
+    work = m.absolute_joint_work_j(t, tau, qd)
+    per_joint = {j: float(w) for j, w in zip(joints, work, strict=True)}
+    arms = set(run.arm_joints)
+    values["energy_per_joint_j"] = per_joint
+    values["energy_total_j"] = float(np.sum(work))
+    values["energy_arms_j"] = float(sum(w for j, w in per_joint.items() if j in arms))
+    values["energy_legs_trunk_j"] = float(sum(w for j, w in per_joint.items() if j not in arms))
+    by_phase: dict[str, float] = {}
+    for name in PHASES:
+        by_phase[name] = float(np.sum(m.absolute_joint_work_j(t, tau, qd, phase == name)))
+    values["energy_by_phase_j"] = by_phase
+    legs = [i for i, j in enumerate(joints) if j not in arms]
+    jumping = phase == "jumping"
+    values["energy_legs_trunk_jumping_j"] = float(
+        np.sum(m.absolute_joint_work_j(t, tau[:, legs], qd[:, legs], jumping))
+    )
+    lower_power = m.limb_power_w(tau[:, legs], qd[:, legs])
+    values["peak_lower_limb_power_w"] = (
+        m.peak_abs(lower_power[jumping]) if jumping.any() else (math.nan)
+    )
+    if not jumping.any():
+        reasons["peak_lower_limb_power_w"] = "the log has no 'jumping' phase"
+
+    # --- torques, forces, contact
+    values["peak_torque_per_joint_nm"] = {j: m.peak_abs(tau[:, i]) for i, j in enumerate(joints)}
+    values["peak_torque_nm"] = m.peak_abs(tau)
+    tau_cmd = run.joint_matrix("tau_cmd_", "_nm", joints)
+    values["peak_torque_cmd_minus_applied_nm"] = m.peak_abs(tau_cmd - tau)
+    weight_n = run.mass_kg * m.GRAVITY_M_PER_S2
+    fz_total = np.zeros(len(t))
+    peak_ratio = 0.0
+    slip_stance, slip_landing = 0.0, 0.0
+    before_takeoff = t < ph.takeoff_s if has_flight else np.ones(len(t), bool)
+    after_touchdown = t >= ph.touchdown_s if has_landing else np.zeros(len(t), bool)
+    for foot in FEET:
+        grf = np.stack([run.column(f"grf_{foot}_{a}_n") for a in "xyz"], axis=1)
+        fz_total += grf[:, 2]
+        values[f"peak_grf_{foot}_z_n"] = float(np.max(grf[:, 2]))
+        ratio = m.friction_ratio(grf, cfg.contact_force_min_n)
+        if np.any(np.isfinite(ratio)):
+            peak_ratio = max(peak_ratio, float(np.nanmax(ratio)))
+        xy = np.stack([run.column(f"foot_{foot}_x_m"), run.column(f"foot_{foot}_y_m")], axis=1)
+        contact = run.column(f"contact_{foot}")
+        slip_stance = max(slip_stance, m.foot_slip_m(xy, contact & before_takeoff))
+        slip_landing = max(slip_landing, m.foot_slip_m(xy, contact & after_touchdown))
+    values["peak_grf_total_z_n"] = float(np.max(fz_total))
+    values["peak_grf_total_z_per_weight"] = float(np.max(fz_total)) / weight_n
+    values["peak_friction_ratio"] = peak_ratio
+    values["foot_slip_stance_m"] = slip_stance
+    values["foot_slip_landing_m"] = slip_landing
+
+    # --- controller health
+    values["qp_failure_ticks"] = int(np.sum(run.column("qp_status") != "ok"))
+    values["fallback_ticks"] = int(np.sum(run.column("fallback")))
+    values["fell"] = bool(run.result.get("fell", False))
+    return ScenarioMetrics(scenario=run.scenario, values=values, reasons=reasons)
+
+
+# --------------------------------------------------------------------------- metrics.json
+
+
+def _relative(a: MetricValue, b: MetricValue) -> MetricValue | None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return {k: float(m.relative_change(a[k], b[k])) for k in sorted(set(a) & set(b))}
+    if isinstance(a, bool) or isinstance(b, bool) or isinstance(a, dict) or isinstance(b, dict):
+        return None
+    return m.relative_change(float(a), float(b))
+
+
+def relative_changes(
+    as_metrics: ScenarioMetrics, nas_metrics: ScenarioMetrics
+) -> dict[str, MetricValue]:
+    """(AS - NAS) / |NAS| for every numeric metric both runs have (``nan`` if NAS is 0)."""
+    out: dict[str, MetricValue] = {}
+    for key in sorted(set(as_metrics.values) & set(nas_metrics.values)):
+        change = _relative(as_metrics.values[key], nas_metrics.values[key])
+        if change is not None:
+            out[key] = change
+    return out
+
+
+def _clean(value: Any) -> Any:
+    """JSON-ready: floats rounded to 10 significant digits, nan/inf as null, keys sorted."""
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float | np.floating):
+        x = float(value)
+        return float(f"{x:.10g}") if math.isfinite(x) else None
+    if isinstance(value, Mapping):
+        return {str(k): _clean(value[k]) for k in sorted(value)}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    raise TypeError(f"cannot write {type(value).__name__} to metrics.json")
+
+
+def metrics_document(
+    results: Mapping[str, ScenarioMetrics], config: EvaluationConfig
+) -> dict[str, Any]:
+    """The content of ``metrics.json``: per scenario, the AS-vs-NAS change, the reasons."""
+    doc: dict[str, Any] = {
+        "armswing_version": __version__,
+        "evaluation_config": asdict(config),
+        "nan_is_written_as": "null",
+    }
+    for scenario, result in results.items():
+        doc[scenario] = result.values
+    doc["reasons"] = {s: r.reasons for s, r in results.items()}
+    if "AS" in results and "NAS" in results:
+        doc["relative_change_as_vs_nas"] = relative_changes(results["AS"], results["NAS"])
+    return doc
+
+
+def metrics_json_text(results: Mapping[str, ScenarioMetrics], config: EvaluationConfig) -> str:
+    """``metrics.json`` as text: sorted keys, fixed float formatting, so it is reproducible."""
+    return json.dumps(_clean(metrics_document(results, config)), indent=2, sort_keys=True) + "\n"
