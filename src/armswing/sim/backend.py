@@ -37,8 +37,8 @@ class Observation:
     @property
     def foot_contacts(self) -> tuple[bool, bool]:
         """Whether each foot (left, right) has at least one corner in contact."""
-        per_foot = np.asarray(self.corner_contacts).any(axis=1).tolist()
-        return bool(per_foot[0]), bool(per_foot[1])
+        contacts = np.asarray(self.corner_contacts, dtype=bool)
+        return bool(contacts[0].any()), bool(contacts[1].any())
 
 
 @dataclass(frozen=True)

@@ -97,6 +97,7 @@ class FrictionConstraint:
     def __init__(self, friction: float, config: ContactConfig) -> None:
         self.mu = friction * config.friction_scale
         self.max_normal_force_n = config.max_normal_force_n
+        self._bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def inequality(self, nv: int, n_forces: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(C, l, u)``, C (4 n_forces, nv + 3 n_forces): ``-inf <= +-f_t - mu f_z <= 0``."""
@@ -110,11 +111,15 @@ class FrictionConstraint:
 
     def bounds(self, n_forces: int) -> tuple[np.ndarray, np.ndarray]:
         """Bounds on F (3 n_forces,): tangential free, normal in [0, f_max]."""
+        cached = self._bounds.get(n_forces)
+        if cached is not None:
+            return cached
         lower = np.full((n_forces, 3), -INFINITY)
         upper = np.full((n_forces, 3), INFINITY)
         lower[:, 2] = 0.0
         upper[:, 2] = self.max_normal_force_n
-        return lower.ravel(), upper.ravel()
+        self._bounds[n_forces] = (lower.ravel(), upper.ravel())
+        return self._bounds[n_forces]
 
     def violation(self, forces: np.ndarray) -> float:
         """Largest violation of the pyramid and normal bounds [N] (0 when satisfied)."""

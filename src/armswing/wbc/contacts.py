@@ -51,11 +51,16 @@ class ContactGeometry:
             self.foot_velocity[6 * i : 6 * i + 6] = state.frame_velocity_in_world(fid)
             arms = corners @ placement.rotation.T  # (n_c, 3) corner from sole origin, world
             self.corner_positions_in_world_m[n_c * i : n_c * (i + 1)] = placement.translation + arms
-            J_lin, J_ang = J[:3], J[3:]
-            for c in range(n_c):
-                r = arms[c]
-                rows = self.corner_jacobian[3 * (n_c * i + c) : 3 * (n_c * i + c) + 3]
-                # J_lin - [r]x J_ang, row by row: [r]x = [[0,-rz,ry],[rz,0,-rx],[-ry,rx,0]]
-                rows[0] = J_lin[0] + r[2] * J_ang[1] - r[1] * J_ang[2]
-                rows[1] = J_lin[1] - r[2] * J_ang[0] + r[0] * J_ang[2]
-                rows[2] = J_lin[2] + r[1] * J_ang[0] - r[0] * J_ang[1]
+            # J_i = J_lin - [r_i]x J_ang for all corners at once: (n_c, 3, nv)
+            block = self.corner_jacobian[3 * n_c * i : 3 * n_c * (i + 1)].reshape(n_c, 3, nv)
+            np.matmul(_skew(-arms), J[3:], out=block)
+            block += J[:3]
+
+
+def _skew(vectors: np.ndarray) -> np.ndarray:
+    """Skew matrices [r]x of (n, 3) vectors, (n, 3, 3)."""
+    out = np.zeros((vectors.shape[0], 3, 3))
+    out[:, 0, 1], out[:, 0, 2] = -vectors[:, 2], vectors[:, 1]
+    out[:, 1, 0], out[:, 1, 2] = vectors[:, 2], -vectors[:, 0]
+    out[:, 2, 0], out[:, 2, 1] = -vectors[:, 1], vectors[:, 0]
+    return out
