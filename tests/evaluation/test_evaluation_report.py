@@ -1,0 +1,289 @@
+"""The report files from synthetic AS/NAS runs, `armswing compare`, and headless Chromium."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from armswing import cli
+from armswing.evaluation import evaluate_run, load_run, write_report
+from armswing.evaluation import report as report_module
+from armswing.evaluation.browser import BrowserError, check_page
+from armswing.evaluation.figures import FIGURES
+from armswing.evaluation.report import markdown_to_html, paper_claims
+from armswing.evaluation.run_log import RunLogError
+from armswing.evaluation.summary import relative_changes
+from armswing.evaluation.synthetic import paper_like_synthetic_jumps, write_synthetic_run
+
+NOTES = """# Paper notes
+
+- **Table I** contradicts the text: AS 0.29 < NAS 0.32 m/s while the text says `+10 %`.
+- Second choice, with <script>alert(1)</script> escaped.
+"""
+
+FILES = (
+    "metrics.json",
+    "tables.md",
+    "table1_hdma.csv",
+    "table1a_agility_inputs.csv",
+    "table2_tlse.csv",
+    "table3_stabilization_time.csv",
+    "report.html",
+)
+
+
+def _tiny_png(path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.image import imsave
+
+    imsave(path, np.linspace(0, 1, 12).reshape(3, 4))
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    root = tmp_path_factory.mktemp("runs")
+    dirs = {}
+    for scenario, jump in paper_like_synthetic_jumps().items():
+        dirs[scenario] = root / scenario
+        write_synthetic_run(dirs[scenario], jump)
+    _tiny_png(dirs["AS"] / "filmstrip.png")
+    return dirs
+
+
+@pytest.fixture(scope="module")
+def report_dir(runs: dict[str, Path], tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("report")
+    notes = out.parent / "paper-notes.md"
+    notes.write_text(NOTES, encoding="utf-8")
+    write_report(runs, out, notes)
+    return out
+
+
+def test_every_report_file_is_written(report_dir: Path) -> None:
+    for name in FILES:
+        assert (report_dir / name).is_file(), name
+    for _, stem, _, _ in FIGURES:
+        for ext in ("png", "svg"):
+            path = report_dir / "figures" / f"{stem}.{ext}"
+            assert path.stat().st_size > 1000, path
+    assert [n for n, *_ in FIGURES] == list(range(4, 13))
+    assert not list(report_dir.glob(".armswing-report-*"))  # no temporary left
+
+
+def test_png_figures_are_3_5_in_wide_at_300_dpi(report_dir: Path) -> None:
+    from matplotlib.image import imread
+
+    image = imread(report_dir / "figures" / "fig04_vx_jumping.png")
+    assert image.shape[1] == round(3.5 * 300)
+
+
+def test_metrics_json_holds_both_scenarios_and_the_relative_change(
+    report_dir: Path, runs: dict[str, Path]
+) -> None:
+    doc = json.loads((report_dir / "metrics.json").read_text())
+    results = {s: evaluate_run(load_run(runs[s])) for s in ("AS", "NAS")}
+    for s in ("AS", "NAS"):
+        for key in (
+            "hdma_m_per_s",
+            "stabilization_time_s",
+            "energy_total_j",
+            "energy_arms_j",
+            "energy_legs_trunk_j",
+            "tlse_vx_sum_m_per_s",
+            "tlse_pitch_integral_n_m_s2",
+        ):
+            assert doc[s][key] == pytest.approx(results[s].get(key), rel=1e-9), key
+    a, b = doc["AS"]["energy_total_j"], doc["NAS"]["energy_total_j"]
+    assert doc["relative_change_as_vs_nas"]["energy_total_j"] == pytest.approx((a - b) / b)
+    assert doc["NAS"]["energy_arms_j"] == 0.0
+    # per-joint metrics are nested, NAS has no arm work, so that relative change is null
+    rel = relative_changes(results["AS"], results["NAS"])
+    arm = "left_shoulder_pitch"
+    assert math.isnan(rel["energy_per_joint_j"][arm])  # type: ignore[index]
+    assert doc["relative_change_as_vs_nas"]["energy_per_joint_j"][arm] is None
+    assert doc["evaluation_config"]["dwell_s"] == 0.3
+
+
+def test_metrics_json_and_tables_are_identical_across_two_runs(
+    runs: dict[str, Path], report_dir: Path, tmp_path: Path
+) -> None:
+    write_report(runs, tmp_path, None)
+    for name in FILES[:-1]:
+        assert (tmp_path / name).read_bytes() == (report_dir / name).read_bytes(), name
+    text = (tmp_path / "metrics.json").read_text()
+    assert text == json.dumps(json.loads(text), indent=2, sort_keys=True) + "\n"
+
+
+def test_tables_show_ours_beside_the_paper(report_dir: Path) -> None:
+    md = (report_dir / "tables.md").read_text()
+    assert "| AS | " in md and "| 0.29 |" in md and "| 0.32 |" in md
+    assert "| 1.582 |" in md and "| 4.526 |" in md
+    assert "| 449.3 | 505.3 |" in md and "| 300 | 797 |" in md
+    csv = (report_dir / "table1_hdma.csv").read_text().splitlines()
+    assert csv[0] == 'Scenario,"HDMA, ours [m/s]","HDMA, paper [m/s]"'
+    assert csv[1].startswith("AS,") and csv[1].endswith(",0.29")
+
+
+def test_report_lists_claims_inconsistencies_and_notes(report_dir: Path) -> None:
+    page = (report_dir / "report.html").read_text()
+    assert "synthetic test logs, not simulations" in page
+    for claim in (
+        "Agility: HDMA of AS about 10 % higher",
+        "factor of two",
+        "reduced by more than 20 %",
+        "legs and trunk save more than the arms spend",
+    ):
+        assert claim in page
+    assert "Table I contradicts the text on agility" in page
+    assert "<strong>Table I</strong> contradicts the text" in page  # the notes file
+    assert "&lt;script&gt;" in page and "<script>" not in page
+    assert page.count("data:image/png;base64,") == len(FIGURES) + 1  # + the AS filmstrip
+    assert 'href="figures/fig12_energy.svg"' in page
+
+
+def test_claims_state_disagreements_plainly(runs: dict[str, Path]) -> None:
+    results = {s: evaluate_run(load_run(runs[s])) for s in ("AS", "NAS")}
+    claims = {c.claim: c for c in paper_claims(results["AS"], results["NAS"])}
+    hdma = claims["Agility: HDMA of AS about 10 % higher than NAS (abstract, sec. V-A)"]
+    change = results["AS"].get("hdma_m_per_s") / results["NAS"].get("hdma_m_per_s") - 1.0
+    assert hdma.direction_agrees is (change > 0)
+    assert hdma.magnitude_reached is (change >= 0.10)
+    # swap the scenarios: every direction flips, and the report says it contradicts
+    flipped = paper_claims(results["NAS"], results["AS"])
+    assert all(c.direction_agrees is False for c in flipped)
+    text = report_module.disagreements(flipped)
+    assert text[0].startswith("Our result contradicts 'Agility: HDMA of AS")
+
+
+def test_a_failure_while_writing_leaves_the_previous_report(
+    runs: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    write_report(runs, tmp_path, None)
+    before = (tmp_path / "report.html").read_bytes()
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(report_module, "write_figures", broken)
+    with pytest.raises(RuntimeError, match="disk full"):
+        write_report(runs, tmp_path, None)
+    assert (tmp_path / "report.html").read_bytes() == before
+    assert not list(tmp_path.glob(".armswing-report-*"))
+
+
+def test_write_report_needs_both_scenarios_of_the_right_kind(
+    runs: dict[str, Path], tmp_path: Path
+) -> None:
+    with pytest.raises(RunLogError, match=r"no run directory for \['NAS'\]; give both AS and NAS"):
+        write_report({"AS": runs["AS"]}, tmp_path, None)
+    with pytest.raises(RunLogError, match=r"run.json says scenario 'NAS', given as 'AS'"):
+        write_report({"AS": runs["NAS"], "NAS": runs["NAS"]}, tmp_path, None)
+    assert not (tmp_path / "report.html").exists()
+
+
+def test_markdown_subset() -> None:
+    out = markdown_to_html("## Title\n\ntext with `code` and **bold**\n\n- a\n- b\n")
+    assert out == (
+        "<h4>Title</h4>\n<p>text with <code>code</code> and <strong>bold</strong></p>"
+        "\n<ul><li>a</li><li>b</li></ul>"
+    )
+
+
+def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    calls = []
+    jumps = paper_like_synthetic_jumps()
+
+    def run_jump_to_dir(
+        scenario: str,
+        out_dir: Path,
+        robot_config: str | None,
+        height_m: float,
+        distance_m: float,
+        video: bool,
+    ) -> Path:
+        calls.append((scenario, out_dir, robot_config, height_m, distance_m, video))
+        write_synthetic_run(out_dir, jumps[scenario])
+        return out_dir
+
+    fake = types.ModuleType("armswing.experiment.run")
+    fake.run_jump_to_dir = run_jump_to_dir  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "armswing.experiment.run", fake)
+    out = tmp_path / "cmp"
+    code = cli.main(
+        [
+            "compare",
+            "--out",
+            str(out),
+            "--height",
+            "0.2",
+            "--no-video",
+            "--notes",
+            str(tmp_path / "absent.md"),
+        ]
+    )
+    assert code == 0
+    assert calls == [
+        ("AS", out / "AS", None, 0.2, 0.1, False),
+        ("NAS", out / "NAS", None, 0.2, 0.1, False),
+    ]
+    for name in FILES:
+        assert (out / name).is_file()
+    printed = capsys.readouterr().out
+    assert "HDMA [m/s]" in printed and f"report: {out / 'report.html'}" in printed
+
+
+def test_armswing_compare_rejects_a_bad_height(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fake = types.ModuleType("armswing.experiment.run")
+    fake.run_jump_to_dir = lambda *a: None  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "armswing.experiment.run", fake)
+    assert cli.main(["compare", "--out", str(tmp_path), "--height", "-1"]) == 2
+    assert "armswing: error: --height must be positive, got -1.0" in capsys.readouterr().err
+
+
+def test_report_opens_in_headless_chromium_with_every_image_loaded(report_dir: Path) -> None:
+    """Fails (does not skip) when Chromium is missing: apt-get install -y chromium."""
+    shot = report_dir / "report_screenshot.png"
+    result = check_page(report_dir / "report.html", shot)
+    assert len(result.images) == len(FIGURES) + 1
+    assert result.broken_images == ()
+    assert result.console_errors == ()
+    assert result.title == "armswing: AS vs NAS against the paper"
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 10000
+
+
+def test_the_chromium_check_sees_a_broken_image_and_a_console_error(tmp_path: Path) -> None:
+    page = tmp_path / "bad.html"
+    page.write_text(
+        "<!DOCTYPE html><html><head><title>bad</title></head><body>"
+        '<img src="missing.png"><img src="data:image/png;base64,AAAA">'
+        "<script>console.error('boom'); undefinedFunction();</script></body></html>"
+    )
+    result = check_page(page, tmp_path / "bad.png")
+    assert len(result.broken_images) == 2
+    joined = "\n".join(result.console_errors)
+    assert "console.error: boom" in joined
+    assert "undefinedFunction" in joined
+
+
+def test_a_missing_chromium_is_an_error_naming_the_apt_command(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("ARMSWING_CHROMIUM", str(tmp_path / "no-such-browser"))
+    with pytest.raises(BrowserError, match="is not an executable"):
+        check_page(tmp_path / "x.html", tmp_path / "x.png")
+    monkeypatch.delenv("ARMSWING_CHROMIUM")
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(BrowserError, match=r"apt-get update && apt-get install -y chromium"):
+        check_page(tmp_path / "x.html", tmp_path / "x.png")

@@ -1,0 +1,195 @@
+"""Run directories (load, validate) and the metrics of synthetic runs with known answers."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from armswing.errors import ArmswingError
+from armswing.evaluation import (
+    EvaluationConfig,
+    RunLogError,
+    SyntheticJump,
+    evaluate_run,
+    load_run,
+    make_synthetic_run,
+    write_run,
+    write_synthetic_run,
+)
+from armswing.evaluation.metrics import GRAVITY_M_PER_S2
+from armswing.evaluation.run_log import Run, required_columns
+
+
+def test_a_synthetic_run_round_trips_through_its_directory(tmp_path: Path) -> None:
+    run = make_synthetic_run(SyntheticJump(scenario="NAS"))
+    loaded = write_synthetic_run(tmp_path / "NAS", SyntheticJump(scenario="NAS"))
+    assert loaded.scenario == "NAS"
+    assert set(loaded.columns) == set(required_columns(run.joint_names))
+    for name, values in run.columns.items():
+        np.testing.assert_array_equal(loaded.columns[name], values)
+    assert loaded.metadata == json.loads(json.dumps(run.metadata))
+
+
+def test_load_run_names_a_missing_directory(tmp_path: Path) -> None:
+    with pytest.raises(RunLogError, match=r"no such run directory; run 'armswing jump'"):
+        load_run(tmp_path / "nope")
+
+
+def test_load_run_names_a_missing_file(tmp_path: Path) -> None:
+    write_run(make_synthetic_run(), tmp_path)
+    (tmp_path / "run.json").unlink()
+    with pytest.raises(RunLogError, match=r"missing run.json; a run directory holds log.parquet"):
+        load_run(tmp_path)
+
+
+def test_load_run_names_malformed_json_and_keys(tmp_path: Path) -> None:
+    write_run(make_synthetic_run(), tmp_path)
+    (tmp_path / "run.json").write_text("{not json")
+    with pytest.raises(RunLogError, match=r"run.json: not valid JSON"):
+        load_run(tmp_path)
+    meta = dict(make_synthetic_run().metadata)
+    del meta["mass_kg"]
+    (tmp_path / "run.json").write_text(json.dumps(meta))
+    with pytest.raises(RunLogError, match=r"run.json has no key 'mass_kg'"):
+        load_run(tmp_path)
+    meta["mass_kg"] = 30.0
+    meta["scenario"] = "XS"
+    (tmp_path / "run.json").write_text(json.dumps(meta))
+    with pytest.raises(RunLogError, match=r"scenario is 'XS'; expected one of \('AS', 'NAS'\)"):
+        load_run(tmp_path)
+
+
+def test_load_run_names_a_missing_column(tmp_path: Path) -> None:
+    run = make_synthetic_run()
+    columns = dict(run.columns)
+    del columns["hg_pitch_n_m_s"]
+    write_run(Run(columns=columns, metadata=run.metadata), tmp_path)
+    with pytest.raises(RunLogError, match=r"log.parquet lacks 1 column\(s\): hg_pitch_n_m_s"):
+        load_run(tmp_path)
+
+
+def test_load_run_rejects_an_unknown_phase_and_a_non_parquet_log(tmp_path: Path) -> None:
+    run = make_synthetic_run()
+    columns = dict(run.columns)
+    phase = columns["phase"].copy()
+    phase[3] = "hover"
+    columns["phase"] = phase
+    write_run(Run(columns=columns, metadata=run.metadata), tmp_path)
+    with pytest.raises(RunLogError, match=r"'phase' has unknown value\(s\) \['hover'\]"):
+        load_run(tmp_path)
+    (tmp_path / "log.parquet").write_text("not parquet")
+    with pytest.raises(RunLogError, match=r"log.parquet: not a readable Parquet file"):
+        load_run(tmp_path)
+    assert issubclass(RunLogError, ArmswingError)
+
+
+def test_run_column_names_the_missing_column() -> None:
+    run = make_synthetic_run()
+    with pytest.raises(RunLogError, match=r"in-memory run: the log has no column 'nope'"):
+        run.column("nope")
+
+
+JUMP = SyntheticJump(scenario="AS", stance_s=0.3, flight_s=0.32, takeoff_vx_m_per_s=0.25)
+
+
+def test_metrics_of_a_synthetic_jump_match_its_closed_form() -> None:
+    p = JUMP.quantized()
+    result = evaluate_run(make_synthetic_run(JUMP))
+    v = result.values
+    assert v["stance_duration_s"] == pytest.approx(p.stance_s, abs=1e-9)
+    assert v["flight_duration_s"] == pytest.approx(p.flight_s, abs=1e-9)
+    assert v["apogee_duration_s"] == pytest.approx(p.flight_s / 2, abs=1e-3)
+    assert v["reached_height_m"] == pytest.approx(p.apex_height_m, abs=1e-4)
+    assert v["takeoff_vz_m_per_s"] == pytest.approx(GRAVITY_M_PER_S2 * p.flight_s / 2)
+    # at rest: the envelope exp(-sigma t) of vz (the largest signal) reaches the band
+    cfg = EvaluationConfig()
+    t_rest_bound = math.log(p.takeoff_vz_m_per_s / cfg.rest_vz_m_per_s) / p.decay_per_s
+    assert 0.0 < float(v["stabilization_time_s"]) <= t_rest_bound + 1e-3
+    assert float(v["stabilization_time_s"]) > t_rest_bound - 2 * math.pi / p.omega_rad_s
+    d_exact = p.start_to_touchdown_x_m + p.landing_x_travel_m(float(v["stabilization_time_s"]))
+    assert v["distance_m"] == pytest.approx(d_exact, abs=1e-4)
+    h_exact = p.apex_height_m
+    hdma = math.hypot(h_exact, d_exact) / (p.stance_s + p.flight_s)
+    assert v["hdma_m_per_s"] == pytest.approx(hdma, rel=1e-3)
+    assert v["vertical_agility_m_per_s"] == pytest.approx(
+        h_exact / (p.stance_s + p.flight_s / 2), rel=5e-3
+    )
+    duration = float(v["duration_s"])
+    legs = len(p.leg_joints) * p.leg_torque_nm * p.leg_speed_rad_s * duration
+    arms = len(p.arm_joints) * p.arm_torque_nm * p.arm_speed_rad_s * duration
+    assert v["energy_legs_trunk_j"] == pytest.approx(legs, rel=1e-9)
+    assert v["energy_arms_j"] == pytest.approx(arms, rel=1e-9)
+    assert v["energy_total_j"] == pytest.approx(legs + arms, rel=1e-9)
+    by_phase = v["energy_by_phase_j"]
+    assert isinstance(by_phase, dict)
+    assert sum(by_phase.values()) == pytest.approx(legs + arms, rel=1e-9)
+    assert v["peak_torque_nm"] == pytest.approx(max(p.leg_torque_nm, p.arm_torque_nm))
+    assert v["sample_rate_hz"] == pytest.approx(1000.0)
+    assert result.reasons == {}
+
+
+def test_tlse_of_a_synthetic_landing_matches_the_integral_of_its_oscillation() -> None:
+    p = JUMP.quantized()
+    v = evaluate_run(make_synthetic_run(JUMP)).values
+    window = float(v["landing_window_s"])
+    s, w = p.decay_per_s, p.omega_rad_s
+    # |e^{-st} sin(wt)| over the window, integrated numerically on a fine grid (closed form
+    # of the integrand; the log is sampled at 1 kHz)
+    tt = np.linspace(0.0, window, 200001)
+    pitch_exact = p.pitch_amplitude_n_m_s * np.trapezoid(
+        np.abs(np.exp(-s * tt) * np.sin(w * tt)), tt
+    )
+    assert v["tlse_pitch_integral_n_m_s2"] == pytest.approx(pitch_exact, rel=2e-3)
+    assert v["tlse_pitch_sum_n_m_s"] == pytest.approx(pitch_exact * 1000.0, rel=2e-3)
+
+
+def test_a_jump_without_flight_gives_nan_with_reasons_not_a_crash() -> None:
+    result = evaluate_run(make_synthetic_run(replace(JUMP, flight_s=0.0)))
+    v, why = result.values, result.reasons
+    assert math.isnan(float(v["hdma_m_per_s"]))
+    assert why["hdma_m_per_s"] == "no flight phase"
+    assert math.isnan(float(v["flight_duration_s"])) and math.isnan(float(v["takeoff_vx_m_per_s"]))
+    assert why["takeoff_vx_m_per_s"] == "no take-off"
+    assert why["apogee_duration_s"] == "no flight phase"
+    assert float(v["energy_total_j"]) > 0.0  # the rest is still evaluated
+
+
+def test_a_run_never_at_rest_gives_nan_stabilization_with_a_reason() -> None:
+    result = evaluate_run(make_synthetic_run(replace(JUMP, decay_per_s=0.0)))
+    v, why = result.values, result.reasons
+    assert math.isnan(float(v["stabilization_time_s"]))
+    assert why["stabilization_time_s"] == "never at rest: pitch, vx, vz never settle within the log"
+    assert "measured to the end of the log" in why["distance_m"]
+    assert float(v["distance_m"]) == pytest.approx(float(v["distance_end_of_log_m"]))
+    assert math.isfinite(float(v["hdma_m_per_s"]))
+    assert "summed to the end of the log" in why["tlse_vx_sum_m_per_s"]
+
+
+def test_a_run_that_never_takes_off_or_lands() -> None:
+    run = make_synthetic_run(JUMP)
+    columns = dict(run.columns)
+    phase = columns["phase"].copy()
+    phase[phase != "stand"] = "jumping"
+    columns["phase"] = phase
+    result = evaluate_run(Run(columns=columns, metadata=run.metadata))
+    assert math.isnan(float(result.values["stabilization_time_s"]))
+    assert result.reasons["stabilization_time_s"] == "no touch-down"
+    assert math.isnan(float(result.values["tlse_vz_sum_m_per_s"]))
+
+
+def test_take_off_velocity_is_compared_with_the_plan() -> None:
+    run = make_synthetic_run(replace(JUMP, plan_takeoff_vx_m_per_s=0.3))
+    v = evaluate_run(run).values
+    assert v["plan_takeoff_vx_m_per_s"] == pytest.approx(0.3)
+    assert v["takeoff_vx_error_m_per_s"] == pytest.approx(JUMP.takeoff_vx_m_per_s - 0.3)
+
+
+def test_foot_slip_during_the_push_off() -> None:
+    v = evaluate_run(make_synthetic_run(replace(JUMP, stance_slip_m=0.006))).values
+    assert v["foot_slip_stance_m"] == pytest.approx(0.006, abs=1e-4)
+    assert v["foot_slip_landing_m"] == pytest.approx(0.0)
