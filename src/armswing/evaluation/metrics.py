@@ -405,9 +405,10 @@ def foot_slip_m(foot_xy_m: np.ndarray, in_contact: np.ndarray) -> float:
 
 
 def peak_abs(values: np.ndarray) -> float:
-    """max |x| over all samples, ``nan`` for an empty array."""
-    x = np.asarray(values, dtype=float)
-    return float(np.max(np.abs(x))) if x.size else math.nan
+    """max |x| over all samples, ignoring ``nan``; ``nan`` if there is no finite sample."""
+    x = np.abs(np.asarray(values, dtype=float))
+    finite = x[np.isfinite(x)]
+    return float(np.max(finite)) if finite.size else math.nan
 
 
 def friction_ratio(grf_xyz_n: np.ndarray, min_normal_force_n: float) -> np.ndarray:

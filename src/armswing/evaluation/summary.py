@@ -296,8 +296,8 @@ def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMe
     after_touchdown = t >= ph.touchdown_s if has_landing else np.zeros(len(t), bool)
     for foot in FEET:
         grf = np.stack([run.column(f"grf_{foot}_{a}_n") for a in "xyz"], axis=1)
-        fz_total += grf[:, 2]
-        values[f"peak_grf_{foot}_z_n"] = float(np.max(grf[:, 2]))
+        fz_total += np.nan_to_num(grf[:, 2])
+        values[f"peak_grf_{foot}_z_n"] = m.peak_abs(np.maximum(grf[:, 2], 0.0))
         ratio = m.friction_ratio(grf, cfg.contact_force_min_n)
         if np.any(np.isfinite(ratio)):
             peak_ratio = max(peak_ratio, float(np.nanmax(ratio)))
