@@ -4,12 +4,14 @@
 #   libosmesa6                         OSMesa, software GL without display/GPU (MUJOCO_GL=osmesa, the default)
 #   libegl1 libegl-mesa0 libgl1        EGL + GL dispatch (MUJOCO_GL=egl)
 #   libgl1-mesa-dri                    Mesa's drivers, llvmpipe software rasteriser for EGL
+#   chromium                           headless browser for the report test (tests/evaluation)
 # Video encoding needs no system package: imageio-ffmpeg ships its ffmpeg binary.
 # Idempotent: does nothing (and needs no network) when everything is installed.
-# Run as root (or with sudo available), before the Python tests (tests/render renders).
+# Run as root (or with sudo available), before the Python tests (tests/render renders,
+# tests/evaluation opens the report in Chromium).
 set -euo pipefail
 
-PACKAGES=(libosmesa6 libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri)
+PACKAGES=(libosmesa6 libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri chromium)
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
