@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from armswing.robot.robot import Robot, load_robot
-from armswing.sim import MujocoBackend, standing_on_ground
+from armswing.sim import MujocoBackend, Push, standing_on_ground
 from armswing.wbc import (
     JumpingController,
     PhaseController,
@@ -227,14 +227,79 @@ def _placo(robot: Robot, recorded: dict, venv: Path) -> dict:
         return {"error": f"{type(e).__name__}: {e}"}
 
 
+def closed_loop_figures(robot: Robot) -> dict[str, float]:
+    """Standing drift and slip (10 s), 5 N s push recovery, CoM sinusoid RMS (3 s), in MuJoCo."""
+    out: dict[str, float] = {}
+
+    def run(duration_s: float, push: Push | None, sinusoid: bool) -> dict[str, float]:
+        sim = MujocoBackend(robot)
+        obs = sim.reset(standing_on_ground(robot.posture("standing")))
+        if push is not None:
+            sim.add_push(push)
+        controller = StandingController(robot)
+        state = RobotState(robot, obs.q, obs.v)
+        com0 = state.com_position_in_world_m.copy()
+        feet0 = [state.frame_placement_in_world(f).translation.copy() for f in robot.foot_frame_ids]
+        base0 = obs.q[:3].copy()
+        errors, com_x = [], []
+        for _ in range(round(duration_s / sim.control_dt_s)):
+            state.update(obs.q, obs.v)
+            refs = References()
+            if sinusoid:
+                w, a, t = 2 * np.pi, 0.03, obs.time_s
+                ez = np.array([0.0, 0.0, 1.0])
+                refs = References(
+                    com=PointReference(
+                        com0 + a * (np.cos(w * t) - 1) * ez,
+                        -a * w * np.sin(w * t) * ez,
+                        -a * w * w * np.cos(w * t) * ez,
+                    )
+                )
+                assert refs.com is not None
+                errors.append(np.linalg.norm(state.com_position_in_world_m - refs.com.position_m))
+            com_x.append(state.com_position_in_world_m[0] - com0[0])
+            obs = sim.step(controller.compute(state, refs).torques_nm)
+        state.update(obs.q, obs.v)
+        slip = max(
+            np.linalg.norm((state.frame_placement_in_world(f).translation - p0)[:2])
+            for f, p0 in zip(robot.foot_frame_ids, feet0, strict=True)
+        )
+        return {
+            "base_drift_m": float(np.linalg.norm(obs.q[:3] - base0)),
+            "foot_slip_xy_m": float(slip),
+            "com_rms_m": float(np.sqrt(np.mean(np.square(errors)))) if errors else 0.0,
+            "com_max_forward_m": float(max(com_x)),
+            "com_final_error_m": float(np.linalg.norm(state.com_position_in_world_m - com0)),
+            "com_final_speed_m_s": float(np.linalg.norm(state.com_velocity_in_world_m_s)),
+            "events": float(len(controller.events)),
+        }
+
+    for name, duration, push, sinusoid in (
+        ("standing_10s", 10.0, None, False),
+        ("push_5ns", 3.0, Push(np.array([50.0, 0.0, 0.0]), 0.2, 0.1), False),
+        ("sinusoid_3cm_1hz", 3.0, None, True),
+    ):
+        for key, value in run(duration, push, sinusoid).items():
+            out[f"{name}_{key}"] = value
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
     parser.add_argument("--ticks", type=int, default=1000, help="standing ticks timed")
     parser.add_argument("--pushoff-ticks", type=int, default=150, help="push-off ticks timed")
     parser.add_argument("--placo-venv", type=Path, default=ROOT / ".bench-venv")
+    parser.add_argument(
+        "--closed-loop",
+        action="store_true",
+        help="print the closed-loop figures (drift, push, sinusoid) instead",
+    )
     args = parser.parse_args(argv)
     robot = load_robot()
+    if args.closed_loop:
+        print(json.dumps(closed_loop_figures(robot)))
+        return
     result: dict = {}
     recorded = {}
     for scenario, n in (("standing", args.ticks), ("pushoff", args.pushoff_ticks)):
