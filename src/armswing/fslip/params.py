@@ -1,0 +1,301 @@
+"""Parameters of the F-SLIP model (from a Robot) and settings of the jump planner.
+
+Two frozen dataclasses:
+
+- :class:`FslipParams`: the numbers of eqs. (1)-(4) and the limits of eqs. (8)-(10) that
+  come from the robot (mass, flywheel inertia, leg-length range, leg force, arm limits,
+  friction). Build it with :func:`fslip_params_from_robot`.
+- :class:`PlannerSettings`: the choices of the planner that the robot does not fix
+  (knots, phase durations, cost weights ``c1``/``c2`` of eq. 11, spring stiffness ``k``
+  of eq. 4, leg-angle limit, solver tolerances), with defaults.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.errors import ConfigError
+from armswing.fslip.model import GRAVITY_M_S2
+from armswing.robot.info import ANGULAR_PITCH_ROW, fslip_quantities, leg_angle_rad
+from armswing.robot.robot import Robot
+
+
+def _check_positive(owner: str, name: str, value: float) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ConfigError(f"{owner}.{name} = {value!r} must be a finite number")
+    if value <= 0.0:
+        raise ConfigError(f"{owner}.{name} = {value!r} must be > 0")
+
+
+@dataclass(frozen=True)
+class FslipParams:
+    """F-SLIP model parameters and limits from the robot (units in the names).
+
+    Attributes:
+        mass_kg: Total mass m (eqs. 1-2).
+        flywheel_inertia_kg_m2: Flywheel inertia I (eq. 3): centroidal pitch momentum of the
+            swing joints per unit common swing rate.
+        flywheel_torque_limit_nm: |tau| bound; with eq. (3) it is the flywheel acceleration
+            bound of eq. (9), ``thetadd_u = -thetadd_l = tau_max / I``.
+        flywheel_rate_limit_rad_s: ``thetad_u = -thetad_l`` of eq. (8).
+        flywheel_angle_lower_rad, flywheel_angle_upper_rad: Range of theta (about world +y,
+            zero at the standing posture) allowed by the swing joints' ranges; an addition to
+            eqs. (8)-(9) (docs/notes/fslip.md, "Flywheel angle bound").
+        flywheel_angle_crouch_rad: theta at the crouched start.
+        leg_length_crouch_m: Shortest leg (the crouch posture): the start of the jump.
+        leg_length_extended_m: Longest leg (the extended posture): take-off and touchdown.
+        leg_length_standing_m: Leg length standing.
+        leg_angle_crouch_rad: Leg angle beta at the crouched start.
+        com_height_standing_m: CoM height standing: the reference of the motion height h and
+            the final height z^d of eq. (14).
+        sole_x_min_m, sole_x_max_m: Extent of the soles along x at the crouched start (world,
+            foot midpoint at x = 0): where the F-SLIP foot, the centre of pressure of the
+            jumping phase, may lie (docs/notes/fslip.md, "Foot = centre of pressure").
+        leg_force_limit_n: Largest leg force Fs the leg joints give (both legs), the bound of
+            eq. (4)'s force (docs/notes/fslip.md, "Leg force bound").
+        friction: mu of eq. (10).
+        gravity_m_s2: g.
+    """
+
+    mass_kg: float
+    flywheel_inertia_kg_m2: float
+    flywheel_torque_limit_nm: float
+    flywheel_rate_limit_rad_s: float
+    flywheel_angle_lower_rad: float
+    flywheel_angle_upper_rad: float
+    flywheel_angle_crouch_rad: float
+    leg_length_crouch_m: float
+    leg_length_extended_m: float
+    leg_length_standing_m: float
+    leg_angle_crouch_rad: float
+    com_height_standing_m: float
+    sole_x_min_m: float
+    sole_x_max_m: float
+    leg_force_limit_n: float
+    friction: float
+    gravity_m_s2: float = GRAVITY_M_S2
+
+    def __post_init__(self) -> None:
+        for name in (
+            "mass_kg",
+            "flywheel_inertia_kg_m2",
+            "flywheel_torque_limit_nm",
+            "flywheel_rate_limit_rad_s",
+            "leg_length_crouch_m",
+            "leg_length_extended_m",
+            "leg_length_standing_m",
+            "com_height_standing_m",
+            "leg_force_limit_n",
+            "friction",
+            "gravity_m_s2",
+        ):
+            _check_positive("FslipParams", name, getattr(self, name))
+        for name in (
+            "flywheel_angle_lower_rad",
+            "flywheel_angle_upper_rad",
+            "flywheel_angle_crouch_rad",
+            "leg_angle_crouch_rad",
+            "sole_x_min_m",
+            "sole_x_max_m",
+        ):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise ConfigError(f"FslipParams.{name} = {value!r} must be a finite number")
+        if not self.leg_length_crouch_m < self.leg_length_extended_m:
+            raise ConfigError(
+                f"FslipParams: leg_length_crouch_m = {self.leg_length_crouch_m} must be shorter "
+                f"than leg_length_extended_m = {self.leg_length_extended_m}"
+            )
+        if not (
+            self.leg_length_crouch_m <= self.com_height_standing_m <= self.leg_length_extended_m
+        ):
+            raise ConfigError(
+                f"FslipParams: com_height_standing_m = {self.com_height_standing_m} must lie in "
+                f"the leg-length range [{self.leg_length_crouch_m}, {self.leg_length_extended_m}]"
+            )
+        if not self.sole_x_min_m <= 0.0 <= self.sole_x_max_m:
+            raise ConfigError(
+                f"FslipParams: the sole range [{self.sole_x_min_m}, {self.sole_x_max_m}] m must "
+                "contain the foot midpoint x = 0"
+            )
+        if not (
+            self.flywheel_angle_lower_rad
+            <= self.flywheel_angle_crouch_rad
+            <= self.flywheel_angle_upper_rad
+        ):
+            raise ConfigError(
+                f"FslipParams: flywheel_angle_crouch_rad = {self.flywheel_angle_crouch_rad} must "
+                f"lie in [{self.flywheel_angle_lower_rad}, {self.flywheel_angle_upper_rad}]"
+            )
+        if self.leg_force_limit_n <= self.mass_kg * self.gravity_m_s2:
+            raise ConfigError(
+                f"FslipParams: leg_force_limit_n = {self.leg_force_limit_n:.1f} N cannot carry "
+                f"the weight m g = {self.mass_kg * self.gravity_m_s2:.1f} N"
+            )
+
+    @property
+    def weight_n(self) -> float:
+        return self.mass_kg * self.gravity_m_s2
+
+    @property
+    def stroke_m(self) -> float:
+        """Leg travel from crouch to extended [m]."""
+        return self.leg_length_extended_m - self.leg_length_crouch_m
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Settings of the three-phase jump planner (paper sec. III), with defaults.
+
+    Attributes:
+        jump_knots, landing_knots: Knots of the trapezoidal transcription per stance phase.
+        flight_knots: Samples of the (closed-form) flight phase stored in a Plan.
+        jump_duration_s: Fixed duration of the jumping phase (crouched rest to take-off).
+        landing_duration_s: Fixed duration of the landing phase (touchdown to rest).
+        c1: Weight of rdd^2 [1/(m/s^2)^2] in the cost eq. (11).
+        c2: Weight of tau^2 [1/(N m)^2] in the cost eq. (11).
+        spring_stiffness_n_m: k of eq. (4): the leg's series compliance.
+        leg_angle_limit_rad: |beta| bound in stance (kinematic reach of the legs; an addition).
+        sole_margin_m: The jumping-phase foot (centre of pressure) stays this far inside the
+            soles' front and back edges.
+        cop_rate_weight: Weight [1/(m/s)^2] of the CoP-rate term added to eq. (11).
+        ipopt_tol, ipopt_constr_viol_tol: IPOPT tolerances.
+        ipopt_max_iter: IPOPT iteration limit.
+        constraint_check_tol: Largest constraint violation accepted when the solution is
+            re-evaluated after the solve (units of each constraint: m, m/s, rad, N/(m g)).
+    """
+
+    jump_knots: int = 30
+    landing_knots: int = 30
+    flight_knots: int = 20
+    jump_duration_s: float = 0.35
+    landing_duration_s: float = 0.6
+    c1: float = 1.0
+    c2: float = 5.0e-4
+    spring_stiffness_n_m: float = 1.0e4
+    leg_angle_limit_rad: float = 0.5
+    sole_margin_m: float = 0.03
+    cop_rate_weight: float = 1.0
+    ipopt_tol: float = 1.0e-8
+    ipopt_constr_viol_tol: float = 1.0e-9
+    ipopt_max_iter: int = 300
+    constraint_check_tol: float = 1.0e-6
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name.endswith("knots") or f.name == "ipopt_max_iter":
+                if isinstance(value, bool) or not isinstance(value, int) or value < 3:
+                    raise ConfigError(
+                        f"PlannerSettings.{f.name} = {value!r} must be an integer >= 3"
+                    )
+            elif f.name in ("c1", "c2", "cop_rate_weight"):
+                if (
+                    isinstance(value, bool)
+                    or not isinstance(value, int | float)
+                    or not (math.isfinite(value) and value >= 0.0)
+                ):
+                    raise ConfigError(
+                        f"PlannerSettings.{f.name} = {value!r} must be a finite number >= 0"
+                    )
+            else:
+                _check_positive("PlannerSettings", f.name, value)
+        if self.leg_angle_limit_rad >= 0.5 * math.pi:
+            raise ConfigError(
+                f"PlannerSettings.leg_angle_limit_rad = {self.leg_angle_limit_rad} must be < pi/2"
+            )
+
+
+def swing_joint_sign(robot: Robot) -> float:
+    """+1 if a positive common rotation of the swing joints turns the flywheel positively about
+    world +y (positive centroidal pitch momentum), else -1."""
+    data = robot.model.createData()
+    A = pin.computeCentroidalMap(robot.model, data, robot.posture("standing"))  # (6, nv)
+    swing_v = 6 + np.flatnonzero(robot.swing_mask)
+    return 1.0 if float(A[ANGULAR_PITCH_ROW, swing_v].sum()) >= 0.0 else -1.0
+
+
+def flywheel_angle_range_rad(robot: Robot) -> tuple[float, float]:
+    """Range of the flywheel angle theta [rad] about world +y, zero at the standing posture.
+
+    The swing joints turn together by ``sign * theta`` (:func:`swing_joint_sign`); the range is
+    the intersection of their joint ranges measured from their standing angles.
+    """
+    sign = swing_joint_sign(robot)
+    standing = robot.posture("standing")[7:]
+    idx = np.flatnonzero(robot.swing_mask)
+    lo = robot.position_lower_rad[idx] - standing[idx]
+    hi = robot.position_upper_rad[idx] - standing[idx]
+    if sign > 0:
+        return float(lo.max()), float(hi.min())
+    return float(-hi.min()), float(-lo.max())
+
+
+def leg_force_limit_n(robot: Robot, posture: str = "crouch") -> float:
+    """Largest leg force [N] the leg joints can hold at ``posture`` (both feet together).
+
+    A vertical force ``F / 2`` at each sole frame (the ground carrying no moment) needs the
+    joint torques ``tau = J_z^T F / 2`` (``J_z``: the sole frame's vertical Jacobian row
+    over the joints, base fixed); the bound is the largest F with every ``|tau_j|`` within
+    its peak torque. The deepest posture (crouch) has the longest moment arms, so its value
+    bounds the force over the whole stroke (docs/notes/fslip.md, "Leg force bound").
+    """
+    q = robot.posture(posture)
+    model = robot.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    limits = []
+    for fid in robot.foot_frame_ids:
+        jz = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[2, 6:]  # (nu,)
+        arm = np.abs(jz)
+        used = arm > 1e-9
+        limits.append(float(np.min(robot.limits.torque_nm[used] / arm[used])))
+    return 2.0 * min(limits)
+
+
+def sole_x_range_m(robot: Robot, posture: str = "crouch") -> tuple[float, float]:
+    """Smallest and largest world x [m] of the sole corners at ``posture`` (feet flat)."""
+    q = robot.posture(posture)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    xs = [
+        float(data.oMf[fid].act(np.asarray(c, dtype=float))[0])
+        for fid in robot.foot_frame_ids
+        for c in robot.config.corners_in_foot_m
+    ]
+    return min(xs), max(xs)
+
+
+def fslip_params_from_robot(robot: Robot) -> FslipParams:
+    """F-SLIP parameters of a robot: mass, flywheel, leg range and force, arm limits, friction."""
+    fq = fslip_quantities(robot)
+    lower, upper = flywheel_angle_range_rad(robot)
+    sign = swing_joint_sign(robot)
+    idx = np.flatnonzero(robot.swing_mask)
+    crouch = robot.posture("crouch")[7:]
+    standing = robot.posture("standing")[7:]
+    theta_crouch = float(sign * np.mean(crouch[idx] - standing[idx]))
+    sole_min, sole_max = sole_x_range_m(robot)
+    return FslipParams(
+        mass_kg=fq.mass_kg,
+        flywheel_inertia_kg_m2=fq.flywheel_inertia_kg_m2,
+        flywheel_torque_limit_nm=fq.flywheel_torque_limit_nm,
+        flywheel_rate_limit_rad_s=fq.flywheel_rate_limit_rad_s,
+        flywheel_angle_lower_rad=lower,
+        flywheel_angle_upper_rad=upper,
+        flywheel_angle_crouch_rad=theta_crouch,
+        leg_length_crouch_m=fq.leg_length_crouch_m,
+        leg_length_extended_m=fq.leg_length_extended_m,
+        leg_length_standing_m=fq.leg_length_standing_m,
+        leg_angle_crouch_rad=leg_angle_rad(robot, robot.posture("crouch")),
+        com_height_standing_m=fq.com_height_standing_m,
+        sole_x_min_m=sole_min,
+        sole_x_max_m=sole_max,
+        leg_force_limit_n=leg_force_limit_n(robot),
+        friction=robot.config.friction,
+    )

@@ -1,0 +1,454 @@
+"""The three-phase jump planner (paper sec. III): jumping NLP, flight, landing NLP -> Plan.
+
+Usage::
+
+    from armswing.robot.robot import load_robot
+    from armswing.fslip import JumpPlanner, JumpTarget, fslip_params_from_robot
+
+    planner = JumpPlanner(fslip_params_from_robot(load_robot()))
+    plan = planner.plan(JumpTarget(height_m=0.15, distance_m=0.1), arm_swing=True)
+    plan.sample(0.2).com_velocity_in_world_m_s
+
+The target is the paper's motion height h (CoM apex above its standing height) and
+distance d (CoM travel from the crouched rest to the final rest). The jumping NLP
+carries the take-off velocity as variables with the ballistic flight and the
+capture-point touchdown (eqs. 12-13) as constraints, so the take-off velocity of
+eqs. (6)-(7) is the one that reaches the apex and puts the landing foot at ``x0 + d``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from armswing.errors import ArmswingError, InfeasibleJumpError
+from armswing.fslip.flight import (
+    FlightPhase,
+    capture_point_m,
+    landing_leg_angle_rad,
+    solve_flight,
+)
+from armswing.fslip.model import (
+    NU,
+    NX,
+    fslip_accelerations,
+    leg_geometry,
+    spring_force_n,
+)
+from armswing.fslip.params import FslipParams, PlannerSettings
+from armswing.fslip.plan import Plan, StanceTrajectory
+from armswing.fslip.transcription import NlpResult, StanceNlp, StancePhase, stance_nlp
+
+SPEED_BOUND_M_S = 20.0  # box bound on CoM velocities in the NLP (far from any active value)
+MAX_FLIGHT_S = 3.0
+
+
+class InvalidJumpTargetError(ArmswingError, ValueError):
+    """A jump target that is not a number, not finite, or negative."""
+
+
+@dataclass(frozen=True)
+class JumpTarget:
+    """The jump asked for (paper sec. V: h = 0.15 m, d = 0.1 m).
+
+    Attributes:
+        height_m: Motion height h: CoM apex above its standing height [m], > 0.
+        distance_m: Motion distance d: CoM horizontal travel from the initial rest to the
+            final rest [m], >= 0 (forward jumps).
+    """
+
+    height_m: float = 0.15
+    distance_m: float = 0.10
+
+    def __post_init__(self) -> None:
+        for name, lowest, strict in (("height_m", 0.0, True), ("distance_m", 0.0, False)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+                raise InvalidJumpTargetError(f"jump {name} = {value!r} must be a number")
+            if not math.isfinite(value):
+                raise InvalidJumpTargetError(f"jump {name} = {value!r} must be a finite number")
+            if value < lowest or (strict and value == lowest):
+                need = "> 0" if strict else ">= 0 (forward jumps only)"
+                raise InvalidJumpTargetError(f"jump {name} = {value!r} must be {need}")
+
+
+@dataclass(frozen=True)
+class ReachableRange:
+    """Necessary bounds on reachable targets (a target outside cannot be planned).
+
+    Attributes:
+        height_max_m: Largest apex above standing: the leg force limit (plus the flywheel's
+            tangential force) over the whole vertical stroke.
+        distance_max_m: Largest distance at the requested height, from the energy the leg and
+            the flywheel can inject, the leg-angle limit and the longest flight.
+    """
+
+    height_max_m: float
+    distance_max_m: float
+
+
+def reachable_range(
+    params: FslipParams, settings: PlannerSettings, height_m: float
+) -> ReachableRange:
+    """Necessary bounds of the reachable target (docs/notes/fslip.md, "Reachability")."""
+    m, g = params.mass_kg, params.gravity_m_s2
+    r_c, r_e = params.leg_length_crouch_m, params.leg_length_extended_m
+    z0 = r_c * math.cos(params.leg_angle_crouch_rad)
+    tangential_max = params.flywheel_torque_limit_nm / r_c
+    az_max = (params.leg_force_limit_n + tangential_max) / m - g
+    vz_max_sq = 2.0 * az_max * (r_e - z0)
+    h_max = vz_max_sq / (2.0 * g) + r_e - params.com_height_standing_m
+    b = settings.leg_angle_limit_rad
+    work = params.leg_force_limit_n * params.stroke_m + params.flywheel_torque_limit_nm * 2.0 * b
+    ke_max = work - m * g * (r_e * math.cos(b) - z0)
+    vz_min = math.sqrt(2.0 * g * max(params.com_height_standing_m + height_m - r_e, 0.0))
+    vx_max = math.sqrt(max(2.0 * ke_max / m - vz_min**2, 0.0))
+    t_max = 2.0 * math.sqrt(
+        2.0 * max(params.com_height_standing_m + height_m - r_e * math.cos(b), 0.0) / g
+    )
+    x0 = r_c * math.sin(params.leg_angle_crouch_rad)
+    d_max = 2.0 * r_e * math.sin(b) - x0 + vx_max * t_max
+    return ReachableRange(height_max_m=h_max, distance_max_m=d_max)
+
+
+class JumpPlanner:
+    """Plans AS and NAS jumps for one robot (its F-SLIP parameters) and planner settings.
+
+    The NLPs of both stance phases are built on first use and cached (per parameters and
+    settings); each :meth:`plan` solves them for a target, cold from a guess computed from
+    the target, or warm from a previous plan of a neighbouring target.
+    """
+
+    def __init__(self, params: FslipParams, settings: PlannerSettings | None = None) -> None:
+        self.params = params
+        self.settings = settings if settings is not None else PlannerSettings()
+
+    def nlp(self, phase: StancePhase) -> StanceNlp:
+        return stance_nlp(phase, self.params, self.settings)
+
+    def build(self) -> None:
+        """Build both NLPs and their solvers now (otherwise done on the first plan)."""
+        for phase in StancePhase:
+            self.nlp(phase).solver(False)
+            self.nlp(phase).solver(True)
+
+    # ---------------------------------------------------------------- checks
+    def check_reachable(self, target: JumpTarget) -> None:
+        """Raise :class:`InfeasibleJumpError` if the target is beyond the necessary bounds."""
+        reach = reachable_range(self.params, self.settings, target.height_m)
+        if target.height_m > reach.height_max_m:
+            raise InfeasibleJumpError(
+                f"jump height {target.height_m:g} m is out of reach: the leg force limit "
+                f"{self.params.leg_force_limit_n:.0f} N over the {self.params.stroke_m:.3f} m "
+                f"stroke lifts the CoM at most {reach.height_max_m:.3f} m above standing; "
+                f"reachable height in (0, {reach.height_max_m:.3f}] m"
+            )
+        if target.distance_m > reach.distance_max_m:
+            raise InfeasibleJumpError(
+                f"jump distance {target.distance_m:g} m is out of reach at height "
+                f"{target.height_m:g} m: the leg force limit {self.params.leg_force_limit_n:.0f} N "
+                f"and the leg angle limit {self.settings.leg_angle_limit_rad:g} rad allow at most "
+                f"{reach.distance_max_m:.3f} m; reachable distance in [0, "
+                f"{reach.distance_max_m:.3f}] m"
+            )
+
+    def _fail(self, phase: StancePhase, target: JumpTarget, result: NlpResult) -> None:
+        reach = reachable_range(self.params, self.settings, target.height_m)
+        raise InfeasibleJumpError(
+            f"no {phase.value}-phase trajectory for height {target.height_m:g} m, distance "
+            f"{target.distance_m:g} m within the limits: {result.worst} (IPOPT: "
+            f"{result.status}) with {result.active}; necessary bounds: height <= "
+            f"{reach.height_max_m:.3f} m, distance <= {reach.distance_max_m:.3f} m"
+        )
+
+    # ---------------------------------------------------------------- bounds
+    def _state_box(self, nlp: StanceNlp, arm_swing: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Variable bounds of a stance phase: eq. (8) on thetad, eq. (9) on tau (0 for NAS),
+        the flywheel angle range, the CoP within the soles."""
+        p, r_e = self.params, self.params.leg_length_extended_m
+        lo_state = [
+            -np.inf,
+            0.0,
+            -SPEED_BOUND_M_S,
+            -SPEED_BOUND_M_S,
+            p.flywheel_angle_lower_rad,
+            -p.flywheel_rate_limit_rad_s,
+        ]
+        hi_state = [
+            np.inf,
+            r_e,
+            SPEED_BOUND_M_S,
+            SPEED_BOUND_M_S,
+            p.flywheel_angle_upper_rad,
+            p.flywheel_rate_limit_rad_s,
+        ]
+        tau = p.flywheel_torque_limit_nm if arm_swing else 0.0  # NAS: the flywheel is locked
+        cop_lo, cop_hi = self.foot_range_m()
+        lbx = np.concatenate(
+            [np.tile(lo_state, nlp.knots), np.tile([-np.inf, -tau, cop_lo], nlp.knots)]
+        )
+        ubx = np.concatenate(
+            [np.tile(hi_state, nlp.knots), np.tile([np.inf, tau, cop_hi], nlp.knots)]
+        )
+        return lbx, ubx
+
+    def foot_range_m(self) -> tuple[float, float]:
+        """Where the foot (centre of pressure) may lie relative to the feet's midpoint, x [m]."""
+        margin = self.settings.sole_margin_m
+        lo, hi = self.params.sole_x_min_m + margin, self.params.sole_x_max_m - margin
+        return (lo, hi) if lo <= hi else (0.0, 0.0)
+
+    def start_state(self) -> np.ndarray:
+        """Crouched rest in world x (foot midpoint at x = 0): CoM at the crouch leg length and
+        angle, at rest; theta at crouch."""
+        p = self.params
+        r, b = p.leg_length_crouch_m, p.leg_angle_crouch_rad
+        return np.array(
+            [r * math.sin(b), r * math.cos(b), 0.0, 0.0, p.flywheel_angle_crouch_rad, 0.0]
+        )
+
+    # ---------------------------------------------------------------- guesses
+    def _controls_for(self, states: np.ndarray, acc_xz: np.ndarray, cop: float) -> np.ndarray:
+        """Rest lengths that give the leg force closest to a wanted CoM acceleration (tau = 0)."""
+        p, k = self.params, self.settings.spring_stiffness_n_m
+        leg = leg_geometry(states[:, 0] - cop, states[:, 1])
+        force = p.mass_kg * (
+            acc_xz[:, 0] * leg.sin_beta + (acc_xz[:, 1] + p.gravity_m_s2) * leg.cos_beta
+        )
+        force = np.clip(force, 0.0, p.leg_force_limit_n)
+        n = len(states)
+        return np.stack([leg.length_m + force / k, np.zeros(n), np.full(n, cop)], axis=-1)
+
+    def _jump_guess(self, nlp: StanceNlp, target: JumpTarget) -> np.ndarray:
+        p = self.params
+        start = self.start_state()
+        foot = float(np.clip(start[0] + 0.05, *self.foot_range_m()))
+        x0 = start.copy()
+        x0[0] -= foot  # relative to the foot (CoP); back to world below
+        r_e, T = p.leg_length_extended_m, nlp.duration_s
+        apex = p.com_height_standing_m + target.height_m
+        land_x = start[0] + target.distance_m - foot
+        fl = solve_flight((x0[0], r_e), apex, land_x, r_e, p.gravity_m_s2)
+        push = min(2.0 * (r_e - x0[1]) / max(fl.vz_m_s, 0.1), 0.9 * T)
+        x_tf = float(np.clip(x0[0] + 0.5 * fl.vx_m_s * push, -0.3 * r_e, 0.3 * r_e))
+        z_tf = math.sqrt(r_e**2 - x_tf**2)
+        fl = solve_flight((x_tf, z_tf), apex, land_x, r_e, p.gravity_m_s2)
+        push = min(2.0 * (z_tf - x0[1]) / max(fl.vz_m_s, 0.1), 0.9 * T)
+        t = np.linspace(0.0, T, nlp.knots)
+        s = np.clip(t - (T - push), 0.0, None)
+        on = (s > 0).astype(float)
+        states = np.zeros((nlp.knots, NX))
+        acc = np.zeros((nlp.knots, 2))
+        for j, (a, b) in enumerate(((x0[0], x_tf), (x0[1], z_tf))):
+            states[:, j] = a + (b - a) * (s / push) ** 2
+            states[:, 2 + j] = 2.0 * (b - a) * s / push**2
+            acc[:, j] = on * 2.0 * (b - a) / push**2
+        states[:, 4] = x0[4]
+        states[:, 0] += foot
+        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m])
+        return nlp.pack(states, self._controls_for(states, acc, foot), extras)
+
+    def _landing_guess(self, nlp: StanceNlp, start: np.ndarray) -> np.ndarray:
+        p, T = self.params, nlp.duration_s
+        t = np.linspace(0.0, T, nlp.knots)
+        brake = 0.6 * T
+        s = np.clip(t / brake, 0.0, 1.0)
+        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+        h01 = -2 * s**3 + 3 * s**2
+        d00, d10, d01 = (
+            (6 * s**2 - 6 * s) / brake,
+            (3 * s**2 - 4 * s + 1),
+            (-6 * s**2 + 6 * s) / brake,
+        )
+        dd00, dd10 = (12 * s - 6) / brake**2, (6 * s - 4) / brake
+        dd01 = (-12 * s + 6) / brake**2
+        states = np.zeros((nlp.knots, NX))
+        acc = np.zeros((nlp.knots, 2))
+        for j, end in enumerate((0.0, p.com_height_standing_m)):
+            q0, v0 = start[j], start[2 + j]
+            states[:, j] = h00 * q0 + h10 * brake * v0 + h01 * end
+            states[:, 2 + j] = d00 * q0 + d10 * v0 + d01 * end
+            acc[:, j] = np.where(s < 1.0, dd00 * q0 + dd10 * v0 + dd01 * end, 0.0)
+        states[:, 5] = start[5] * (1.0 - s)
+        states[:, 4] = start[4] + start[5] * brake * (s - 0.5 * s * s)
+        states[:, 4] = np.clip(states[:, 4], p.flywheel_angle_lower_rad, p.flywheel_angle_upper_rad)
+        return nlp.pack(states, self._controls_for(states, acc, 0.0), np.zeros(0))
+
+    # ---------------------------------------------------------------- solve
+    def _solve(
+        self,
+        nlp: StanceNlp,
+        w0: np.ndarray,
+        lbx: np.ndarray,
+        ubx: np.ndarray,
+        p: np.ndarray,
+        warm: dict[str, np.ndarray] | None,
+    ) -> tuple[NlpResult, float]:
+        start = time.perf_counter()
+        result = nlp.solve(w0, lbx, ubx, p, warm)
+        return result, time.perf_counter() - start
+
+    def plan(
+        self, target: JumpTarget, arm_swing: bool = True, warm_start: Plan | None = None
+    ) -> Plan:
+        """Plan a jump: jumping NLP, flight, landing NLP.
+
+        Args:
+            target: Motion height and distance.
+            arm_swing: AS (True, flywheel torque free within eq. 9) or NAS (False, tau = 0).
+            warm_start: A previous plan (same settings, same arm mode) whose solution and
+                multipliers start the solver (replanning); otherwise a cold start.
+
+        Raises:
+            InfeasibleJumpError: the target is out of reach (checked before solving), or a
+                phase has no trajectory within the limits (checked on the solution).
+        """
+        if not isinstance(target, JumpTarget):
+            raise InvalidJumpTargetError(
+                f"target must be a JumpTarget, got {type(target).__name__}"
+            )
+        self.check_reachable(target)
+        prm = self.params
+        usable = (
+            warm_start is not None
+            and warm_start.arm_swing == arm_swing
+            and warm_start.settings == self.settings
+            and warm_start.params == prm
+        )
+        warm = warm_start.warm_start if usable and warm_start is not None else {}
+
+        # ---- jumping phase
+        jn = self.nlp(StancePhase.JUMPING)
+        lbx, ubx = self._state_box(jn, arm_swing)
+        x0 = self.start_state()
+        lbx[:NX], ubx[:NX] = x0, x0
+        r_e = prm.leg_length_extended_m
+        lbx = np.concatenate([lbx, [-SPEED_BOUND_M_S, 0.0, 0.0, 0.05 * r_e]])
+        ubx = np.concatenate([ubx, [SPEED_BOUND_M_S, SPEED_BOUND_M_S, MAX_FLIGHT_S, r_e]])
+        pj = np.array([target.height_m, target.distance_m, x0[0]])
+        jr, jt = self._solve(jn, self._jump_guess(jn, target), lbx, ubx, pj, warm.get("jumping"))
+        if jr.max_violation > self.settings.constraint_check_tol:
+            self._fail(StancePhase.JUMPING, target, jr)
+        js, ju, je = jn.split(jr.w)
+        vx, vz, t_flight, z_td = (float(v) for v in je)
+
+        # ---- flight phase
+        g = prm.gravity_m_s2
+        x_cp = float(capture_point_m(vx, z_td, g))  # eq. (13)
+        beta_land = landing_leg_angle_rad(x_cp, r_e)  # eq. (12), consistent form
+        landing_foot_x = x0[0] + target.distance_m
+        takeoff = js[-1]
+        flight = FlightPhase(
+            start_s=jn.duration_s,
+            duration_s=t_flight,
+            takeoff_com_in_world_m=(float(takeoff[0]), float(takeoff[1])),
+            takeoff_com_velocity_in_world_m_s=(float(takeoff[2]), float(takeoff[3])),
+            leg_length_m=r_e,
+            takeoff_leg_angle_rad=float(math.atan2(takeoff[0] - ju[-1, 2], takeoff[1])),
+            landing_leg_angle_rad=beta_land,
+            flywheel_angle_rad=float(takeoff[4]),
+            flywheel_rate_rad_s=float(takeoff[5]),
+            gravity_m_s2=g,
+        )
+
+        # ---- landing phase
+        ln = self.nlp(StancePhase.LANDING)
+        touchdown = np.array(
+            [-x_cp, z_td, vx, vz - g * t_flight, takeoff[4] + takeoff[5] * t_flight, takeoff[5]]
+        )
+        lbx, ubx = self._state_box(ln, arm_swing)
+        lbx[:NX], ubx[:NX] = touchdown, touchdown
+        last = (ln.knots - 1) * NX
+        final_lo = [0.0, prm.com_height_standing_m, 0.0, 0.0, prm.flywheel_angle_lower_rad, 0.0]
+        final_hi = [0.0, prm.com_height_standing_m, 0.0, 0.0, prm.flywheel_angle_upper_rad, 0.0]
+        lbx[last : last + NX], ubx[last : last + NX] = final_lo, final_hi  # eqs. (14)-(15)
+        tau_last = ln.control_index(ln.knots - 1, 1)
+        cop_last = ln.control_index(ln.knots - 1, 2)
+        lbx[tau_last] = ubx[tau_last] = 0.0  # rest: no flywheel torque
+        lbx[cop_last] = ubx[cop_last] = 0.0  # rest: CoP under the CoM, at the feet's midpoint
+        lr, lt = self._solve(
+            ln, self._landing_guess(ln, touchdown), lbx, ubx, np.zeros(1), warm.get("landing")
+        )
+        if lr.max_violation > self.settings.constraint_check_tol:
+            self._fail(StancePhase.LANDING, target, lr)
+        ls, lu, _ = ln.split(lr.w)
+
+        solver: dict[str, Any] = {
+            "jumping": {
+                "status": jr.status,
+                "iterations": jr.iterations,
+                "wall_s": jt,
+                "max_violation": jr.max_violation,
+            },
+            "landing": {
+                "status": lr.status,
+                "iterations": lr.iterations,
+                "wall_s": lt,
+                "max_violation": lr.max_violation,
+            },
+            "warm_started": bool(warm),
+        }
+        return Plan(
+            height_m=float(target.height_m),
+            distance_m=float(target.distance_m),
+            arm_swing=bool(arm_swing),
+            jumping=self._trajectory("jumping", jn, js, ju, t0=0.0, foot_x=0.0),
+            flight=flight,
+            landing=self._trajectory(
+                "landing", ln, ls, lu, t0=jn.duration_s + t_flight, foot_x=landing_foot_x
+            ),
+            params=prm,
+            settings=self.settings,
+            cost_jumping=jr.cost,
+            cost_landing=lr.cost,
+            solver=solver,
+            warm_start={"jumping": jr.raw, "landing": lr.raw},
+        )
+
+    def _trajectory(
+        self,
+        phase: str,
+        nlp: StanceNlp,
+        states: np.ndarray,
+        controls: np.ndarray,
+        t0: float,
+        foot_x: float,
+    ) -> StanceTrajectory:
+        p, k = self.params, self.settings.spring_stiffness_n_m
+        leg = leg_geometry(states[:, 0] - controls[:, 2], states[:, 1])
+        force = spring_force_n(k, controls[:, 0], leg.length_m)
+        acc = fslip_accelerations(
+            p.mass_kg, p.flywheel_inertia_kg_m2, leg, force, controls[:, 1], p.gravity_m_s2
+        )
+        pos = states[:, :2] + np.array([foot_x, 0.0])
+        assert controls.shape[1] == NU
+        return StanceTrajectory(
+            phase=phase,
+            time_s=t0 + np.linspace(0.0, nlp.duration_s, nlp.knots),
+            com_position_in_world_m=pos,
+            com_velocity_in_world_m_s=states[:, 2:4].copy(),
+            com_acceleration_in_world_m_s2=np.stack([acc.xdd_m_s2, acc.zdd_m_s2], axis=-1),
+            flywheel_angle_rad=states[:, 4].copy(),
+            flywheel_rate_rad_s=states[:, 5].copy(),
+            flywheel_torque_nm=controls[:, 1].copy(),
+            rest_length_m=controls[:, 0].copy(),
+            leg_force_n=np.asarray(force, dtype=float),
+            cop_in_world_m=np.stack([controls[:, 2] + foot_x, np.zeros(nlp.knots)], axis=-1),
+            feet_midpoint_in_world_m=np.array([foot_x, 0.0]),
+            flywheel_inertia_kg_m2=p.flywheel_inertia_kg_m2,
+        )
+
+
+def plan_jump(
+    params: FslipParams,
+    height_m: float = 0.15,
+    distance_m: float = 0.10,
+    arm_swing: bool = True,
+    settings: PlannerSettings | None = None,
+) -> Plan:
+    """One-call planning: ``JumpPlanner(params, settings).plan(JumpTarget(h, d), arm_swing)``."""
+    return JumpPlanner(params, settings).plan(JumpTarget(height_m, distance_m), arm_swing)

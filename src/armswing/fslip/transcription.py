@@ -1,0 +1,433 @@
+"""Direct transcription of the two stance phases (paper sec. III-A and III-C) for IPOPT.
+
+Each stance phase is a nonlinear program over ``N`` knots, equally spaced in a fixed
+duration ``T`` (``dT = T / (N - 1)``):
+
+- variables: the state ``X_i = (x, z, xd, zd, theta, thetad)`` and the control
+  ``U_i = (r0, tau, x_cop)`` at every knot (``x`` and the foot ``x_cop``, the centre of
+  pressure within the sole, in the phase frame: world for the jumping phase, the landing
+  foot's midpoint for the landing phase) (and, for the jumping phase, the take-off velocity
+  ``(vx, vz)``, the flight time and the touchdown CoM height);
+- trapezoidal dynamics ``X_{i+1} - X_i = dT/2 (f(X_i, U_i) + f(X_{i+1}, U_{i+1}))`` with
+  ``f`` from eqs. (1)-(4);
+- at every knot: leg length in ``[r_crouch, r_extended]``, leg force ``0 <= Fs <= F_max``,
+  unilateral contact ``Fz >= 0``, friction cone eq. (10) ``|Fx| <= mu Fz``, leg angle
+  ``|x_rel| <= tan(beta_max) z``; bounds of eq. (8) on ``thetad``, of eq. (9) on
+  ``thetadd = tau / I`` (a bound on ``tau``), and the flywheel angle range;
+- cost eq. (11): ``sum_i (c1 rdd_i^2 + c2 tau_i^2) dT``, plus a small CoP-rate term
+  ``c_cop sum_i ((x_cop,i+1 - x_cop,i) / dT)^2 dT`` (an addition, for a smooth CoP).
+
+Jumping phase (sec. III-A): starts at rest in the crouch; ends at take-off with the leg
+extended, the take-off velocity of eqs. (6)-(7) equal to the NLP's take-off variables,
+and these tied by the ballistic flight to the target (parameters ``h``, ``d``):
+apex ``z_stand + h``, touchdown with the foot at the capture point (eqs. 12-13) and the
+landing foot at ``x0 + d`` (the final rest is above it, so the CoM travels ``d``); the
+flywheel, coasting in flight, must stay in its angle range until touchdown.
+
+Landing phase (sec. III-C): starts at the touchdown state; ends at the static final
+configuration, eqs. (14)-(16): ``z_N = z^d``, ``zd_N = x_N = xd_N = thetad_N = 0``,
+``Fs_N = m g``, plus ``tau_N = 0`` and the CoP under the foot midpoint (rest needs zero
+acceleration; additions).
+
+Each program is built once per (phase, parameters, settings) and cached; the target and
+the initial state enter through parameters and variable bounds.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from armswing.fslip.flight import capture_point_m
+from armswing.fslip.model import (
+    NU,
+    NX,
+    fslip_accelerations,
+    ground_reaction_force_n,
+    leg_geometry,
+    leg_length_acceleration_m_s2,
+    spring_force_n,
+)
+from armswing.fslip.params import FslipParams, PlannerSettings
+
+INF = math.inf
+
+
+class StancePhase(Enum):
+    JUMPING = "jumping"
+    LANDING = "landing"
+
+
+# Jumping phase parameters p = (h, d, x0_world) and extra variables (take-off, flight).
+JUMP_PARAMS = ("height_m", "distance_m", "start_com_x_m")
+JUMP_EXTRAS = ("takeoff_vx_m_s", "takeoff_vz_m_s", "flight_duration_s", "touchdown_height_m")
+
+
+@dataclass(frozen=True)
+class ConstraintRow:
+    """What one row of the constraint vector g stands for (for error messages)."""
+
+    label: str
+    knot: int | None
+
+
+@dataclass(frozen=True)
+class NlpResult:
+    """Raw result of one solve.
+
+    Attributes:
+        w: Primal solution (n,), physical units.
+        raw: The solver's scaled primal solution and multipliers (``w``, ``lam_x``, ``lam_g``),
+            to warm-start a later solve.
+        cost: Objective value, eq. (11).
+        status: IPOPT return status.
+        iterations: IPOPT iterations.
+        max_violation: Largest violation of g or of the variable bounds at ``w``.
+        worst: Description of the most violated row.
+        active: If infeasible: the limits at their bounds there (what stops the jump).
+    """
+
+    w: np.ndarray
+    raw: dict[str, np.ndarray]
+    cost: float
+    status: str
+    iterations: int
+    max_violation: float
+    worst: str
+    active: str = ""
+
+
+def _ipopt_options(settings: PlannerSettings, warm: bool) -> dict[str, Any]:
+    opts: dict[str, Any] = {
+        "print_time": False,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.linear_solver": "mumps",
+        "ipopt.tol": settings.ipopt_tol,
+        "ipopt.constr_viol_tol": settings.ipopt_constr_viol_tol,
+        "ipopt.max_iter": settings.ipopt_max_iter,
+        "ipopt.hessian_approximation": "exact",
+    }
+    if warm:
+        opts.update(
+            {
+                "ipopt.warm_start_init_point": "yes",
+                "ipopt.warm_start_bound_push": 1e-6,
+                "ipopt.warm_start_bound_frac": 1e-6,
+                "ipopt.warm_start_slack_bound_push": 1e-6,
+                "ipopt.warm_start_slack_bound_frac": 1e-6,
+                "ipopt.warm_start_mult_bound_push": 1e-6,
+                "ipopt.mu_strategy": "adaptive",
+                "ipopt.mu_init": 1e-6,
+            }
+        )
+    return opts
+
+
+class StanceNlp:
+    """The transcribed NLP of one stance phase, built once; solve many times.
+
+    Attributes:
+        phase: Which stance phase.
+        knots: N.
+        dt_s: Knot spacing dT.
+        n_w: Number of variables.
+        rows: One :class:`ConstraintRow` per row of g.
+        lbg, ubg: Bounds of g.
+    """
+
+    def __init__(self, phase: StancePhase, params: FslipParams, settings: PlannerSettings) -> None:
+        self.phase = phase
+        self.params = params
+        self.settings = settings
+        jumping = phase is StancePhase.JUMPING
+        N = settings.jump_knots if jumping else settings.landing_knots
+        T = settings.jump_duration_s if jumping else settings.landing_duration_s
+        self.knots = N
+        self.duration_s = T
+        self.dt_s = T / (N - 1)
+        n_extra = len(JUMP_EXTRAS) if jumping else 0
+        self.n_w = N * NX + N * NU + n_extra
+        w = ca.SX.sym("w", self.n_w)
+        p = ca.SX.sym("p", len(JUMP_PARAMS) if jumping else 1)
+        self._w = w
+        self._p = p
+        m, inertia = params.mass_kg, params.flywheel_inertia_kg_m2
+        k = settings.spring_stiffness_n_m
+        g0, mg = params.gravity_m_s2, params.weight_n
+        mu, tan_b = params.friction, math.tan(settings.leg_angle_limit_rad)
+        dt = self.dt_s
+
+        g_rows: list[Any] = []
+        rows: list[ConstraintRow] = []
+        lbg: list[float] = []
+        ubg: list[float] = []
+
+        def add(expr: Any, lo: float, hi: float, label: str, knot: int | None) -> None:
+            g_rows.append(expr)
+            rows.append(ConstraintRow(label, knot))
+            lbg.append(lo)
+            ubg.append(hi)
+
+        # The torque variable is scaled by its limit (IPOPT converges faster on O(1) variables).
+        self.scale = np.ones(self.n_w)
+        for i in range(N):
+            self.scale[self.control_index(i, 1)] = params.flywheel_torque_limit_nm
+        X = [[w[self.state_index(i, j)] for j in range(NX)] for i in range(N)]
+        U = [
+            [w[self.control_index(i, j)] * self.scale[self.control_index(i, j)] for j in range(NU)]
+            for i in range(N)
+        ]
+        F = []
+        cost: Any = 0
+        for i in range(N):
+            x_com, z, xd, zd, _th, thd = X[i]
+            r0, tau, cop = U[i]
+            x = x_com - cop  # CoM relative to the foot (CoP)
+            leg = leg_geometry(x, z)
+            fs = spring_force_n(k, r0, leg.length_m)
+            acc = fslip_accelerations(m, inertia, leg, fs, tau, g0)
+            F.append([xd, zd, acc.xdd_m_s2, acc.zdd_m_s2, thd, acc.thetadd_rad_s2])
+            fx, fz = ground_reaction_force_n(leg, fs, tau)
+            rdd = leg_length_acceleration_m_s2(x, z, xd, zd, acc.xdd_m_s2, acc.zdd_m_s2)
+            cost += (settings.c1 * rdd * rdd + settings.c2 * tau * tau) * dt  # eq. (11)
+            if i + 1 < N:  # CoP smoothness (an addition to eq. 11)
+                cop_rate = (U[i + 1][2] - cop) / dt
+                cost += settings.cop_rate_weight * cop_rate * cop_rate * dt
+            add(
+                leg.length_m,
+                params.leg_length_crouch_m,
+                params.leg_length_extended_m,
+                "leg length range [r_crouch, r_extended]",
+                i,
+            )
+            add(
+                fs / mg, 0.0, params.leg_force_limit_n / mg, "leg force 0 <= Fs <= F_max (eq. 4)", i
+            )
+            add(fz / mg, 0.0, INF, "unilateral contact Fz >= 0", i)
+            add((mu * fz - fx) / mg, 0.0, INF, "friction cone Fx <= mu Fz (eq. 10)", i)
+            add((mu * fz + fx) / mg, 0.0, INF, "friction cone -mu Fz <= Fx (eq. 10)", i)
+            add(tan_b * z - x, 0.0, INF, "leg angle beta <= beta_max", i)
+            add(tan_b * z + x, 0.0, INF, "leg angle beta >= -beta_max", i)
+        for i in range(N - 1):
+            for j in range(NX):
+                add(
+                    X[i + 1][j] - X[i][j] - 0.5 * dt * (F[i][j] + F[i + 1][j]),
+                    0.0,
+                    0.0,
+                    "trapezoidal dynamics (eqs. 1-4)",
+                    i,
+                )
+        if jumping:
+            vx, vz, Tf, ztd = (w[N * NX + N * NU + j] for j in range(n_extra))
+            h, d, x0 = p[0], p[1], p[2]
+            xN, zN, xdN, zdN, thN, thdN = X[-1]
+            r_e = params.leg_length_extended_m
+            add(
+                leg_geometry(xN - U[-1][2], zN).length_m - r_e,
+                0.0,
+                0.0,
+                "take-off with the leg extended",
+                N - 1,
+            )
+            add(xdN - vx, 0.0, 0.0, "take-off velocity xd = xd^d (eq. 6)", N - 1)
+            add(zdN - vz, 0.0, 0.0, "take-off velocity zd = zd^d (eq. 7)", N - 1)
+            add(
+                vz * vz - 2.0 * g0 * (params.com_height_standing_m + h - zN),
+                0.0,
+                0.0,
+                "apex height z_stand + h",
+                None,
+            )
+            add(
+                zN + vz * Tf - 0.5 * g0 * Tf * Tf - ztd,
+                0.0,
+                0.0,
+                "ballistic flight to touchdown",
+                None,
+            )
+            add(vz - g0 * Tf, -INF, 0.0, "touchdown after the apex", None)
+            add(
+                ztd * ztd + vx * vx * ztd / g0 - r_e * r_e,
+                0.0,
+                0.0,
+                "touchdown leg at the capture point (eqs. 12-13)",
+                None,
+            )
+            add(
+                xN + vx * Tf + capture_point_m(vx, ztd, g0) - (x0 + d),
+                0.0,
+                0.0,
+                "landing foot at distance d",
+                None,
+            )
+            add(
+                thN + thdN * Tf,
+                params.flywheel_angle_lower_rad,
+                params.flywheel_angle_upper_rad,
+                "flywheel angle range at touchdown",
+                None,
+            )
+        else:
+            r0N, _tauN, copN = U[-1]
+            xN, zN = X[-1][0], X[-1][1]
+            fsN = spring_force_n(k, r0N, leg_geometry(xN - copN, zN).length_m)
+            add(fsN / mg - 1.0, 0.0, 0.0, "final leg force Fs_N = m g (eq. 16)", N - 1)
+
+        self.rows = tuple(rows)
+        self.lbg = np.array(lbg)
+        self.ubg = np.array(ubg)
+        self._nlp = {"x": w, "p": p, "f": cost, "g": ca.vertcat(*g_rows)}
+        self._g_fn = ca.Function("g", [w, p], [self._nlp["g"]])  # of the scaled variables
+        self._solvers: dict[bool, Any] = {}
+
+    # ---------------------------------------------------------------- layout
+    def state_index(self, knot: int, j: int) -> int:
+        return knot * NX + j
+
+    def control_index(self, knot: int, j: int) -> int:
+        return self.knots * NX + knot * NU + j
+
+    def extra_index(self, j: int) -> int:
+        return self.knots * (NX + NU) + j
+
+    def split(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(states (N, 6), controls (N, 2), extras) from a variable vector."""
+        N = self.knots
+        states = np.asarray(w[: N * NX]).reshape(N, NX)
+        controls = np.asarray(w[N * NX : N * (NX + NU)]).reshape(N, NU)
+        return states, controls, np.asarray(w[N * (NX + NU) :])
+
+    def pack(self, states: np.ndarray, controls: np.ndarray, extras: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.ravel(states), np.ravel(controls), np.ravel(extras)])
+
+    def variable_labels(self) -> list[str]:
+        labels = []
+        names = (
+            "CoM x",
+            "CoM z",
+            "CoM xd",
+            "CoM zd",
+            "flywheel angle theta",
+            "flywheel rate thetad (eq. 8)",
+        )
+        for i in range(self.knots):
+            labels += [f"{n} at knot {i}" for n in names]
+        for i in range(self.knots):
+            labels += [
+                f"rest length r0 at knot {i}",
+                f"flywheel torque tau, thetadd = tau / I (eq. 9) at knot {i}",
+                f"foot (CoP) x within the sole at knot {i}",
+            ]
+        if self.phase is StancePhase.JUMPING:
+            labels += list(JUMP_EXTRAS)
+        return labels
+
+    # ---------------------------------------------------------------- solve
+    def solver(self, warm: bool) -> Any:
+        if warm not in self._solvers:
+            name = f"{self.phase.value}_{'warm' if warm else 'cold'}"
+            self._solvers[warm] = ca.nlpsol(
+                name, "ipopt", self._nlp, _ipopt_options(self.settings, warm)
+            )
+        return self._solvers[warm]
+
+    def solve(
+        self,
+        w0: np.ndarray,
+        lbx: np.ndarray,
+        ubx: np.ndarray,
+        p: np.ndarray,
+        warm: dict[str, np.ndarray] | None = None,
+    ) -> NlpResult:
+        """Solve from ``w0``, or warm from a previous result's ``raw`` vectors.
+
+        ``w0``, ``lbx``, ``ubx`` and the result's ``w`` are in physical units; ``warm`` and
+        the result's ``raw`` hold the solver's own (scaled) vectors.
+        """
+        use_warm = warm is not None and len(warm.get("w", ())) == self.n_w
+        args: dict[str, Any] = {
+            "x0": w0 / self.scale,
+            "lbx": lbx / self.scale,
+            "ubx": ubx / self.scale,
+            "lbg": self.lbg,
+            "ubg": self.ubg,
+            "p": p,
+        }
+        if use_warm and warm is not None:
+            args["x0"] = warm["w"]
+            args["lam_x0"] = warm["lam_x"]
+            args["lam_g0"] = warm["lam_g"]
+        solver = self.solver(use_warm)
+        sol = solver(**args)
+        stats = solver.stats()
+        # IPOPT may end a hair outside its (relaxed) bounds: project, then check everything.
+        raw = np.clip(np.asarray(sol["x"]).ravel(), args["lbx"], args["ubx"])
+        violation, worst = self.violation(raw, args["lbx"], args["ubx"], p)
+        return NlpResult(
+            w=raw * self.scale,
+            raw={
+                "w": raw,
+                "lam_x": np.asarray(sol["lam_x"]).ravel(),
+                "lam_g": np.asarray(sol["lam_g"]).ravel(),
+            },
+            cost=float(sol["f"]),
+            status=str(stats.get("return_status", "unknown")),
+            iterations=int(stats.get("iter_count", -1)),
+            max_violation=violation,
+            worst=worst,
+            active=(
+                self.active_limits(raw, args["lbx"], args["ubx"], p)
+                if violation > self.settings.constraint_check_tol
+                else ""
+            ),
+        )
+
+    def violation(
+        self, w: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, p: np.ndarray
+    ) -> tuple[float, str]:
+        """Largest violation of g and of the variable bounds at ``w``, and what it is.
+
+        All of ``w``, ``lbx``, ``ubx`` scaled; bound violations are reported in physical units.
+        """
+        g = np.asarray(self._g_fn(w, p)).ravel()
+        vg = np.maximum(self.lbg - g, g - self.ubg)
+        vx = np.maximum(lbx - w, w - ubx) * self.scale
+        ig, ix = int(np.argmax(vg)), int(np.argmax(vx))
+        if vg[ig] >= vx[ix]:
+            row = self.rows[ig]
+            where = f" at knot {row.knot}" if row.knot is not None else ""
+            excess = f"{vg[ig]:.3g}"
+            return float(vg[ig]), f"{row.label}{where} (off by {excess})"
+        return float(vx[ix]), f"bound on {self.variable_labels()[ix]} (off by {vx[ix]:.3g})"
+
+    def active_limits(
+        self, raw: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, p: np.ndarray, tol: float = 1e-6
+    ) -> str:
+        """The inequality limits at their bounds at ``raw`` (scaled), by how many knots, as text."""
+        g = np.asarray(self._g_fn(raw, p)).ravel()
+        counts: dict[str, int] = {}
+        for i, row in enumerate(self.rows):
+            if self.lbg[i] < self.ubg[i] and min(g[i] - self.lbg[i], self.ubg[i] - g[i]) <= tol:
+                counts[row.label] = counts.get(row.label, 0) + 1
+        labels = self.variable_labels()
+        for i in range(self.n_w):
+            if lbx[i] < ubx[i] and min(raw[i] - lbx[i], ubx[i] - raw[i]) <= tol:
+                label = labels[i].split(" at knot ")[0]
+                counts[f"bound on {label}"] = counts.get(f"bound on {label}", 0) + 1
+        if not counts:
+            return "no limit at its bound"
+        ranked = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))[:3]
+        return ", ".join(f"{label} at {n} knot{'s' if n > 1 else ''}" for label, n in ranked)
+
+
+@functools.lru_cache(maxsize=16)
+def stance_nlp(phase: StancePhase, params: FslipParams, settings: PlannerSettings) -> StanceNlp:
+    """The cached :class:`StanceNlp` of a phase for given parameters and settings."""
+    return StanceNlp(phase, params, settings)
