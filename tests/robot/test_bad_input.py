@@ -118,7 +118,7 @@ def test_not_toml(tmp_path: Path) -> None:
 
 def test_tilted_posture(tmp_path: Path) -> None:
     path = write_config(
-        tmp_path, PURPLE_TOML.replace("left_ankle_pitch = -0.25", "left_ankle_pitch = 0.1")
+        tmp_path, PURPLE_TOML.replace("left_ankle_pitch = -0.4", "left_ankle_pitch = -0.05", 1)
     )
     with pytest.raises(
         RobotModelError, match=r"posture 'standing' tilts sole 'left_sole' by 0\.3500 rad"

@@ -38,7 +38,7 @@
     <child link="left_hip_yaw_link"/>
     <origin xyz="0 0.09 -0.05" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.6" upper="0.6" effort="40" velocity="20"/>
+    <limit lower="-0.6" upper="0.6" effort="40" velocity="30"/>
   </joint>
   <link name="left_hip_roll_link">
     <inertial>
@@ -61,7 +61,7 @@
     <child link="left_hip_roll_link"/>
     <origin xyz="0 0 -0.04" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.5" upper="0.5" effort="80" velocity="20"/>
+    <limit lower="-0.5" upper="0.5" effort="80" velocity="30"/>
   </joint>
   <link name="left_thigh">
     <inertial>
@@ -84,7 +84,7 @@
     <child link="left_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.2" upper="0.6" effort="120" velocity="20"/>
+    <limit lower="-2.2" upper="0.6" effort="120" velocity="40"/>
   </joint>
   <link name="left_shank">
     <inertial>
@@ -107,7 +107,7 @@
     <child link="left_shank"/>
     <origin xyz="0 0 -0.3" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2.4" effort="150" velocity="20"/>
+    <limit lower="0" upper="2.4" effort="150" velocity="40"/>
   </joint>
   <link name="left_ankle_link">
     <inertial>
@@ -130,7 +130,7 @@
     <child link="left_ankle_link"/>
     <origin xyz="0 0 -0.3" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="0.8" effort="60" velocity="20"/>
+    <limit lower="-1" upper="0.8" effort="60" velocity="40"/>
   </joint>
   <link name="left_foot">
     <inertial>
@@ -153,7 +153,7 @@
     <child link="left_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.4" upper="0.4" effort="30" velocity="20"/>
+    <limit lower="-0.4" upper="0.4" effort="30" velocity="30"/>
   </joint>
   <link name="left_sole"/>
   <joint name="left_sole_fixed" type="fixed">
@@ -182,7 +182,7 @@
     <child link="right_hip_yaw_link"/>
     <origin xyz="0 -0.09 -0.05" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.6" upper="0.6" effort="40" velocity="20"/>
+    <limit lower="-0.6" upper="0.6" effort="40" velocity="30"/>
   </joint>
   <link name="right_hip_roll_link">
     <inertial>
@@ -205,7 +205,7 @@
     <child link="right_hip_roll_link"/>
     <origin xyz="0 0 -0.04" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.5" upper="0.5" effort="80" velocity="20"/>
+    <limit lower="-0.5" upper="0.5" effort="80" velocity="30"/>
   </joint>
   <link name="right_thigh">
     <inertial>
@@ -228,7 +228,7 @@
     <child link="right_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.2" upper="0.6" effort="120" velocity="20"/>
+    <limit lower="-2.2" upper="0.6" effort="120" velocity="40"/>
   </joint>
   <link name="right_shank">
     <inertial>
@@ -251,7 +251,7 @@
     <child link="right_shank"/>
     <origin xyz="0 0 -0.3" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2.4" effort="150" velocity="20"/>
+    <limit lower="0" upper="2.4" effort="150" velocity="40"/>
   </joint>
   <link name="right_ankle_link">
     <inertial>
@@ -274,7 +274,7 @@
     <child link="right_ankle_link"/>
     <origin xyz="0 0 -0.3" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="0.8" effort="60" velocity="20"/>
+    <limit lower="-1" upper="0.8" effort="60" velocity="40"/>
   </joint>
   <link name="right_foot">
     <inertial>
@@ -297,7 +297,7 @@
     <child link="right_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.4" upper="0.4" effort="30" velocity="20"/>
+    <limit lower="-0.4" upper="0.4" effort="30" velocity="30"/>
   </joint>
   <link name="right_sole"/>
   <joint name="right_sole_fixed" type="fixed">
@@ -326,7 +326,7 @@
     <child link="left_upper_arm"/>
     <origin xyz="0 0.17 0.4" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-3.1" upper="1" effort="30" velocity="20"/>
+    <limit lower="-3.1" upper="1" effort="30" velocity="30"/>
   </joint>
   <link name="left_forearm">
     <inertial>
@@ -349,7 +349,7 @@
     <child link="left_forearm"/>
     <origin xyz="0 0 -0.24" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="0" effort="20" velocity="20"/>
+    <limit lower="-2.5" upper="0" effort="20" velocity="30"/>
   </joint>
   <link name="right_upper_arm">
     <inertial>
@@ -372,7 +372,7 @@
     <child link="right_upper_arm"/>
     <origin xyz="0 -0.17 0.4" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-3.1" upper="1" effort="30" velocity="20"/>
+    <limit lower="-3.1" upper="1" effort="30" velocity="30"/>
   </joint>
   <link name="right_forearm">
     <inertial>
@@ -395,6 +395,6 @@
     <child link="right_forearm"/>
     <origin xyz="0 0 -0.24" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="0" effort="20" velocity="20"/>
+    <limit lower="-2.5" upper="0" effort="20" velocity="30"/>
   </joint>
 </robot>

@@ -1,0 +1,513 @@
+"""One jump (paper sec. V): plan, then stand, crouch, push off, fly, land and come to rest.
+
+The phase machine::
+
+    stand --(stand_s)--> crouch --(crouch_s + settle_s)--> jumping
+    jumping --(no foot in contact)--> flight --(first contact)--> landing --(at rest)--> end
+
+Phase switches are decided by the simulated contacts; the plan's times only guard them
+(a jump still in contact ``takeoff_guard_s`` after the planned take-off is reported as
+failed to take off and handed to the landing controller). Each phase re-times the plan
+from the moment it really began, and places it where the feet really are
+(:mod:`armswing.experiment.references`), so early and late touch-downs are handled.
+
+AS and NAS differ only in the arms: AS plans with the flywheel free and lets the WBC move
+the arms; NAS plans with the flywheel locked and holds the arm joints at their posture.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from armswing import __version__
+from armswing.errors import SimulationError
+from armswing.experiment.config import JumpConfig
+from armswing.experiment.log import FEET, LogWriter, atomic_directory, dumps_json, write_run
+from armswing.experiment.references import (
+    arm_reference_rad,
+    blend_reference,
+    flight_feet_references,
+    posture_blend_rad,
+    stance_com_reference,
+)
+from armswing.fslip.params import fslip_params_from_robot, swing_joint_sign
+from armswing.fslip.plan import Plan
+from armswing.fslip.planner import plan_jump
+from armswing.robot.info import ANGULAR_PITCH_ROW
+from armswing.robot.robot import Robot, load_robot
+from armswing.sim import MujocoBackend, SimConfig, standing_on_ground
+from armswing.sim.backend import Observation
+from armswing.wbc import (
+    FlightController,
+    JumpingController,
+    LandingController,
+    PointReference,
+    References,
+    RobotState,
+    StandingController,
+    WbcConfig,
+)
+
+FELL_TILT_RAD = 1.0  # torso tilt beyond which the robot has fallen
+FELL_COM_FRACTION = 0.5  # CoM below this fraction of its standing height: fallen
+Progress = Callable[[float, float, str], None]  # (time_s, expected_end_s, phase)
+
+
+@dataclass(frozen=True)
+class JumpOutcome:
+    """A finished run: its log, its metadata (``run.json``) and the plan it tracked."""
+
+    log: LogWriter
+    metadata: dict[str, Any]
+    plan: Plan
+    qpos_frames: np.ndarray  # (n, nq_mujoco) for rendering
+    times_s: np.ndarray
+
+
+def make_plan(robot: Robot, config: JumpConfig) -> Plan:
+    """The F-SLIP plan of a run (eqs. 1-16): flywheel free for AS, locked for NAS."""
+    params = fslip_params_from_robot(robot)
+    return plan_jump(params, config.height_m, config.distance_m, arm_swing=config.arm_swing)
+
+
+def _torso_tilt_rad(state: RobotState) -> float:
+    z_axis = state.frame_placement_in_world(state.robot.torso_frame_id).rotation[:, 2]
+    return float(np.arccos(np.clip(z_axis[2], -1.0, 1.0)))
+
+
+def _torso_pitch_rad(state: RobotState) -> float:
+    R = state.frame_placement_in_world(state.robot.torso_frame_id).rotation
+    return float(np.arctan2(R[0, 2], R[2, 2]))
+
+
+class JumpRun:
+    """The closed loop of one jump; :meth:`run` executes it (see the module docstring)."""
+
+    def __init__(self, config: JumpConfig, plan: Plan | None = None) -> None:
+        self.config = config
+        self.robot = robot = load_robot(config.robot)
+        self.plan = plan if plan is not None else make_plan(robot, config)
+        wbc = WbcConfig(track_planned_momentum_rate=config.arm_momentum_tracking)
+        arms = config.arm_swing
+        self.controllers = {
+            "stand": StandingController(robot, wbc, arm_swing=arms),
+            "jumping": JumpingController(robot, wbc, arm_swing=arms),
+            "flight": FlightController(robot, wbc, arm_swing=arms),
+            "landing": LandingController(robot, wbc, arm_swing=arms),
+        }
+        self.controllers["crouch"] = self.controllers["stand"]
+        self.sim = MujocoBackend(
+            robot,
+            SimConfig(
+                timestep_s=config.sim_timestep_s,
+                substeps=config.substeps,
+                ground_height_m=config.ground_height_m,
+            ),
+        )
+        self.state = RobotState(robot)
+        self.standing_q = standing_on_ground(robot.posture("standing"), config.ground_height_m)
+        self.crouch_q = robot.posture("crouch")
+        self.extended_q = robot.posture("extended")
+        self.swing_sign = swing_joint_sign(robot)
+        self.flywheel_inertia = self.plan.params.flywheel_inertia_kg_m2
+        self.t_jump_s = config.stand_s + config.crouch_s + config.settle_s
+
+    # ----------------------------------------------------------------- helpers
+    def _foot_midpoint_xz(self) -> np.ndarray:
+        left, right = (
+            self.state.frame_placement_in_world(f).translation for f in self.robot.foot_frame_ids
+        )
+        mid = 0.5 * (left + right)
+        return np.array([mid[0], mid[2]])
+
+    def _references(self, phase: str, t_s: float) -> tuple[References, float, float]:
+        """References of this tick, and the logged (planned flywheel angle, momentum)."""
+        cfg, plan, robot = self.config, self.plan, self.robot
+        standing_joints = self.standing_q[7:]
+        if phase == "stand":
+            return References(com=self._hold_com, posture_rad=standing_joints), 0.0, 0.0
+        if phase == "crouch":
+            t = t_s - cfg.stand_s
+            com = blend_reference(self._standing_com, self._crouch_com, t, cfg.crouch_s)
+            fraction = t / cfg.crouch_s if cfg.crouch_s > 0 else 1.0
+            posture = posture_blend_rad(standing_joints, self.crouch_q[7:], fraction)
+            return References(com=com, posture_rad=posture), 0.0, 0.0
+        if phase == "jumping":
+            t_plan = t_s - self.t_jump_s
+            com = stance_com_reference(plan.jumping, t_plan, self._jump_offset, self._com_y)
+            s = plan.jumping.sample(np.array([np.clip(t_plan, 0.0, plan.takeoff_s)]))
+            r = float(s["leg_length_m"][0])
+            p = plan.params
+            stroke = (r - p.leg_length_crouch_m) / (p.leg_length_extended_m - p.leg_length_crouch_m)
+            posture = posture_blend_rad(self.crouch_q[7:], self.extended_q[7:], stroke)
+            theta = float(s["flywheel_angle_rad"][0])
+            rate = float(s["flywheel_rate_rad_s"][0])
+            if cfg.arm_momentum_tracking and cfg.arm_swing:
+                posture = arm_reference_rad(posture, robot.swing_mask, theta, self.swing_sign)
+            refs = References(
+                com=com,
+                posture_rad=posture,
+                pitch_momentum_rate_nm=float(s["flywheel_torque_nm"][0]),
+                pitch_momentum_nms=self.flywheel_inertia * rate,
+            )
+            return refs, theta, self.flywheel_inertia * rate
+        if phase == "flight":
+            t_plan = plan.takeoff_s + (t_s - self._t_takeoff)
+            feet = flight_feet_references(plan, t_plan, self._feet_y_from_com)
+            posture = self.extended_q[7:]
+            return References(feet=feet, posture_rad=posture), 0.0, 0.0
+        # landing
+        t_plan = plan.touchdown_s + (t_s - self._t_touchdown)
+        com = stance_com_reference(plan.landing, t_plan, self._landing_offset, self._com_y)
+        return References(com=com, posture_rad=standing_joints), 0.0, 0.0
+
+    # --------------------------------------------------------------------- run
+    def run(self, progress: Progress | None = None) -> JumpOutcome:
+        cfg, robot, plan, state = self.config, self.robot, self.plan, self.state
+        dt = cfg.control_dt_s
+        landing_budget = cfg.timeout_after_touchdown_s
+        expected_end = self.t_jump_s + plan.touchdown_s + landing_budget
+        capacity = int(np.ceil((expected_end + cfg.takeoff_guard_s + 1.0) / dt)) + 10
+        log = LogWriter(robot.joint_names, capacity)
+        frames: list[np.ndarray] = []
+        obs = self.sim.reset(self.standing_q)
+        state.update(obs.q, obs.v)
+        self._standing_com = state.com_position_in_world_m.copy()
+        self._hold_com = PointReference(self._standing_com.copy())
+        self._com_y = float(self._standing_com[1])
+        foot0 = self._foot_midpoint_xz()
+        plan_start = plan.jumping.com_position_in_world_m[0]
+        self._jump_offset = foot0 - plan.stance_foot_in_world_m
+        self._crouch_com = np.array(
+            [
+                plan_start[0] + self._jump_offset[0],
+                self._com_y,
+                plan_start[1] + self._jump_offset[1],
+            ]
+        )
+        soles_y = [state.frame_placement_in_world(f).translation[1] for f in robot.foot_frame_ids]
+        self._feet_y_from_com = (soles_y[0] - self._com_y, soles_y[1] - self._com_y)
+        self._t_takeoff = np.nan
+        self._t_touchdown = np.nan
+        self._landing_offset = np.zeros(2)
+        switches: dict[str, float | None] = {
+            "crouch": cfg.stand_s,
+            "jumping": self.t_jump_s,
+            "flight": None,
+            "landing": None,
+            "rest": None,
+        }
+        events: list[dict[str, Any]] = []
+        phase = "stand"
+        rest_since: float | None = None
+        fell = False
+        end_reason = "timeout"
+        wall0 = time.perf_counter()
+        tick = 0
+        while True:
+            t = obs.time_s
+            contacts = obs.foot_contacts
+            # ---- phase machine (decided by the simulated contacts)
+            if phase == "stand" and t >= cfg.stand_s:
+                phase = "crouch"
+            elif phase == "crouch" and t >= self.t_jump_s:
+                phase = "jumping"
+            elif phase == "jumping":
+                t_plan = t - self.t_jump_s
+                if not any(contacts) and t_plan > 0.5 * plan.takeoff_s:
+                    phase = "flight"
+                    self._t_takeoff = t
+                    switches["flight"] = t
+                elif t_plan > plan.takeoff_s + cfg.takeoff_guard_s:
+                    events.append(
+                        {
+                            "time_s": t,
+                            "kind": "no_takeoff",
+                            "message": "still in contact after the planned take-off",
+                        }
+                    )
+                    phase = "landing"
+                    self._t_touchdown = t
+                    self._landing_offset = self._foot_midpoint_xz() - plan.landing_foot_in_world_m
+                    switches["landing"] = t
+            elif (
+                phase == "flight"
+                and any(contacts)
+                and t - self._t_takeoff >= cfg.touchdown_min_flight_s
+            ):
+                phase = "landing"
+                self._t_touchdown = t
+                self._landing_offset = self._foot_midpoint_xz() - plan.landing_foot_in_world_m
+                switches["landing"] = t
+            # ---- control
+            references, theta_ref, momentum_ref = self._references(phase, t)
+            controller_contacts = (
+                (False, False)
+                if phase == "flight"
+                else (True, True)
+                if phase in ("stand", "crouch")
+                else contacts
+            )
+            solution = self.controllers[phase].compute(state, references, controller_contacts)
+            hg_rate = float(
+                state.centroidal_momentum_matrix[ANGULAR_PITCH_ROW] @ solution.qdd
+                + state.centroidal_drift[ANGULAR_PITCH_ROW]
+            )
+            self._log_tick(
+                log,
+                phase,
+                obs,
+                solution.torques_nm,
+                references,
+                theta_ref,
+                momentum_ref,
+                hg_rate,
+                solution.status,
+            )
+            frames.append(self.sim.data.qpos.copy())
+            if solution.status != "optimal":
+                events.append({"time_s": t, "kind": "qp_fallback", "message": solution.status})
+            # ---- end conditions
+            if _torso_tilt_rad(state) > FELL_TILT_RAD or (
+                state.com_position_in_world_m[2] - cfg.ground_height_m
+                < FELL_COM_FRACTION * (self._standing_com[2] - cfg.ground_height_m)
+            ):
+                fell = True
+                end_reason = "fell"
+                break
+            if phase == "landing":
+                v = state.com_velocity_in_world_m_s
+                hg = state.centroidal_momentum[ANGULAR_PITCH_ROW]
+                still = (
+                    abs(v[0]) < cfg.rest_speed_m_per_s
+                    and abs(v[2]) < cfg.rest_speed_m_per_s
+                    and abs(hg) < cfg.rest_momentum_n_m_s
+                    and t - self._t_touchdown > plan.duration_s - plan.touchdown_s
+                )
+                rest_since = (rest_since if rest_since is not None else t) if still else None
+                if rest_since is not None and t - rest_since >= cfg.rest_dwell_s:
+                    switches["rest"] = rest_since
+                    end_reason = "rest"
+                    break
+                if t - self._t_touchdown > landing_budget:
+                    break
+            if t > expected_end + cfg.takeoff_guard_s or tick + 1 >= capacity:
+                break
+            if progress is not None and tick % 50 == 0:
+                progress(t, expected_end, phase)
+            obs = self.sim.step(solution.torques_nm)
+            state.update(obs.q, obs.v)
+            tick += 1
+        wall_s = time.perf_counter() - wall0
+        metadata = self._metadata(log, switches, events, fell, end_reason, wall_s)
+        return JumpOutcome(log, metadata, plan, np.array(frames), log.column("time_s").copy())
+
+    def _log_tick(
+        self,
+        log: LogWriter,
+        phase: str,
+        obs: Observation,
+        tau_cmd: np.ndarray,
+        refs: References,
+        theta_ref: float,
+        momentum_ref: float,
+        hg_rate: float,
+        status: str,
+    ) -> None:
+        state = self.state
+        com, vcom = state.com_position_in_world_m, state.com_velocity_in_world_m_s
+        values: dict[str, Any] = {
+            "time_s": obs.time_s,
+            "phase": phase,
+            "com_x_m": com[0],
+            "com_y_m": com[1],
+            "com_z_m": com[2],
+            "com_vx_m_per_s": vcom[0],
+            "com_vy_m_per_s": vcom[1],
+            "com_vz_m_per_s": vcom[2],
+            "hg_pitch_n_m_s": state.centroidal_momentum[ANGULAR_PITCH_ROW],
+            "hg_pitch_rate_n_m": hg_rate,
+            "base_x_m": obs.q[0],
+            "base_y_m": obs.q[1],
+            "base_z_m": obs.q[2],
+            "base_qx": obs.q[3],
+            "base_qy": obs.q[4],
+            "base_qz": obs.q[5],
+            "base_qw": obs.q[6],
+            "torso_pitch_rad": _torso_pitch_rad(state),
+            "ref_flywheel_rad": theta_ref,
+            "ref_hg_pitch_n_m_s": momentum_ref,
+            "qp_status": status,
+            "fallback": status != "optimal",
+        }
+        if refs.com is not None:
+            values.update(
+                {
+                    "ref_com_x_m": refs.com.position_m[0],
+                    "ref_com_z_m": refs.com.position_m[2],
+                    "ref_com_vx_m_per_s": refs.com.velocity_m_s[0],
+                    "ref_com_vz_m_per_s": refs.com.velocity_m_s[2],
+                }
+            )
+        contacts = obs.foot_contacts
+        for i, foot in enumerate(FEET):
+            sole = state.frame_placement_in_world(self.robot.foot_frame_ids[i]).translation
+            w = obs.foot_wrenches_in_world[i]
+            values.update(
+                {
+                    f"grf_{foot}_x_n": w[0],
+                    f"grf_{foot}_y_n": w[1],
+                    f"grf_{foot}_z_n": w[2],
+                    f"foot_{foot}_x_m": sole[0],
+                    f"foot_{foot}_y_m": sole[1],
+                    f"foot_{foot}_z_m": sole[2],
+                    f"contact_{foot}": contacts[i],
+                }
+            )
+        log.append(
+            values,
+            {"q": obs.q[7:], "qd": obs.v[6:], "tau_cmd": tau_cmd, "tau": obs.applied_torques_nm},
+        )
+
+    def _metadata(
+        self,
+        log: LogWriter,
+        switches: dict[str, float | None],
+        events: list[dict[str, Any]],
+        fell: bool,
+        end_reason: str,
+        wall_s: float,
+    ) -> dict[str, Any]:
+        cfg, robot, plan = self.config, self.robot, self.plan
+        com_z, com_x = log.column("com_z_m"), log.column("com_x_m")
+        t = log.column("time_s")
+        airborne = t >= (switches["flight"] if switches["flight"] is not None else np.inf)
+        height = float(com_z[airborne].max() - self._standing_com[2]) if airborne.any() else 0.0
+        touchdown = switches["landing"]
+        rest = switches["rest"]
+        takeoff = plan.takeoff_velocity_in_world_m_s
+        return {
+            "armswing_version": __version__,
+            "scenario": cfg.scenario,
+            "config": cfg.to_dict(),
+            "robot": robot.config.name,
+            "robot_config": str(robot.config.source_path),
+            "joint_names": list(robot.joint_names),
+            "arm_joints": list(robot.config.arm_joints),
+            "swing_joints": list(robot.config.swing_joints),
+            "mass_kg": robot.mass_kg,
+            "com_height_standing_m": float(self._standing_com[2] - cfg.ground_height_m),
+            "plan": {
+                **plan.to_json(),
+                "takeoff_vx_m_per_s": float(takeoff[0]),
+                "takeoff_vz_m_per_s": float(takeoff[1]),
+                "start_time_s": self.t_jump_s,
+            },
+            "events": events,
+            "result": {
+                "height_m": height,
+                "distance_m": float(com_x[-1] - com_x[0]),
+                "time_to_rest_s": (rest - touchdown)
+                if (rest is not None and touchdown is not None)
+                else None,
+                "fell": fell,
+                "end": end_reason,
+                "phase_switch_times_s": switches,
+                "qp_fallbacks": int(log.column("fallback").sum()),
+                "ticks": log.n,
+                "simulated_s": float(t[-1]),
+                "wall_s": wall_s,
+                "real_time_factor": float(t[-1] / wall_s) if wall_s > 0 else None,
+            },
+        }
+
+
+def run_jump(config: JumpConfig, progress: Progress | None = None) -> JumpOutcome:
+    """Plan and simulate one jump."""
+    return JumpRun(config).run(progress)
+
+
+def save_outcome(outcome: JumpOutcome, out_dir: Path, video: bool = False) -> Path:
+    """Write ``log.parquet``, ``run.json`` (and ``jump.mp4``, ``filmstrip.png``) atomically."""
+    out_dir = Path(out_dir)
+    with atomic_directory(out_dir) as tmp:
+        metadata = dict(outcome.metadata)
+        # Wall-clock figures are not part of the reproducible record.
+        write_run(tmp, outcome.log.to_table(), _without_timing(metadata))
+        (tmp / "timing.json").write_text(
+            dumps_json({k: metadata["result"][k] for k in ("wall_s", "real_time_factor")})
+        )
+        if video:
+            _render(outcome, tmp)
+    return out_dir
+
+
+def _without_timing(metadata: dict[str, Any]) -> dict[str, Any]:
+    out = dict(metadata)
+    out["result"] = {
+        k: v for k, v in metadata["result"].items() if k not in ("wall_s", "real_time_factor")
+    }
+    return out
+
+
+def _render(outcome: JumpOutcome, directory: Path) -> None:
+    from armswing.render import key_times_from_log, render_filmstrip, render_video
+
+    robot = load_robot(outcome.metadata["config"]["robot"])
+    times = outcome.times_s
+    render_video(robot, outcome.qpos_frames, times, directory / "jump.mp4")
+    keys = key_times_from_log(times, outcome.log.column("phase"), outcome.log.column("com_z_m"))
+    render_filmstrip(robot, outcome.qpos_frames, times, keys, directory / "filmstrip.png")
+
+
+def run_jump_to_dir(
+    scenario: str,
+    out_dir: Path,
+    robot_config: str | None = None,
+    height_m: float = 0.15,
+    distance_m: float = 0.10,
+    video: bool = False,
+    progress: Progress | None = None,
+) -> Path:
+    """Run one scenario into ``out_dir``, reusing a run already there with the same config."""
+    config = JumpConfig(
+        scenario=scenario, height_m=height_m, distance_m=distance_m, robot=robot_config
+    )
+    out_dir = Path(out_dir)
+    if _reusable(out_dir, config, video):
+        return out_dir
+    outcome = run_jump(config, progress)
+    save_outcome(outcome, out_dir, video=video)
+    return out_dir
+
+
+def _reusable(out_dir: Path, config: JumpConfig, video: bool) -> bool:
+    import json
+
+    run_json = out_dir / "run.json"
+    if not (run_json.is_file() and (out_dir / "log.parquet").is_file()):
+        return False
+    if video and not (out_dir / "jump.mp4").is_file():
+        return False
+    try:
+        meta = json.loads(run_json.read_text())
+    except (OSError, json.JSONDecodeError):
+        return False
+    return bool(
+        meta.get("config") == config.to_dict() and meta.get("armswing_version") == __version__
+    )
+
+
+def check_finite(outcome: JumpOutcome) -> None:
+    """Raise if the simulation produced non-finite states (a diverged run)."""
+    if not np.all(np.isfinite(outcome.qpos_frames)):
+        raise SimulationError("the simulation produced non-finite states")
+
+
+__all__ = ["JumpOutcome", "JumpRun", "make_plan", "run_jump", "run_jump_to_dir", "save_outcome"]
