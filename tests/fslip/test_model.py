@@ -15,22 +15,24 @@ from armswing.fslip.model import (
     stance_state_derivative,
 )
 
-M, I, K, G = 39.4, 0.0465, 1.0e4, 9.81
+M, INERTIA, K, G = 39.4, 0.0465, 1.0e4, 9.81  # kg, kg m^2, N/m, m/s^2
 
 
 def random_states(n: int = 50) -> np.ndarray:
     rng = np.random.default_rng(3)
-    return np.column_stack([
-        rng.uniform(-0.2, 0.2, n),  # x
-        rng.uniform(0.5, 0.8, n),  # z
-        rng.uniform(-1, 1, n),  # xd
-        rng.uniform(-2, 2, n),  # zd
-        rng.uniform(-1, 1, n),  # theta
-        rng.uniform(-10, 10, n),  # thetad
-        rng.uniform(0.6, 0.9, n),  # r0
-        rng.uniform(-60, 60, n),  # tau
-        rng.uniform(-0.07, 0.07, n),  # cop
-    ])
+    return np.column_stack(
+        [
+            rng.uniform(-0.2, 0.2, n),  # x
+            rng.uniform(0.5, 0.8, n),  # z
+            rng.uniform(-1, 1, n),  # xd
+            rng.uniform(-2, 2, n),  # zd
+            rng.uniform(-1, 1, n),  # theta
+            rng.uniform(-10, 10, n),  # thetad
+            rng.uniform(0.6, 0.9, n),  # r0
+            rng.uniform(-60, 60, n),  # tau
+            rng.uniform(-0.07, 0.07, n),  # cop
+        ]
+    )
 
 
 def test_leg_geometry_is_length_and_angle_from_vertical() -> None:
@@ -48,18 +50,18 @@ def test_accelerations_match_eqs_1_to_3_written_with_trigonometry() -> None:
     for x, z, _, _, _, _, r0, tau, _ in random_states():
         r, beta = np.hypot(x, z), np.arctan2(x, z)
         fs = K * (r0 - r)
-        acc = fslip_accelerations(M, I, leg_geometry(x, z), fs, tau, G)
+        acc = fslip_accelerations(M, INERTIA, leg_geometry(x, z), fs, tau, G)
         assert np.isclose(acc.xdd_m_s2, (-tau / r * np.cos(beta) + fs * np.sin(beta)) / M)
         assert np.isclose(acc.zdd_m_s2, -G + (tau / r * np.sin(beta) + fs * np.cos(beta)) / M)
-        assert np.isclose(acc.thetadd_rad_s2, tau / I)
+        assert np.isclose(acc.thetadd_rad_s2, tau / INERTIA)
 
 
 def test_angular_momentum_about_the_foot_changes_only_by_gravity() -> None:
     """d/dt [m (z xd - x zd) + I thetad] = m g x: the flywheel reaction is internal."""
-    for x, z, xd, zd, _, _, r0, tau, _ in random_states():
+    for x, z, _xd, _zd, _, _, r0, tau, _ in random_states():
         leg = leg_geometry(x, z)
-        acc = fslip_accelerations(M, I, leg, spring_force_n(K, r0, leg.length_m), tau, G)
-        dL = M * (z * acc.xdd_m_s2 - x * acc.zdd_m_s2) + I * acc.thetadd_rad_s2
+        acc = fslip_accelerations(M, INERTIA, leg, spring_force_n(K, r0, leg.length_m), tau, G)
+        dL = M * (z * acc.xdd_m_s2 - x * acc.zdd_m_s2) + INERTIA * acc.thetadd_rad_s2
         assert np.isclose(dL, M * G * x, rtol=1e-10, atol=1e-9)
 
 
@@ -67,7 +69,7 @@ def test_ground_reaction_force_is_mass_times_acceleration_plus_weight() -> None:
     for x, z, _, _, _, _, r0, tau, _ in random_states():
         leg = leg_geometry(x, z)
         fs = spring_force_n(K, r0, leg.length_m)
-        acc = fslip_accelerations(M, I, leg, fs, tau, G)
+        acc = fslip_accelerations(M, INERTIA, leg, fs, tau, G)
         fx, fz = ground_reaction_force_n(leg, fs, tau)
         assert np.isclose(fx, M * acc.xdd_m_s2) and np.isclose(fz, M * (acc.zdd_m_s2 + G))
 
@@ -75,9 +77,11 @@ def test_ground_reaction_force_is_mass_times_acceleration_plus_weight() -> None:
 def test_leg_length_acceleration_matches_finite_differences() -> None:
     """rdd of the cost eq. (11) from the state and the accelerations, checked by differencing r(t)."""
     dt = 1e-5
-    for x, z, xd, zd, th, thd, r0, tau, cop in random_states(20):
-        def deriv(s: np.ndarray) -> np.ndarray:
-            return np.array(stance_state_derivative(list(s), [r0, tau, 0.0], M, I, K, G))
+    for x, z, xd, zd, th, thd, r0, tau, _cop in random_states(20):
+        control = [r0, tau, 0.0]
+
+        def deriv(s: np.ndarray, control: list[float] = control) -> np.ndarray:
+            return np.array(stance_state_derivative(list(s), control, M, INERTIA, K, G))
 
         def rk4(s: np.ndarray, h: float) -> np.ndarray:
             k1 = deriv(s)
@@ -99,17 +103,28 @@ def test_leg_length_acceleration_matches_finite_differences() -> None:
 def test_symbolic_and_numeric_evaluation_agree() -> None:
     s = ca.SX.sym("s", 6)
     u = ca.SX.sym("u", 3)
-    f = ca.Function("f", [s, u], [ca.vertcat(*stance_state_derivative(
-        [s[i] for i in range(6)], [u[i] for i in range(3)], M, I, K, G))])
+    f = ca.Function(
+        "f",
+        [s, u],
+        [
+            ca.vertcat(
+                *stance_state_derivative(
+                    [s[i] for i in range(6)], [u[i] for i in range(3)], M, INERTIA, K, G
+                )
+            )
+        ],
+    )
     for row in random_states(10):
         state, control = row[:6], row[6:]
-        numeric = np.array(stance_state_derivative(list(state), list(control), M, I, K, G))
+        numeric = np.array(stance_state_derivative(list(state), list(control), M, INERTIA, K, G))
         assert np.allclose(np.asarray(f(state, control)).ravel(), numeric, rtol=1e-12)
 
 
 def test_cop_shifts_the_pivot() -> None:
     """With the foot (CoP) at c, the dynamics are those of a leg from c: x -> x - c."""
     for x, z, xd, zd, th, thd, r0, tau, cop in random_states(10):
-        shifted = stance_state_derivative([x, z, xd, zd, th, thd], [r0, tau, cop], M, I, K, G)
-        base = stance_state_derivative([x - cop, z, xd, zd, th, thd], [r0, tau, 0.0], M, I, K, G)
+        shifted = stance_state_derivative([x, z, xd, zd, th, thd], [r0, tau, cop], M, INERTIA, K, G)
+        base = stance_state_derivative(
+            [x - cop, z, xd, zd, th, thd], [r0, tau, 0.0], M, INERTIA, K, G
+        )
         assert np.allclose(shifted, base)

@@ -21,9 +21,11 @@ def test_params_come_from_the_robot(purple: Robot, params: FslipParams) -> None:
     assert params.mass_kg == pytest.approx(purple.mass_kg)
     assert params.flywheel_inertia_kg_m2 == pytest.approx(fq.flywheel_inertia_kg_m2)
     assert params.flywheel_torque_limit_nm == pytest.approx(
-        purple.limits.torque_nm[purple.swing_mask].sum())
+        purple.limits.torque_nm[purple.swing_mask].sum()
+    )
     assert params.flywheel_rate_limit_rad_s == pytest.approx(
-        purple.limits.speed_rad_s[purple.swing_mask].min())
+        purple.limits.speed_rad_s[purple.swing_mask].min()
+    )
     assert params.leg_length_crouch_m < params.com_height_standing_m < params.leg_length_extended_m
     assert params.friction == purple.config.friction
 
@@ -37,8 +39,11 @@ def test_flywheel_angle_range_is_the_swing_joints_range(purple: Robot, params: F
         q = standing[idx] + sign * theta
         assert np.all(q >= purple.position_lower_rad[idx] - 1e-12)
         assert np.all(q <= purple.position_upper_rad[idx] + 1e-12)
-    assert params.flywheel_angle_lower_rad < params.flywheel_angle_crouch_rad < (
-        params.flywheel_angle_upper_rad)
+    assert (
+        params.flywheel_angle_lower_rad
+        < params.flywheel_angle_crouch_rad
+        < (params.flywheel_angle_upper_rad)
+    )
 
 
 def test_swing_sign_matches_the_centroidal_momentum(purple: Robot) -> None:
@@ -51,7 +56,9 @@ def test_swing_sign_matches_the_centroidal_momentum(purple: Robot) -> None:
     assert h.angular[1] > 0.0
 
 
-def test_leg_force_limit_saturates_one_leg_joint_at_crouch(purple: Robot, params: FslipParams) -> None:
+def test_leg_force_limit_saturates_one_leg_joint_at_crouch(
+    purple: Robot, params: FslipParams
+) -> None:
     q = purple.posture("crouch")
     model, data = purple.model, purple.model.createData()
     pin.computeJointJacobians(model, data, q)
@@ -77,9 +84,13 @@ def test_bad_params_are_refused(params: FslipParams) -> None:
 
 
 def test_bad_settings_are_refused() -> None:
-    with pytest.raises(ConfigError, match=r"PlannerSettings.jump_knots = 2 must be an integer >= 3"):
+    with pytest.raises(
+        ConfigError, match=r"PlannerSettings.jump_knots = 2 must be an integer >= 3"
+    ):
         PlannerSettings(jump_knots=2)
-    with pytest.raises(ConfigError, match=r"PlannerSettings.c1 = -1.0 must be a finite number >= 0"):
+    with pytest.raises(
+        ConfigError, match=r"PlannerSettings.c1 = -1.0 must be a finite number >= 0"
+    ):
         PlannerSettings(c1=-1.0)
     with pytest.raises(ConfigError, match=r"PlannerSettings.jump_duration_s = inf must be"):
         PlannerSettings(jump_duration_s=math.inf)

@@ -172,7 +172,7 @@ class PlannerSettings:
     jump_knots: int = 30
     landing_knots: int = 30
     flight_knots: int = 20
-    jump_duration_s: float = 0.35
+    jump_duration_s: float = 0.25
     landing_duration_s: float = 0.6
     c1: float = 1.0
     c2: float = 5.0e-4
