@@ -42,6 +42,9 @@ class ContactGeometry:
         self.foot_jacobian = np.empty((6 * len(self.feet), nv))
         self.foot_drift = np.empty(6 * len(self.feet))
         self.foot_velocity = np.empty(6 * len(self.feet))
+        if not self.feet:
+            return
+        corner_skews = _corner_skews(robot)  # [c_i]x, (n_c * 3, 3), constant
         for i, k in enumerate(self.feet):
             fid = robot.foot_frame_ids[k]
             J = state.frame_jacobian_in_world(fid)
@@ -49,12 +52,29 @@ class ContactGeometry:
             self.foot_jacobian[6 * i : 6 * i + 6] = J
             self.foot_drift[6 * i : 6 * i + 6] = state.frame_drift_in_world(fid)
             self.foot_velocity[6 * i : 6 * i + 6] = state.frame_velocity_in_world(fid)
-            arms = corners @ placement.rotation.T  # (n_c, 3) corner from sole origin, world
-            self.corner_positions_in_world_m[n_c * i : n_c * (i + 1)] = placement.translation + arms
-            # J_i = J_lin - [r_i]x J_ang for all corners at once: (n_c, 3, nv)
+            R = placement.rotation
+            positions = self.corner_positions_in_world_m[n_c * i : n_c * (i + 1)]
+            np.matmul(corners, R.T, out=positions)  # corner from sole origin, world axes
+            positions += placement.translation
+            # J_i = J_lin - [r_i]x J_ang with r_i = R c_i, so [r_i]x = R [c_i]x R^T:
+            # all corners at once, (n_c, 3, nv).
             block = self.corner_jacobian[3 * n_c * i : 3 * n_c * (i + 1)].reshape(n_c, 3, nv)
-            np.matmul(_skew(-arms), J[3:], out=block)
-            block += J[:3]
+            rotated = (corner_skews @ (R.T @ J[3:])).reshape(n_c, 3, nv)
+            np.matmul(R, rotated, out=block)
+            np.subtract(J[:3], block, out=block)
+
+
+def _corner_skews(robot: Robot) -> np.ndarray:
+    """Stacked skew matrices [c_i]x of the sole corners in the foot frame, (3 n_c, 3), cached."""
+    cached = _CORNER_SKEWS.get(id(robot))
+    if cached is None or cached[0] is not robot:
+        corners = robot.config.corners_in_foot_m
+        cached = (robot, _skew(corners).reshape(-1, 3))
+        _CORNER_SKEWS[id(robot)] = cached
+    return cached[1]
+
+
+_CORNER_SKEWS: dict[int, tuple[Robot, np.ndarray]] = {}
 
 
 def _skew(vectors: np.ndarray) -> np.ndarray:

@@ -110,6 +110,12 @@ class PhaseController:
         solver: QP solver name (``"daqp"`` or ``"proxsuite"``).
         actuators: Actuator model for the torque limits (default from ``robot.limits``).
         check_residuals: Store the constraint residuals in every solution (for tests).
+
+    Attributes:
+        last_problem: The QP of the last tick. Its arrays live in buffers the next
+            :meth:`compute` overwrites (as its state does), so it describes the last tick
+            only; copy what must outlive it.
+        last_solution: The solution of the last tick (its own arrays).
     """
 
     phase = "base"
@@ -181,7 +187,7 @@ class PhaseController:
             self._initialised = True
         self._apply_references(state, references or References())
         contacts = tuple(bool(c) for c in contacts)
-        problem = self.qp.build(state, self.tasks, contacts)
+        problem = self.qp.build(state, self.tasks, contacts, in_place=True)
         self.last_problem = problem
         result, solution = self.qp.solve(problem)
         if solution is None:

@@ -20,6 +20,10 @@ DAQP_ACTIVE = 1
 DAQP_OPTIMAL = 1
 
 
+Stacked = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""``(rows, upper, lower)``: ``[A; C]``, ``[x_upper; b; upper]``, ``[x_lower; b; lower]``."""
+
+
 @dataclass
 class SolverResult:
     """What a solve gave: ``x`` (None on failure), success and a one-line status."""
@@ -47,8 +51,14 @@ class QpSolver(ABC):
         upper: np.ndarray,
         x_lower: np.ndarray,
         x_upper: np.ndarray,
+        stacked: Stacked | None = None,
     ) -> SolverResult:
-        """Solve the QP (see module doc); never raises on a failed solve."""
+        """Solve the QP (see module doc); never raises on a failed solve.
+
+        ``stacked``, if given, is ``([A; C], [x_upper; b; upper], [x_lower; b; lower])``
+        already in one piece (see :class:`~armswing.wbc.qp.QpProblem`), which a solver may
+        use instead of stacking the blocks itself.
+        """
 
     @abstractmethod
     def reset(self) -> None:
@@ -64,23 +74,30 @@ class DaqpSolver(QpSolver):
         self.primal_tol = primal_tol
         self.iter_limit = iter_limit
         self._sense: np.ndarray | None = None
+        self._working_sense: np.ndarray | None = None
         self._active: np.ndarray | None = None
 
     def reset(self) -> None:
         self._sense = None
         self._active = None
 
-    def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper):
+    def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper, stacked=None):
         n, m_eq, m_in = H.shape[0], A.shape[0], C.shape[0]
-        rows = np.vstack((A, C)) if m_in else A
-        bu = np.concatenate((x_upper, b, upper))
-        bl = np.concatenate((x_lower, b, lower))
+        if stacked is None:
+            rows = np.vstack((A, C)) if m_in else A
+            bu = np.concatenate((x_upper, b, upper))
+            bl = np.concatenate((x_lower, b, lower))
+        else:
+            rows, bu, bl = stacked
         m = n + m_eq + m_in
         if self._sense is None or self._sense.shape[0] != m:
             self._sense = np.zeros(m, dtype=np.int32)
             self._sense[n : n + m_eq] = DAQP_EQUALITY
+            self._working_sense = np.empty_like(self._sense)
             self._active = None
-        sense = self._sense.copy()
+        sense = self._working_sense
+        assert sense is not None
+        np.copyto(sense, self._sense)
         if self._active is not None:
             sense[self._active] = DAQP_ACTIVE
         try:
@@ -90,15 +107,14 @@ class DaqpSolver(QpSolver):
         except Exception as e:  # the wrapper raises on malformed input
             self._active = None
             return SolverResult(None, False, f"daqp raised {type(e).__name__}: {e}")
-        if flag != DAQP_OPTIMAL or not np.all(np.isfinite(x)):
+        if flag != DAQP_OPTIMAL or not np.isfinite(x).all():
             self._active = None
             return SolverResult(
                 None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))
             )
-        lam = np.asarray(info["lam"])
-        active = np.flatnonzero(lam != 0.0)
+        active = np.flatnonzero(info["lam"])
         self._active = active[(active < n) | (active >= n + m_eq)]
-        return SolverResult(np.asarray(x), True, "optimal", int(info.get("iterations", 0)))
+        return SolverResult(x, True, "optimal", int(info["iterations"]))
 
 
 class ProxsuiteSolver(QpSolver):
@@ -116,7 +132,7 @@ class ProxsuiteSolver(QpSolver):
         self._qp = None
         self._shape = None
 
-    def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper):
+    def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper, stacked=None):
         shape = (H.shape[0], A.shape[0], C.shape[0])
         try:
             if self._qp is None or self._shape != shape:

@@ -65,7 +65,7 @@ class RobotState:
             raise SimulationError(
                 f"state (q, v) must have shapes ({model.nq},), ({model.nv},); got {q.shape}, {v.shape}"
             )
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise SimulationError("state (q, v) is not finite: the simulation diverged")
         self.q = np.array(q, dtype=float)
         self.v = np.array(v, dtype=float)
@@ -94,7 +94,7 @@ class RobotState:
         if cached is None:
             jac = pin.getFrameJacobian(self.model, self.data, frame_id, _LWA)  # (6, nv)
             acc = pin.getFrameClassicalAcceleration(self.model, self.data, frame_id, _LWA)
-            cached = (jac, np.concatenate((acc.linear, acc.angular)), self.data.oMf[frame_id])
+            cached = (jac, np.array(acc.vector), self.data.oMf[frame_id])  # [linear; angular]
             self._frames[frame_id] = cached
         return cached
 

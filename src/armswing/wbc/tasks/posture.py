@@ -35,6 +35,7 @@ class JointTask(Task):
             )
         self.joint_mask = mask
         self._joint_idx = np.flatnonzero(mask)
+        self.velocity_indices = BASE_DOF + self._joint_idx  # columns of J in v
         self.dim = int(mask.sum())
         self._J = np.zeros((self.dim, nv))
         self._J[np.arange(self.dim), BASE_DOF + self._joint_idx] = 1.0
@@ -57,8 +58,7 @@ class JointTask(Task):
     def commanded_acceleration(self, state: RobotState) -> np.ndarray:
         g = self.gains
         return (
-            g.kp * (self.positions_rad - self.value(state))
-            - g.kd * state.v[BASE_DOF + self._joint_idx]
+            g.kp * (self.positions_rad - self.value(state)) - g.kd * state.v[self.velocity_indices]
         )
 
     def add_cost(self, state: RobotState, hessian: np.ndarray, gradient: np.ndarray) -> None:
@@ -66,7 +66,7 @@ class JointTask(Task):
         w = self.gains.weight
         if w == 0.0:
             return
-        idx = BASE_DOF + self._joint_idx
+        idx = self.velocity_indices
         hessian[idx, idx] += w
         gradient[idx] -= w * self.commanded_acceleration(state)
 
