@@ -53,15 +53,24 @@ def test_sampling_is_continuous_across_phases(plan: Plan) -> None:
 
 
 def test_sampled_velocity_is_the_derivative_of_the_sampled_position(plan: Plan) -> None:
-    """Between knots the interpolation is trapezoidal: d/dt of the position equals the
-    velocity up to the collocation error (O(dT^2) of the acceleration changes)."""
-    t = np.linspace(0.0, plan.duration_s, 4001)
+    """Trapezoidal interpolation: d/dt of the quadratic position is the linear interpolation of
+    the velocity knots, which differs from the quadratic velocity by at most
+    ``|a_i+1 - a_i| dT / 8`` (at mid-interval)."""
+    t = np.linspace(0.0, plan.duration_s, 8001)
     s = plan.sample_many(t)
     dpos = np.gradient(s["com_position_in_world_m"], t, axis=0)
     inside = np.ones(len(t), bool)
     for tb in (plan.takeoff_s, plan.touchdown_s):
         inside &= np.abs(t - tb) > 2 * (t[1] - t[0])
-    assert np.abs(dpos - s["com_velocity_in_world_m_s"])[inside].max() < 0.02
+    bound = (
+        max(
+            np.abs(np.diff(tr.com_acceleration_in_world_m_s2, axis=0)).max() * np.diff(tr.time_s)[0]
+            for tr in (plan.jumping, plan.landing)
+        )
+        / 8.0
+    )
+    error = np.abs(dpos - s["com_velocity_in_world_m_s"])[inside].max()
+    assert error <= 1.01 * bound + 1e-4
 
 
 def test_flight_is_ballistic_and_the_leg_reaches_the_landing_foot(plan: Plan) -> None:

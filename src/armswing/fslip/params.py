@@ -169,8 +169,8 @@ class PlannerSettings:
             re-evaluated after the solve (units of each constraint: m, m/s, rad, N/(m g)).
     """
 
-    jump_knots: int = 30
-    landing_knots: int = 30
+    jump_knots: int = 25
+    landing_knots: int = 25
     flight_knots: int = 20
     jump_duration_s: float = 0.25
     landing_duration_s: float = 0.6
