@@ -139,3 +139,15 @@ def test_warm_start_from_a_loaded_plan(planner: JumpPlanner, plan_nas: Plan, tmp
     replan = planner.plan(JumpTarget(0.15, 0.10), arm_swing=False, warm_start=loaded)
     assert replan.solver["warm_started"]
     assert replan.cost == pytest.approx(plan_nas.cost, rel=1e-3)
+
+
+def test_knot_table_covers_the_three_phases(plan: Plan) -> None:
+    table = plan.knots()
+    n = len(table["t_s"])
+    assert n == len(plan.jumping.time_s) + len(plan.landing.time_s) + plan.settings.flight_knots - 2
+    assert np.all(np.diff(table["t_s"]) >= 0.0)
+    assert list(dict.fromkeys(table["phase"])) == ["jumping", "flight", "landing"]
+    for name, shape in SAMPLE_FIELDS.items():
+        assert table[name].shape == (n, *shape)
+    flight = table["phase"] == "flight"
+    assert np.all(table["leg_force_n"][flight] == 0.0)
