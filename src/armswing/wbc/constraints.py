@@ -174,7 +174,11 @@ class JointLimitConstraint:
         a_max = self.config.max_acceleration_rad_s2
         q = state.joint_positions_rad
         v = state.joint_velocities_rad_s
-        upper = np.clip(2.0 * (self.upper_rad - q - v * h) / (h * h), -a_max, a_max)
-        lower = np.clip(2.0 * (self.lower_rad - q - v * h) / (h * h), -a_max, a_max)
-        lower = np.minimum(lower, upper)
+        # np.clip(x, -a_max, a_max) as two ufuncs (same values, less call overhead).
+        vh = v * h
+        upper = 2.0 * (self.upper_rad - q - vh) / (h * h)
+        np.minimum(np.maximum(upper, -a_max, out=upper), a_max, out=upper)
+        lower = 2.0 * (self.lower_rad - q - vh) / (h * h)
+        np.minimum(np.maximum(lower, -a_max, out=lower), a_max, out=lower)
+        np.minimum(lower, upper, out=lower)
         return lower, upper
