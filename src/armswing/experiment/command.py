@@ -1,0 +1,189 @@
+"""``armswing jump``: simulate one jump (paper sec. V) and write its run directory.
+
+    armswing jump --arms on|off --height 0.15 --distance 0.1 --out DIR
+                  [--robot CONFIG] [--config JUMP.toml] [--ground-height M]
+                  [--video] [--viewer] [--quiet]
+
+The :class:`~armswing.experiment.config.JumpConfig` comes from the ``[jump]`` table of
+``--config`` (or the defaults), then the options given on the command line override it
+(``--arms on`` is scenario AS, ``--arms off`` NAS). The run writes, all or nothing
+(:func:`~armswing.experiment.run.save_outcome`):
+
+- ``DIR/log.parquet``: one row per control tick (docs/log-format.md);
+- ``DIR/run.json``: the config, the plan, the package version and, under ``result``, the
+  motion height, distance, time to rest, whether it fell and the phase switch times;
+- ``DIR/timing.json``: wall time and real-time factor (not part of the reproducible record);
+- with ``--video``: ``DIR/jump.mp4`` and ``DIR/filmstrip.png`` (headless rendering).
+
+and prints one summary line. ``--viewer`` shows the simulation live in MuJoCo's passive
+viewer; it needs a display and is refused before anything is simulated without one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from armswing.errors import ConfigError, SimulationError
+from armswing.experiment.config import JumpConfig, load_jump_config
+
+if TYPE_CHECKING:
+    from armswing.experiment.progress import ProgressBar
+    from armswing.experiment.run import JumpOutcome, JumpRun
+
+DISPLAY_VARIABLES = ("DISPLAY", "WAYLAND_DISPLAY")
+ARMS_TO_SCENARIO = {"on": "AS", "off": "NAS"}
+VIEWER_IDLE_S = 0.05  # viewer refresh period once the run has ended [s]
+
+
+def has_display() -> bool:
+    """Whether a graphical display is available (``DISPLAY`` or ``WAYLAND_DISPLAY`` set)."""
+    return any(os.environ.get(name) for name in DISPLAY_VARIABLES)
+
+
+def require_display(option: str, alternative: str) -> None:
+    """Raise a one-line :class:`SimulationError` when there is no display for ``option``."""
+    if not has_display():
+        raise SimulationError(
+            f"{option} needs a display, but neither DISPLAY nor WAYLAND_DISPLAY is set; "
+            f"{alternative}"
+        )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--arms",
+        choices=tuple(ARMS_TO_SCENARIO),
+        default=None,
+        help="arm swing: on (AS, the WBC moves the arms) or off (NAS, arms held); "
+        "default: the config's scenario (AS)",
+    )
+    parser.add_argument(
+        "--height",
+        type=float,
+        default=None,
+        metavar="M",
+        help="motion height h: CoM apex above its standing height [m] (default 0.15)",
+    )
+    parser.add_argument(
+        "--distance",
+        type=float,
+        default=None,
+        metavar="M",
+        help="motion distance d: CoM travel from initial to final rest [m] (default 0.1)",
+    )
+    parser.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="run directory to write (log.parquet, run.json, ...); replaced if it exists",
+    )
+    parser.add_argument(
+        "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
+    )
+    parser.add_argument(
+        "--config",
+        default=None,
+        metavar="JUMP.toml",
+        help="TOML file with a [jump] table; the options above override it",
+    )
+    parser.add_argument(
+        "--ground-height",
+        type=float,
+        default=None,
+        metavar="M",
+        help="height of the floor [m] (shifts the touch-down earlier or later)",
+    )
+    parser.add_argument(
+        "--video", action="store_true", help="also write DIR/jump.mp4 and DIR/filmstrip.png"
+    )
+    parser.add_argument(
+        "--viewer",
+        action="store_true",
+        help="show the simulation live in MuJoCo's viewer (needs a display)",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def config_from_args(args: argparse.Namespace) -> JumpConfig:
+    """The run's config: ``--config`` (or the defaults), then the command-line overrides.
+
+    Raises:
+        ConfigError: The file is missing or malformed, or a value is out of range (for
+            instance a negative or non-finite height), named in one line.
+    """
+    base = load_jump_config(args.config) if args.config is not None else JumpConfig()
+    overrides: dict[str, Any] = {
+        "scenario": ARMS_TO_SCENARIO[args.arms] if args.arms is not None else None,
+        "height_m": args.height,
+        "distance_m": args.distance,
+        "robot": args.robot,
+        "ground_height_m": args.ground_height,
+    }
+    return base.with_overrides(**overrides)  # JumpConfig checks every value
+
+
+def check_out_dir(out: Path) -> None:
+    """Refuse an ``--out`` that exists but is not a directory."""
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out '{out}' is a file; expected a directory to write the run into")
+
+
+def summary_line(metadata: dict[str, Any], out: Path) -> str:
+    """The one-line summary of a finished run, from its ``run.json`` metadata."""
+    result = metadata["result"]
+    rest = result["time_to_rest_s"]
+    rest_text = f"rest {rest:.3f} s after touch-down" if rest is not None else "not at rest"
+    rtf = result.get("real_time_factor")
+    rtf_text = f"{rtf:.2f}" if rtf is not None else "n/a"
+    return (
+        f"{metadata['scenario']} jump: height {result['height_m']:.4f} m, "
+        f"distance {result['distance_m']:.4f} m, {rest_text}, "
+        f"fell {'yes' if result['fell'] else 'no'} (end: {result['end']}), "
+        f"real-time factor {rtf_text} -> {out}"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from armswing.experiment import run as jump_run
+    from armswing.experiment.progress import ProgressBar
+
+    config = config_from_args(args)
+    out = Path(args.out)
+    check_out_dir(out)
+    if args.viewer:
+        require_display("--viewer", "use --video for a headless recording instead")
+    runner = jump_run.JumpRun(config)
+    bar = ProgressBar(f"jump {config.scenario}", quiet=args.quiet)
+    try:
+        outcome = _run_with_viewer(runner, bar) if args.viewer else runner.run(bar)
+    finally:
+        bar.close()
+    jump_run.check_finite(outcome)
+    jump_run.save_outcome(outcome, out, video=args.video)
+    print(summary_line(outcome.metadata, out))
+    return 0
+
+
+def _run_with_viewer(runner: JumpRun, bar: ProgressBar) -> JumpOutcome:
+    """Run with MuJoCo's passive viewer synchronised at each progress call (every 50 ticks)."""
+    import mujoco.viewer
+
+    model, data = runner.sim.model, runner.sim.data
+    with mujoco.viewer.launch_passive(model, data) as viewer:
+
+        def progress(time_s: float, expected_end_s: float, phase: str) -> None:
+            bar(time_s, expected_end_s, phase)
+            if viewer.is_running():
+                viewer.sync()
+
+        outcome = runner.run(progress)
+        print("jump finished; close the viewer window to go on", file=sys.stderr)
+        while viewer.is_running():
+            viewer.sync()
+            time.sleep(VIEWER_IDLE_S)
+    return outcome

@@ -1,0 +1,140 @@
+"""``armswing replay``: play a logged jump in MuJoCo's viewer, without re-simulating.
+
+    armswing replay DIR [--speed 1.0]
+
+reads ``DIR/log.parquet`` and ``DIR/run.json`` (written by ``armswing jump``), rebuilds the
+MuJoCo model of the run's robot (with its floor height) and shows the logged
+configurations at ``--speed`` times real time. The log stores the configuration in
+Pinocchio's convention (base position, base quaternion x, y, z, w, joint angles by name);
+:func:`qpos_frames_from_log` maps it to MuJoCo ``qpos``. Needs a display.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from armswing.errors import ConfigError
+from armswing.robot.mujoco_model import IndexMap, mujoco_state_from_pin
+
+VIEWER_FRAME_S = 1.0 / 60.0  # wall-clock period of the viewer's redraws [s]
+BASE_COLUMNS = (
+    "base_x_m",
+    "base_y_m",
+    "base_z_m",
+    "base_qx",
+    "base_qy",
+    "base_qz",
+    "base_qw",
+)  # Pinocchio q[0:7]: base position in world [m], base orientation quaternion (x, y, z, w)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run_dir", metavar="DIR", help="run directory written by 'armswing jump'")
+    parser.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        metavar="X",
+        help="playback speed, a multiple of real time (default 1.0)",
+    )
+
+
+def configurations_from_log(
+    columns: Mapping[str, np.ndarray], joint_names: Sequence[str]
+) -> np.ndarray:
+    """The logged Pinocchio configurations ``q`` per tick, (n, 7 + nu).
+
+    ``q = [base_x_m, base_y_m, base_z_m, base_qx, base_qy, base_qz, base_qw, q_<joint>_rad...]``
+    with the joints in the order of ``joint_names`` (the robot's ``joint_names``).
+
+    Raises:
+        ConfigError: A column is missing.
+    """
+    names = list(BASE_COLUMNS) + [f"q_{j}_rad" for j in joint_names]
+    missing = [c for c in names if c not in columns]
+    if missing:
+        raise ConfigError(f"the log lacks the configuration column(s) {missing}")
+    return np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
+
+
+def qpos_frames_from_log(
+    columns: Mapping[str, np.ndarray],
+    joint_names: Sequence[str],
+    imap: IndexMap,
+    nq_mj: int,
+    nv_mj: int,
+) -> np.ndarray:
+    """MuJoCo ``qpos`` per logged tick, (n, nq_mj), from the log's configuration columns.
+
+    Each row is :func:`~armswing.robot.mujoco_model.mujoco_state_from_pin` of the logged
+    ``q`` (:func:`configurations_from_log`); velocities are not needed for a replay.
+
+    Args:
+        columns: Log columns by name (each (n,)).
+        joint_names: The robot's joint names, in its order.
+        imap: Index map of the MuJoCo model the frames are for.
+        nq_mj: ``model.nq`` of that model.
+        nv_mj: ``model.nv`` of that model.
+    """
+    q = configurations_from_log(columns, joint_names)
+    v = np.zeros(6 + len(joint_names))
+    frames = np.empty((q.shape[0], nq_mj))
+    for i, q_i in enumerate(q):
+        frames[i], _ = mujoco_state_from_pin(imap, q_i, v, nq_mj, nv_mj)
+    return frames
+
+
+def check_speed(speed: float) -> None:
+    if not (math.isfinite(speed) and speed > 0.0):
+        raise ConfigError(f"--speed must be a positive finite number, got {speed}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from armswing.evaluation.run_log import load_run
+    from armswing.experiment.command import require_display
+    from armswing.robot.mujoco_model import build_mujoco_model
+    from armswing.robot.robot import load_robot
+
+    check_speed(args.speed)
+    run_log = load_run(Path(args.run_dir))  # one-line errors for a missing or bad DIR
+    require_display("replay", "render a video with 'armswing jump --video' instead")
+    meta = run_log.metadata
+    config = meta.get("config", {})
+    robot = load_robot(config.get("robot"))
+    model, imap = build_mujoco_model(robot)
+    if imap.floor_geom_id >= 0:
+        model.geom_pos[imap.floor_geom_id, 2] = float(config.get("ground_height_m", 0.0))
+    frames = qpos_frames_from_log(run_log.columns, robot.joint_names, imap, model.nq, model.nv)
+    times_s = np.asarray(run_log.columns["time_s"], dtype=float)
+    data = mujoco.MjData(model)
+    _play(model, data, frames, times_s, args.speed)
+    return 0
+
+
+def _play(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    frames: np.ndarray,
+    times_s: np.ndarray,
+    speed: float,
+) -> None:
+    """Show ``frames`` at ``speed`` times real time, then hold the last until the window closes."""
+    import mujoco.viewer
+
+    elapsed_sim_s = times_s - times_s[0]
+    with mujoco.viewer.launch_passive(model, data) as viewer:
+        start = time.perf_counter()
+        while viewer.is_running():
+            target_s = (time.perf_counter() - start) * speed
+            index = min(int(np.searchsorted(elapsed_sim_s, target_s)), len(frames) - 1)
+            data.qpos[:] = frames[index]
+            mujoco.mj_forward(model, data)
+            viewer.sync()
+            time.sleep(VIEWER_FRAME_S)
