@@ -20,8 +20,9 @@ def test_params_come_from_the_robot(purple: Robot, params: FslipParams) -> None:
     fq = fslip_quantities(purple)
     assert params.mass_kg == pytest.approx(purple.mass_kg)
     assert params.flywheel_inertia_kg_m2 == pytest.approx(fq.flywheel_inertia_kg_m2)
+    # Eq. (9) with eq. (3): tau <= I * theta_dd_max, theta_dd_max what the shoulders give.
     assert params.flywheel_torque_limit_nm == pytest.approx(
-        purple.limits.torque_nm[purple.swing_mask].sum()
+        fq.flywheel_inertia_kg_m2 * fq.flywheel_acceleration_limit_rad_s2
     )
     assert params.flywheel_rate_limit_rad_s == pytest.approx(
         purple.limits.speed_rad_s[purple.swing_mask].min()

@@ -85,3 +85,18 @@ def test_robot_info_command() -> None:
     assert "arms' pitch inertia about the CoM, standing" in out
     for name in ("knee", "shoulder_pitch"):
         assert any(name in line and "rad" not in line for line in out.splitlines())
+
+
+def test_swing_acceleration_limit_from_joint_space_dynamics(purple: Robot) -> None:
+    """Peak torque at one swing joint, all else held: qdd = tau / M_jj (armature included)."""
+    from armswing.robot.info import swing_acceleration_limit_rad_s2
+
+    q = purple.posture("standing")
+    data = purple.model.createData()
+    M = pin.crba(purple.model, data, q)
+    expected = min(
+        purple.limits.torque_nm[i] / (M[6 + i, 6 + i]) for i in np.flatnonzero(purple.swing_mask)
+    )
+    assert swing_acceleration_limit_rad_s2(purple, q) == expected
+    # The shoulder of Purple: 30 N m over about 0.14 kg m^2 of arm about the shoulder.
+    assert 150.0 < expected < 300.0

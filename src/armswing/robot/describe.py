@@ -39,7 +39,8 @@ def describe_robot(robot: Robot) -> str:
         f"{fq.arms_pitch_inertia_about_com_kg_m2:.4f} kg m^2",
         f"  flywheel inertia I (centroidal pitch momentum per unit swing rate): "
         f"{fq.flywheel_inertia_kg_m2:.4f} kg m^2",
-        f"  flywheel torque limit: {fq.flywheel_torque_limit_nm:.1f} N m, "
+        f"  flywheel acceleration limit: {fq.flywheel_acceleration_limit_rad_s2:.1f} rad/s^2, "
+        f"torque limit: {fq.flywheel_torque_limit_nm:.2f} N m, "
         f"rate limit: {fq.flywheel_rate_limit_rad_s:.1f} rad/s",
     ]
     return "\n".join(lines)

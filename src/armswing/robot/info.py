@@ -108,27 +108,6 @@ def swing_acceleration_limit_rad_s2(robot: Robot, q: np.ndarray) -> float:
     return float(np.min(robot.limits.torque_nm[swing] / diag))
 
 
-def vertical_leg_force_limit_n(robot: Robot, q: np.ndarray) -> float:
-    """Largest vertical ground force [N] both legs together can hold at ``q`` within peak torques.
-
-    A vertical force ``f`` at a sole loads its leg's joints with ``tau = J_z^T f`` (``J_z``:
-    the sole's vertical Jacobian row over that leg's joints, world-aligned), so one leg
-    holds at most ``min_j tau_max_j / |J_z,j|``; the two legs share the F-SLIP leg force.
-    """
-    data = robot.model.createData()
-    pin.computeJointJacobians(robot.model, data, q)
-    pin.framesForwardKinematics(robot.model, data, q)
-    total = 0.0
-    for fid in robot.foot_frame_ids:
-        J = pin.getFrameJacobian(robot.model, data, fid, pin.LOCAL_WORLD_ALIGNED)  # (6, nv)
-        chain = [j for j in robot.model.supports[robot.model.frames[fid].parentJoint] if j > 1]
-        leg_v = np.array([robot.model.joints[j].idx_v for j in chain])
-        arm = np.abs(J[2, leg_v])
-        loaded = arm > 1e-9
-        total += float(np.min(robot.limits.torque_nm[leg_v[loaded] - 6] / arm[loaded]))
-    return total
-
-
 @dataclass(frozen=True)
 class FslipQuantities:
     """The robot-derived numbers the F-SLIP model needs (units in the names)."""
@@ -141,6 +120,7 @@ class FslipQuantities:
     com_height_standing_m: float
     arms_pitch_inertia_about_com_kg_m2: float
     flywheel_inertia_kg_m2: float
+    flywheel_acceleration_limit_rad_s2: float
     flywheel_torque_limit_nm: float
     flywheel_rate_limit_rad_s: float
     arm_mass_kg: float
@@ -156,13 +136,18 @@ def arm_mass_kg(robot: Robot) -> float:
 def fslip_quantities(robot: Robot) -> FslipQuantities:
     """F-SLIP-relevant quantities at the robot's standing, crouch and extended postures.
 
-    The flywheel torque limit is the sum of the swing joints' peak torques (their
-    reaction on the torso is the flywheel torque tau of eq. 3); the rate limit is the
-    smallest no-load speed among them.
+    Eq. (9) bounds the flywheel's acceleration by what the arms can do: theta_dd is at most
+    the swing joints' acceleration limit (:func:`swing_acceleration_limit_rad_s2`), so with
+    eq. (3) the flywheel torque is bounded by ``I * theta_dd_max``. (The sum of the shoulder
+    torques overstates it: part of their reaction goes into the arms' linear momentum, not
+    into the centroidal pitch momentum.) The rate limit (eq. 8) is the smallest no-load
+    speed among the swing joints.
     """
     standing = robot.posture("standing")
     crouch = robot.posture("crouch")
     data = _fresh(robot, standing)
+    inertia = flywheel_inertia_kg_m2(robot, standing)
+    acceleration = swing_acceleration_limit_rad_s2(robot, standing)
     return FslipQuantities(
         mass_kg=robot.mass_kg,
         leg_length_standing_m=leg_length_m(robot, standing),
@@ -171,8 +156,9 @@ def fslip_quantities(robot: Robot) -> FslipQuantities:
         leg_angle_standing_rad=leg_angle_rad(robot, standing),
         com_height_standing_m=float(data.com[0][2]),
         arms_pitch_inertia_about_com_kg_m2=arms_pitch_inertia_about_com_kg_m2(robot, standing),
-        flywheel_inertia_kg_m2=flywheel_inertia_kg_m2(robot, standing),
-        flywheel_torque_limit_nm=float(robot.limits.torque_nm[robot.swing_mask].sum()),
+        flywheel_inertia_kg_m2=inertia,
+        flywheel_acceleration_limit_rad_s2=acceleration,
+        flywheel_torque_limit_nm=inertia * acceleration,
         flywheel_rate_limit_rad_s=float(robot.limits.speed_rad_s[robot.swing_mask].min()),
         arm_mass_kg=arm_mass_kg(robot),
     )
