@@ -34,6 +34,8 @@ class JumpConfig:
         settle_s: Holding the crouch before the push-off.
         takeoff_guard_s: Still in contact this long after the planned take-off: the jump is
             reported as failed to take off and the landing controller takes over.
+        takeoff_debounce_s: Both feet must be off the ground this long for a take-off
+            (the take-off time is the first airborne tick).
         touchdown_min_flight_s: No touch-down is accepted this soon after take-off.
         timeout_after_touchdown_s: The run ends this long after touch-down if not at rest.
         rest_speed_m_per_s: |vx| and |vz| of the CoM below this count as rest.
@@ -54,6 +56,7 @@ class JumpConfig:
     crouch_s: float = 0.8
     settle_s: float = 0.3
     takeoff_guard_s: float = 0.15
+    takeoff_debounce_s: float = 0.005
     touchdown_min_flight_s: float = 0.05
     timeout_after_touchdown_s: float = 4.0
     rest_speed_m_per_s: float = 0.01
@@ -89,6 +92,7 @@ class JumpConfig:
             "crouch_s",
             "settle_s",
             "takeoff_guard_s",
+            "takeoff_debounce_s",
             "touchdown_min_flight_s",
         ):
             if getattr(self, name) < 0.0:

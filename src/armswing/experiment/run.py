@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +54,8 @@ from armswing.wbc import (
     WbcConfig,
 )
 
+PUSH_OFF_POSTURE_WEIGHT = 1e-3
+PUSH_OFF_JOINT_LIMIT_HORIZON_S = 0.01
 FELL_TILT_RAD = 1.0  # torso tilt beyond which the robot has fallen
 FELL_COM_FRACTION = 0.5  # CoM below this fraction of its standing height: fallen
 Progress = Callable[[float, float, str], None]  # (time_s, expected_end_s, phase)
@@ -68,6 +70,22 @@ class JumpOutcome:
     plan: Plan
     qpos_frames: np.ndarray  # (n, nq_mujoco) for rendering
     times_s: np.ndarray
+
+
+def push_off_wbc_config(base: WbcConfig) -> WbcConfig:
+    """The jumping phase's WBC settings: ``base`` with a lighter posture task and a shorter
+    joint-limit horizon (docs/paper-notes.md, "Push-off regularisation").
+
+    The posture task damps joint speeds towards zero, and the joint-limit bound
+    ``2 (q_min - q - v h) / h^2`` anticipates a limit ``h`` ahead at the current speed: in a
+    push-off the knees extend at up to 18 rad/s, so both would brake the legs the plan
+    asks to accelerate. Tracking the plan is the paper's jumping-phase task (costs 22-23).
+    """
+    return replace(
+        base,
+        posture=replace(base.posture, weight=PUSH_OFF_POSTURE_WEIGHT),
+        joint_limits=replace(base.joint_limits, horizon_s=PUSH_OFF_JOINT_LIMIT_HORIZON_S),
+    )
 
 
 def make_plan(robot: Robot, config: JumpConfig) -> Plan:
@@ -97,7 +115,7 @@ class JumpRun:
         arms = config.arm_swing
         self.controllers = {
             "stand": StandingController(robot, wbc, arm_swing=arms),
-            "jumping": JumpingController(robot, wbc, arm_swing=arms),
+            "jumping": JumpingController(robot, push_off_wbc_config(wbc), arm_swing=arms),
             "flight": FlightController(robot, wbc, arm_swing=arms),
             "landing": LandingController(robot, wbc, arm_swing=arms),
         }
@@ -206,6 +224,7 @@ class JumpRun:
         events: list[dict[str, Any]] = []
         phase = "stand"
         rest_since: float | None = None
+        airborne_since: float | None = None
         fell = False
         end_reason = "timeout"
         wall0 = time.perf_counter()
@@ -220,10 +239,15 @@ class JumpRun:
                 phase = "jumping"
             elif phase == "jumping":
                 t_plan = t - self.t_jump_s
-                if not any(contacts) and t_plan > 0.5 * plan.takeoff_s:
+                lifted = not any(contacts) and t_plan > 0.5 * plan.takeoff_s
+                if not lifted:
+                    airborne_since = None
+                elif airborne_since is None:
+                    airborne_since = t
+                if airborne_since is not None and t - airborne_since >= cfg.takeoff_debounce_s:
                     phase = "flight"
-                    self._t_takeoff = t
-                    switches["flight"] = t
+                    self._t_takeoff = airborne_since
+                    switches["flight"] = airborne_since
                 elif t_plan > plan.takeoff_s + cfg.takeoff_guard_s:
                     events.append(
                         {
@@ -247,11 +271,13 @@ class JumpRun:
                 switches["landing"] = t
             # ---- control
             references, theta_ref, momentum_ref = self._references(phase, t)
+            # Until take-off is confirmed the feet are planted: a contact lost for a tick or
+            # two in the push-off is MuJoCo's soft contact, not a lift-off.
             controller_contacts = (
                 (False, False)
                 if phase == "flight"
                 else (True, True)
-                if phase in ("stand", "crouch")
+                if phase in ("stand", "crouch", "jumping")
                 else contacts
             )
             solution = self.controllers[phase].compute(state, references, controller_contacts)
