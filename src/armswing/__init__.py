@@ -6,6 +6,8 @@ simulation of the biped Purple with and without arm swing, and the paper's
 evaluation system.
 """
 
+import logging
+
 from armswing.errors import (
     ArmswingError,
     ConfigError,
@@ -15,6 +17,10 @@ from armswing.errors import (
 )
 
 __version__ = "0.1.0"
+
+# A library does not print: events (e.g. QP fallbacks) go to the run log; an application
+# that wants them on the console configures the "armswing" logger.
+logging.getLogger("armswing").addHandler(logging.NullHandler())
 
 __all__ = [
     "ArmswingError",

@@ -215,8 +215,8 @@ class JumpRun:
         self._t_touchdown = np.nan
         self._landing_offset = np.zeros(2)
         switches: dict[str, float | None] = {
-            "crouch": cfg.stand_s,
-            "jumping": self.t_jump_s,
+            "crouch": None,
+            "jumping": None,
             "flight": None,
             "landing": None,
             "rest": None,
@@ -233,10 +233,14 @@ class JumpRun:
             t = obs.time_s
             contacts = obs.foot_contacts
             # ---- phase machine (decided by the simulated contacts)
-            if phase == "stand" and t >= cfg.stand_s:
+            half_tick = 0.5 * dt
+            if phase == "stand" and t >= cfg.stand_s - half_tick:
                 phase = "crouch"
-            elif phase == "crouch" and t >= self.t_jump_s:
+                switches["crouch"] = t
+            elif phase == "crouch" and t >= self.t_jump_s - half_tick:
                 phase = "jumping"
+                self.t_jump_s = t
+                switches["jumping"] = t
             elif phase == "jumping":
                 t_plan = t - self.t_jump_s
                 lifted = not any(contacts) and t_plan > 0.5 * plan.takeoff_s
@@ -466,20 +470,38 @@ def save_outcome(outcome: JumpOutcome, out_dir: Path, video: bool = False) -> Pa
         metadata = dict(outcome.metadata)
         # Wall-clock figures are not part of the reproducible record.
         write_run(tmp, outcome.log.to_table(), _without_timing(metadata))
-        (tmp / "timing.json").write_text(
-            dumps_json({k: metadata["result"][k] for k in ("wall_s", "real_time_factor")})
-        )
+        (tmp / "timing.json").write_text(dumps_json(_timing(metadata)))
         if video:
             _render(outcome, tmp)
     return out_dir
 
 
+TIMING_KEYS = ("wall_s", "real_time_factor")
+
+
 def _without_timing(metadata: dict[str, Any]) -> dict[str, Any]:
+    """``metadata`` without wall-clock figures (they go to ``timing.json``), so that the same
+    config gives the same ``run.json`` byte for byte."""
     out = dict(metadata)
-    out["result"] = {
-        k: v for k, v in metadata["result"].items() if k not in ("wall_s", "real_time_factor")
+    out["result"] = {k: v for k, v in metadata["result"].items() if k not in TIMING_KEYS}
+    plan = dict(metadata["plan"])
+    plan["solver"] = {
+        phase: {k: v for k, v in stats.items() if k not in TIMING_KEYS}
+        if isinstance(stats, dict)
+        else stats
+        for phase, stats in plan.get("solver", {}).items()
     }
+    out["plan"] = plan
     return out
+
+
+def _timing(metadata: dict[str, Any]) -> dict[str, Any]:
+    planner = {
+        phase: stats.get("wall_s")
+        for phase, stats in metadata["plan"].get("solver", {}).items()
+        if isinstance(stats, dict)
+    }
+    return {**{k: metadata["result"][k] for k in TIMING_KEYS}, "planner_wall_s": planner}
 
 
 def _render(outcome: JumpOutcome, directory: Path) -> None:
