@@ -11,7 +11,6 @@ from __future__ import annotations
 import itertools
 import json
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -36,7 +35,6 @@ from armswing.sim.actuator import ActuatorModel
 TORQUE_TOLERANCE_NM = 1e-9
 MAX_FOOT_SLIP_M = 0.01  # horizontal sole travel allowed during one stance
 REPLAY_TOLERANCE = 1e-12
-WALL_CLOCK_KEY = "wall_s"
 PHASE_ORDER = ("stand", "crouch", "jumping", "flight", "landing")
 
 
@@ -108,32 +106,14 @@ def test_same_config_gives_identical_log_and_run_json(
     assert nan_as_null(again.log.to_table()).equals(nan_as_null(outcome.log.to_table()))
     np.testing.assert_array_equal(again.qpos_frames, outcome.qpos_frames)
     second = save_outcome(again, tmp_path / "again")
-    assert (second / "log.parquet").read_bytes() == (run_dir / "log.parquet").read_bytes()
-    first_meta, second_meta = (json.loads((d / "run.json").read_text()) for d in (run_dir, second))
-    assert without_wall_clock(second_meta) == without_wall_clock(first_meta)
-
-
-def without_wall_clock(obj: Any) -> Any:
-    """``obj`` without its wall-clock durations (every ``wall_s`` key, at any depth).
-
-    The planner's solver statistics in ``run.json``'s ``plan`` carry their ``wall_s``;
-    they are the only values allowed to differ between two runs of one config.
-    """
-    if isinstance(obj, dict):
-        return {k: without_wall_clock(v) for k, v in obj.items() if k != WALL_CLOCK_KEY}
-    if isinstance(obj, list):
-        return [without_wall_clock(v) for v in obj]
-    return obj
-
-
-def test_without_wall_clock() -> None:
-    meta = {"a": 1.0, "plan": {"solver": [{"wall_s": 0.1, "iterations": 3}]}, "wall_s": 2.0}
-    assert without_wall_clock(meta) == {"a": 1.0, "plan": {"solver": [{"iterations": 3}]}}
+    for name in ("log.parquet", "run.json"):
+        assert (second / name).read_bytes() == (run_dir / name).read_bytes(), name
 
 
 def test_run_json_is_reproducible_and_timing_is_apart(run_dir: Path, run_log: Run) -> None:
     result = run_log.metadata["result"]
     assert "wall_s" not in result and "real_time_factor" not in result
+    assert "wall_s" not in json.dumps(run_log.metadata)  # no wall-clock time at any depth
     timing = load_timing(run_dir)
     assert timing["wall_s"] > 0.0
     assert timing["real_time_factor"] == pytest.approx(
