@@ -159,8 +159,7 @@ def test_phases_in_order_and_switch_times_match_the_log(run_log: Run) -> None:
     first_s = {name: time_s[np.flatnonzero(phase == name)[0]] for name in PHASE_ORDER}
     for previous, name in itertools.pairwise(PHASE_ORDER):
         # A switch time lies after the previous phase began and no later than the first
-        # tick of its phase: a debounced switch is dated back to the event that caused it,
-        # and a nominal time (crouch, jumping) can be up to one tick before the first tick.
+        # tick of its phase (a debounced switch is dated back to the event that caused it).
         assert first_s[previous] < switches[name] <= first_s[name] + 1e-9, name
     assert switches["landing"] < switches["rest"] <= time_s[-1]
 
