@@ -80,7 +80,7 @@ def test_ground_offset_and_contact_wrenches(purple: Robot) -> None:
     weight_n = purple.mass_kg * 9.81
     total = obs.foot_wrenches_in_world.sum(axis=0)
     assert total[2] == pytest.approx(weight_n, rel=0.05)
-    assert sim.model.geom_pos[sim.imap.floor_geom_id, 2] == height_m
+    assert sim.data.geom_xpos[sim.imap.floor_geom_id, 2] == height_m
 
 
 def test_push_gives_its_impulse(purple: Robot) -> None:
@@ -95,3 +95,22 @@ def test_push_gives_its_impulse(purple: Robot) -> None:
     momentum = RobotState(purple, obs.q, obs.v).centroidal_momentum[:3]
     assert momentum[0] == pytest.approx(5.0, rel=1e-2)
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "world") == 0
+
+
+def test_ground_moves_during_a_run(purple: Robot) -> None:
+    """``set_ground_height`` moves the floor under a falling robot: it lands at the new height."""
+    sim = MujocoBackend(purple, SimConfig())
+    sim.reset(standing_on_ground(purple.posture("standing"), 0.3))
+    sim.set_ground_height(0.25)
+    obs = sim.observe()
+    for _ in range(200):  # free fall of 5 cm takes about 0.1 s
+        if obs.corner_contacts.any():
+            break
+        obs = sim.step(np.zeros(purple.nu))
+    assert obs.corner_contacts.any()
+    assert sim.data.geom_xpos[sim.imap.floor_geom_id, 2] == 0.25
+    lowest = min(
+        sim.data.geom_xpos[g, 2] - sim.model.geom_size[g, 0]
+        for g in sim.imap.corner_geom_ids.ravel()
+    )
+    assert lowest == pytest.approx(0.25, abs=2e-3)

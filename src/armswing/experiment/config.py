@@ -41,7 +41,9 @@ class JumpConfig:
         rest_speed_m_per_s: |vx| and |vz| of the CoM below this count as rest.
         rest_momentum_n_m_s: |pitch centroidal momentum| below this counts as rest.
         rest_dwell_s: Rest must hold this long for the run to end.
-        ground_height_m: Height of the floor (shifted to test early and late touch-downs).
+        ground_height_m: Height of the floor.
+        landing_step_m: The floor rises by this much at take-off (negative: it drops), so the
+            robot lands on a step: a touch-down earlier or later than planned.
         arm_momentum_tracking: Track the planned flywheel momentum rate in the jumping phase
             instead of the paper's zero pitch-momentum rate (docs/paper-notes.md).
     """
@@ -63,6 +65,7 @@ class JumpConfig:
     rest_momentum_n_m_s: float = 0.05
     rest_dwell_s: float = 0.2
     ground_height_m: float = 0.0
+    landing_step_m: float = 0.0
     arm_momentum_tracking: bool = False
 
     def __post_init__(self) -> None:

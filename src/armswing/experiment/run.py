@@ -252,6 +252,8 @@ class JumpRun:
                     phase = "flight"
                     self._t_takeoff = airborne_since
                     switches["flight"] = airborne_since
+                    if cfg.landing_step_m != 0.0:
+                        self.sim.set_ground_height(cfg.ground_height_m + cfg.landing_step_m)
                 elif t_plan > plan.takeoff_s + cfg.takeoff_guard_s:
                     events.append(
                         {

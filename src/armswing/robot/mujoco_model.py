@@ -41,6 +41,7 @@ from armswing.robot.robot import Robot
 
 CORNER_SPHERE_RADIUS_M = 0.005
 FLOOR_NAME = "floor"
+FLOOR_BODY_NAME = "armswing_floor_body"
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,8 @@ class IndexMap:
         foot_body_ids: MuJoCo body carrying each foot frame.
         corner_geom_ids: (2, n_corners) contact-sphere geoms of each foot.
         floor_geom_id: The floor plane (-1 when built without floor).
+        floor_mocap_id: Mocap index of the floor's body: ``data.mocap_pos[floor_mocap_id]``
+            sets the floor's height (-1 without floor).
     """
 
     free_qpos_adr: int
@@ -66,6 +69,7 @@ class IndexMap:
     foot_body_ids: tuple[int, int]
     corner_geom_ids: np.ndarray
     floor_geom_id: int
+    floor_mocap_id: int
 
 
 def _body_of_joint(spec: mujoco.MjSpec, joint_name: str) -> mujoco.MjsBody:
@@ -154,7 +158,10 @@ def build_mujoco_spec(
         spec.add_material(
             name="armswing_floor", texrepeat=[4, 4], textures=["", "armswing_grid"] + [""] * 8
         )
-        spec.worldbody.add_geom(
+        # The floor hangs on a mocap body so that its height can change during a run (a
+        # step): geoms of the world body itself are placed once, at compile time.
+        floor_body = spec.worldbody.add_body(name=FLOOR_BODY_NAME, mocap=True)
+        floor_body.add_geom(
             name=FLOOR_NAME,
             type=mujoco.mjtGeom.mjGEOM_PLANE,
             size=[5.0, 5.0, 0.1],
@@ -202,6 +209,9 @@ def index_map(robot: Robot, model: mujoco.MjModel) -> IndexMap:
         foot_body_ids=(feet[0], feet[1]),
         corner_geom_ids=corners,
         floor_geom_id=int(floor_id),
+        floor_mocap_id=int(model.body_mocapid[model.geom_bodyid[floor_id]])
+        if floor_id >= 0
+        else -1,
     )
 
 

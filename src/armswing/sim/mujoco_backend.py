@@ -75,8 +75,6 @@ class MujocoBackend(Backend):
         self.data = mujoco.MjData(self.model)
         self.control_dt_s = self.config.timestep_s * self.config.substeps
         self.actuators = ActuatorModel(robot.limits, self.config.actuators)
-        if self.imap.floor_geom_id >= 0:
-            self.model.geom_pos[self.imap.floor_geom_id, 2] = self.config.ground_height_m
         self.pushes: list[Push] = []
         torso_joint = robot.model.frames[robot.torso_frame_id].parentJoint
         self._torso_body = (
@@ -102,6 +100,12 @@ class MujocoBackend(Backend):
     def time_s(self) -> float:
         return float(self.data.time)
 
+    def set_ground_height(self, height_m: float) -> None:
+        """Move the floor plane to ``height_m`` now (a step under a robot in flight)."""
+        if self.imap.floor_mocap_id < 0:
+            raise SimulationError("this MuJoCo model was built without a floor")
+        self.data.mocap_pos[self.imap.floor_mocap_id, 2] = height_m
+
     def add_push(self, push: Push) -> None:
         """Schedule an external force on the torso body (``xfrc_applied``)."""
         self.pushes.append(push)
@@ -113,6 +117,8 @@ class MujocoBackend(Backend):
         self.data.qpos[:] = qpos
         self.data.qvel[:] = qvel
         self._applied = np.zeros(self.robot.nu)
+        if self.imap.floor_mocap_id >= 0:
+            self.set_ground_height(self.config.ground_height_m)
         mujoco.mj_forward(self.model, self.data)
         return self.observe()
 
