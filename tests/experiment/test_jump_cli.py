@@ -21,6 +21,7 @@ from PIL import Image
 from armswing import cli
 from armswing.experiment.command import config_from_args, summary_line
 from armswing.experiment.progress import BAR_WIDTH_CHARS, ProgressBar, format_bar
+from armswing.experiment.replay_command import floor_heights_m
 
 MIN_PIXEL_STD = 20.0  # a blank (one-colour) image has 0; a rendered scene ~40
 MIN_MEAN_ABS_DIFF = 1.0  # mean |difference| [0..255] between frames of a moving robot
@@ -237,6 +238,14 @@ def test_replay_of_a_missing_directory(tmp_path: Path) -> None:
     assert result.code == 2
     assert len(error_lines(result)) == 1
     assert "no such run directory" in result.stderr
+
+
+def test_replay_floor_rises_by_the_landing_step_at_take_off() -> None:
+    times_s = np.array([0.0, 0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(
+        floor_heights_m(times_s, 0.01, 0.02, 0.2), [0.01, 0.01, 0.03, 0.03]
+    )
+    np.testing.assert_array_equal(floor_heights_m(times_s, 0.0, 0.02, None), np.zeros(4))
 
 
 @pytest.mark.parametrize("speed", ["0", "-1", "nan"])

@@ -165,18 +165,18 @@ def test_phases_in_order_and_switch_times_match_the_log(run_log: Run) -> None:
 
 
 def test_applied_torques_within_the_actuator_limits(run_log: Run, robot: Robot) -> None:
-    """Row i's applied torque acted over the step from row i-1, bounded at row i-1's speeds."""
+    """Row i's applied torque is row i's command through the actuator model at row i's speed
+    (docs/log-format.md), within the torque-speed bounds at that speed."""
     actuators = ActuatorModel(robot.limits)
     qd = joint_matrix(run_log, "qd", "rad_s")
     tau = joint_matrix(run_log, "tau", "nm")
     tau_cmd = joint_matrix(run_log, "tau_cmd", "nm")
     assert np.all(np.isfinite(tau)) and np.abs(tau).max() > 0.0
-    lower, upper = actuators.torque_bounds_nm(qd[:-1])
-    assert np.all(tau[1:] <= upper + TORQUE_TOLERANCE_NM)
-    assert np.all(tau[1:] >= lower - TORQUE_TOLERANCE_NM)
-    # the applied torque is the previous tick's command through the actuator model
+    lower, upper = actuators.torque_bounds_nm(qd)
+    assert np.all(tau <= upper + TORQUE_TOLERANCE_NM)
+    assert np.all(tau >= lower - TORQUE_TOLERANCE_NM)
     np.testing.assert_allclose(
-        tau[1:], actuators.apply(tau_cmd[:-1], qd[:-1]), rtol=0.0, atol=TORQUE_TOLERANCE_NM
+        tau, actuators.apply(tau_cmd, qd), rtol=0.0, atol=TORQUE_TOLERANCE_NM
     )
 
 

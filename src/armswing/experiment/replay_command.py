@@ -3,9 +3,9 @@
     armswing replay DIR [--speed 1.0]
 
 reads ``DIR/log.parquet`` and ``DIR/run.json`` (written by ``armswing jump``), rebuilds the
-MuJoCo model of the run's robot (with its floor height) and shows the logged
-configurations at ``--speed`` times real time. The log stores the configuration in
-Pinocchio's convention (base position, base quaternion x, y, z, w, joint angles by name);
+MuJoCo model of the run's robot (its floor at the run's height, raised by the landing step
+at take-off) and shows the logged configurations at ``--speed`` times real time. The log
+stores the configuration in Pinocchio's convention (base position, base quaternion x, y, z, w, joint angles by name);
 :func:`qpos_frames_from_log` maps it to MuJoCo ``qpos``. Needs a display.
 """
 
@@ -109,13 +109,28 @@ def run(args: argparse.Namespace) -> int:
     config = meta.get("config", {})
     robot = load_robot(config.get("robot"))
     model, imap = build_mujoco_model(robot)
-    if imap.floor_geom_id >= 0:
-        model.geom_pos[imap.floor_geom_id, 2] = float(config.get("ground_height_m", 0.0))
     frames = qpos_frames_from_log(run_log.columns, robot.joint_names, imap, model.nq, model.nv)
     times_s = np.asarray(run_log.columns["time_s"], dtype=float)
+    takeoff_s = meta.get("result", {}).get("phase_switch_times_s", {}).get("flight")
+    floor_m = floor_heights_m(
+        times_s,
+        float(config.get("ground_height_m", 0.0)),
+        float(config.get("landing_step_m", 0.0)),
+        takeoff_s,
+    )
     data = mujoco.MjData(model)
-    _play(model, data, frames, times_s, args.speed)
+    _play(model, data, frames, times_s, floor_m, imap.floor_mocap_id, args.speed)
     return 0
+
+
+def floor_heights_m(
+    times_s: np.ndarray, ground_height_m: float, landing_step_m: float, takeoff_s: float | None
+) -> np.ndarray:
+    """Height of the floor at each tick [m]: it rises by ``landing_step_m`` at take-off."""
+    heights = np.full(len(times_s), ground_height_m)
+    if takeoff_s is not None:
+        heights[times_s >= takeoff_s] += landing_step_m
+    return heights
 
 
 def _play(
@@ -123,6 +138,8 @@ def _play(
     data: mujoco.MjData,
     frames: np.ndarray,
     times_s: np.ndarray,
+    floor_m: np.ndarray,
+    floor_mocap_id: int,
     speed: float,
 ) -> None:
     """Show ``frames`` at ``speed`` times real time, then hold the last until the window closes."""
@@ -135,6 +152,8 @@ def _play(
             target_s = (time.perf_counter() - start) * speed
             index = min(int(np.searchsorted(elapsed_sim_s, target_s)), len(frames) - 1)
             data.qpos[:] = frames[index]
+            if floor_mocap_id >= 0:
+                data.mocap_pos[floor_mocap_id, 2] = floor_m[index]
             mujoco.mj_forward(model, data)
             viewer.sync()
             time.sleep(VIEWER_FRAME_S)
