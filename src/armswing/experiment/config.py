@@ -40,7 +40,9 @@ class JumpConfig:
         timeout_after_touchdown_s: The run ends this long after touch-down if not at rest.
         rest_speed_m_per_s: |vx| and |vz| of the CoM below this count as rest.
         rest_momentum_n_m_s: |pitch centroidal momentum| below this counts as rest.
-        rest_dwell_s: Rest must hold this long for the run to end.
+        rest_dwell_s: Rest must hold this long to count (the rest time is its start).
+        record_after_rest_s: The run goes on this long after rest is confirmed, so that the
+            log shows the robot staying at rest.
         ground_height_m: Height of the floor.
         landing_step_m: The floor rises by this much at take-off (negative: it drops), so the
             robot lands on a step: a touch-down earlier or later than planned.
@@ -63,7 +65,8 @@ class JumpConfig:
     timeout_after_touchdown_s: float = 4.0
     rest_speed_m_per_s: float = 0.01
     rest_momentum_n_m_s: float = 0.05
-    rest_dwell_s: float = 0.2
+    rest_dwell_s: float = 0.3
+    record_after_rest_s: float = 0.5
     ground_height_m: float = 0.0
     landing_step_m: float = 0.0
     arm_momentum_tracking: bool = False
@@ -97,6 +100,7 @@ class JumpConfig:
             "takeoff_guard_s",
             "takeoff_debounce_s",
             "touchdown_min_flight_s",
+            "record_after_rest_s",
         ):
             if getattr(self, name) < 0.0:
                 raise ConfigError(

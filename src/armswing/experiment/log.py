@@ -11,7 +11,9 @@ Columns (float64 unless noted; units in the names; see also ``docs/log-format.md
 - base: ``base_{x,y,z}_m``, ``base_q{x,y,z,w}``, ``torso_pitch_rad``
 - references: ``ref_com_{x,z}_m``, ``ref_com_v{x,z}_m_per_s``, ``ref_hg_pitch_n_m_s``,
   ``ref_flywheel_rad``
-- solver: ``qp_status`` (string), ``fallback`` (bool), ``qp_solve_us``
+- solver: ``qp_status`` (string: ok or the fallback taken), ``fallback`` (bool)
+
+Wall-clock quantities are kept out of the log, so that the same config gives the same log.
 
 The writer preallocates every column, so logging costs one row copy per tick.
 """
@@ -49,7 +51,7 @@ def column_names(joint_names: Sequence[str]) -> list[str]:
         cols += [f"contact_{f}"]
     cols += ["ref_com_x_m", "ref_com_z_m", "ref_com_vx_m_per_s", "ref_com_vz_m_per_s"]
     cols += ["ref_hg_pitch_n_m_s", "ref_flywheel_rad"]
-    cols += ["qp_status", "fallback", "qp_solve_us"]
+    cols += ["qp_status", "fallback"]
     return cols
 
 

@@ -56,6 +56,7 @@ from armswing.wbc import (
 
 PUSH_OFF_POSTURE_WEIGHT = 1e-3
 PUSH_OFF_JOINT_LIMIT_HORIZON_S = 0.01
+FLIGHT_TORSO_WEIGHT = 10.0
 FELL_TILT_RAD = 1.0  # torso tilt beyond which the robot has fallen
 FELL_COM_FRACTION = 0.5  # CoM below this fraction of its standing height: fallen
 Progress = Callable[[float, float, str], None]  # (time_s, expected_end_s, phase)
@@ -88,6 +89,22 @@ def push_off_wbc_config(base: WbcConfig) -> WbcConfig:
     )
 
 
+def flight_wbc_config(base: WbcConfig) -> WbcConfig:
+    """The flight phase's WBC settings: ``base`` with a torso-level regularisation
+    (docs/paper-notes.md, "Torso in flight").
+
+    The paper's flight tasks (costs 30-31) place the feet relative to the CoM and keep them
+    level, and leave the torso free: swinging the legs to the landing angle then turns the
+    torso back (angular momentum is conserved in flight), by 0.35 rad for Purple, and the
+    robot lands on straight knees at 10 body weights. A torso-level task of weight
+    ``FLIGHT_TORSO_WEIGHT`` (feet: 100) keeps it within about 0.15 rad.
+    """
+    return replace(
+        base,
+        torso_regularisation=replace(base.torso_regularisation, weight=FLIGHT_TORSO_WEIGHT),
+    )
+
+
 def make_plan(robot: Robot, config: JumpConfig) -> Plan:
     """The F-SLIP plan of a run (eqs. 1-16): flywheel free for AS, locked for NAS."""
     params = fslip_params_from_robot(robot)
@@ -116,7 +133,7 @@ class JumpRun:
         self.controllers = {
             "stand": StandingController(robot, wbc, arm_swing=arms),
             "jumping": JumpingController(robot, push_off_wbc_config(wbc), arm_swing=arms),
-            "flight": FlightController(robot, wbc, arm_swing=arms),
+            "flight": FlightController(robot, flight_wbc_config(wbc), arm_swing=arms),
             "landing": LandingController(robot, wbc, arm_swing=arms),
         }
         self.controllers["crouch"] = self.controllers["stand"]
@@ -191,7 +208,8 @@ class JumpRun:
         dt = cfg.control_dt_s
         landing_budget = cfg.timeout_after_touchdown_s
         expected_end = self.t_jump_s + plan.touchdown_s + landing_budget
-        capacity = int(np.ceil((expected_end + cfg.takeoff_guard_s + 1.0) / dt)) + 10
+        after_rest_s = cfg.rest_dwell_s + cfg.record_after_rest_s
+        capacity = int(np.ceil((expected_end + cfg.takeoff_guard_s + after_rest_s + 1.0) / dt))
         log = LogWriter(robot.joint_names, capacity)
         frames: list[np.ndarray] = []
         obs = self.sim.reset(self.standing_q)
@@ -320,16 +338,17 @@ class JumpRun:
                     abs(v[0]) < cfg.rest_speed_m_per_s
                     and abs(v[2]) < cfg.rest_speed_m_per_s
                     and abs(hg) < cfg.rest_momentum_n_m_s
-                    and t - self._t_touchdown > plan.duration_s - plan.touchdown_s
                 )
-                rest_since = (rest_since if rest_since is not None else t) if still else None
-                if rest_since is not None and t - rest_since >= cfg.rest_dwell_s:
-                    switches["rest"] = rest_since
-                    end_reason = "rest"
+                if switches["rest"] is None:
+                    rest_since = (rest_since if rest_since is not None else t) if still else None
+                    if rest_since is not None and t - rest_since >= cfg.rest_dwell_s:
+                        switches["rest"] = rest_since
+                        end_reason = "rest"
+                elif t - switches["rest"] >= cfg.rest_dwell_s + cfg.record_after_rest_s:
                     break
-                if t - self._t_touchdown > landing_budget:
+                if switches["rest"] is None and t - self._t_touchdown > landing_budget:
                     break
-            if t > expected_end + cfg.takeoff_guard_s or tick + 1 >= capacity:
+            if t > expected_end + cfg.takeoff_guard_s + after_rest_s or tick + 1 >= capacity:
                 break
             if progress is not None and tick % 50 == 0:
                 progress(t, expected_end, phase)
@@ -375,7 +394,7 @@ class JumpRun:
             "torso_pitch_rad": _torso_pitch_rad(state),
             "ref_flywheel_rad": theta_ref,
             "ref_hg_pitch_n_m_s": momentum_ref,
-            "qp_status": status,
+            "qp_status": "ok" if status == "optimal" else status,
             "fallback": status != "optimal",
         }
         if refs.com is not None:
@@ -404,7 +423,14 @@ class JumpRun:
             )
         log.append(
             values,
-            {"q": obs.q[7:], "qd": obs.v[6:], "tau_cmd": tau_cmd, "tau": obs.applied_torques_nm},
+            # The applied torque of this row is what the motors give for this row's command
+            # over the next step (the backend applies the actuator model at these speeds).
+            {
+                "q": obs.q[7:],
+                "qd": obs.v[6:],
+                "tau_cmd": tau_cmd,
+                "tau": self.sim.actuators.apply(tau_cmd, obs.v[6:]),
+            },
         )
 
     def _metadata(

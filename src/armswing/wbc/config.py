@@ -76,6 +76,9 @@ class WbcConfig:
         foot_level: Foot level task, eqs. (27)-(29), cost (31).
         torso_level: Torso level task, eqs. (32)-(34), cost (36).
         posture: Joint posture regularisation (not in the paper; low weight).
+        torso_regularisation: Torso-level regularisation added to the jumping and flight
+            controllers, whose paper task sets leave the torso's attitude free (not in the
+            paper; weight 0 leaves it out, the default).
         arm_hold: Holds the arms at their reference when arm swing is off.
         track_planned_momentum_rate: If True the pitch momentum task tracks the planned
             F-SLIP flywheel torque (the rate of eq. 3) instead of the paper's 0 (eq. 21).
@@ -94,6 +97,9 @@ class WbcConfig:
         default_factory=lambda: TaskGains(weight=30.0, kp=200.0, kd=30.0)
     )
     posture: TaskGains = field(default_factory=lambda: TaskGains(weight=0.1, kp=50.0, kd=14.0))
+    torso_regularisation: TaskGains = field(
+        default_factory=lambda: TaskGains(weight=0.0, kp=200.0, kd=30.0)
+    )
     arm_hold: TaskGains = field(default_factory=lambda: TaskGains(weight=20.0, kp=200.0, kd=28.0))
     track_planned_momentum_rate: bool = False
     force_regularisation: float = 1e-5

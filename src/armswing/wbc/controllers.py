@@ -119,6 +119,7 @@ class PhaseController:
     """
 
     phase = "base"
+    _regularise_torso = False  # phases whose paper tasks leave the torso attitude free
 
     def __init__(
         self,
@@ -140,6 +141,11 @@ class PhaseController:
         self.arm_hold.set_reference(robot.posture("standing")[7:])
         self.tasks: list[Task] = self._phase_tasks()
         self.tasks.append(self.posture)
+        if self._regularise_torso and self.config.torso_regularisation.weight > 0.0:
+            self.torso_regularisation = TorsoLevelTask(
+                self.config.torso_regularisation, robot.torso_frame_id
+            )
+            self.tasks.append(self.torso_regularisation)
         if not arm_swing:
             self.tasks.append(self.arm_hold)
         self.events: list[ControllerEvent] = []
@@ -274,6 +280,7 @@ class JumpingController(_ComControllerMixin):
     """
 
     phase = "jumping"
+    _regularise_torso = True
 
     def _phase_tasks(self) -> list[Task]:
         self.com = ComTask(self.config.com)
@@ -294,6 +301,7 @@ class FlightController(PhaseController):
     """Flight phase (costs 30-31): both feet track trajectories from the CoM and stay level."""
 
     phase = "flight"
+    _regularise_torso = True
 
     def _phase_tasks(self) -> list[Task]:
         self.feet = tuple(
