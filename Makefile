@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml constraints.txt .ci/install-system-deps.sh
 setup: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/armswing robot info
+	$(BIN)/armswing compare --out out/compare
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests $(wildcard benchmarks/*.py)

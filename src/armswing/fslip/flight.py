@@ -11,7 +11,7 @@ foot) the foot lands ``x_cp`` ahead of the CoM, so::
 
     beta^Landing = -sin^-1(x_cp / r)                 (12, geometrically consistent form)
 
-(docs/notes/fslip.md, "Landing angle"). With the leg at its take-off length r at
+(docs/paper-notes.md, "Landing angle"). With the leg at its take-off length r at
 touchdown, ``z^Landing = r cos beta = sqrt(r^2 - x_cp^2)``; with eq. (13) that is
 ``z^2 + (xd^2 / g) z - r^2 = 0`` (:func:`touchdown_com_height_m`).
 

@@ -10,9 +10,9 @@ inertia ``I`` (the swing arms) is driven by a torque ``tau``:
     Fs = k (r0 - r)                                      (4)
 
 The leg injects energy through its rest length: ``r0(t)`` is the actuated control and
-``k`` a series compliance (docs/notes/fslip.md, "Energy injection"). The leg's foot is the
+``k`` a series compliance (docs/paper-notes.md, "Energy injection"). The leg's foot is the
 centre of pressure (CoP), which the planner may move within the sole (``cop_x_m``, the
-third control; docs/notes/fslip.md, "Foot = centre of pressure"). The flywheel angle
+third control; docs/paper-notes.md, "Foot = centre of pressure"). The flywheel angle
 ``theta`` is measured about the world +y axis (x forward, z up), the sense in which
 the total angular momentum about the foot ``m (z xd - x zd) + I thetad`` changes only by
 gravity's moment ``m g x``: the reaction ``-tau`` on the body is carried by the ground as

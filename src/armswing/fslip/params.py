@@ -44,7 +44,7 @@ class FslipParams:
         flywheel_rate_limit_rad_s: ``thetad_u = -thetad_l`` of eq. (8).
         flywheel_angle_lower_rad, flywheel_angle_upper_rad: Range of theta (about world +y,
             zero at the standing posture) allowed by the swing joints' ranges; an addition to
-            eqs. (8)-(9) (docs/notes/fslip.md, "Flywheel angle bound").
+            eqs. (8)-(9) (docs/paper-notes.md, "Flywheel angle bound").
         flywheel_angle_crouch_rad: theta at the crouched start.
         leg_length_crouch_m: Shortest leg (the crouch posture): the start of the jump.
         leg_length_extended_m: Longest leg (the extended posture): take-off and touchdown.
@@ -54,9 +54,9 @@ class FslipParams:
             the final height z^d of eq. (14).
         sole_x_min_m, sole_x_max_m: Extent of the soles along x at the crouched start (world,
             foot midpoint at x = 0): where the F-SLIP foot, the centre of pressure of the
-            jumping phase, may lie (docs/notes/fslip.md, "Foot = centre of pressure").
+            jumping phase, may lie (docs/paper-notes.md, "Foot = centre of pressure").
         leg_force_limit_n: Largest leg force Fs the leg joints give (both legs), the bound of
-            eq. (4)'s force (docs/notes/fslip.md, "Leg force bound").
+            eq. (4)'s force (docs/paper-notes.md, "Leg force bound").
         friction: mu of eq. (10).
         gravity_m_s2: g.
     """
@@ -242,7 +242,7 @@ def leg_force_limit_n(robot: Robot, posture: str = "crouch") -> float:
     joint torques ``tau = J_z^T F / 2`` (``J_z``: the sole frame's vertical Jacobian row
     over the joints, base fixed); the bound is the largest F with every ``|tau_j|`` within
     its peak torque. The deepest posture (crouch) has the longest moment arms, so its value
-    bounds the force over the whole stroke (docs/notes/fslip.md, "Leg force bound").
+    bounds the force over the whole stroke (docs/paper-notes.md, "Leg force bound").
     """
     q = robot.posture(posture)
     model = robot.model

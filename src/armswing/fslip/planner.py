@@ -94,7 +94,7 @@ class ReachableRange:
 def reachable_range(
     params: FslipParams, settings: PlannerSettings, height_m: float
 ) -> ReachableRange:
-    """Necessary bounds of the reachable target (docs/notes/fslip.md, "Reachability")."""
+    """Necessary bounds of the reachable target (docs/paper-notes.md, "Reachability")."""
     m, g = params.mass_kg, params.gravity_m_s2
     r_c, r_e = params.leg_length_crouch_m, params.leg_length_extended_m
     z0 = r_c * math.cos(params.leg_angle_crouch_rad)

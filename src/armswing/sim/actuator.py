@@ -3,7 +3,7 @@
 Each joint's motor gives its peak torque up to ``knee * no_load_speed``; above, the torque it
 can give *in the direction of motion* falls linearly to zero at the no-load speed. Braking
 (torque against the motion, the motor as a generator) keeps the full peak torque by default
-(docs/notes/wbc.md, "Torque-speed limit when braking"); ``braking_full_torque=False`` limits
+(docs/paper-notes.md, "Torque-speed limit when braking"); ``braking_full_torque=False`` limits
 both directions alike.
 
 This module only depends on :mod:`armswing.robot`: the controller (its torque-limit

@@ -172,7 +172,7 @@ class WholeBodyQp:
         robot: The robot.
         config: Weights, gains and constraint options.
         solver: ``"daqp"`` (default: the faster accurate one on this problem, see
-            docs/notes/wbc.md) or ``"proxsuite"``.
+            docs/paper-notes.md) or ``"proxsuite"``.
         actuators: The actuator model (default: from ``robot.limits``).
     """
 

@@ -1,7 +1,7 @@
 """Dense QP solvers with warm start behind one small interface: daqp and proxsuite.
 
 Both solve ``min 0.5 x'Hx + g'x`` s.t. ``A x = b``, ``l <= C x <= u``, ``x_lo <= x <= x_hi``.
-``benchmarks/bench_wbc.py`` compares them on the controller's problems (docs/notes/wbc.md).
+``benchmarks/bench_wbc.py`` compares them on the controller's problems (docs/paper-notes.md).
 """
 
 from __future__ import annotations

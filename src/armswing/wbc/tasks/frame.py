@@ -17,7 +17,7 @@ class FootTask(Task):
     ``pddot_fc = pddot_fd + K_D (pdot_fd - pdot_f) + K_P (p_fd - p_f)`` (26), in world axes.
     With ``relative_to_com`` (the default) ``p_f`` is the foot position from the CoM,
     ``p_sole - p_com``: the flight trajectory of the paper is a leg angle and length, i.e. a
-    foot placement relative to the CoM, which is ballistic in flight (docs/notes/wbc.md).
+    foot placement relative to the CoM, which is ballistic in flight (docs/paper-notes.md).
 
     Attributes:
         frame_id: Pinocchio frame of the sole.
