@@ -45,7 +45,8 @@ def test_motion_height_and_distance_within_tolerance(jump: JumpOutcome) -> None:
     com_z = jump.log.column("com_z_m")
     com_x = jump.log.column("com_x_m")
     assert com_z.max() - com_z[0] == pytest.approx(result["height_m"], abs=1e-9)
-    assert com_x[-1] - com_x[0] == pytest.approx(result["distance_m"], abs=1e-12)
+    at_rest = np.searchsorted(jump.log.column("time_s"), result["phase_switch_times_s"]["rest"])
+    assert com_x[at_rest] - com_x[0] == pytest.approx(result["distance_m"], abs=1e-12)
 
 
 def test_lands_on_both_feet_and_rests(jump: JumpOutcome) -> None:

@@ -449,6 +449,7 @@ class JumpRun:
         height = float(com_z[airborne].max() - self._standing_com[2]) if airborne.any() else 0.0
         touchdown = switches["landing"]
         rest = switches["rest"]
+        at_rest = int(np.searchsorted(t, rest)) if rest is not None else len(t) - 1
         takeoff = plan.takeoff_velocity_in_world_m_s
         return {
             "armswing_version": __version__,
@@ -470,7 +471,9 @@ class JumpRun:
             "events": events,
             "result": {
                 "height_m": height,
-                "distance_m": float(com_x[-1] - com_x[0]),
+                # d: CoM displacement from the initial rest to the final rest (the end of the
+                # log if the robot never came to rest).
+                "distance_m": float(com_x[at_rest] - com_x[0]),
                 "time_to_rest_s": (rest - touchdown)
                 if (rest is not None and touchdown is not None)
                 else None,
