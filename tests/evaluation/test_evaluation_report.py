@@ -17,9 +17,9 @@ from armswing.evaluation import report as report_module
 from armswing.evaluation.browser import BrowserError, check_page
 from armswing.evaluation.figures import FIGURES
 from armswing.evaluation.report import markdown_to_html, paper_claims
-from armswing.evaluation.run_log import RunLogError
 from armswing.evaluation.summary import relative_changes
 from armswing.evaluation.synthetic import paper_like_synthetic_jumps, write_synthetic_run
+from armswing.experiment.run_log import RunLogError
 
 NOTES = """# Paper notes
 

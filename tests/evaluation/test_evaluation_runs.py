@@ -22,7 +22,7 @@ from armswing.evaluation import (
     write_synthetic_run,
 )
 from armswing.evaluation.metrics import GRAVITY_M_PER_S2
-from armswing.evaluation.run_log import Run, required_columns
+from armswing.experiment.run_log import Run, required_columns
 
 
 def test_a_synthetic_run_round_trips_through_its_directory(tmp_path: Path) -> None:

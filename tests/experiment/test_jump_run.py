@@ -18,7 +18,6 @@ import pyarrow.compute as pc
 import pytest
 
 from armswing.errors import ConfigError
-from armswing.evaluation.run_log import Run, load_run
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.replay_command import configurations_from_log, qpos_frames_from_log
 from armswing.experiment.run import (
@@ -28,9 +27,10 @@ from armswing.experiment.run import (
     run_jump,
     save_outcome,
 )
+from armswing.experiment.run_log import Run, load_run
+from armswing.robot.actuator import ActuatorModel
 from armswing.robot.mujoco_model import build_mujoco_model
 from armswing.robot.robot import Robot, load_robot
-from armswing.sim.actuator import ActuatorModel
 
 TORQUE_TOLERANCE_NM = 1e-9
 MAX_FOOT_SLIP_M = 0.01  # horizontal sole travel allowed during one stance

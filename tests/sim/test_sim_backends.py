@@ -7,10 +7,9 @@ import numpy as np
 import pytest
 
 from armswing.errors import SimulationError
+from armswing.robot.actuator import ActuatorConfig, ActuatorModel
 from armswing.robot.robot import Robot
 from armswing.sim import (
-    ActuatorConfig,
-    ActuatorModel,
     MockBackend,
     MujocoBackend,
     Push,

@@ -1,6 +1,6 @@
 """The paper's evaluation system (sec. V): agility, stability, energy, and the report.
 
-* :mod:`~armswing.evaluation.run_log`: the run directory format and :func:`load_run`;
+* :mod:`~armswing.experiment.run_log`: the run directory format and :func:`load_run`;
 * :mod:`~armswing.evaluation.metrics`: the metrics as pure functions (eq. 37, ...);
 * :mod:`~armswing.evaluation.summary`: every metric of a run, ``metrics.json``;
 * :mod:`~armswing.evaluation.tables`, :mod:`~armswing.evaluation.figures`: Tables I-III
@@ -27,7 +27,6 @@ from armswing.evaluation.metrics import (
     vertical_jumping_agility_m_per_s,
 )
 from armswing.evaluation.report import write_report
-from armswing.evaluation.run_log import Run, RunLogError, load_run, write_run
 from armswing.evaluation.summary import (
     EvaluationConfig,
     ScenarioMetrics,
@@ -35,6 +34,7 @@ from armswing.evaluation.summary import (
     metrics_json_text,
 )
 from armswing.evaluation.synthetic import SyntheticJump, make_synthetic_run, write_synthetic_run
+from armswing.experiment.run_log import Run, RunLogError, load_run, write_run
 
 __all__ = [
     "EvaluationConfig",

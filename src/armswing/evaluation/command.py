@@ -15,8 +15,8 @@ from pathlib import Path
 
 from armswing.errors import ConfigError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
-from armswing.evaluation.run_log import SCENARIOS
 from armswing.evaluation.summary import EvaluationConfig
+from armswing.experiment.run_log import SCENARIOS
 
 #: Notes read into the report when ``--notes`` is not given, relative to the current
 #: directory (the repository root when run through the README's command).

@@ -22,8 +22,8 @@ from matplotlib.figure import Figure
 from matplotlib.typing import RcKeyType
 
 from armswing.evaluation import metrics as m
-from armswing.evaluation.run_log import Run
 from armswing.evaluation.summary import EvaluationConfig, ScenarioMetrics
+from armswing.experiment.run_log import Run
 
 #: Colour of each scenario in every figure.
 SCENARIO_COLORS: dict[str, str] = {"AS": "#1f4e9c", "NAS": "#c0392b"}

@@ -2,7 +2,7 @@
 
 Every function here takes plain numbers or numpy arrays (time in seconds, signals in
 SI units) and returns numbers; none reads a log. :mod:`armswing.evaluation.summary`
-applies them to a logged :class:`~armswing.evaluation.run_log.Run`. A quantity that
+applies them to a logged :class:`~armswing.experiment.run_log.Run`. A quantity that
 cannot be computed from the given signals (no flight phase, never at rest) comes back
 as ``math.nan``; the adapter says why.
 

@@ -31,7 +31,6 @@ from armswing import __version__
 from armswing.evaluation import paper
 from armswing.evaluation.figures import FigureFile, write_figures
 from armswing.evaluation.metrics import relative_change
-from armswing.evaluation.run_log import SCENARIOS, Run, RunLogError, load_run
 from armswing.evaluation.summary import (
     EvaluationConfig,
     ScenarioMetrics,
@@ -39,6 +38,7 @@ from armswing.evaluation.summary import (
     metrics_json_text,
 )
 from armswing.evaluation.tables import Table, all_tables, tables_markdown
+from armswing.experiment.run_log import SCENARIOS, Run, RunLogError, load_run
 
 METRICS_FILE = "metrics.json"
 TABLES_FILE = "tables.md"

@@ -1,6 +1,6 @@
 """The metrics of one logged run, and of the AS-versus-NAS comparison.
 
-Thin adapters: :func:`evaluate_run` cuts a :class:`~armswing.evaluation.run_log.Run`
+Thin adapters: :func:`evaluate_run` cuts a :class:`~armswing.experiment.run_log.Run`
 into phases and applies the pure functions of :mod:`armswing.evaluation.metrics`.
 Every key of :attr:`ScenarioMetrics.values` carries its unit (``_m``, ``_s``,
 ``_m_per_s``, ``_j``, ``_n``, ``_nm``, ...). A value that cannot be computed is
@@ -19,7 +19,7 @@ import numpy as np
 
 from armswing import __version__
 from armswing.evaluation import metrics as m
-from armswing.evaluation.run_log import FEET, PHASES, Run
+from armswing.experiment.run_log import FEET, PHASES, Run
 
 MetricValue = float | int | bool | dict[str, float]
 

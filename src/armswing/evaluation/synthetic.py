@@ -4,7 +4,7 @@ A synthetic run is not a simulation: its CoM follows a prescribed profile (cosin
 crouch, constant-acceleration push-off, ballistic flight, exponentially decaying
 oscillation after touch-down), its joints move at constant speed magnitude under
 constant torque, and it is written in the exact log format of a real run
-(:mod:`armswing.evaluation.run_log`). Its reference answers are in
+(:mod:`armswing.experiment.run_log`). Its reference answers are in
 :class:`SyntheticJump`:
 
 * t_stance = ``stance_s``, t_flight = ``flight_s``, t_apogee = ``flight_s / 2``;
@@ -26,7 +26,7 @@ import numpy as np
 from armswing import __version__
 from armswing.errors import ArmswingError
 from armswing.evaluation.metrics import GRAVITY_M_PER_S2
-from armswing.evaluation.run_log import FEET, SCENARIOS, Run, write_run
+from armswing.experiment.run_log import FEET, SCENARIOS, Run, write_run
 
 #: Joints of the synthetic sagittal biped: (legs and trunk, arms, swing joints).
 SYNTHETIC_LEG_JOINTS: tuple[str, ...] = (
@@ -306,7 +306,7 @@ def make_synthetic_run(jump: SyntheticJump | None = None) -> Run:
 
 def write_synthetic_run(run_dir: str | Path, jump: SyntheticJump | None = None) -> Run:
     """Make a synthetic run and write it as a run directory; returns the loaded-back run."""
-    from armswing.evaluation.run_log import load_run
+    from armswing.experiment.run_log import load_run
 
     write_run(make_synthetic_run(jump), run_dir)
     return load_run(run_dir)

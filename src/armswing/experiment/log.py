@@ -33,6 +33,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+LOG_FILE = "log.parquet"
+META_FILE = "run.json"
 FEET = ("left", "right")
 STRING_COLUMNS = ("phase", "qp_status")
 BOOL_COLUMNS = ("contact_left", "contact_right", "fallback")
@@ -152,5 +154,5 @@ def atomic_directory(final: Path) -> Iterator[Path]:
 
 def write_run(directory: Path, table: pa.Table, metadata: dict[str, Any]) -> None:
     """Write ``log.parquet`` and ``run.json`` into ``directory`` (which must exist)."""
-    pq.write_table(table, directory / "log.parquet", compression="zstd")
-    (directory / "run.json").write_text(dumps_json(metadata))
+    pq.write_table(table, directory / LOG_FILE, compression="zstd")
+    (directory / META_FILE).write_text(dumps_json(metadata))

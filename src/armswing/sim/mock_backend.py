@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
-from armswing.sim.actuator import ActuatorModel
 from armswing.sim.backend import Backend, Observation
 
 

@@ -3,7 +3,7 @@
 The model comes from :func:`armswing.robot.mujoco_model.build_mujoco_model` (timestep
 0.5 ms). Each control step holds the commanded torques for ``substeps`` physics steps
 (default 2: 1 kHz control on the 0.5 ms model). The command goes through the robot's
-:class:`~armswing.sim.actuator.ActuatorModel` (peak torque, torque-speed limit at the joint
+:class:`~armswing.robot.actuator.ActuatorModel` (peak torque, torque-speed limit at the joint
 speeds of the step's start) before ``d.ctrl``; the motors have gear 1 and no servo.
 """
 
@@ -15,13 +15,13 @@ import mujoco
 import numpy as np
 
 from armswing.errors import SimulationError
+from armswing.robot.actuator import ActuatorConfig, ActuatorModel
 from armswing.robot.mujoco_model import (
     build_mujoco_model,
     mujoco_state_from_pin,
     pin_state_from_mujoco,
 )
 from armswing.robot.robot import Robot
-from armswing.sim.actuator import ActuatorConfig, ActuatorModel
 from armswing.sim.backend import Backend, Observation, Push
 
 

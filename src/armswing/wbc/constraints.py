@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
-from armswing.sim.actuator import ActuatorModel
 from armswing.wbc.config import ContactConfig, JointLimitConfig
 from armswing.wbc.contacts import ContactGeometry
 from armswing.wbc.state import RobotState

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
-from armswing.sim.actuator import ActuatorModel
 from armswing.wbc.config import WbcConfig
 from armswing.wbc.constraints import (
     BASE_DOF,

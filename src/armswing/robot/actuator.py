@@ -6,8 +6,8 @@ can give *in the direction of motion* falls linearly to zero at the no-load spee
 (docs/paper-notes.md, "Torque-speed limit when braking"); ``braking_full_torque=False`` limits
 both directions alike.
 
-This module only depends on :mod:`armswing.robot`: the controller (its torque-limit
-constraint) and the simulation (what reaches ``d.ctrl``) use the same model.
+It belongs to the robot: the controller (its torque-limit constraint) and the simulation
+(what reaches ``d.ctrl``) use the same model.
 """
 
 from __future__ import annotations

@@ -28,15 +28,17 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from armswing.errors import ArmswingError
+from armswing.experiment import log as log_format
+from armswing.experiment.config import SCENARIOS as CONFIG_SCENARIOS
 
-LOG_FILE = "log.parquet"
-META_FILE = "run.json"
+LOG_FILE = log_format.LOG_FILE
+META_FILE = log_format.META_FILE
 
 #: The phases of a jump run, in the order they occur.
 PHASES: tuple[str, ...] = ("stand", "crouch", "jumping", "flight", "landing")
 #: The two scenarios of the paper (sec. V): with arm swing and without.
-SCENARIOS: tuple[str, ...] = ("AS", "NAS")
-FEET: tuple[str, ...] = ("left", "right")
+SCENARIOS: tuple[str, ...] = CONFIG_SCENARIOS
+FEET: tuple[str, ...] = log_format.FEET
 
 #: Columns that do not depend on the robot's joints.
 BASE_COLUMNS: tuple[str, ...] = (
@@ -57,8 +59,8 @@ BASE_COLUMNS: tuple[str, ...] = (
     "qp_status",
     "fallback",
 )
-STRING_COLUMNS: frozenset[str] = frozenset({"phase", "qp_status"})
-BOOL_COLUMNS: frozenset[str] = frozenset({"fallback", "contact_left", "contact_right"})
+STRING_COLUMNS: frozenset[str] = frozenset(log_format.STRING_COLUMNS)
+BOOL_COLUMNS: frozenset[str] = frozenset(log_format.BOOL_COLUMNS)
 
 #: Keys that ``run.json`` must have.
 REQUIRED_METADATA: tuple[str, ...] = (
@@ -170,7 +172,7 @@ class Run:
             where = self.path if self.path is not None else "in-memory run"
             raise RunLogError(
                 f"{where}: the log has no column '{name}'; the jump run must log it "
-                "(see armswing.evaluation.run_log.required_columns)"
+                "(see armswing.experiment.run_log.required_columns)"
             ) from None
 
     def joint_matrix(self, prefix: str, suffix: str, joints: Sequence[str]) -> np.ndarray:
@@ -291,8 +293,5 @@ def write_run(run: Run, run_dir: str | Path) -> Path:
             arrays[name] = pa.array(np.asarray(values, dtype=bool))
         else:
             arrays[name] = pa.array(np.asarray(values, dtype=np.float64))
-    pq.write_table(pa.table(arrays), path / LOG_FILE)
-    (path / META_FILE).write_text(
-        json.dumps(dict(run.metadata), indent=2, sort_keys=True) + "\n", encoding="utf-8"
-    )
+    log_format.write_run(path, pa.table(arrays), dict(run.metadata))
     return path
