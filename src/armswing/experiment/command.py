@@ -163,7 +163,6 @@ def run(args: argparse.Namespace) -> int:
         outcome = _run_with_viewer(runner, bar) if args.viewer else runner.run(bar)
     finally:
         bar.close()
-    jump_run.check_finite(outcome)
     jump_run.save_outcome(outcome, out, video=args.video)
     print(summary_line(outcome.metadata, out))
     return 0

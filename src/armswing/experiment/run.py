@@ -17,6 +17,7 @@ the arms; NAS plans with the flywheel locked and holds the arm joints at their p
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -26,9 +27,16 @@ from typing import Any
 import numpy as np
 
 from armswing import __version__
-from armswing.errors import SimulationError
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.log import FEET, LogWriter, atomic_directory, dumps_json, write_run
+from armswing.experiment.log import (
+    FEET,
+    LOG_FILE,
+    META_FILE,
+    LogWriter,
+    atomic_directory,
+    dumps_json,
+    write_run,
+)
 from armswing.experiment.references import (
     arm_reference_rad,
     blend_reference,
@@ -567,10 +575,8 @@ def run_jump_to_dir(
 
 
 def _reusable(out_dir: Path, config: JumpConfig, video: bool) -> bool:
-    import json
-
-    run_json = out_dir / "run.json"
-    if not (run_json.is_file() and (out_dir / "log.parquet").is_file()):
+    run_json = out_dir / META_FILE
+    if not (run_json.is_file() and (out_dir / LOG_FILE).is_file()):
         return False
     if video and not (out_dir / "jump.mp4").is_file():
         return False
@@ -581,12 +587,6 @@ def _reusable(out_dir: Path, config: JumpConfig, video: bool) -> bool:
     return bool(
         meta.get("config") == config.to_dict() and meta.get("armswing_version") == __version__
     )
-
-
-def check_finite(outcome: JumpOutcome) -> None:
-    """Raise if the simulation produced non-finite states (a diverged run)."""
-    if not np.all(np.isfinite(outcome.qpos_frames)):
-        raise SimulationError("the simulation produced non-finite states")
 
 
 __all__ = ["JumpOutcome", "JumpRun", "make_plan", "run_jump", "run_jump_to_dir", "save_outcome"]
