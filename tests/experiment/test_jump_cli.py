@@ -203,6 +203,8 @@ def test_toml_first_then_command_line(tmp_path: Path) -> None:
     args = parser.parse_args(["jump", "--arms", "off", "--ground-height", "-0.02", "--out", "x"])
     config = config_from_args(args)
     assert (config.scenario, config.height_m, config.ground_height_m) == ("NAS", 0.15, -0.02)
+    args = parser.parse_args(["jump", "--landing-step", "0.04", "--out", "x"])
+    assert config_from_args(args).landing_step_m == 0.04
 
 
 def test_summary_line_of_a_run_that_did_not_come_to_rest() -> None:

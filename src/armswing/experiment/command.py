@@ -2,6 +2,7 @@
 
     armswing jump --arms on|off --height 0.15 --distance 0.1 --out DIR
                   [--robot CONFIG] [--config JUMP.toml] [--ground-height M]
+                  [--landing-step M]
                   [--video] [--viewer] [--quiet]
 
 The :class:`~armswing.experiment.config.JumpConfig` comes from the ``[jump]`` table of
@@ -96,7 +97,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=None,
         metavar="M",
-        help="height of the floor [m] (shifts the touch-down earlier or later)",
+        help="height of the floor [m] (start and landing alike)",
+    )
+    parser.add_argument(
+        "--landing-step",
+        type=float,
+        default=None,
+        metavar="M",
+        help="the floor rises by M [m] at take-off (negative: it drops), so the robot lands "
+        "earlier or later than planned",
     )
     parser.add_argument(
         "--video", action="store_true", help="also write DIR/jump.mp4 and DIR/filmstrip.png"
@@ -123,6 +132,7 @@ def config_from_args(args: argparse.Namespace) -> JumpConfig:
         "distance_m": args.distance,
         "robot": args.robot,
         "ground_height_m": args.ground_height,
+        "landing_step_m": args.landing_step,
     }
     return base.with_overrides(**overrides)  # JumpConfig checks every value
 
