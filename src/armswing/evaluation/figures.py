@@ -121,6 +121,9 @@ def _finish(ax: Axes, xlabel: str, ylabel: str) -> None:
     _legend(ax)
 
 
+LEGEND_WIDE_LABEL = 18  # labels longer than this go two to a row, so the legend fits
+
+
 def _legend(ax: Axes) -> None:
     """A compact legend above the axes, so it never hides a curve."""
     handles, labels = ax.get_legend_handles_labels()
@@ -130,7 +133,7 @@ def _legend(ax: Axes) -> None:
             labels,
             loc="lower center",
             bbox_to_anchor=(0.5, 1.0),
-            ncols=3,
+            ncols=3 if max(len(label) for label in labels) <= LEGEND_WIDE_LABEL else 2,
             fontsize=5.5,
             handlelength=1.8,
             columnspacing=1.0,
