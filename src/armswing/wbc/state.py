@@ -44,7 +44,6 @@ class RobotState:
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
-        self._zero_a = np.zeros(robot.nv)
         self.q = pin.neutral(robot.model)
         self.v = np.zeros(robot.nv)
         self._frames: dict[int, tuple[np.ndarray, np.ndarray, pin.SE3]] = {}
@@ -55,10 +54,11 @@ class RobotState:
     def update(self, q: np.ndarray, v: np.ndarray) -> RobotState:
         """Recompute everything at ``(q, v)``; returns ``self``.
 
-        Calls, in order: ``dccrba`` (A_g, Adot_g, CoM), ``crba`` and ``nonLinearEffects``
-        (eq. 5), then ``forwardKinematics(q, v, 0)`` (joint placements, velocities and the
-        zero-acceleration terms used as drifts), ``computeJointJacobians`` and
-        ``updateFramePlacements``.
+        One ``computeAllTerms`` (M incl. armature and h of eq. 5, A_g and Adot_g, CoM, joint
+        placements, velocities and zero-acceleration terms used as drifts, joint Jacobians),
+        then ``updateFramePlacements``: the same quantities as ``dccrba``, ``crba``,
+        ``nonLinearEffects``, ``forwardKinematics(q, v, 0)`` and ``computeJointJacobians``
+        called one by one, in one pass over the model.
         """
         model, data = self.model, self.data
         if q.shape != (model.nq,) or v.shape != (model.nv,):
@@ -70,7 +70,8 @@ class RobotState:
         self.q = np.array(q, dtype=float)
         self.v = np.array(v, dtype=float)
         q, v = self.q, self.v
-        pin.dccrba(model, data, q, v)
+        pin.computeAllTerms(model, data, q, v)
+        pin.updateFramePlacements(model, data)
         self.centroidal_momentum_matrix = data.Ag  # (6, nv), view into data
         self.centroidal_drift = data.dAg @ v  # (6,)
         self.centroidal_momentum = data.Ag @ v  # (6,)
@@ -79,11 +80,8 @@ class RobotState:
         self.com_jacobian_in_world = data.Ag[:3] / mass  # (3, nv)
         self.com_velocity_in_world_m_s = self.centroidal_momentum[:3] / mass
         self.com_drift_in_world_m_s2 = self.centroidal_drift[:3] / mass
-        self.mass_matrix = pin.crba(model, data, q)
-        self.nonlinear_effects = np.array(pin.nonLinearEffects(model, data, q, v))
-        pin.forwardKinematics(model, data, q, v, self._zero_a)
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
+        self.mass_matrix = np.array(data.M)  # symmetric (computeAllTerms fills both halves)
+        self.nonlinear_effects = np.array(data.nle)
         self._frames.clear()
         self._velocities.clear()
         return self
