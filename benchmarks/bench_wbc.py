@@ -250,9 +250,9 @@ def closed_loop_figures(robot: Robot) -> dict[str, float]:
                 ez = np.array([0.0, 0.0, 1.0])
                 refs = References(
                     com=PointReference(
-                        com0 + a * (np.cos(w * t) - 1) * ez,
-                        -a * w * np.sin(w * t) * ez,
-                        -a * w * w * np.cos(w * t) * ez,
+                        com0 + a * np.sin(w * t) * ez,
+                        a * w * np.cos(w * t) * ez,
+                        -a * w * w * np.sin(w * t) * ez,
                     )
                 )
                 assert refs.com is not None

@@ -120,13 +120,13 @@ def test_vertical_com_sinusoid_is_tracked(purple: Robot, standing_sim) -> None:
     def policy(obs: Observation) -> np.ndarray:
         t = obs.time_s
         ez = np.array([0.0, 0.0, 1.0])
-        # z_d = z_0 - A + A cos(w t): amplitude A about a centre A below standing, so that it
-        # starts at rest at the standing height (standing is near full leg extension).
+        # z_d = z_0 + A sin(w t): amplitude A about the standing height (the ready stance,
+        # knees at 0.8 rad, leaves room to rise 3 cm).
         loop.references = References(
             com=PointReference(
-                com0 + amplitude_m * (np.cos(omega_rad_s * t) - 1.0) * ez,
-                -amplitude_m * omega_rad_s * np.sin(omega_rad_s * t) * ez,
-                -amplitude_m * omega_rad_s**2 * np.cos(omega_rad_s * t) * ez,
+                com0 + amplitude_m * np.sin(omega_rad_s * t) * ez,
+                amplitude_m * omega_rad_s * np.cos(omega_rad_s * t) * ez,
+                -amplitude_m * omega_rad_s**2 * np.sin(omega_rad_s * t) * ez,
             )
         )
         tau = loop(obs)
