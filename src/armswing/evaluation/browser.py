@@ -11,9 +11,11 @@ full-page screenshot.
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import shutil
+import signal
 import socket
 import struct
 import subprocess
@@ -212,6 +214,25 @@ def _errors_from(events: list[dict[str, Any]]) -> list[str]:
     return errors
 
 
+def _stop_process_group(proc: subprocess.Popen[bytes]) -> None:
+    """Stop Chromium and every helper process it started (its own process group)."""
+    for sig, wait_s in ((signal.SIGTERM, 10.0), (signal.SIGKILL, None)):
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, sig)
+        try:
+            proc.wait(timeout=wait_s)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    # Helpers outlive the main process for a moment: wait until the group is gone.
+    for _ in range(100):
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.02)
+
+
 def check_page(
     html_path: Path, screenshot_path: Path, timeout_s: float = 30.0, width_px: int = 1200
 ) -> PageCheck:
@@ -231,7 +252,12 @@ def check_page(
     if not page.is_file():
         raise BrowserError(f"{page}: no such page to open")
     deadline = time.monotonic() + timeout_s
-    with tempfile.TemporaryDirectory(prefix="armswing-chromium-") as profile:
+    # Chromium's helper processes may still write into the profile for a moment after the
+    # browser is stopped: the whole process group is stopped, and a late file in the
+    # temporary profile is not an error of the page.
+    with tempfile.TemporaryDirectory(
+        prefix="armswing-chromium-", ignore_cleanup_errors=True
+    ) as profile:
         args = [
             exe,
             "--headless",
@@ -249,7 +275,9 @@ def check_page(
             f"--window-size={width_px},900",
             "about:blank",
         ]
-        proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+        )
         try:
             port_file = Path(profile) / "DevToolsActivePort"
             while not (port_file.is_file() and port_file.read_text().strip()):
@@ -299,12 +327,7 @@ def check_page(
             finally:
                 ws.close()
         finally:
-            proc.terminate()
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            _stop_process_group(proc)
     return PageCheck(
         images=tuple((str(src), bool(ok)) for src, ok in images),
         console_errors=tuple(errors),
