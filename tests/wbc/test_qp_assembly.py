@@ -10,6 +10,7 @@ same solution (to solver tolerance).
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from armswing.robot.robot import Robot
@@ -168,3 +169,35 @@ def test_out_of_place_build_owns_its_arrays(purple: Robot) -> None:
     controller.qp.build(_random_state(purple, rng), controller.tasks, (True, True), in_place=True)
     np.testing.assert_array_equal(first.H, H)
     np.testing.assert_array_equal(first.b, b)
+
+
+def test_one_pass_state_update_equals_the_separate_algorithms(purple: Robot) -> None:
+    rng = np.random.default_rng(8)
+    model = purple.model
+    data = model.createData()
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for _ in range(5):
+        state = _random_state(purple, rng)
+        q, v = state.q, state.v
+        pin.dccrba(model, data, q, v)
+        np.testing.assert_allclose(state.centroidal_momentum_matrix, data.Ag, atol=1e-12)
+        np.testing.assert_allclose(state.centroidal_drift, data.dAg @ v, atol=1e-10)
+        np.testing.assert_allclose(state.com_position_in_world_m, data.com[0], atol=1e-12)
+        np.testing.assert_allclose(state.mass_matrix, pin.crba(model, data, q), atol=1e-12)
+        np.testing.assert_allclose(
+            state.nonlinear_effects, pin.nonLinearEffects(model, data, q, v), atol=1e-10
+        )
+        pin.forwardKinematics(model, data, q, v, np.zeros(purple.nv))
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        for fid in (*purple.foot_frame_ids, purple.torso_frame_id):
+            np.testing.assert_allclose(
+                state.frame_jacobian_in_world(fid),
+                pin.getFrameJacobian(model, data, fid, lwa),
+                atol=1e-12,
+            )
+            np.testing.assert_allclose(
+                state.frame_drift_in_world(fid),
+                pin.getFrameClassicalAcceleration(model, data, fid, lwa).vector,
+                atol=1e-10,
+            )
