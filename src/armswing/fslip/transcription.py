@@ -22,7 +22,8 @@ extended, the take-off velocity of eqs. (6)-(7) equal to the NLP's take-off vari
 and these tied by the ballistic flight to the target (parameters ``h``, ``d``):
 apex ``z_stand + h``, touchdown with the foot at the capture point (eqs. 12-13) and the
 landing foot at ``x0 + d`` (the final rest is above it, so the CoM travels ``d``); the
-flywheel, coasting in flight, must stay in its angle range until touchdown.
+flywheel, coasting in flight, must stay in its angle range until touchdown, and be able
+to stop within it after touchdown (braking at the eq. 9 bound).
 
 Landing phase (sec. III-C): starts at the touchdown state; ends at the static final
 configuration, eqs. (14)-(16): ``z_N = z^d``, ``zd_N = x_N = xd_N = thetad_N = 0``,
@@ -272,6 +273,17 @@ class StanceNlp:
                 params.flywheel_angle_lower_rad,
                 params.flywheel_angle_upper_rad,
                 "flywheel angle range at touchdown",
+                None,
+            )
+            # The landing must stop the arms within their range: braking at the largest
+            # flywheel acceleration (eq. 9), a flywheel turning at thd stops
+            # thd |thd| / (2 thdd_max) further on.
+            thdd_max = params.flywheel_torque_limit_nm / params.flywheel_inertia_kg_m2
+            add(
+                thN + thdN * Tf + thdN * ca.fabs(thdN) / (2.0 * thdd_max),
+                params.flywheel_angle_lower_rad,
+                params.flywheel_angle_upper_rad,
+                "flywheel can stop within its range after touchdown",
                 None,
             )
         else:
