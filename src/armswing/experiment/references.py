@@ -56,8 +56,9 @@ def blend_reference(
 
 def stance_com_reference(
     stance: StanceTrajectory, t_plan_s: float, offset_in_world_m: np.ndarray, y_m: float
-) -> PointReference:
-    """CoM reference of a stance phase (jumping or landing) at plan time ``t_plan_s``.
+) -> tuple[PointReference, dict[str, np.ndarray]]:
+    """CoM reference of a stance phase (jumping or landing) at plan time ``t_plan_s``, and the
+    phase's plan sample it came from (leg, flywheel: one sample per tick serves both).
 
     Args:
         stance: The phase; ``t_plan_s`` is clipped to its time span (the reference holds its
@@ -69,11 +70,12 @@ def stance_com_reference(
     values = stance.sample(np.array([t]))
     after_end = t_plan_s > stance.end_s
     acc = np.zeros(2) if after_end else values["com_acceleration_in_world_m_s2"][0]
-    return PointReference(
+    reference = PointReference(
         position_m=_xz_to_3d(values["com_position_in_world_m"][0] + offset_in_world_m, y_m),
         velocity_m_s=_xz_to_3d(values["com_velocity_in_world_m_s"][0]),
         acceleration_m_s2=_xz_to_3d(acc),
     )
+    return reference, values
 
 
 def flight_foot_from_com_m(plan: Plan, t_plan_s: float) -> np.ndarray:

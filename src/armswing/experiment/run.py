@@ -183,8 +183,7 @@ class JumpRun:
             return References(com=com, posture_rad=posture), 0.0, 0.0
         if phase == "jumping":
             t_plan = t_s - self.t_jump_s
-            com = stance_com_reference(plan.jumping, t_plan, self._jump_offset, self._com_y)
-            s = plan.jumping.sample(np.array([np.clip(t_plan, 0.0, plan.takeoff_s)]))
+            com, s = stance_com_reference(plan.jumping, t_plan, self._jump_offset, self._com_y)
             r = float(s["leg_length_m"][0])
             p = plan.params
             stroke = (r - p.leg_length_crouch_m) / (p.leg_length_extended_m - p.leg_length_crouch_m)
@@ -207,7 +206,7 @@ class JumpRun:
             return References(feet=feet, posture_rad=posture), 0.0, 0.0
         # landing
         t_plan = plan.touchdown_s + (t_s - self._t_touchdown)
-        com = stance_com_reference(plan.landing, t_plan, self._landing_offset, self._com_y)
+        com, _ = stance_com_reference(plan.landing, t_plan, self._landing_offset, self._com_y)
         return References(com=com, posture_rad=standing_joints), 0.0, 0.0
 
     # --------------------------------------------------------------------- run
