@@ -39,6 +39,7 @@ from armswing.wbc import (
     RobotState,
     StandingController,
 )
+from armswing.wbc.solvers import SOLVERS
 
 ROOT = Path(__file__).resolve().parent.parent
 PUSHOFF_ACCELERATION_M_S2 = np.array([2.0, 0.0, 25.0])
@@ -152,7 +153,7 @@ def _solver_comparison(
         problems.append(controller.qp.build(state, controller.tasks, (True, True)))
         controller.compute(state, references)
     out: dict[str, float] = {}
-    for name in ("daqp", "proxsuite"):
+    for name in SOLVERS:
         from armswing.wbc.qp import WholeBodyQp
 
         qp = WholeBodyQp(robot, controller.config, solver=name)

@@ -35,7 +35,7 @@ def test_flight_qp_has_no_forces_and_conserves_momentum(purple: Robot) -> None:
     np.testing.assert_allclose(hdot, [0, 0, -purple.mass_kg * 9.81, 0, 0, 0], atol=1e-6)
 
 
-@pytest.mark.parametrize("solver", ["daqp", "proxsuite"])
+@pytest.mark.parametrize("solver", ["daqp", "daqp_full", "proxsuite"])
 def test_both_solvers_agree_on_standing(purple: Robot, solver: str) -> None:
     state = RobotState(purple, purple.posture("crouch"), np.zeros(purple.nv))
     ours = StandingController(purple, solver=solver, check_residuals=True).compute(state)
@@ -60,7 +60,8 @@ def test_failed_solve_falls_back_and_is_logged(purple: Robot, monkeypatch) -> No
     state = RobotState(purple, purple.posture("standing"), np.zeros(purple.nv))
     first = controller.compute(state)
     solver = controller.qp.solver_for((True, True))
-    monkeypatch.setattr(solver, "solve", lambda *a, **k: SolverResult(None, False, "forced"))
+    for method in ("solve", "solve_reduced"):  # the full and the reduced path
+        monkeypatch.setattr(solver, method, lambda *a, **k: SolverResult(None, False, "forced"))
     v = np.zeros(purple.nv)
     v[6:] = 0.5
     second = controller.compute(RobotState(purple, purple.posture("standing"), v))

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from armswing.errors import ConfigError
@@ -61,16 +62,50 @@ class ActuatorModel:
         return self.peak_torque_nm * fraction
 
     def torque_bounds_nm(self, joint_velocity_rad_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper torque bounds [N m] at the joint speeds, each (nu,)."""
-        available = self.available_torque_nm(joint_velocity_rad_s)
-        if not self.config.braking_full_torque:
-            return -available, available
-        forward = joint_velocity_rad_s > 0.0
-        upper = np.where(forward, available, self.peak_torque_nm)
-        lower = np.where(joint_velocity_rad_s < 0.0, -available, -self.peak_torque_nm)
-        return lower, upper
+        """Lower and upper torque bounds [N m] at the joint speeds, each (nu,).
+
+        The same values as :meth:`available_torque_nm` with the braking rule of the class
+        doc, computed in one compiled pass (this is called every control tick).
+        """
+        velocity = np.asarray(joint_velocity_rad_s, dtype=float)
+        speeds = np.ascontiguousarray(velocity).reshape(-1, self.peak_torque_nm.shape[0])
+        lower = np.empty_like(speeds)
+        upper = np.empty_like(speeds)
+        _torque_bounds(
+            self.peak_torque_nm,
+            self.no_load_speed_rad_s,
+            self._slope_span,
+            speeds,
+            self.config.braking_full_torque,
+            lower,
+            upper,
+        )
+        return lower.reshape(velocity.shape), upper.reshape(velocity.shape)
 
     def apply(self, torque_nm: np.ndarray, joint_velocity_rad_s: np.ndarray) -> np.ndarray:
         """The torque the motors give for a command: the command clipped to the bounds, (nu,)."""
         lower, upper = self.torque_bounds_nm(joint_velocity_rad_s)
         return np.clip(torque_nm, lower, upper)
+
+
+@numba.njit(cache=True, nogil=True)
+def _torque_bounds(
+    peak: np.ndarray,
+    no_load: np.ndarray,
+    slope_span: np.ndarray,
+    velocity: np.ndarray,
+    braking_full_torque: bool,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> None:
+    """``ActuatorModel.torque_bounds_nm`` for each row of ``velocity`` (n, nu), into ``lower``/``upper``."""
+    for k in range(velocity.shape[0]):
+        for i in range(peak.shape[0]):
+            w = velocity[k, i]
+            fraction = min(max((no_load[i] - abs(w)) / slope_span[i], 0.0), 1.0)
+            available = peak[i] * fraction
+            if not braking_full_torque:
+                lower[k, i], upper[k, i] = -available, available
+            else:
+                upper[k, i] = available if w > 0.0 else peak[i]
+                lower[k, i] = -available if w < 0.0 else -peak[i]

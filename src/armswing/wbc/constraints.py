@@ -18,6 +18,7 @@ from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
 from armswing.wbc.config import ContactConfig, JointLimitConfig
 from armswing.wbc.contacts import ContactGeometry
+from armswing.wbc.kernels import joint_acceleration_bounds
 from armswing.wbc.state import RobotState
 
 BASE_DOF = 6
@@ -170,15 +171,16 @@ class JointLimitConstraint:
 
     def bounds(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
         """Bounds on the joint accelerations [rad/s^2], each (nu,)."""
-        h = self.config.horizon_s
-        a_max = self.config.max_acceleration_rad_s2
-        q = state.joint_positions_rad
-        v = state.joint_velocities_rad_s
-        # np.clip(x, -a_max, a_max) as two ufuncs (same values, less call overhead).
-        vh = v * h
-        upper = 2.0 * (self.upper_rad - q - vh) / (h * h)
-        np.minimum(np.maximum(upper, -a_max, out=upper), a_max, out=upper)
-        lower = 2.0 * (self.lower_rad - q - vh) / (h * h)
-        np.minimum(np.maximum(lower, -a_max, out=lower), a_max, out=lower)
-        np.minimum(lower, upper, out=lower)
+        lower = np.empty_like(self.lower_rad)
+        upper = np.empty_like(self.upper_rad)
+        joint_acceleration_bounds(
+            state.joint_positions_rad,
+            state.joint_velocities_rad_s,
+            self.lower_rad,
+            self.upper_rad,
+            self.config.horizon_s,
+            self.config.max_acceleration_rad_s2,
+            lower,
+            upper,
+        )
         return lower, upper

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.robot.robot import Robot
+from armswing.wbc.kernels import corner_jacobians
 from armswing.wbc.state import RobotState
 
 ContactSet = tuple[bool, ...]
@@ -31,56 +32,42 @@ class ContactGeometry:
         foot_velocity: Stacked sole velocities J v (6 n_feet,).
     """
 
-    def __init__(self, robot: Robot, state: RobotState, contacts: ContactSet) -> None:
-        corners = robot.config.corners_in_foot_m  # (n_c, 3)
-        n_c = corners.shape[0]
+    def __init__(self, robot: Robot, state: RobotState | None, contacts: ContactSet) -> None:
+        self.robot = robot
+        self.corners_in_foot_m = robot.config.corners_in_foot_m  # (n_c, 3)
         self.feet = [k for k, c in enumerate(contacts) if c]
-        self.n_forces = n_c * len(self.feet)
+        self._frame_ids = [robot.foot_frame_ids[k] for k in self.feet]
+        n_feet = len(self.feet)
+        self.n_forces = self.corners_in_foot_m.shape[0] * n_feet
         nv = robot.nv
         self.corner_jacobian = np.empty((3 * self.n_forces, nv))
         self.corner_positions_in_world_m = np.empty((self.n_forces, 3))
-        self.foot_jacobian = np.empty((6 * len(self.feet), nv))
-        self.foot_drift = np.empty(6 * len(self.feet))
-        self.foot_velocity = np.empty(6 * len(self.feet))
-        if not self.feet:
-            return
-        corner_skews = _corner_skews(robot)  # [c_i]x, (n_c * 3, 3), constant
-        for i, k in enumerate(self.feet):
-            fid = robot.foot_frame_ids[k]
-            J = state.frame_jacobian_in_world(fid)
+        self.foot_jacobian = np.empty((6 * n_feet, nv))
+        self.foot_drift = np.empty(6 * n_feet)
+        self.foot_velocity = np.empty(6 * n_feet)
+        self._foot_jacobians = self.foot_jacobian.reshape(n_feet, 6, nv)  # a view
+        self._foot_rotations = np.empty((n_feet, 3, 3))
+        self._foot_positions = np.empty((n_feet, 3))
+        if state is not None:
+            self.update(state)
+
+    def update(self, state: RobotState) -> ContactGeometry:
+        """Recompute everything at ``state`` (same feet), in place; returns ``self``."""
+        for i, fid in enumerate(self._frame_ids):
             placement = state.frame_placement_in_world(fid)
-            self.foot_jacobian[6 * i : 6 * i + 6] = J
+            self._foot_jacobians[i] = state.frame_jacobian_in_world(fid)
+            self._foot_rotations[i] = placement.rotation
+            self._foot_positions[i] = placement.translation
             self.foot_drift[6 * i : 6 * i + 6] = state.frame_drift_in_world(fid)
-            self.foot_velocity[6 * i : 6 * i + 6] = state.frame_velocity_in_world(fid)
-            R = placement.rotation
-            positions = self.corner_positions_in_world_m[n_c * i : n_c * (i + 1)]
-            np.matmul(corners, R.T, out=positions)  # corner from sole origin, world axes
-            positions += placement.translation
-            # J_i = J_lin - [r_i]x J_ang with r_i = R c_i, so [r_i]x = R [c_i]x R^T:
-            # all corners at once, (n_c, 3, nv).
-            block = self.corner_jacobian[3 * n_c * i : 3 * n_c * (i + 1)].reshape(n_c, 3, nv)
-            rotated = (corner_skews @ (R.T @ J[3:])).reshape(n_c, 3, nv)
-            np.matmul(R, rotated, out=block)
-            np.subtract(J[:3], block, out=block)
-
-
-def _corner_skews(robot: Robot) -> np.ndarray:
-    """Stacked skew matrices [c_i]x of the sole corners in the foot frame, (3 n_c, 3), cached."""
-    cached = _CORNER_SKEWS.get(id(robot))
-    if cached is None or cached[0] is not robot:
-        corners = robot.config.corners_in_foot_m
-        cached = (robot, _skew(corners).reshape(-1, 3))
-        _CORNER_SKEWS[id(robot)] = cached
-    return cached[1]
-
-
-_CORNER_SKEWS: dict[int, tuple[Robot, np.ndarray]] = {}
-
-
-def _skew(vectors: np.ndarray) -> np.ndarray:
-    """Skew matrices [r]x of (n, 3) vectors, (n, 3, 3)."""
-    out = np.zeros((vectors.shape[0], 3, 3))
-    out[:, 0, 1], out[:, 0, 2] = -vectors[:, 2], vectors[:, 1]
-    out[:, 1, 0], out[:, 1, 2] = vectors[:, 2], -vectors[:, 0]
-    out[:, 2, 0], out[:, 2, 1] = -vectors[:, 1], vectors[:, 0]
-    return out
+        if self._frame_ids:
+            np.matmul(self.foot_jacobian, state.v, out=self.foot_velocity)
+            # J_i = J_lin - [R c_i]x J_ang for every corner c_i (world axes).
+            corner_jacobians(
+                self._foot_jacobians,
+                self._foot_rotations,
+                self._foot_positions,
+                self.corners_in_foot_m,
+                self.corner_jacobian,
+                self.corner_positions_in_world_m,
+            )
+        return self

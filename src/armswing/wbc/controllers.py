@@ -112,9 +112,7 @@ class PhaseController:
         check_residuals: Store the constraint residuals in every solution (for tests).
 
     Attributes:
-        last_problem: The QP of the last tick. Its arrays live in buffers the next
-            :meth:`compute` overwrites (as its state does), so it describes the last tick
-            only; copy what must outlive it.
+        last_problem: The full QP of the last tick, built on request (see the property).
         last_solution: The solution of the last tick (its own arrays).
     """
 
@@ -149,7 +147,7 @@ class PhaseController:
         if not arm_swing:
             self.tasks.append(self.arm_hold)
         self.events: list[ControllerEvent] = []
-        self.last_problem: QpProblem | None = None
+        self._last_tick: tuple[RobotState, ContactSet] | None = None
         self.last_solution: WbcSolution | None = None
         self._tick = 0
         self._initialised = False
@@ -193,26 +191,39 @@ class PhaseController:
             self._initialised = True
         self._apply_references(state, references or References())
         contacts = tuple(bool(c) for c in contacts)
-        problem = self.qp.build(state, self.tasks, contacts, in_place=True)
-        self.last_problem = problem
-        result, solution = self.qp.solve(problem)
+        self._last_tick = (state, contacts)
+        result, solution = self.qp.solve_tick(state, self.tasks, contacts)
         if solution is None:
             self._event("qp_failed", f"{result.status}; retrying without warm start")
-            result, solution = self.qp.solve(problem, cold=True)
+            result, solution = self.qp.solve_tick(state, self.tasks, contacts, cold=True)
             if solution is not None:
                 solution.status = "fallback_cold_start"
         if solution is None:
             self._event("qp_failed", f"{result.status}; holding previous torques with damping")
-            solution = self._hold(problem, result.status)
+            solution = self._hold(state, contacts, result.status)
         if self.check_residuals:
+            problem = self.last_problem
+            assert problem is not None
             solution.residuals = self.qp.residuals(problem, solution)
         self.last_solution = solution
         self._tick += 1
         return solution
 
-    def _hold(self, problem: QpProblem, status: str) -> WbcSolution:
+    @property
+    def last_problem(self) -> QpProblem | None:
+        """The full QP of the last tick (None before one), built on request.
+
+        Built from the last tick's state object and contacts, so it describes the last tick
+        as long as that state has not been updated since (what tests and logs need: the
+        controller itself solves without it, see :meth:`WholeBodyQp.solve_tick`).
+        """
+        if self._last_tick is None:
+            return None
+        state, contacts = self._last_tick
+        return self.qp.build(state, self.tasks, contacts)
+
+    def _hold(self, state: RobotState, contacts: ContactSet, status: str) -> WbcSolution:
         """Fallback: previous torques minus joint damping, within the actuator bounds."""
-        state = problem.state
         previous = (
             self.last_solution.torques_nm
             if self.last_solution is not None
@@ -223,9 +234,11 @@ class PhaseController:
         tau = np.clip(tau, lower, upper)
         return WbcSolution(
             qdd=np.zeros(self.robot.nv),
-            forces_in_world_n=np.zeros((problem.contact.n_forces, 3)),
+            forces_in_world_n=np.zeros(
+                (sum(contacts) * self.robot.config.corners_in_foot_m.shape[0], 3)
+            ),
             torques_nm=tau,
-            contacts=problem.contacts,
+            contacts=contacts,
             status="fallback_hold",
             solver_status=status,
         )

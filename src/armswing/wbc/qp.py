@@ -9,6 +9,7 @@ solving, so tests can inspect :class:`QpProblem` and check a :class:`WbcSolution
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -27,7 +28,8 @@ from armswing.wbc.constraints import (
     TorqueLimitConstraint,
 )
 from armswing.wbc.contacts import ContactGeometry, ContactSet
-from armswing.wbc.solvers import QpSolver, SolverResult, make_solver
+from armswing.wbc.kernels import assemble_qp, expand_with_torques, reduced_tick_qp
+from armswing.wbc.solvers import DaqpSolver, QpSolver, SolverResult, make_solver
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import Task
 from armswing.wbc.tasks.posture import JointTask
@@ -62,6 +64,49 @@ class QpProblem:
         return int(self.H.shape[0])
 
 
+def _problem(
+    state: RobotState | None,
+    contact: ContactGeometry,
+    contacts: ContactSet,
+    H: np.ndarray,
+    g: np.ndarray,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    m_eq: int,
+) -> QpProblem:
+    """The :class:`QpProblem` whose blocks are views into the stacked arrays."""
+    n = H.shape[0]
+    return QpProblem(
+        state=state,  # type: ignore[arg-type]  # set before the problem is handed out
+        contact=contact,
+        contacts=contacts,
+        H=H,
+        g=g,
+        A=rows[:m_eq],
+        b=upper[n : n + m_eq],
+        C=rows[m_eq:],
+        lower=lower[n + m_eq :],
+        upper=upper[n + m_eq :],
+        x_lower=lower[:n],
+        x_upper=upper[:n],
+        stacked=(rows, upper, lower),
+    )
+
+
+class _FootBuffers:
+    """Sole Jacobians, rotations, origins and drifts of the feet in contact, (n_feet, ...)."""
+
+    def __init__(self, robot: Robot, feet: list[int]) -> None:
+        self.frame_ids = [robot.foot_frame_ids[k] for k in feet]
+        n_feet = len(feet)
+        self.jacobians = np.zeros((n_feet, 6, robot.nv))
+        self.rotations = np.zeros((n_feet, 3, 3))
+        self.positions = np.zeros((n_feet, 3))
+        self.drifts = np.zeros((n_feet, 6))
+        self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
+
+
 class _QpWorkspace:
     """Preallocated arrays of the QP of one contact set, filled in place every tick.
 
@@ -72,8 +117,10 @@ class _QpWorkspace:
     force columns of the contact rows) are written once here.
     """
 
-    def __init__(self, qp: WholeBodyQp, n_forces: int, n_feet: int) -> None:
+    def __init__(self, qp: WholeBodyQp, contacts: ContactSet) -> None:
         nv, nu = qp.robot.nv, qp.robot.nu
+        self.contact = ContactGeometry(qp.robot, None, contacts)
+        n_forces, n_feet = self.contact.n_forces, len(self.contact.feet)
         n = nv + 3 * n_forces
         self.n, self.nv, self.nu = n, nv, nu
         self.m_eq = BASE_DOF + 6 * n_feet
@@ -83,7 +130,6 @@ class _QpWorkspace:
         self.rows = np.zeros((m, n))
         self.upper = np.zeros(n + m)
         self.lower = np.zeros(n + m)
-        self.hessian_diagonal = self.H.reshape(-1)[:: n + 1]  # view on diag(H)
         # Constant parts.
         C_fr, l_fr, u_fr = qp.friction.inequality(nv, n_forces)
         self.rows[self.m_eq + nu :] = C_fr
@@ -91,25 +137,30 @@ class _QpWorkspace:
         self.upper[n + self.m_eq + nu :] = u_fr
         self.lower[:BASE_DOF], self.upper[:BASE_DOF] = -INFINITY, INFINITY
         self.lower[nv:n], self.upper[nv:n] = qp.friction.bounds(n_forces)
-        # Views.
-        t0, t1 = self.m_eq, self.m_eq + nu  # torque rows
-        self.dynamics_rows = self.rows[:BASE_DOF]
-        self.contact_rows = self.rows[BASE_DOF : self.m_eq, :nv]
-        self.torque_rows = self.rows[t0:t1]
-        self.x_lower, self.x_upper = self.lower[:n], self.upper[:n]
-        self.b_lower, self.b_upper = self.lower[n : n + self.m_eq], self.upper[n : n + self.m_eq]
-        self.torque_lower, self.torque_upper = (
-            self.lower[n + t0 : n + t1],
-            self.upper[n + t0 : n + t1],
-        )
-        # Stacked least-squares rows of the cost, by number of task rows.
+        # Diagonal cost terms (regularisations, joint tasks) and the stacked task rows.
+        self.diagonal_weight = np.zeros(n)
+        self.diagonal_gradient = np.zeros(n)
+        self.contact_rhs = np.zeros(self.m_eq - BASE_DOF)
+        self.feet = _FootBuffers(qp.robot, self.contact.feet)
         self._cost: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        # The in-place problem: views into these arrays, its state set by every build.
+        self.problem = _problem(
+            None,
+            self.contact,
+            contacts,
+            self.H,
+            self.g,
+            self.rows,
+            self.upper,
+            self.lower,
+            self.m_eq,
+        )
 
     def cost_rows(self, n_rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(J, r, sqrt_w)`` buffers for ``n_rows`` stacked cost rows, J (n_rows, n) zeroed."""
+        """``(J, r, sqrt_w)`` buffers for ``n_rows`` stacked task rows, J (n_rows, nv)."""
         cached = self._cost.get(n_rows)
         if cached is None:
-            cached = (np.zeros((n_rows, self.n)), np.zeros(n_rows), np.zeros(n_rows))
+            cached = (np.zeros((n_rows, self.nv)), np.zeros(n_rows), np.zeros(n_rows))
             self._cost[n_rows] = cached
         return cached
 
@@ -204,12 +255,125 @@ class WholeBodyQp:
             self._solvers[contacts] = solver
         return solver
 
-    def _workspace(self, contacts: ContactSet, contact: ContactGeometry) -> _QpWorkspace:
+    def _workspace(self, contacts: ContactSet) -> _QpWorkspace:
         ws = self._workspaces.get(contacts)
         if ws is None:
-            ws = _QpWorkspace(self, contact.n_forces, len(contact.feet))
+            ws = _QpWorkspace(self, contacts)
             self._workspaces[contacts] = ws
         return ws
+
+    def _fill_cost(
+        self, ws: _QpWorkspace, state: RobotState, tasks: Sequence[Task]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[Task]]:
+        """The cost's stacked task rows ``(J, Jdot v - a_c, sqrt(w))`` and diagonal terms.
+
+        Writes ``ws.diagonal_weight`` / ``ws.diagonal_gradient`` (regularisations and joint
+        tasks, whose Jacobian is a selection) and returns the stacked rows with the tasks
+        that add their cost themselves.
+        """
+        nv = ws.nv
+        cfg = self.config
+        stacked, joints, custom = _split_tasks(tasks)
+        jacobians = [task.jacobian(state) for task in stacked]
+        J_all, r_all, sqrt_w = ws.cost_rows(sum(J.shape[0] for J in jacobians))
+        row = 0
+        for task, J in zip(stacked, jacobians, strict=True):
+            d = J.shape[0]
+            J_all[row : row + d] = J
+            np.subtract(
+                task.drift(state), task.commanded_acceleration(state), out=r_all[row : row + d]
+            )
+            sqrt_w[row : row + d] = math.sqrt(task.gains.weight)
+            row += d
+        diagonal, gradient = ws.diagonal_weight, ws.diagonal_gradient
+        diagonal[:nv] = cfg.acceleration_regularisation
+        diagonal[nv:] = cfg.force_regularisation
+        gradient[:] = 0.0
+        for joint_task in joints:
+            w = joint_task.gains.weight
+            idx = joint_task.velocity_indices
+            diagonal[idx] += w
+            gradient[idx] -= w * joint_task.commanded_acceleration(state)
+        return J_all, r_all, sqrt_w, custom
+
+    def solve_tick(
+        self,
+        state: RobotState,
+        tasks: Sequence[Task],
+        contacts: ContactSet,
+        cold: bool = False,
+    ) -> tuple[SolverResult, WbcSolution | None]:
+        """Build and solve this tick's QP; the solution is None when the solver failed.
+
+        The same QP as :meth:`build` then :meth:`solve`. With the default solver (daqp on the
+        equality-reduced problem) and no task that adds its own cost, the reduced problem is
+        built straight from the robot quantities
+        (:func:`armswing.wbc.kernels.reduced_tick_qp`), without the full matrices; else
+        this is :meth:`build` (in place) then :meth:`solve`.
+        """
+        contacts = tuple(contacts)
+        solver = self.solver_for(contacts)
+        if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities):
+            return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
+        ws = self._workspace(contacts)
+        J_all, r_all, sqrt_w, custom = self._fill_cost(ws, state, tasks)
+        if custom:
+            return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
+        if cold:
+            solver.reset()
+        feet = ws.feet
+        for i, fid in enumerate(feet.frame_ids):
+            placement = state.frame_placement_in_world(fid)
+            feet.jacobians[i] = state.frame_jacobian_in_world(fid)
+            feet.rotations[i] = placement.rotation
+            feet.positions[i] = placement.translation
+            feet.drifts[i] = state.frame_drift_in_world(fid)
+        tau_lower, tau_upper = self.torque_limits.bounds_nm(state)
+        qdd_lower, qdd_upper = self.joint_limits.bounds(state)
+        M, h = state.mass_matrix, state.nonlinear_effects
+        cfg = self.config
+        reduced = reduced_tick_qp(
+            M,
+            h,
+            state.v,
+            feet.jacobians,
+            feet.rotations,
+            feet.positions,
+            feet.drifts,
+            feet.corners,
+            self.contact_constraint.config.velocity_damping_1_s,
+            self.friction.mu,
+            self.friction.max_normal_force_n,
+            J_all,
+            r_all,
+            sqrt_w,
+            cfg.torque_regularisation,
+            ws.diagonal_weight,
+            ws.diagonal_gradient,
+            tau_lower,
+            tau_upper,
+            qdd_lower,
+            qdd_upper,
+            INFINITY,
+            solver.basic,
+        )
+        result = solver.solve_reduced(*reduced[:11])
+        if result.x is None:
+            return result, None
+        basic, nonbasic, W, t, corner_jacobian = *reduced[5:9], reduced[11]
+        x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, corner_jacobian)
+        result.x = x
+        nv = ws.nv
+        solution = WbcSolution(
+            qdd=x[:nv],
+            forces_in_world_n=x[nv:].reshape(-1, 3),
+            torques_nm=tau,
+            contacts=contacts,
+            status="optimal",
+            solver_status=result.status,
+            iterations=result.iterations,
+        )
+        return result, solution
 
     def build(
         self,
@@ -229,92 +393,66 @@ class WholeBodyQp:
                 controllers do every tick: no allocation); else they are the problem's own.
 
         The cost is assembled with one product: the tasks' rows ``sqrt(w) J`` (and the torque
-        regularisation's rows ``sqrt(w_tau) [M_a, -J_a^T]``) are stacked into ``J_all`` and
-        ``H = J_all^T J_all``, ``g = J_all^T r_all`` (``r = Jdot v - a_c`` for a task, ``h_a``
-        for the torques); joint tasks (a selection Jacobian) add to the diagonal directly.
+        regularisation's rows ``sqrt(w_tau) [M_a, -J_a^T]``) are stacked into ``S`` and
+        ``H = S^T S``, ``g = S^T r`` (``r = Jdot v - a_c`` for a task, ``h_a`` for the torques);
+        joint tasks (a selection Jacobian) and the regularisations add to the diagonal. The
+        arithmetic runs in :func:`armswing.wbc.kernels.assemble_qp`.
         """
         contacts = tuple(contacts)
-        nv, nu = self.robot.nv, self.robot.nu
-        cfg = self.config
-        contact = ContactGeometry(self.robot, state, contacts)
-        ws = self._workspace(contacts, contact)
-        n, m_eq = ws.n, ws.m_eq
-        M = state.mass_matrix
-        h = state.nonlinear_effects
-        h_a = h[BASE_DOF:]
-        J_s = contact.corner_jacobian  # (3 n_forces, nv)
-        # Equalities: floating-base dynamics (eq. 5, first line), then stance contact (second);
-        # see DynamicsConstraint and ContactConstraint.
-        ws.dynamics_rows[:, :nv] = M[:BASE_DOF]
-        np.negative(J_s[:, :BASE_DOF].T, out=ws.dynamics_rows[:, nv:])
-        np.negative(h[:BASE_DOF], out=ws.b_upper[:BASE_DOF])
-        ws.contact_rows[...] = contact.foot_jacobian
-        b_contact = ws.b_upper[BASE_DOF:]
-        np.negative(contact.foot_drift, out=b_contact)
+        nv = self.robot.nv
+        ws = self._workspace(contacts)
+        contact = (
+            ws.contact.update(state) if in_place else ContactGeometry(self.robot, state, contacts)
+        )
+        # Stance contact right-hand side: -Jdot_c v - k J_c v (ContactConstraint).
+        np.negative(contact.foot_drift, out=ws.contact_rhs)
         damping = self.contact_constraint.config.velocity_damping_1_s
         if damping != 0.0:
-            b_contact -= damping * contact.foot_velocity
-        ws.b_lower[...] = ws.b_upper
-        # Inequalities: torque limits on tau = M_a qdd + h_a - J_a^T F (TorqueLimitConstraint),
-        # then the friction pyramid (constant, in the workspace).
-        ws.torque_rows[:, :nv] = M[BASE_DOF:]
-        np.negative(J_s[:, BASE_DOF:].T, out=ws.torque_rows[:, nv:])
+            ws.contact_rhs -= damping * contact.foot_velocity
         tau_lower, tau_upper = self.torque_limits.bounds_nm(state)
-        np.subtract(tau_lower, h_a, out=ws.torque_lower)
-        np.subtract(tau_upper, h_a, out=ws.torque_upper)
-        ws.x_lower[BASE_DOF:nv], ws.x_upper[BASE_DOF:nv] = self.joint_limits.bounds(state)
-        # Cost.
-        stacked, joints, custom = _split_tasks(tasks)
-        jacobians = [task.jacobian(state) for task in stacked]
-        n_task_rows = sum(J.shape[0] for J in jacobians)
-        w_tau = cfg.torque_regularisation
-        n_rows = n_task_rows + (nu if w_tau > 0.0 else 0)
-        J_all, r_all, sqrt_w = ws.cost_rows(n_rows)
-        row = 0
-        for task, J in zip(stacked, jacobians, strict=True):
-            d = J.shape[0]
-            J_all[row : row + d, :nv] = J
-            np.subtract(
-                task.drift(state), task.commanded_acceleration(state), out=r_all[row : row + d]
-            )
-            sqrt_w[row : row + d] = np.sqrt(task.gains.weight)
-            row += d
-        if w_tau > 0.0:
-            J_all[row:] = ws.torque_rows
-            r_all[row:] = h_a
-            sqrt_w[row:] = np.sqrt(w_tau)
-        J_all *= sqrt_w[:, None]
-        r_all *= sqrt_w
+        qdd_lower, qdd_upper = self.joint_limits.bounds(state)
+        J_all, r_all, sqrt_w, custom = self._fill_cost(ws, state, tasks)
+        diagonal, gradient = ws.diagonal_weight, ws.diagonal_gradient
+        # Equalities (DynamicsConstraint, ContactConstraint), torque and joint limits
+        # (TorqueLimitConstraint, JointLimitConstraint) and the cost, in one compiled pass.
+        assemble_qp(
+            state.mass_matrix,
+            state.nonlinear_effects,
+            contact.corner_jacobian,
+            contact.foot_jacobian,
+            ws.contact_rhs,
+            J_all,
+            r_all,
+            sqrt_w,
+            self.config.torque_regularisation,
+            diagonal,
+            gradient,
+            tau_lower,
+            tau_upper,
+            qdd_lower,
+            qdd_upper,
+            ws.H,
+            ws.g,
+            ws.rows,
+            ws.upper,
+            ws.lower,
+        )
         H, g = ws.H, ws.g
-        np.matmul(J_all.T, J_all, out=H)
-        np.matmul(J_all.T, r_all, out=g)
-        diagonal = ws.hessian_diagonal
-        diagonal[:nv] += cfg.acceleration_regularisation
-        diagonal[nv:] += cfg.force_regularisation
-        for joint_task in joints:
-            w = joint_task.gains.weight
-            idx = joint_task.velocity_indices
-            diagonal[idx] += w
-            g[idx] -= w * joint_task.commanded_acceleration(state)
         for task in custom:
             task.add_cost(state, H[:nv, :nv], g[:nv])
-        rows, upper, lower = ws.rows, ws.upper, ws.lower
-        if not in_place:
-            H, g, rows, upper, lower = H.copy(), g.copy(), rows.copy(), upper.copy(), lower.copy()
-        return QpProblem(
-            state=state,
-            contact=contact,
-            contacts=contacts,
-            H=H,
-            g=g,
-            A=rows[:m_eq],
-            b=upper[n : n + m_eq],
-            C=rows[m_eq:],
-            lower=lower[n + m_eq :],
-            upper=upper[n + m_eq :],
-            x_lower=lower[:n],
-            x_upper=upper[:n],
-            stacked=(rows, upper, lower),
+        if in_place:
+            ws.problem.state = state
+            return ws.problem
+        return _problem(
+            state,
+            contact,
+            contacts,
+            ws.H.copy(),
+            ws.g.copy(),
+            ws.rows.copy(),
+            ws.upper.copy(),
+            ws.lower.copy(),
+            ws.m_eq,
         )
 
     def solve(

@@ -14,10 +14,15 @@ import numpy as np
 import proxsuite
 
 from armswing.errors import ConfigError
+from armswing.wbc.constraints import INFINITY
+from armswing.wbc.kernels import eliminate_equalities, expand_solution
 
 DAQP_EQUALITY = 5
 DAQP_ACTIVE = 1
 DAQP_OPTIMAL = 1
+_NO_BASIS = np.zeros(0, dtype=np.int64)
+INCONSISTENCY_TOLERANCE = 1e-9
+"""Largest relative right-hand side left in redundant equality rows of a feasible QP."""
 
 
 Stacked = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -66,20 +71,37 @@ class QpSolver(ABC):
 
 
 class DaqpSolver(QpSolver):
-    """daqp (dual active set); warm start from the previous active set."""
+    """daqp (dual active set); warm start from the previous active set.
+
+    With ``eliminate_equalities`` (the default) the equalities are removed first by variable
+    reduction (:func:`armswing.wbc.kernels.eliminate_equalities`): daqp then solves a
+    smaller problem with inequalities only (for the standing QP of Purple, 28 variables
+    instead of 46 and no equality rows), and ``x`` is expanded back. The solution is the
+    same QP's (``tests/wbc/test_solvers.py``); only the arithmetic differs.
+
+    Args:
+        primal_tol: daqp's primal feasibility tolerance.
+        iter_limit: daqp's iteration limit.
+        eliminate_equalities: Solve the reduced problem (else daqp gets the equalities).
+    """
 
     name = "daqp"
 
-    def __init__(self, primal_tol: float = 1e-9, iter_limit: int = 1000) -> None:
+    def __init__(
+        self, primal_tol: float = 1e-9, iter_limit: int = 1000, eliminate_equalities: bool = True
+    ) -> None:
         self.primal_tol = primal_tol
         self.iter_limit = iter_limit
+        self.eliminate_equalities = eliminate_equalities
         self._sense: np.ndarray | None = None
         self._working_sense: np.ndarray | None = None
         self._active: np.ndarray | None = None
+        self._basic = _NO_BASIS
 
     def reset(self) -> None:
         self._sense = None
         self._active = None
+        self._basic = _NO_BASIS
 
     def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper, stacked=None):
         n, m_eq, m_in = H.shape[0], A.shape[0], C.shape[0]
@@ -89,7 +111,66 @@ class DaqpSolver(QpSolver):
             bl = np.concatenate((x_lower, b, lower))
         else:
             rows, bu, bl = stacked
-        m = n + m_eq + m_in
+        if not self.eliminate_equalities or m_eq == 0:
+            return self._daqp(H, g, rows, bu, bl, n, m_eq)
+        try:
+            reduced = eliminate_equalities(H, g, rows, bu, bl, m_eq, INFINITY, self._basic)
+        except Exception as e:  # malformed input (shapes, dtypes)
+            self.reset()
+            return SolverResult(None, False, f"equality elimination raised {type(e).__name__}: {e}")
+        result = self.solve_reduced(*reduced)
+        if result.x is not None:
+            basic, nonbasic, W, t = reduced[5:9]
+            result.x = expand_solution(result.x, basic, nonbasic, W, t)
+        return result
+
+    @property
+    def basic(self) -> np.ndarray:
+        """The basic columns of the last reduced solve (empty before one, or after a reset)."""
+        return self._basic
+
+    def solve_reduced(
+        self,
+        Hr: np.ndarray,
+        gr: np.ndarray,
+        rows: np.ndarray,
+        upper: np.ndarray,
+        lower: np.ndarray,
+        basic: np.ndarray,
+        nonbasic: np.ndarray,
+        W: np.ndarray,
+        t: np.ndarray,
+        residual: float,
+        same_basis: bool,
+    ) -> SolverResult:
+        """Solve a reduced problem from :func:`~armswing.wbc.kernels.eliminate_equalities`.
+
+        The result's ``x`` is the reduced variable y (expand it with ``basic``, ``W``, ``t``).
+        The warm start is kept when the basis is the previous one (the same reduced rows).
+        """
+        if not residual <= INCONSISTENCY_TOLERANCE:
+            self.reset()
+            return SolverResult(None, False, f"equalities inconsistent (residual {residual:.3g})")
+        if not same_basis:
+            self._sense = None  # another basis: the reduced constraints are other rows
+            self._basic = basic
+        result = self._daqp(Hr, gr, rows, upper, lower, nonbasic.shape[0], 0)
+        if result.x is None:
+            self._basic = _NO_BASIS
+        return result
+
+    def _daqp(
+        self,
+        H: np.ndarray,
+        g: np.ndarray,
+        rows: np.ndarray,
+        bu: np.ndarray,
+        bl: np.ndarray,
+        n: int,
+        m_eq: int,
+    ) -> SolverResult:
+        """daqp on the stacked problem whose rows ``n : n + m_eq`` are equalities."""
+        m = bu.shape[0]
         if self._sense is None or self._sense.shape[0] != m:
             self._sense = np.zeros(m, dtype=np.int32)
             self._sense[n : n + m_eq] = DAQP_EQUALITY
@@ -113,7 +194,7 @@ class DaqpSolver(QpSolver):
                 None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))
             )
         active = np.flatnonzero(info["lam"])
-        self._active = active[(active < n) | (active >= n + m_eq)]
+        self._active = active[(active < n) | (active >= n + m_eq)] if m_eq else active
         return SolverResult(x, True, "optimal", int(info["iterations"]))
 
 
@@ -165,10 +246,17 @@ class ProxsuiteSolver(QpSolver):
         return SolverResult(x, True, "optimal", int(info.iter))
 
 
+SOLVERS = ("daqp", "daqp_full", "proxsuite")
+"""Solver names: daqp on the equality-reduced QP (default), daqp on the full QP, proxsuite."""
+
+
 def make_solver(name: str) -> QpSolver:
-    """A solver by name: ``"daqp"`` or ``"proxsuite"``."""
+    """A solver by name, one of :data:`SOLVERS`."""
     if name == "daqp":
         return DaqpSolver()
+    if name == "daqp_full":
+        return DaqpSolver(eliminate_equalities=False)
     if name == "proxsuite":
         return ProxsuiteSolver()
-    raise ConfigError(f"unknown QP solver '{name}': expected 'daqp' or 'proxsuite'")
+    expected = ", ".join(f"'{s}'" for s in SOLVERS)
+    raise ConfigError(f"unknown QP solver '{name}': expected one of {expected}")

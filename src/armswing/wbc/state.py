@@ -9,6 +9,8 @@ given here is expressed in the world frame at the point named (Pinocchio's
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -48,6 +50,11 @@ class RobotState:
         self.v = np.zeros(robot.nv)
         self._frames: dict[int, tuple[np.ndarray, np.ndarray, pin.SE3]] = {}
         self._velocities: dict[int, np.ndarray] = {}
+        self._shapes = ((robot.model.nq,), (robot.model.nv,))
+        self._inverse_mass = 1.0 / robot.mass_kg
+        # Views into the data that computeAllTerms overwrites (no copy is made of them).
+        self._Ag, self._dAg = self.data.Ag, self.data.dAg
+        self._M, self._nle = self.data.M, self.data.nle
         if q is not None:
             self.update(q, np.zeros(robot.nv) if v is None else v)
 
@@ -61,27 +68,28 @@ class RobotState:
         called one by one, in one pass over the model.
         """
         model, data = self.model, self.data
-        if q.shape != (model.nq,) or v.shape != (model.nv,):
+        if (q.shape, v.shape) != self._shapes:
             raise SimulationError(
                 f"state (q, v) must have shapes ({model.nq},), ({model.nv},); got {q.shape}, {v.shape}"
             )
-        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+        # A NaN or inf anywhere makes the sum non-finite (finite states never overflow it).
+        if not math.isfinite(q.sum() + v.sum()):
             raise SimulationError("state (q, v) is not finite: the simulation diverged")
-        self.q = np.array(q, dtype=float)
-        self.v = np.array(v, dtype=float)
-        q, v = self.q, self.v
+        self.q = q = np.array(q, dtype=float)
+        self.v = v = np.array(v, dtype=float)
         pin.computeAllTerms(model, data, q, v)
         pin.updateFramePlacements(model, data)
-        self.centroidal_momentum_matrix = data.Ag  # (6, nv), view into data
-        self.centroidal_drift = data.dAg @ v  # (6,)
-        self.centroidal_momentum = data.Ag @ v  # (6,)
-        mass = self.robot.mass_kg
+        Ag = self._Ag
+        self.centroidal_momentum_matrix = Ag  # (6, nv), view into data
+        self.centroidal_drift = self._dAg @ v  # (6,)
+        self.centroidal_momentum = Ag @ v  # (6,)
+        inverse_mass = self._inverse_mass
         self.com_position_in_world_m = np.array(data.com[0])
-        self.com_jacobian_in_world = data.Ag[:3] / mass  # (3, nv)
-        self.com_velocity_in_world_m_s = self.centroidal_momentum[:3] / mass
-        self.com_drift_in_world_m_s2 = self.centroidal_drift[:3] / mass
-        self.mass_matrix = np.array(data.M)  # symmetric (computeAllTerms fills both halves)
-        self.nonlinear_effects = np.array(data.nle)
+        self.com_jacobian_in_world = Ag[:3] * inverse_mass  # (3, nv)
+        self.com_velocity_in_world_m_s = self.centroidal_momentum[:3] * inverse_mass
+        self.com_drift_in_world_m_s2 = self.centroidal_drift[:3] * inverse_mass
+        self.mass_matrix = self._M.copy()  # symmetric (computeAllTerms fills both halves)
+        self.nonlinear_effects = self._nle.copy()
         self._frames.clear()
         self._velocities.clear()
         return self

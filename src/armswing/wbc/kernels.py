@@ -1,0 +1,716 @@
+"""Compiled kernels of the controller's hot path: QP assembly and equality elimination.
+
+A control tick has a fixed shape of work (a few dense products and loops over ~50
+variables); written with NumPy calls it spends most of its time in call overhead. These
+functions do the same arithmetic in one compiled call each (numba, ``cache=True``; no
+``fastmath``, so results are reproducible bit for bit). They are pure array functions:
+:mod:`armswing.wbc.contacts`, :mod:`armswing.wbc.qp` and :mod:`armswing.wbc.solvers` call
+them and document the equations; tests check them against straightforward NumPy versions.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+_jit = numba.njit(cache=True, nogil=True)
+
+PIVOT_THRESHOLD = 0.1
+"""A pivot may be taken on any column whose entry is at least this fraction of the row's largest."""
+
+RANK_TOLERANCE = 1e-12
+"""A row of the equalities whose entries are all below this (after elimination) is redundant."""
+
+
+@_jit
+def corner_jacobians(
+    foot_jacobians: np.ndarray,
+    foot_rotations: np.ndarray,
+    foot_positions: np.ndarray,
+    corners: np.ndarray,
+    out_jacobian: np.ndarray,
+    out_positions: np.ndarray,
+) -> None:
+    """Point Jacobians of the sole corners: ``J_i = J_lin - [R c_i]x J_ang`` (world axes).
+
+    Args:
+        foot_jacobians: (n_feet, 6, nv) sole Jacobians, rows [linear; angular].
+        foot_rotations: (n_feet, 3, 3) sole rotations to world.
+        foot_positions: (n_feet, 3) sole origins in world [m].
+        corners: (n_c, 3) corners in the sole frame [m].
+        out_jacobian: (3 n_feet n_c, nv), written.
+        out_positions: (n_feet n_c, 3) corners in world [m], written.
+    """
+    n_feet = foot_jacobians.shape[0]
+    n_c = corners.shape[0]
+    nv = foot_jacobians.shape[2]
+    for f in range(n_feet):
+        R = foot_rotations[f]
+        J = foot_jacobians[f]
+        for c in range(n_c):
+            k = f * n_c + c
+            r0 = R[0, 0] * corners[c, 0] + R[0, 1] * corners[c, 1] + R[0, 2] * corners[c, 2]
+            r1 = R[1, 0] * corners[c, 0] + R[1, 1] * corners[c, 1] + R[1, 2] * corners[c, 2]
+            r2 = R[2, 0] * corners[c, 0] + R[2, 1] * corners[c, 1] + R[2, 2] * corners[c, 2]
+            out_positions[k, 0] = foot_positions[f, 0] + r0
+            out_positions[k, 1] = foot_positions[f, 1] + r1
+            out_positions[k, 2] = foot_positions[f, 2] + r2
+            row = 3 * k
+            for j in range(nv):
+                wx, wy, wz = J[3, j], J[4, j], J[5, j]
+                # v + w x r = v - r x w
+                out_jacobian[row, j] = J[0, j] - (r1 * wz - r2 * wy)
+                out_jacobian[row + 1, j] = J[1, j] - (r2 * wx - r0 * wz)
+                out_jacobian[row + 2, j] = J[2, j] - (r0 * wy - r1 * wx)
+
+
+@_jit
+def assemble_qp(
+    M: np.ndarray,
+    h: np.ndarray,
+    corner_jacobian: np.ndarray,
+    foot_jacobian: np.ndarray,
+    contact_rhs: np.ndarray,
+    cost_rows: np.ndarray,
+    cost_residual: np.ndarray,
+    cost_sqrt_weight: np.ndarray,
+    torque_weight: float,
+    diagonal_weight: np.ndarray,
+    diagonal_gradient: np.ndarray,
+    tau_lower: np.ndarray,
+    tau_upper: np.ndarray,
+    qdd_lower: np.ndarray,
+    qdd_upper: np.ndarray,
+    H: np.ndarray,
+    g: np.ndarray,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+) -> None:
+    """Fill the QP of :class:`~armswing.wbc.qp.WholeBodyQp` (see its ``build``) in place.
+
+    ``x = [qdd (nv), F (nf)]``. Rows ``[dynamics (6); contact (m_c); torque (nu); ...]``
+    (the friction rows after them are constant and left as they are); ``upper``/``lower``
+    are ``[x bounds (n); b (6 + m_c); torque bounds (nu); ...]``.
+
+    Args:
+        M, h: Mass matrix (nv, nv) and nonlinear effects (nv,) of eq. (5).
+        corner_jacobian: J_s (nf, nv).
+        foot_jacobian: J_c (m_c, nv) of the feet in contact.
+        contact_rhs: Right-hand side of ``J_c qdd = -Jdot_c v - k J_c v``, (m_c,).
+        cost_rows: Task Jacobians stacked (k, nv); cost_residual: ``Jdot v - a_c`` (k,);
+            cost_sqrt_weight: square roots of their weights (k,).
+        torque_weight: Weight of ``|tau|^2`` (tau = torque rows x + h_a).
+        diagonal_weight, diagonal_gradient: Joint tasks and regularisations: added to
+            diag(H) (n,) and to g (n,).
+        tau_lower, tau_upper: Actuator torque bounds (nu,) [N m].
+        qdd_lower, qdd_upper: Joint acceleration bounds (nu,) [rad/s^2].
+        H, g, rows, upper, lower: The workspace arrays, written.
+    """
+    nv = M.shape[0]
+    nf = corner_jacobian.shape[0]
+    n = nv + nf
+    nu = nv - 6
+    m_c = foot_jacobian.shape[0]
+    m_eq = 6 + m_c
+    # Floating-base rows of eq. (5): M_u qdd - J_u^T F = -h_u.
+    for i in range(6):
+        for j in range(nv):
+            rows[i, j] = M[i, j]
+        for j in range(nf):
+            rows[i, nv + j] = -corner_jacobian[j, i]
+        upper[n + i] = -h[i]
+        lower[n + i] = -h[i]
+    # Stance contact: J_c qdd = rhs (force columns stay zero).
+    for i in range(m_c):
+        for j in range(nv):
+            rows[6 + i, j] = foot_jacobian[i, j]
+        upper[n + 6 + i] = contact_rhs[i]
+        lower[n + 6 + i] = contact_rhs[i]
+    # Torque rows: tau - h_a = M_a qdd - J_a^T F within the actuator bounds minus h_a.
+    for i in range(nu):
+        r = m_eq + i
+        for j in range(nv):
+            rows[r, j] = M[6 + i, j]
+        for j in range(nf):
+            rows[r, nv + j] = -corner_jacobian[j, 6 + i]
+        upper[n + m_eq + i] = tau_upper[i] - h[6 + i]
+        lower[n + m_eq + i] = tau_lower[i] - h[6 + i]
+        upper[6 + i] = qdd_upper[i]
+        lower[6 + i] = qdd_lower[i]
+    # Cost: S = [sqrt(w) J, 0; sqrt(w_tau) torque rows], t = [sqrt(w) r; sqrt(w_tau) h_a];
+    # H = S^T S + diag, g = S^T t + diagonal_gradient.
+    k = cost_rows.shape[0]
+    n_tau = nu if torque_weight > 0.0 else 0
+    S = np.zeros((k + n_tau, n))
+    t = np.empty(k + n_tau)
+    for i in range(k):
+        s = cost_sqrt_weight[i]
+        for j in range(nv):
+            S[i, j] = s * cost_rows[i, j]
+        t[i] = s * cost_residual[i]
+    if n_tau > 0:
+        s = np.sqrt(torque_weight)
+        for i in range(nu):
+            for j in range(n):
+                S[k + i, j] = s * rows[m_eq + i, j]
+            t[k + i] = s * h[6 + i]
+    H[:, :] = S.T @ S
+    g[:] = S.T @ t
+    for j in range(n):
+        H[j, j] += diagonal_weight[j]
+        g[j] += diagonal_gradient[j]
+
+
+@_jit
+def eliminate_equalities(
+    H: np.ndarray,
+    g: np.ndarray,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    m_eq: int,
+    infinity: float,
+    previous_basic: np.ndarray,
+) -> tuple[
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    float,
+    bool,
+]:
+    """Remove ``A x = b`` from ``min 0.5 x'Hx + g'x`` by variable reduction.
+
+    The problem comes stacked as daqp reads it: ``rows = [A (m_eq); C]``, ``upper =
+    [x_upper (n); b; C upper]``, ``lower`` alike. Gauss-Jordan elimination on ``[A | b]``,
+    pivoting within each row (threshold :data:`PIVOT_THRESHOLD`, preferring columns without
+    bounds), splits x into basic variables ``x_B`` and the rest ``y = x_N`` with
+    ``x_B = t - W y``. The reduced problem in y is
+
+    ``min 0.5 y' Hr y + gr' y``, ``Hr = Z'HZ``, ``gr = Z'(H x0 + g)``, with
+    ``Z = P[-W; I]`` and ``x0 = P[t; 0]``; its constraints are ``C Z y`` within the C bounds
+    shifted by ``C x0``, plus the bounds of the bounded basic variables as rows ``-W y``,
+    and y keeps its own bounds.
+
+    Args:
+        previous_basic: The basic columns of the previous call (any int array), compared
+            with this call's so that a warm start is kept only for the same basis.
+
+    Returns:
+        ``(Hr, gr, reduced_rows, reduced_upper, reduced_lower, basic, nonbasic, W, t,
+        residual, same_basis)`` with the reduced constraints stacked as the input (bounds on
+        y first), ``basic``/``nonbasic`` the column indices, ``residual`` the largest
+        right-hand side left in redundant rows relative to ``max(1, |b|)`` (0 for a
+        consistent system) and ``same_basis`` whether ``basic`` equals ``previous_basic``.
+    """
+    n = H.shape[0]
+    m_in = rows.shape[0] - m_eq
+    T = np.empty((m_eq, n + 1))
+    for i in range(m_eq):
+        for j in range(n):
+            T[i, j] = rows[i, j]
+        T[i, n] = upper[n + i]
+    free = np.empty(n, np.bool_)
+    for j in range(n):
+        free[j] = lower[j] <= -infinity and upper[j] >= infinity
+    is_basic = np.zeros(n, np.bool_)
+    basic_all = np.empty(m_eq, np.int64)
+    pivot_row = np.empty(m_eq, np.int64)
+    rank = 0
+    for r in range(m_eq):
+        amax = 0.0
+        for j in range(n):
+            if not is_basic[j]:
+                a = abs(T[r, j])
+                if a > amax:
+                    amax = a
+        if amax < RANK_TOLERANCE:
+            continue
+        threshold = PIVOT_THRESHOLD * amax
+        pj, pv, pfree = -1, 0.0, False
+        for j in range(n):
+            if is_basic[j]:
+                continue
+            a = abs(T[r, j])
+            if a < threshold:
+                continue
+            if (free[j] and not pfree) or (free[j] == pfree and a > pv):
+                pj, pv, pfree = j, a, free[j]
+        inv = 1.0 / T[r, pj]
+        for c in range(n + 1):
+            T[r, c] *= inv
+        T[r, pj] = 1.0
+        for i in range(m_eq):
+            if i != r:
+                f = T[i, pj]
+                if f != 0.0:
+                    for c in range(n + 1):
+                        T[i, c] -= f * T[r, c]
+                    T[i, pj] = 0.0
+        is_basic[pj] = True
+        basic_all[rank] = pj
+        pivot_row[rank] = r
+        rank += 1
+    residual = 0.0
+    b_scale = 1.0
+    for i in range(m_eq):
+        b_scale = max(b_scale, abs(upper[n + i]))
+    used = np.zeros(m_eq, np.bool_)
+    for i in range(rank):
+        used[pivot_row[i]] = True
+    for i in range(m_eq):
+        if not used[i]:
+            residual = max(residual, abs(T[i, n]))
+    residual /= b_scale
+    basic = basic_all[:rank].copy()
+    same_basis = previous_basic.shape[0] == rank
+    if same_basis:
+        for i in range(rank):
+            if previous_basic[i] != basic[i]:
+                same_basis = False
+                break
+    nn = n - rank
+    nonbasic = np.empty(nn, np.int64)
+    c = 0
+    for j in range(n):
+        if not is_basic[j]:
+            nonbasic[c] = j
+            c += 1
+    W = np.empty((rank, nn))
+    t = np.empty(rank)
+    for i in range(rank):
+        pr = pivot_row[i]
+        t[i] = T[pr, n]
+        for jj in range(nn):
+            W[i, jj] = T[pr, nonbasic[jj]]
+    # Reduced cost: Hr = H_NN - H_NB W - W'H_BN + W'H_BB W, gr = g_N + H_NB t - W'(g_B + H_BB t).
+    HBB = np.empty((rank, rank))
+    HBN = np.empty((rank, nn))
+    Hr = np.empty((nn, nn))
+    for i in range(rank):
+        bi = basic[i]
+        for j in range(rank):
+            HBB[i, j] = H[bi, basic[j]]
+        for j in range(nn):
+            HBN[i, j] = H[bi, nonbasic[j]]
+    for i in range(nn):
+        ni = nonbasic[i]
+        for j in range(nn):
+            Hr[i, j] = H[ni, nonbasic[j]]
+    X = HBN - HBB @ W  # (rank, nn)
+    Hr -= HBN.T @ W
+    Hr -= W.T @ X
+    for i in range(nn):  # symmetric to rounding: make it exactly so
+        for j in range(i):
+            s = 0.5 * (Hr[i, j] + Hr[j, i])
+            Hr[i, j] = s
+            Hr[j, i] = s
+    gB = np.empty(rank)
+    for i in range(rank):
+        gB[i] = g[basic[i]]
+    gN = np.empty(nn)
+    for i in range(nn):
+        gN[i] = g[nonbasic[i]]
+    gr = gN + HBN.T @ t - W.T @ (gB + HBB @ t)
+    # Inequalities: C Z = C_N - C_B W, shifted by C_B t (C is sparse in its basic columns).
+    n_bounded_basic = 0
+    for i in range(rank):
+        if not free[basic[i]]:
+            n_bounded_basic += 1
+    p = m_in + n_bounded_basic
+    reduced_rows = np.empty((p, nn))
+    reduced_upper = np.empty(nn + p)
+    reduced_lower = np.empty(nn + p)
+    for j in range(nn):
+        reduced_upper[j] = upper[nonbasic[j]]
+        reduced_lower[j] = lower[nonbasic[j]]
+    for i in range(m_in):
+        src = m_eq + i
+        for jj in range(nn):
+            reduced_rows[i, jj] = rows[src, nonbasic[jj]]
+        shift = 0.0
+        for b in range(rank):
+            a = rows[src, basic[b]]
+            if a != 0.0:
+                shift += a * t[b]
+                for jj in range(nn):
+                    reduced_rows[i, jj] -= a * W[b, jj]
+        reduced_upper[nn + i] = upper[n + src] - shift
+        reduced_lower[nn + i] = lower[n + src] - shift
+    r = m_in
+    for b in range(rank):
+        j = basic[b]
+        if free[j]:
+            continue
+        for jj in range(nn):
+            reduced_rows[r, jj] = -W[b, jj]
+        reduced_upper[nn + r] = upper[j] - t[b]
+        reduced_lower[nn + r] = lower[j] - t[b]
+        r += 1
+    return (
+        Hr,
+        gr,
+        reduced_rows,
+        reduced_upper,
+        reduced_lower,
+        basic,
+        nonbasic,
+        W,
+        t,
+        residual,
+        same_basis,
+    )
+
+
+@_jit
+def expand_solution(
+    y: np.ndarray, basic: np.ndarray, nonbasic: np.ndarray, W: np.ndarray, t: np.ndarray
+) -> np.ndarray:
+    """x of the full problem from y of the reduced one: ``x_B = t - W y``, ``x_N = y``."""
+    n = basic.shape[0] + nonbasic.shape[0]
+    x = np.empty(n)
+    x_basic = t - W @ y
+    for i in range(basic.shape[0]):
+        x[basic[i]] = x_basic[i]
+    for j in range(nonbasic.shape[0]):
+        x[nonbasic[j]] = y[j]
+    return x
+
+
+@_jit
+def joint_acceleration_bounds(
+    q: np.ndarray,
+    v: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    horizon_s: float,
+    max_acceleration: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> None:
+    """``2 (q_lim - q - v h) / h^2`` capped to ``+-max_acceleration``, lower <= upper.
+
+    See :class:`~armswing.wbc.constraints.JointLimitConstraint`; written into ``lower`` and
+    ``upper`` (nu,).
+    """
+    hh = horizon_s * horizon_s
+    for i in range(q.shape[0]):
+        vh = v[i] * horizon_s
+        hi = min(max(2.0 * (q_upper[i] - q[i] - vh) / hh, -max_acceleration), max_acceleration)
+        lo = min(max(2.0 * (q_lower[i] - q[i] - vh) / hh, -max_acceleration), max_acceleration)
+        lower[i] = min(lo, hi)
+        upper[i] = hi
+
+
+@_jit
+def _row_of_z(
+    j: int, position: np.ndarray, is_basic: np.ndarray, W: np.ndarray, out: np.ndarray, scale: float
+) -> None:
+    """``out += scale * Z[j]``: row j of ``Z = P[-W; I]`` (a unit row for a nonbasic j)."""
+    if is_basic[j]:
+        b = position[j]
+        for jj in range(out.shape[0]):
+            out[jj] -= scale * W[b, jj]
+    else:
+        out[position[j]] += scale
+
+
+@_jit
+def reduced_tick_qp(
+    M: np.ndarray,
+    h: np.ndarray,
+    v: np.ndarray,
+    foot_jacobians: np.ndarray,
+    foot_rotations: np.ndarray,
+    foot_positions: np.ndarray,
+    foot_drifts: np.ndarray,
+    corners: np.ndarray,
+    contact_damping: float,
+    mu: float,
+    max_normal_force: float,
+    cost_rows: np.ndarray,
+    cost_residual: np.ndarray,
+    cost_sqrt_weight: np.ndarray,
+    torque_weight: float,
+    diagonal_weight: np.ndarray,
+    diagonal_gradient: np.ndarray,
+    tau_lower: np.ndarray,
+    tau_upper: np.ndarray,
+    qdd_lower: np.ndarray,
+    qdd_upper: np.ndarray,
+    infinity: float,
+    previous_basic: np.ndarray,
+) -> tuple[
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    float,
+    bool,
+    np.ndarray,
+]:
+    """The equality-reduced QP of one tick, built straight from the robot quantities.
+
+    The same problem as :func:`assemble_qp` followed by :func:`eliminate_equalities` (the
+    full QP of :meth:`~armswing.wbc.qp.WholeBodyQp.build`), without forming the full
+    Hessian: with the cost ``0.5 |S x + s|^2 + 0.5 x'Dx + d'x`` (S: the weighted task rows
+    and torque rows, D: the diagonal terms), ``Hr = (SZ)'(SZ) + Z'DZ`` and
+    ``gr = (SZ)'(S x0 + s) + Z'(D x0 + d)``, where ``x = x0 + Z y`` spans the equalities'
+    solutions. The friction pyramid and the bounds are applied row by row (they are sparse).
+
+    Returns:
+        As :func:`eliminate_equalities`, plus the corner Jacobian J_s (nf, nv) last.
+    """
+    nv = M.shape[0]
+    nu = nv - 6
+    n_feet = foot_jacobians.shape[0]
+    n_c = corners.shape[0]
+    n_forces = n_feet * n_c
+    nf = 3 * n_forces
+    n = nv + nf
+    m_eq = 6 + 6 * n_feet
+    # Corner Jacobians J_s and contact data.
+    J_s = np.empty((nf, nv))
+    positions = np.empty((n_forces, 3))
+    corner_jacobians(foot_jacobians, foot_rotations, foot_positions, corners, J_s, positions)
+    # Bounds of x.
+    x_lower = np.empty(n)
+    x_upper = np.empty(n)
+    for j in range(6):
+        x_lower[j], x_upper[j] = -infinity, infinity
+    for i in range(nu):
+        x_lower[6 + i], x_upper[6 + i] = qdd_lower[i], qdd_upper[i]
+    for c in range(n_forces):
+        col = nv + 3 * c
+        x_lower[col], x_upper[col] = -infinity, infinity
+        x_lower[col + 1], x_upper[col + 1] = -infinity, infinity
+        x_lower[col + 2], x_upper[col + 2] = 0.0, max_normal_force
+    free = np.empty(n, np.bool_)
+    for j in range(n):
+        free[j] = x_lower[j] <= -infinity and x_upper[j] >= infinity
+    # [A | b]: floating-base rows of eq. (5), then stance contact.
+    T = np.zeros((m_eq, n + 1))
+    for i in range(6):
+        for j in range(nv):
+            T[i, j] = M[i, j]
+        for j in range(nf):
+            T[i, nv + j] = -J_s[j, i]
+        T[i, n] = -h[i]
+    for f in range(n_feet):
+        for r in range(6):
+            row = 6 + 6 * f + r
+            Jv = 0.0
+            for j in range(nv):
+                T[row, j] = foot_jacobians[f, r, j]
+                Jv += foot_jacobians[f, r, j] * v[j]
+            T[row, n] = -foot_drifts[f, r] - contact_damping * Jv
+    b_scale = 1.0
+    for i in range(m_eq):
+        b_scale = max(b_scale, abs(T[i, n]))
+    # Gauss-Jordan elimination, pivoting within each row (see eliminate_equalities).
+    is_basic = np.zeros(n, np.bool_)
+    basic_all = np.empty(m_eq, np.int64)
+    pivot_row = np.empty(m_eq, np.int64)
+    rank = 0
+    for r in range(m_eq):
+        amax = 0.0
+        for j in range(n):
+            if not is_basic[j]:
+                a = abs(T[r, j])
+                if a > amax:
+                    amax = a
+        if amax < RANK_TOLERANCE:
+            continue
+        threshold = PIVOT_THRESHOLD * amax
+        pj, pv, pfree = -1, 0.0, False
+        for j in range(n):
+            if is_basic[j]:
+                continue
+            a = abs(T[r, j])
+            if a < threshold:
+                continue
+            if (free[j] and not pfree) or (free[j] == pfree and a > pv):
+                pj, pv, pfree = j, a, free[j]
+        inv = 1.0 / T[r, pj]
+        for c in range(n + 1):
+            T[r, c] *= inv
+        T[r, pj] = 1.0
+        for i in range(m_eq):
+            if i != r:
+                fct = T[i, pj]
+                if fct != 0.0:
+                    for c in range(n + 1):
+                        T[i, c] -= fct * T[r, c]
+                    T[i, pj] = 0.0
+        is_basic[pj] = True
+        basic_all[rank] = pj
+        pivot_row[rank] = r
+        rank += 1
+    residual = 0.0
+    used = np.zeros(m_eq, np.bool_)
+    for i in range(rank):
+        used[pivot_row[i]] = True
+    for i in range(m_eq):
+        if not used[i]:
+            residual = max(residual, abs(T[i, n]))
+    basic = basic_all[:rank].copy()
+    same_basis = previous_basic.shape[0] == rank
+    if same_basis:
+        for i in range(rank):
+            if previous_basic[i] != basic[i]:
+                same_basis = False
+                break
+    nn = n - rank
+    nonbasic = np.empty(nn, np.int64)
+    position = np.empty(n, np.int64)  # index of column j among the basic or nonbasic ones
+    c = 0
+    for j in range(n):
+        if not is_basic[j]:
+            nonbasic[c] = j
+            position[j] = c
+            c += 1
+    for b in range(rank):
+        position[basic[b]] = b
+    W = np.empty((rank, nn))
+    t = np.empty(rank)
+    for b in range(rank):
+        pr = pivot_row[b]
+        t[b] = T[pr, n]
+        for jj in range(nn):
+            W[b, jj] = T[pr, nonbasic[jj]]
+    # Cost factor rows: tasks (on qdd) and torques C_tau = [M_a, -J_a^T] (tau = C_tau x + h_a).
+    k = cost_rows.shape[0]
+    S_B = np.zeros((k, rank))
+    SZ = np.zeros((k + nu, nn))
+    for i in range(k):
+        s = cost_sqrt_weight[i]
+        for b in range(rank):
+            j = basic[b]
+            if j < nv:
+                S_B[i, b] = s * cost_rows[i, j]
+        for jj in range(nn):
+            j = nonbasic[jj]
+            if j < nv:
+                SZ[i, jj] = s * cost_rows[i, j]
+    C_B = np.empty((nu, rank))
+    CZ = np.empty((nu, nn))
+    for i in range(nu):
+        for b in range(rank):
+            j = basic[b]
+            C_B[i, b] = M[6 + i, j] if j < nv else -J_s[j - nv, 6 + i]
+        for jj in range(nn):
+            j = nonbasic[jj]
+            CZ[i, jj] = M[6 + i, j] if j < nv else -J_s[j - nv, 6 + i]
+    if k > 0:
+        SZ[:k] -= S_B @ W
+    CZ -= C_B @ W
+    C_t = C_B @ t  # C_tau x0
+    offset = np.empty(k + nu)  # S x0 + s
+    task_offset = S_B @ t
+    for i in range(k):
+        offset[i] = task_offset[i] + cost_sqrt_weight[i] * cost_residual[i]
+    s_tau = np.sqrt(torque_weight) if torque_weight > 0.0 else 0.0
+    for i in range(nu):
+        for jj in range(nn):
+            SZ[k + i, jj] = s_tau * CZ[i, jj]
+        offset[k + i] = s_tau * (C_t[i] + h[6 + i])
+    Hr = SZ.T @ SZ
+    gr = SZ.T @ offset
+    # Diagonal terms: Z'DZ = D_N + W' D_B W, Z'(D x0 + d) = d_N - W'(D_B t + d_B).
+    DW = np.empty((rank, nn))
+    v_B = np.empty(rank)
+    for b in range(rank):
+        j = basic[b]
+        sd = np.sqrt(diagonal_weight[j])
+        for jj in range(nn):
+            DW[b, jj] = sd * W[b, jj]
+        v_B[b] = diagonal_weight[j] * t[b] + diagonal_gradient[j]
+    Hr += DW.T @ DW
+    gr -= W.T @ v_B
+    for jj in range(nn):
+        j = nonbasic[jj]
+        Hr[jj, jj] += diagonal_weight[j]
+        gr[jj] += diagonal_gradient[j]
+    for i in range(nn):  # symmetric to rounding: make it exactly so
+        for j in range(i):
+            s = 0.5 * (Hr[i, j] + Hr[j, i])
+            Hr[i, j] = s
+            Hr[j, i] = s
+    # Constraints of y: its own bounds, torque rows, friction rows, bounded basics.
+    n_bounded_basic = 0
+    for b in range(rank):
+        if not free[basic[b]]:
+            n_bounded_basic += 1
+    p = nu + 4 * n_forces + n_bounded_basic
+    rows = np.zeros((p, nn))
+    upper = np.empty(nn + p)
+    lower = np.empty(nn + p)
+    for jj in range(nn):
+        upper[jj] = x_upper[nonbasic[jj]]
+        lower[jj] = x_lower[nonbasic[jj]]
+    for i in range(nu):
+        for jj in range(nn):
+            rows[i, jj] = CZ[i, jj]
+        upper[nn + i] = tau_upper[i] - h[6 + i] - C_t[i]
+        lower[nn + i] = tau_lower[i] - h[6 + i] - C_t[i]
+    x0 = np.zeros(n)
+    for b in range(rank):
+        x0[basic[b]] = t[b]
+    r = nu
+    for cf in range(n_forces):
+        col = nv + 3 * cf
+        for axis in range(2):
+            for sign in (1.0, -1.0):
+                # sign f_t - mu f_z <= 0
+                _row_of_z(col + axis, position, is_basic, W, rows[r], sign)
+                _row_of_z(col + 2, position, is_basic, W, rows[r], -mu)
+                upper[nn + r] = -(sign * x0[col + axis] - mu * x0[col + 2])
+                lower[nn + r] = -infinity
+                r += 1
+    for b in range(rank):
+        j = basic[b]
+        if free[j]:
+            continue
+        for jj in range(nn):
+            rows[r, jj] = -W[b, jj]
+        upper[nn + r] = x_upper[j] - t[b]
+        lower[nn + r] = x_lower[j] - t[b]
+        r += 1
+    return Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual / b_scale, same_basis, J_s
+
+
+@_jit
+def expand_with_torques(
+    y: np.ndarray,
+    basic: np.ndarray,
+    nonbasic: np.ndarray,
+    W: np.ndarray,
+    t: np.ndarray,
+    M: np.ndarray,
+    h: np.ndarray,
+    corner_jacobian: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``x`` from y (:func:`expand_solution`) and ``tau = M_a qdd + h_a - J_a^T F`` (eq. 5)."""
+    x = expand_solution(y, basic, nonbasic, W, t)
+    nv = M.shape[0]
+    nf = corner_jacobian.shape[0]
+    tau = np.empty(nv - 6)
+    for i in range(nv - 6):
+        s = h[6 + i]
+        for j in range(nv):
+            s += M[6 + i, j] * x[j]
+        for j in range(nf):
+            s -= corner_jacobian[j, 6 + i] * x[nv + j]
+        tau[i] = s
+    return x, tau
