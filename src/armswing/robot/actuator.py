@@ -39,6 +39,8 @@ class ActuatorModel:
         peak_torque_nm: (nu,) peak torques.
         no_load_speed_rad_s: (nu,) no-load speeds.
         knee: Fraction of the no-load speed up to which the peak torque is available.
+        slope_span_rad_s: (nu,) ``no_load_speed - knee * no_load_speed``: the speed range
+            over which the available torque falls to zero.
     """
 
     def __init__(self, limits: ActuatorLimits, config: ActuatorConfig | None = None) -> None:
@@ -49,7 +51,7 @@ class ActuatorModel:
         if not 0.0 <= self.knee <= 1.0:
             raise ConfigError(f"torque_speed_knee = {self.knee} must be within [0, 1]")
         self._knee_speed = self.knee * self.no_load_speed_rad_s
-        self._slope_span = np.maximum(self.no_load_speed_rad_s - self._knee_speed, 1e-12)
+        self.slope_span_rad_s = np.maximum(self.no_load_speed_rad_s - self._knee_speed, 1e-12)
 
     def available_torque_nm(self, joint_velocity_rad_s: np.ndarray) -> np.ndarray:
         """Torque magnitude available in the direction of motion at each speed [N m], (nu,).
@@ -58,7 +60,7 @@ class ActuatorModel:
         0 at and beyond the no-load speed ``w0``.
         """
         speed = np.abs(joint_velocity_rad_s)
-        fraction = np.clip((self.no_load_speed_rad_s - speed) / self._slope_span, 0.0, 1.0)
+        fraction = np.clip((self.no_load_speed_rad_s - speed) / self.slope_span_rad_s, 0.0, 1.0)
         return self.peak_torque_nm * fraction
 
     def torque_bounds_nm(self, joint_velocity_rad_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -71,10 +73,10 @@ class ActuatorModel:
         speeds = np.ascontiguousarray(velocity).reshape(-1, self.peak_torque_nm.shape[0])
         lower = np.empty_like(speeds)
         upper = np.empty_like(speeds)
-        _torque_bounds(
+        torque_bounds_kernel(
             self.peak_torque_nm,
             self.no_load_speed_rad_s,
-            self._slope_span,
+            self.slope_span_rad_s,
             speeds,
             self.config.braking_full_torque,
             lower,
@@ -89,7 +91,7 @@ class ActuatorModel:
 
 
 @numba.njit(cache=True, nogil=True)
-def _torque_bounds(
+def torque_bounds_kernel(
     peak: np.ndarray,
     no_load: np.ndarray,
     slope_span: np.ndarray,

@@ -190,7 +190,7 @@ class PhaseController:
             self._hold_references(state)
             self._initialised = True
         self._apply_references(state, references or References())
-        contacts = tuple(bool(c) for c in contacts)
+        contacts = tuple(map(bool, contacts))
         self._last_tick = (state, contacts)
         result, solution = self.qp.solve_tick(state, self.tasks, contacts)
         if solution is None:

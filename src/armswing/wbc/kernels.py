@@ -13,6 +13,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from armswing.robot.actuator import torque_bounds_kernel
+
 _jit = numba.njit(cache=True, nogil=True)
 
 PIVOT_THRESHOLD = 0.1
@@ -499,29 +501,34 @@ def reduced_tick_qp(
     free = np.empty(n, np.bool_)
     for j in range(n):
         free[j] = x_lower[j] <= -infinity and x_upper[j] >= infinity
-    # [A | b]: floating-base rows of eq. (5), then stance contact.
+    # [A | b]: stance contact rows first (they have no force columns, which keeps the
+    # elimination sparse), then the floating-base rows of eq. (5).
     T = np.zeros((m_eq, n + 1))
-    for i in range(6):
-        for j in range(nv):
-            T[i, j] = M[i, j]
-        for j in range(nf):
-            T[i, nv + j] = -J_s[j, i]
-        T[i, n] = -h[i]
+    m_c = 6 * n_feet
     for f in range(n_feet):
         for r in range(6):
-            row = 6 + 6 * f + r
+            row = 6 * f + r
             Jv = 0.0
             for j in range(nv):
                 T[row, j] = foot_jacobians[f, r, j]
                 Jv += foot_jacobians[f, r, j] * v[j]
             T[row, n] = -foot_drifts[f, r] - contact_damping * Jv
+    for i in range(6):
+        row = m_c + i
+        for j in range(nv):
+            T[row, j] = M[i, j]
+        for j in range(nf):
+            T[row, nv + j] = -J_s[j, i]
+        T[row, n] = -h[i]
     b_scale = 1.0
     for i in range(m_eq):
         b_scale = max(b_scale, abs(T[i, n]))
-    # Gauss-Jordan elimination, pivoting within each row (see eliminate_equalities).
+    # Gauss-Jordan elimination, pivoting within each row (see eliminate_equalities); a row
+    # operation touches only the pivot row's nonzero columns.
     is_basic = np.zeros(n, np.bool_)
     basic_all = np.empty(m_eq, np.int64)
     pivot_row = np.empty(m_eq, np.int64)
+    nonzero = np.empty(n + 1, np.int64)
     rank = 0
     for r in range(m_eq):
         amax = 0.0
@@ -543,14 +550,19 @@ def reduced_tick_qp(
             if (free[j] and not pfree) or (free[j] == pfree and a > pv):
                 pj, pv, pfree = j, a, free[j]
         inv = 1.0 / T[r, pj]
+        n_nonzero = 0
         for c in range(n + 1):
-            T[r, c] *= inv
+            if T[r, c] != 0.0:
+                T[r, c] *= inv
+                nonzero[n_nonzero] = c
+                n_nonzero += 1
         T[r, pj] = 1.0
         for i in range(m_eq):
             if i != r:
                 fct = T[i, pj]
                 if fct != 0.0:
-                    for c in range(n + 1):
+                    for kk in range(n_nonzero):
+                        c = nonzero[kk]
                         T[i, c] -= fct * T[r, c]
                     T[i, pj] = 0.0
         is_basic[pj] = True
@@ -714,3 +726,337 @@ def expand_with_torques(
             s -= corner_jacobian[j, 6 + i] * x[nv + j]
         tau[i] = s
     return x, tau
+
+
+# Task kinds, as in armswing.wbc.tasks.base (kept equal by tests/wbc/test_kernels.py).
+_COM, _CENTROIDAL_ROW, _FRAME_POINT, _FRAME_ORIENTATION, _JOINTS = 0, 1, 2, 3, 4
+
+
+@_jit
+def log3(R: np.ndarray, out: np.ndarray) -> None:
+    """Rotation vector of a rotation matrix (the inverse of Rodrigues' formula), into ``out``.
+
+    ``cos(theta) = (tr R - 1) / 2``, ``sin(theta) = |vee(R - R')| / 2`` and ``w = theta / (2 sin theta) vee(R - R')``, with the
+    series ``theta / sin theta = 1 + theta^2 / 6`` near 0 and, beyond 2 pi / 3, the axis a from the
+    symmetric part ``(R + R') / 2 = cos(theta) I + (1 - cos(theta)) a a'`` (its sign from
+    ``vee(R - R') = 2 sin(theta) a``).
+    """
+    cos_theta = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    cos_theta = min(max(cos_theta, -1.0), 1.0)
+    vx = R[2, 1] - R[1, 2]
+    vy = R[0, 2] - R[2, 0]
+    vz = R[1, 0] - R[0, 1]
+    # theta from atan2(sin, cos): accurate at every angle, where acos is not near 0 and pi.
+    theta = np.arctan2(0.5 * np.sqrt(vx * vx + vy * vy + vz * vz), cos_theta)
+    if theta < 1e-4:
+        s = 0.5 * (1.0 + theta * theta / 6.0)
+        out[0], out[1], out[2] = s * vx, s * vy, s * vz
+    elif cos_theta > -0.5:
+        s = 0.5 * theta / np.sin(theta)
+        out[0], out[1], out[2] = s * vx, s * vy, s * vz
+    else:
+        # theta > 2 pi / 3, where vee(R - R') loses precision: the axis from the symmetric
+        # part, (R + R') / 2 = cos(theta) I + (1 - cos(theta)) a a'.
+        one_minus_cos = 1.0 - cos_theta
+        S = np.empty((3, 3))
+        for i in range(3):
+            for j in range(3):
+                S[i, j] = (
+                    0.5 * (R[i, j] + R[j, i]) - (cos_theta if i == j else 0.0)
+                ) / one_minus_cos
+        k = 0
+        if S[1, 1] > S[k, k]:
+            k = 1
+        if S[2, 2] > S[k, k]:
+            k = 2
+        a = np.empty(3)
+        a[k] = np.sqrt(max(S[k, k], 0.0))
+        for i in range(3):
+            if i != k:
+                a[i] = S[i, k] / a[k]
+        norm = np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+        sign = 1.0 if a[0] * vx + a[1] * vy + a[2] * vz >= 0.0 else -1.0
+        for i in range(3):
+            out[i] = sign * theta * a[i] / norm
+
+
+@_jit
+def evaluate_tasks(
+    meta: np.ndarray,
+    parameters: np.ndarray,
+    frame_jacobians: np.ndarray,
+    frame_drifts: np.ndarray,
+    frame_placements: np.ndarray,
+    Ag: np.ndarray,
+    dAg: np.ndarray,
+    com_position: np.ndarray,
+    inverse_mass: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    n_variables: int,
+    acceleration_regularisation: float,
+    force_regularisation: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The cost of a table of tasks: stacked rows ``(J, Jdot v - a_c, sqrt(w))`` and diagonal.
+
+    Each task is evaluated as its class in :mod:`armswing.wbc.tasks` does (tests check the two
+    agree): CoM (eq. 19), a centroidal momentum row (eq. 21), a frame point (eq. 26, from the
+    CoM or in world), a frame orientation (eqs. 29, 34) and joint tasks (diagonal).
+
+    Args:
+        meta: (n_tasks, 4) ints ``[kind, dim, frame slot, flag]``.
+        parameters: (n_tasks, width) ``[weight, kp, kd, references...]``.
+        frame_jacobians, frame_drifts, frame_placements: (n_frames, 6, nv), (n_frames, 6),
+            (n_frames, 4, 4) of the frames the tasks use, world-aligned at the frame.
+        Ag, dAg: Centroidal momentum matrix and its time variation (6, nv).
+        com_position: CoM (3,) [m]; inverse_mass: 1 / m.
+        q, v: Configuration (nq,) and velocity (nv,).
+        n_variables: n of the QP (diagonal length); the regularisations go on qdd and F.
+
+    Returns:
+        ``(J (k, nv), r (k,), sqrt_w (k,), diagonal (n,), gradient (n,))``.
+    """
+    nv = v.shape[0]
+    nu = nv - 6
+    n_tasks = meta.shape[0]
+    k = 0
+    for i in range(n_tasks):
+        if meta[i, 0] != _JOINTS and parameters[i, 0] != 0.0:
+            k += meta[i, 1]
+    J = np.zeros((k, nv))
+    r = np.empty(k)
+    sqrt_w = np.empty(k)
+    diagonal = np.empty(n_variables)
+    gradient = np.zeros(n_variables)
+    for j in range(nv):
+        diagonal[j] = acceleration_regularisation
+    for j in range(nv, n_variables):
+        diagonal[j] = force_regularisation
+    h = Ag @ v  # centroidal momentum (6,)
+    h_drift = dAg @ v  # Adot_g v (6,)
+    row = 0
+    err = np.empty(3)
+    E = np.empty((3, 3))
+    for i in range(n_tasks):
+        kind = meta[i, 0]
+        p = parameters[i]
+        w, kp, kd = p[0], p[1], p[2]
+        if w == 0.0:
+            continue
+        if kind == _JOINTS:
+            for j in range(nu):
+                if p[3 + nu + j] != 0.0:
+                    a_c = kp * (p[3 + j] - q[7 + j]) - kd * v[6 + j]
+                    diagonal[6 + j] += w
+                    gradient[6 + j] -= w * a_c
+            continue
+        s = np.sqrt(w)
+        if kind == _COM:
+            for a in range(3):
+                for j in range(nv):
+                    J[row + a, j] = Ag[a, j] * inverse_mass
+                vel = h[a] * inverse_mass
+                a_c = p[9 + a] + kd * (p[6 + a] - vel) + kp * (p[3 + a] - com_position[a])
+                r[row + a] = h_drift[a] * inverse_mass - a_c
+                sqrt_w[row + a] = s
+            row += 3
+        elif kind == _CENTROIDAL_ROW:
+            m_row = meta[i, 3]
+            for j in range(nv):
+                J[row, j] = Ag[m_row, j]
+            a_c = p[3] + kd * (p[4] - h[m_row])
+            r[row] = h_drift[m_row] - a_c
+            sqrt_w[row] = s
+            row += 1
+        elif kind == _FRAME_POINT:
+            f = meta[i, 2]
+            relative = meta[i, 3] != 0
+            Jf = frame_jacobians[f]
+            for a in range(3):
+                vel = 0.0
+                for j in range(nv):
+                    Jaj = Jf[a, j] - Ag[a, j] * inverse_mass if relative else Jf[a, j]
+                    J[row + a, j] = Jaj
+                    vel += Jf[a, j] * v[j]
+                drift = frame_drifts[f, a]
+                value = frame_placements[f, a, 3]
+                if relative:
+                    vel -= h[a] * inverse_mass
+                    drift -= h_drift[a] * inverse_mass
+                    value -= com_position[a]
+                a_c = p[9 + a] + kd * (p[6 + a] - vel) + kp * (p[3 + a] - value)
+                r[row + a] = drift - a_c
+                sqrt_w[row + a] = s
+            row += 3
+        elif kind == _FRAME_ORIENTATION:
+            f = meta[i, 2]
+            Jf = frame_jacobians[f]
+            for a in range(3):  # E = R_d R', R_d stored row-major in p[3:12]
+                for b in range(3):
+                    e = 0.0
+                    for c in range(3):
+                        e += p[3 + 3 * a + c] * frame_placements[f, b, c]
+                    E[a, b] = e
+            log3(E, err)
+            for a in range(3):
+                omega = 0.0
+                for j in range(nv):
+                    J[row + a, j] = Jf[3 + a, j]
+                    omega += Jf[3 + a, j] * v[j]
+                a_c = p[15 + a] + kd * (p[12 + a] - omega) + kp * err[a]
+                r[row + a] = frame_drifts[f, 3 + a] - a_c
+                sqrt_w[row + a] = s
+            row += 3
+    return J, r, sqrt_w, diagonal, gradient
+
+
+@_jit
+def tick_qp(
+    M: np.ndarray,
+    h: np.ndarray,
+    Ag: np.ndarray,
+    dAg: np.ndarray,
+    com_position: np.ndarray,
+    inverse_mass: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    frame_jacobians: np.ndarray,
+    frame_drifts: np.ndarray,
+    frame_placements: np.ndarray,
+    contact_slots: np.ndarray,
+    corners: np.ndarray,
+    contact_damping: float,
+    mu: float,
+    max_normal_force: float,
+    task_meta: np.ndarray,
+    task_parameters: np.ndarray,
+    extra_rows: np.ndarray,
+    extra_residual: np.ndarray,
+    extra_sqrt_weight: np.ndarray,
+    torque_weight: float,
+    acceleration_regularisation: float,
+    force_regularisation: float,
+    peak_torque: np.ndarray,
+    no_load_speed: np.ndarray,
+    torque_slope_span: np.ndarray,
+    braking_full_torque: bool,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    joint_limit_horizon_s: float,
+    max_acceleration: float,
+    infinity: float,
+    previous_basic: np.ndarray,
+) -> tuple[
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    float,
+    bool,
+    np.ndarray,
+]:
+    """One control tick's reduced QP: :func:`evaluate_tasks` then :func:`reduced_tick_qp`.
+
+    ``contact_slots`` are the frame slots of the feet in contact; ``extra_*`` the stacked
+    rows of tasks evaluated in Python (possibly none). The torque bounds are the actuator
+    model's (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
+    :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp`.
+    """
+    nv = v.shape[0]
+    nu = nv - 6
+    tau_lower = np.empty((1, nu))
+    tau_upper = np.empty((1, nu))
+    speeds = np.empty((1, nu))
+    speeds[0] = v[6:]
+    torque_bounds_kernel(
+        peak_torque,
+        no_load_speed,
+        torque_slope_span,
+        speeds,
+        braking_full_torque,
+        tau_lower,
+        tau_upper,
+    )
+    qdd_lower = np.empty(nu)
+    qdd_upper = np.empty(nu)
+    joint_acceleration_bounds(
+        q[7:],
+        v[6:],
+        q_lower,
+        q_upper,
+        joint_limit_horizon_s,
+        max_acceleration,
+        qdd_lower,
+        qdd_upper,
+    )
+    n_feet = contact_slots.shape[0]
+    n = nv + 3 * n_feet * corners.shape[0]
+    J, r, sqrt_w, diagonal, gradient = evaluate_tasks(
+        task_meta,
+        task_parameters,
+        frame_jacobians,
+        frame_drifts,
+        frame_placements,
+        Ag,
+        dAg,
+        com_position,
+        inverse_mass,
+        q,
+        v,
+        n,
+        acceleration_regularisation,
+        force_regularisation,
+    )
+    k_extra = extra_rows.shape[0]
+    if k_extra > 0:
+        k = J.shape[0]
+        J_all = np.empty((k + k_extra, nv))
+        r_all = np.empty(k + k_extra)
+        w_all = np.empty(k + k_extra)
+        J_all[:k] = J
+        J_all[k:] = extra_rows
+        r_all[:k] = r
+        r_all[k:] = extra_residual
+        w_all[:k] = sqrt_w
+        w_all[k:] = extra_sqrt_weight
+        J, r, sqrt_w = J_all, r_all, w_all
+    foot_jacobians = np.empty((n_feet, 6, nv))
+    foot_rotations = np.empty((n_feet, 3, 3))
+    foot_positions = np.empty((n_feet, 3))
+    foot_drifts = np.empty((n_feet, 6))
+    for i in range(n_feet):
+        f = contact_slots[i]
+        foot_jacobians[i] = frame_jacobians[f]
+        foot_rotations[i] = frame_placements[f, :3, :3]
+        foot_positions[i] = frame_placements[f, :3, 3]
+        foot_drifts[i] = frame_drifts[f]
+    return reduced_tick_qp(
+        M,
+        h,
+        v,
+        foot_jacobians,
+        foot_rotations,
+        foot_positions,
+        foot_drifts,
+        corners,
+        contact_damping,
+        mu,
+        max_normal_force,
+        J,
+        r,
+        sqrt_w,
+        torque_weight,
+        diagonal,
+        gradient,
+        tau_lower[0],
+        tau_upper[0],
+        qdd_lower,
+        qdd_upper,
+        infinity,
+        previous_basic,
+    )

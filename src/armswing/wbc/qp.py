@@ -28,10 +28,10 @@ from armswing.wbc.constraints import (
     TorqueLimitConstraint,
 )
 from armswing.wbc.contacts import ContactGeometry, ContactSet
-from armswing.wbc.kernels import assemble_qp, expand_with_torques, reduced_tick_qp
+from armswing.wbc.kernels import assemble_qp, expand_with_torques, tick_qp
 from armswing.wbc.solvers import DaqpSolver, QpSolver, SolverResult, make_solver
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import Task
+from armswing.wbc.tasks.base import KERNEL_PYTHON, Task
 from armswing.wbc.tasks.posture import JointTask
 
 
@@ -92,6 +92,59 @@ def _problem(
         x_upper=upper[:n],
         stacked=(rows, upper, lower),
     )
+
+
+_NO_ROWS = (np.zeros((0, 0)), np.zeros(0), np.zeros(0))
+
+
+class _TaskTable:
+    """Tasks and frames of one tick as :func:`armswing.wbc.kernels.tick_qp` reads them.
+
+    The tasks the kernels know (``Task.kernel_kind``) move their parameters into the rows of
+    one array (``Task.bind_parameters``), so that a reference set between ticks is read in
+    place; the others (``python_tasks``) are evaluated in Python each tick. The frames are
+    the feet in contact, then the frames the tasks use, fetched once per tick into
+    ``jacobians``, ``drifts`` and ``placements``.
+    """
+
+    def __init__(self, robot: Robot, tasks: Sequence[Task], contacts: ContactSet) -> None:
+        self.compiled = [t for t in tasks if t.kernel_kind != KERNEL_PYTHON]
+        self.python_tasks = [t for t in tasks if t.kernel_kind == KERNEL_PYTHON]
+        _, _, custom = _split_tasks(self.python_tasks)
+        self.custom = bool(custom)
+        width = max((t.parameters.shape[0] for t in self.compiled), default=3)
+        self.parameters = np.zeros((len(self.compiled), width))
+        self._bindings = [
+            (t, t.bind_parameters(self.parameters[i])) for i, t in enumerate(self.compiled)
+        ]
+        feet = [robot.foot_frame_ids[k] for k, c in enumerate(contacts) if c]
+        self.frame_ids: list[int] = list(feet)
+        for task in self.compiled:
+            fid = task.kernel_frame_id()
+            if fid >= 0 and fid not in self.frame_ids:
+                self.frame_ids.append(fid)
+        slot = {fid: i for i, fid in enumerate(self.frame_ids)}
+        self.contact_slots = np.array([slot[f] for f in feet], dtype=np.int64)
+        self.meta = np.array(
+            [
+                (t.kernel_kind, t.dim, slot.get(t.kernel_frame_id(), -1), t.kernel_flag())
+                for t in self.compiled
+            ],
+            dtype=np.int64,
+        ).reshape(len(self.compiled), 4)
+        n_frames = len(self.frame_ids)
+        self.jacobians = np.zeros((n_frames, 6, robot.nv))
+        self.drifts = np.zeros((n_frames, 6))
+        self.placements = np.zeros((n_frames, 4, 4))
+        self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
+        self.inverse_mass = 1.0 / robot.mass_kg
+
+    def bound(self) -> bool:
+        """Whether every compiled task still writes into this table (not rebound elsewhere)."""
+        for task, view in self._bindings:  # noqa: SIM110 (a loop: cheaper than all() per tick)
+            if task.parameters is not view:
+                return False
+        return True
 
 
 class _FootBuffers:
@@ -246,6 +299,7 @@ class WholeBodyQp:
         self.joint_limits = JointLimitConstraint(robot, self.config.joint_limits)
         self._solvers: dict[ContactSet, QpSolver] = {}
         self._workspaces: dict[ContactSet, _QpWorkspace] = {}
+        self._tables: dict[tuple, _TaskTable] = {}
 
     def solver_for(self, contacts: ContactSet) -> QpSolver:
         """The solver instance (and its warm start) kept for this contact set."""
@@ -261,6 +315,15 @@ class WholeBodyQp:
             ws = _QpWorkspace(self, contacts)
             self._workspaces[contacts] = ws
         return ws
+
+    def _task_table(self, tasks: Sequence[Task], contacts: ContactSet) -> _TaskTable:
+        """The compiled tick's table of these tasks for this contact set (kept while valid)."""
+        key = (contacts, *map(id, tasks))
+        table = self._tables.get(key)
+        if table is None or not table.bound():
+            table = _TaskTable(self.robot, tasks, contacts)
+            self._tables[key] = table
+        return table
 
     def _fill_cost(
         self, ws: _QpWorkspace, state: RobotState, tasks: Sequence[Task]
@@ -313,47 +376,55 @@ class WholeBodyQp:
         """
         contacts = tuple(contacts)
         solver = self.solver_for(contacts)
-        if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities):
-            return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
-        ws = self._workspace(contacts)
-        J_all, r_all, sqrt_w, custom = self._fill_cost(ws, state, tasks)
-        if custom:
+        table = self._task_table(tasks, contacts)
+        if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities) or table.custom:
             return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
         if cold:
             solver.reset()
-        feet = ws.feet
-        for i, fid in enumerate(feet.frame_ids):
-            placement = state.frame_placement_in_world(fid)
-            feet.jacobians[i] = state.frame_jacobian_in_world(fid)
-            feet.rotations[i] = placement.rotation
-            feet.positions[i] = placement.translation
-            feet.drifts[i] = state.frame_drift_in_world(fid)
-        tau_lower, tau_upper = self.torque_limits.bounds_nm(state)
-        qdd_lower, qdd_upper = self.joint_limits.bounds(state)
+        state.fill_frames(table.frame_ids, table.jacobians, table.drifts, table.placements)
+        if table.python_tasks:
+            ws = self._workspace(contacts)
+            extra_rows, extra_residual, extra_sqrt_w, _ = self._fill_cost(
+                ws, state, table.python_tasks
+            )
+        else:
+            extra_rows, extra_residual, extra_sqrt_w = _NO_ROWS
         M, h = state.mass_matrix, state.nonlinear_effects
         cfg = self.config
-        reduced = reduced_tick_qp(
+        actuators, joint_limits = self.actuators, self.joint_limits
+        reduced = tick_qp(
             M,
             h,
+            state.centroidal_momentum_matrix,
+            state.centroidal_momentum_matrix_derivative,
+            state.com_position_in_world_m,
+            table.inverse_mass,
+            state.q,
             state.v,
-            feet.jacobians,
-            feet.rotations,
-            feet.positions,
-            feet.drifts,
-            feet.corners,
+            table.jacobians,
+            table.drifts,
+            table.placements,
+            table.contact_slots,
+            table.corners,
             self.contact_constraint.config.velocity_damping_1_s,
             self.friction.mu,
             self.friction.max_normal_force_n,
-            J_all,
-            r_all,
-            sqrt_w,
+            table.meta,
+            table.parameters,
+            extra_rows,
+            extra_residual,
+            extra_sqrt_w,
             cfg.torque_regularisation,
-            ws.diagonal_weight,
-            ws.diagonal_gradient,
-            tau_lower,
-            tau_upper,
-            qdd_lower,
-            qdd_upper,
+            cfg.acceleration_regularisation,
+            cfg.force_regularisation,
+            actuators.peak_torque_nm,
+            actuators.no_load_speed_rad_s,
+            actuators.slope_span_rad_s,
+            actuators.config.braking_full_torque,
+            joint_limits.lower_rad,
+            joint_limits.upper_rad,
+            joint_limits.config.horizon_s,
+            joint_limits.config.max_acceleration_rad_s2,
             INFINITY,
             solver.basic,
         )
@@ -363,7 +434,7 @@ class WholeBodyQp:
         basic, nonbasic, W, t, corner_jacobian = *reduced[5:9], reduced[11]
         x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, corner_jacobian)
         result.x = x
-        nv = ws.nv
+        nv = self.robot.nv
         solution = WbcSolution(
             qdd=x[:nv],
             forces_in_world_n=x[nv:].reshape(-1, 3),

@@ -6,6 +6,7 @@ Both solve ``min 0.5 x'Hx + g'x`` s.t. ``A x = b``, ``l <= C x <= u``, ``x_lo <=
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
@@ -188,7 +189,7 @@ class DaqpSolver(QpSolver):
         except Exception as e:  # the wrapper raises on malformed input
             self._active = None
             return SolverResult(None, False, f"daqp raised {type(e).__name__}: {e}")
-        if flag != DAQP_OPTIMAL or not np.isfinite(x).all():
+        if flag != DAQP_OPTIMAL or not math.isfinite(x.sum()):  # NaN/inf anywhere
             self._active = None
             return SolverResult(
                 None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))

@@ -50,11 +50,13 @@ class RobotState:
         self.v = np.zeros(robot.nv)
         self._frames: dict[int, tuple[np.ndarray, np.ndarray, pin.SE3]] = {}
         self._velocities: dict[int, np.ndarray] = {}
+        self._derived: dict[str, np.ndarray] = {}
         self._shapes = ((robot.model.nq,), (robot.model.nv,))
         self._inverse_mass = 1.0 / robot.mass_kg
         # Views into the data that computeAllTerms overwrites (no copy is made of them).
         self._Ag, self._dAg = self.data.Ag, self.data.dAg
         self._M, self._nle = self.data.M, self.data.nle
+        self._oMf = self.data.oMf
         if q is not None:
             self.update(q, np.zeros(robot.nv) if v is None else v)
 
@@ -79,20 +81,50 @@ class RobotState:
         self.v = v = np.array(v, dtype=float)
         pin.computeAllTerms(model, data, q, v)
         pin.updateFramePlacements(model, data)
-        Ag = self._Ag
-        self.centroidal_momentum_matrix = Ag  # (6, nv), view into data
-        self.centroidal_drift = self._dAg @ v  # (6,)
-        self.centroidal_momentum = Ag @ v  # (6,)
-        inverse_mass = self._inverse_mass
+        self.centroidal_momentum_matrix = self._Ag  # (6, nv), view into data
         self.com_position_in_world_m = np.array(data.com[0])
-        self.com_jacobian_in_world = Ag[:3] * inverse_mass  # (3, nv)
-        self.com_velocity_in_world_m_s = self.centroidal_momentum[:3] * inverse_mass
-        self.com_drift_in_world_m_s2 = self.centroidal_drift[:3] * inverse_mass
         self.mass_matrix = self._M.copy()  # symmetric (computeAllTerms fills both halves)
         self.nonlinear_effects = self._nle.copy()
+        # Derived on first use (the compiled tick reads A_g and Adot_g directly).
+        self._derived.clear()
         self._frames.clear()
         self._velocities.clear()
         return self
+
+    # --------------------------------------------------------------- centroidal
+    @property
+    def centroidal_momentum(self) -> np.ndarray:
+        """h_g = A_g v (6,) [N s; N m s]."""
+        h = self._derived.get("h")
+        if h is None:
+            h = self._derived["h"] = self._Ag @ self.v
+        return h
+
+    @property
+    def centroidal_drift(self) -> np.ndarray:
+        """Adot_g v (6,)."""
+        d = self._derived.get("dh")
+        if d is None:
+            d = self._derived["dh"] = self._dAg @ self.v
+        return d
+
+    @property
+    def com_jacobian_in_world(self) -> np.ndarray:
+        """J_p of eq. (17) (3, nv): the linear rows of A_g over the mass."""
+        J = self._derived.get("Jp")
+        if J is None:
+            J = self._derived["Jp"] = self._Ag[:3] * self._inverse_mass
+        return J
+
+    @property
+    def com_velocity_in_world_m_s(self) -> np.ndarray:
+        """CoM velocity (3,) [m/s]."""
+        return self.centroidal_momentum[:3] * self._inverse_mass
+
+    @property
+    def com_drift_in_world_m_s2(self) -> np.ndarray:
+        """Jdot_p v of eq. (18) (3,) [m/s^2]."""
+        return self.centroidal_drift[:3] * self._inverse_mass
 
     # ------------------------------------------------------------------ frames
     def _frame(self, frame_id: int) -> tuple[np.ndarray, np.ndarray, pin.SE3]:
@@ -103,6 +135,31 @@ class RobotState:
             cached = (jac, np.array(acc.vector), self.data.oMf[frame_id])  # [linear; angular]
             self._frames[frame_id] = cached
         return cached
+
+    def fill_frames(
+        self,
+        frame_ids: list[int],
+        jacobians: np.ndarray,
+        drifts: np.ndarray,
+        placements: np.ndarray,
+    ) -> None:
+        """Write the Jacobian (6, nv), drift (6,) and placement (4, 4) of each frame in place.
+
+        The same quantities as :meth:`frame_jacobian_in_world`, :meth:`frame_drift_in_world`
+        and :meth:`frame_placement_in_world`, into ``(n, 6, nv)``, ``(n, 6)`` and ``(n, 4, 4)``
+        buffers (what the compiled tick reads).
+        """
+        model, data, oMf = self.model, self.data, self._oMf
+        jacobian, acceleration = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
+        for i, fid in enumerate(frame_ids):
+            jacobians[i] = jacobian(model, data, fid, _LWA)
+            drifts[i] = acceleration(model, data, fid, _LWA).vector
+            placements[i] = oMf[fid].homogeneous
+
+    @property
+    def centroidal_momentum_matrix_derivative(self) -> np.ndarray:
+        """Adot_g (6, nv): the time variation of A_g (``centroidal_drift = Adot_g v``)."""
+        return self._dAg
 
     def frame_jacobian_in_world(self, frame_id: int) -> np.ndarray:
         """Frame Jacobian (6, nv), rows [linear velocity of the origin; angular velocity], world axes."""

@@ -8,7 +8,7 @@ its PD law gives a commanded acceleration ``a_c``, and its cost is
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 
@@ -16,6 +16,14 @@ from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
 
 TaskKind = Literal["vector", "rotation", "rate"]
+
+# Kinds the compiled tick knows (armswing.wbc.kernels evaluates each as its class does).
+KERNEL_PYTHON = -1
+KERNEL_COM = 0
+KERNEL_CENTROIDAL_ROW = 1
+KERNEL_FRAME_POINT = 2
+KERNEL_FRAME_ORIENTATION = 3
+KERNEL_JOINTS = 4
 
 
 class Task(ABC):
@@ -33,9 +41,51 @@ class Task(ABC):
     name: str = "task"
     dim: int = 0
     kind: TaskKind = "vector"
+    kernel_kind: ClassVar[int] = KERNEL_PYTHON
+    """How the compiled tick evaluates the task (:mod:`armswing.wbc.kernels`); a task left
+    at ``KERNEL_PYTHON`` is evaluated through :meth:`jacobian`, :meth:`drift` and
+    :meth:`commanded_acceleration`."""
+    parameter_width: int = 3  # length of the parameters (a joint task sets its own)
 
     def __init__(self, gains: TaskGains) -> None:
+        # [weight, kp, kd, references...]: the task's numbers in one array, which the
+        # compiled tick reads in place (see bind_parameters).
+        self._parameters = np.zeros(self.parameter_width)
         self.gains = gains
+
+    @property
+    def gains(self) -> TaskGains:
+        """Weight and PD gains."""
+        return self._gains
+
+    @gains.setter
+    def gains(self, gains: TaskGains) -> None:
+        self._gains = gains
+        self._parameters[:3] = (gains.weight, gains.kp, gains.kd)
+
+    @property
+    def parameters(self) -> np.ndarray:
+        """``[weight, kp, kd, references...]`` (see each task's ``set_reference``)."""
+        return self._parameters
+
+    def bind_parameters(self, row: np.ndarray) -> np.ndarray:
+        """Move the parameters into ``row`` (a view the caller keeps) and return the view.
+
+        From then on the task writes its references there, so a table of tasks is read by
+        the compiled tick without any copy per tick.
+        """
+        view = row[: self._parameters.shape[0]]
+        view[:] = self._parameters
+        self._parameters = view
+        return view
+
+    def kernel_frame_id(self) -> int:
+        """The Pinocchio frame the compiled tick must provide for this task (-1: none)."""
+        return -1
+
+    def kernel_flag(self) -> int:
+        """A kind-specific integer for the compiled tick (e.g. a row index)."""
+        return 0
 
     @abstractmethod
     def jacobian(self, state: RobotState) -> np.ndarray:

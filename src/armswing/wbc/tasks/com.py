@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import Task
+from armswing.wbc.tasks.base import KERNEL_COM, Task
 
 
 class ComTask(Task):
@@ -22,12 +21,20 @@ class ComTask(Task):
 
     name = "com"
     dim = 3
+    kernel_kind = KERNEL_COM
+    parameter_width = 12  # weight, kp, kd, p_d, pdot_d, pddot_d
 
-    def __init__(self, gains: TaskGains) -> None:
-        super().__init__(gains)
-        self.position_in_world_m = np.zeros(3)
-        self.velocity_in_world_m_s = np.zeros(3)
-        self.acceleration_in_world_m_s2 = np.zeros(3)
+    @property
+    def position_in_world_m(self) -> np.ndarray:
+        return self._parameters[3:6]
+
+    @property
+    def velocity_in_world_m_s(self) -> np.ndarray:
+        return self._parameters[6:9]
+
+    @property
+    def acceleration_in_world_m_s2(self) -> np.ndarray:
+        return self._parameters[9:12]
 
     def set_reference(
         self,
@@ -36,15 +43,10 @@ class ComTask(Task):
         acceleration_in_world_m_s2: np.ndarray | None = None,
     ) -> None:
         """Set p_d [m], pdot_d [m/s], pddot_d [m/s^2] (missing derivatives are zero)."""
-        self.position_in_world_m = np.asarray(position_in_world_m, dtype=float)
-        self.velocity_in_world_m_s = (
-            np.zeros(3) if velocity_in_world_m_s is None else np.asarray(velocity_in_world_m_s)
-        )
-        self.acceleration_in_world_m_s2 = (
-            np.zeros(3)
-            if acceleration_in_world_m_s2 is None
-            else np.asarray(acceleration_in_world_m_s2)
-        )
+        p = self._parameters
+        p[3:6] = position_in_world_m
+        p[6:9] = 0.0 if velocity_in_world_m_s is None else velocity_in_world_m_s
+        p[9:12] = 0.0 if acceleration_in_world_m_s2 is None else acceleration_in_world_m_s2
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.com_position_in_world_m

@@ -7,7 +7,9 @@ import pinocchio as pin
 
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import Task
+from armswing.wbc.tasks.base import KERNEL_FRAME_ORIENTATION, KERNEL_FRAME_POINT, Task
+
+_IDENTITY = np.eye(3).ravel()
 
 
 class FootTask(Task):
@@ -28,14 +30,25 @@ class FootTask(Task):
 
     name = "foot"
     dim = 3
+    kernel_kind = KERNEL_FRAME_POINT
+    parameter_width = 12  # weight, kp, kd, p_fd, pdot_fd, pddot_fd
 
     def __init__(self, gains: TaskGains, frame_id: int, relative_to_com: bool = True) -> None:
         super().__init__(gains)
         self.frame_id = int(frame_id)
         self.relative_to_com = relative_to_com
-        self.position_m = np.zeros(3)
-        self.velocity_m_s = np.zeros(3)
-        self.acceleration_m_s2 = np.zeros(3)
+
+    @property
+    def position_m(self) -> np.ndarray:
+        return self._parameters[3:6]
+
+    @property
+    def velocity_m_s(self) -> np.ndarray:
+        return self._parameters[6:9]
+
+    @property
+    def acceleration_m_s2(self) -> np.ndarray:
+        return self._parameters[9:12]
 
     def set_reference(
         self,
@@ -44,11 +57,16 @@ class FootTask(Task):
         acceleration_m_s2: np.ndarray | None = None,
     ) -> None:
         """Set p_fd [m], pdot_fd [m/s], pddot_fd [m/s^2] (missing derivatives are zero)."""
-        self.position_m = np.asarray(position_m, dtype=float)
-        self.velocity_m_s = np.zeros(3) if velocity_m_s is None else np.asarray(velocity_m_s)
-        self.acceleration_m_s2 = (
-            np.zeros(3) if acceleration_m_s2 is None else np.asarray(acceleration_m_s2)
-        )
+        p = self._parameters
+        p[3:6] = position_m
+        p[6:9] = 0.0 if velocity_m_s is None else velocity_m_s
+        p[9:12] = 0.0 if acceleration_m_s2 is None else acceleration_m_s2
+
+    def kernel_frame_id(self) -> int:
+        return self.frame_id
+
+    def kernel_flag(self) -> int:
+        return int(self.relative_to_com)
 
     def value(self, state: RobotState) -> np.ndarray:
         p = state.frame_placement_in_world(self.frame_id).translation
@@ -92,13 +110,25 @@ class OrientationTask(Task):
 
     dim = 3
     kind = "rotation"
+    kernel_kind = KERNEL_FRAME_ORIENTATION
+    parameter_width = 18  # weight, kp, kd, R_d (row-major), omega_d, omegadot_d
 
     def __init__(self, gains: TaskGains, frame_id: int) -> None:
         super().__init__(gains)
         self.frame_id = int(frame_id)
-        self.rotation_to_world = np.eye(3)
-        self.angular_velocity_in_world_rad_s = np.zeros(3)
-        self.angular_acceleration_in_world_rad_s2 = np.zeros(3)
+        self.set_reference()
+
+    @property
+    def rotation_to_world(self) -> np.ndarray:
+        return self._parameters[3:12].reshape(3, 3)
+
+    @property
+    def angular_velocity_in_world_rad_s(self) -> np.ndarray:
+        return self._parameters[12:15]
+
+    @property
+    def angular_acceleration_in_world_rad_s2(self) -> np.ndarray:
+        return self._parameters[15:18]
 
     def set_reference(
         self,
@@ -107,17 +137,19 @@ class OrientationTask(Task):
         angular_acceleration_in_world_rad_s2: np.ndarray | None = None,
     ) -> None:
         """Set R_d, omega_d [rad/s], omegadot_d [rad/s^2] (defaults: level and still)."""
-        self.rotation_to_world = np.eye(3) if rotation_to_world is None else rotation_to_world
-        self.angular_velocity_in_world_rad_s = (
-            np.zeros(3)
-            if angular_velocity_in_world_rad_s is None
-            else np.asarray(angular_velocity_in_world_rad_s)
+        p = self._parameters
+        p[3:12] = _IDENTITY if rotation_to_world is None else np.asarray(rotation_to_world).ravel()
+        p[12:15] = (
+            0.0 if angular_velocity_in_world_rad_s is None else angular_velocity_in_world_rad_s
         )
-        self.angular_acceleration_in_world_rad_s2 = (
-            np.zeros(3)
+        p[15:18] = (
+            0.0
             if angular_acceleration_in_world_rad_s2 is None
-            else np.asarray(angular_acceleration_in_world_rad_s2)
+            else angular_acceleration_in_world_rad_s2
         )
+
+    def kernel_frame_id(self) -> int:
+        return self.frame_id
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.frame_placement_in_world(self.frame_id).rotation

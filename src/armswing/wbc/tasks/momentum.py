@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import Task
+from armswing.wbc.tasks.base import KERNEL_CENTROIDAL_ROW, Task
 
 PITCH_ANGULAR_ROW = 4  # row of the pitch (y) angular momentum in A_g = [linear; angular]
 
@@ -28,16 +27,24 @@ class CentroidalPitchMomentumTask(Task):
     name = "pitch_momentum"
     dim = 1
     kind = "rate"
+    kernel_kind = KERNEL_CENTROIDAL_ROW
+    parameter_width = 5  # weight, kp, kd, hdot_d, h_d
 
-    def __init__(self, gains: TaskGains) -> None:
-        super().__init__(gains)
-        self.rate_nm = 0.0
-        self.momentum_nms = 0.0
+    @property
+    def rate_nm(self) -> float:
+        return float(self._parameters[3])
+
+    @property
+    def momentum_nms(self) -> float:
+        return float(self._parameters[4])
 
     def set_reference(self, rate_nm: float = 0.0, momentum_nms: float = 0.0) -> None:
         """Set hdot_d [N m] and h_d [N m s]."""
-        self.rate_nm = float(rate_nm)
-        self.momentum_nms = float(momentum_nms)
+        self._parameters[3] = rate_nm
+        self._parameters[4] = momentum_nms
+
+    def kernel_flag(self) -> int:
+        return PITCH_ANGULAR_ROW
 
     def momentum(self, state: RobotState) -> float:
         """Pitch centroidal angular momentum h_r [N m s] (eq. 20)."""

@@ -7,7 +7,7 @@ import numpy as np
 from armswing.errors import ConfigError
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import Task
+from armswing.wbc.tasks.base import KERNEL_JOINTS, Task
 
 BASE_DOF = 6  # free-flyer velocity coordinates before the joint rates
 
@@ -24,15 +24,20 @@ class JointTask(Task):
     """
 
     name = "joints"
+    kernel_kind = KERNEL_JOINTS
 
     def __init__(self, gains: TaskGains, nv: int, joint_mask: np.ndarray) -> None:
-        super().__init__(gains)
         mask = np.asarray(joint_mask, dtype=bool)
-        if mask.shape != (nv - BASE_DOF,) or not mask.any():
+        nu = nv - BASE_DOF
+        if mask.shape != (nu,) or not mask.any():
             raise ConfigError(
-                f"joint task mask must be a non-empty boolean (nu,) = ({nv - BASE_DOF},) array, "
+                f"joint task mask must be a non-empty boolean (nu,) = ({nu},) array, "
                 f"got shape {mask.shape} with {int(mask.sum())} joints"
             )
+        self.parameter_width = 3 + 2 * nu  # weight, kp, kd, q_d (nu), mask (nu)
+        super().__init__(gains)
+        self._nu = nu
+        self._parameters[3 + nu :] = mask
         self.joint_mask = mask
         self._joint_idx = np.flatnonzero(mask)
         self.velocity_indices = BASE_DOF + self._joint_idx  # columns of J in v
@@ -40,11 +45,16 @@ class JointTask(Task):
         self._J = np.zeros((self.dim, nv))
         self._J[np.arange(self.dim), BASE_DOF + self._joint_idx] = 1.0
         self._drift = np.zeros(self.dim)
-        self.positions_rad = np.zeros(self.dim)
+
+    @property
+    def positions_rad(self) -> np.ndarray:
+        """Reference angles of the selected joints (n_selected,)."""
+        return self._parameters[3 : 3 + self._nu][self._joint_idx]
 
     def set_reference(self, joint_positions_rad: np.ndarray) -> None:
         """Set the reference from a full (nu,) vector of joint angles [rad]."""
-        self.positions_rad = np.asarray(joint_positions_rad, dtype=float)[self._joint_idx]
+        q = np.asarray(joint_positions_rad, dtype=float)
+        self._parameters[3 : 3 + self._nu] = np.where(self.joint_mask, q, 0.0)
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.joint_positions_rad[self._joint_idx]
