@@ -88,6 +88,35 @@ def test_log3_matches_pinocchio(angle: float) -> None:
         assert abs(np.linalg.norm(out) - angle) < 1e-12
 
 
+def test_frame_kinematics_match_pinocchio(purple: Robot) -> None:
+    """Frame Jacobians and drifts from the joint Jacobians equal Pinocchio's frame functions."""
+    rng = np.random.default_rng(5)
+    frames = [*purple.foot_frame_ids, purple.torso_frame_id]
+    frames += [
+        f for f in range(purple.model.nframes) if purple.model.frames[f].name.endswith("forearm")
+    ]
+    supports = np.array([purple.frame_support_mask(f) for f in frames])
+    placements = np.zeros((len(frames), 4, 4))
+    for _ in range(5):
+        state = _random_state(purple, rng)
+        state.fill_placements(frames, placements)
+        jacobians, drifts = kernels.frame_kinematics(
+            state.joint_jacobians_in_world,
+            state.joint_jacobians_time_variation,
+            state.v,
+            supports,
+            placements,
+        )
+        for i, fid in enumerate(frames):
+            np.testing.assert_allclose(
+                placements[i], state.frame_placement_in_world(fid).homogeneous, atol=1e-15
+            )
+            np.testing.assert_allclose(
+                jacobians[i], state.frame_jacobian_in_world(fid), rtol=0, atol=1e-12
+            )
+            np.testing.assert_allclose(drifts[i], state.frame_drift_in_world(fid), atol=1e-11)
+
+
 def test_compiled_tasks_match_their_python_form(purple: Robot) -> None:
     """Every row of the compiled cost equals the task's own J and ``Jdot v - a_c``."""
     rng = np.random.default_rng(11)
@@ -108,13 +137,20 @@ def test_compiled_tasks_match_their_python_form(purple: Robot) -> None:
                 else:
                     p = task.parameters
                     p[3:] += rng.normal(scale=0.1, size=p.shape[0] - 3)
-            state.fill_frames(table.frame_ids, table.jacobians, table.drifts, table.placements)
+            state.fill_placements(table.frame_ids, table.placements)
+            jacobians, drifts = kernels.frame_kinematics(
+                state.joint_jacobians_in_world,
+                state.joint_jacobians_time_variation,
+                state.v,
+                table.supports,
+                table.placements,
+            )
             n = purple.nv + 3 * purple.config.corners_in_foot_m.shape[0] * sum(contacts)
             J, r, sqrt_w, diagonal, gradient = kernels.evaluate_tasks(
                 table.meta,
                 table.parameters,
-                table.jacobians,
-                table.drifts,
+                jacobians,
+                drifts,
                 table.placements,
                 state.centroidal_momentum_matrix,
                 state.centroidal_momentum_matrix_derivative,

@@ -175,6 +175,16 @@ class Robot:
             )
 
     # ------------------------------------------------------------------ postures
+    def frame_support_mask(self, frame_id: int) -> np.ndarray:
+        """(nv,) booleans: the velocity coordinates that move the frame (its supporting joints)."""
+        model = self.model
+        mask = np.zeros(model.nv, dtype=bool)
+        for joint_id in model.supports[model.frames[frame_id].parentJoint]:
+            joint = model.joints[joint_id]
+            if joint.nv > 0:
+                mask[joint.idx_v : joint.idx_v + joint.nv] = True
+        return mask
+
     def joint_vector(self, angles_rad: dict[str, float]) -> np.ndarray:
         """Joint angles (nu,) from a name -> angle table; joints not named are 0."""
         out = np.zeros(self.nu)

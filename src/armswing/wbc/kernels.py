@@ -917,12 +917,18 @@ def tick_qp(
     Ag: np.ndarray,
     dAg: np.ndarray,
     com_position: np.ndarray,
-    inverse_mass: float,
     q: np.ndarray,
     v: np.ndarray,
-    frame_jacobians: np.ndarray,
-    frame_drifts: np.ndarray,
+    joint_jacobians: np.ndarray,
+    joint_jacobians_derivative: np.ndarray,
     frame_placements: np.ndarray,
+    extra_rows: np.ndarray,
+    extra_residual: np.ndarray,
+    extra_sqrt_weight: np.ndarray,
+    previous_basic: np.ndarray,
+    # The rest is constant for a table of tasks (armswing.wbc.qp passes it as one tuple).
+    inverse_mass: float,
+    frame_supports: np.ndarray,
     contact_slots: np.ndarray,
     corners: np.ndarray,
     contact_damping: float,
@@ -930,9 +936,6 @@ def tick_qp(
     max_normal_force: float,
     task_meta: np.ndarray,
     task_parameters: np.ndarray,
-    extra_rows: np.ndarray,
-    extra_residual: np.ndarray,
-    extra_sqrt_weight: np.ndarray,
     torque_weight: float,
     acceleration_regularisation: float,
     force_regularisation: float,
@@ -945,7 +948,6 @@ def tick_qp(
     joint_limit_horizon_s: float,
     max_acceleration: float,
     infinity: float,
-    previous_basic: np.ndarray,
 ) -> tuple[
     np.ndarray,
     np.ndarray,
@@ -962,7 +964,8 @@ def tick_qp(
 ]:
     """One control tick's reduced QP: :func:`evaluate_tasks` then :func:`reduced_tick_qp`.
 
-    ``contact_slots`` are the frame slots of the feet in contact; ``extra_*`` the stacked
+    The frames' Jacobians and drifts come from :func:`frame_kinematics`; ``contact_slots``
+    are the frame slots of the feet in contact; ``extra_*`` the stacked
     rows of tasks evaluated in Python (possibly none). The torque bounds are the actuator
     model's (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
     :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp`.
@@ -981,6 +984,9 @@ def tick_qp(
         braking_full_torque,
         tau_lower,
         tau_upper,
+    )
+    frame_jacobians, frame_drifts = frame_kinematics(
+        joint_jacobians, joint_jacobians_derivative, v, frame_supports, frame_placements
     )
     qdd_lower = np.empty(nu)
     qdd_upper = np.empty(nu)
@@ -1060,3 +1066,62 @@ def tick_qp(
         infinity,
         previous_basic,
     )
+
+
+@_jit
+def frame_kinematics(
+    joint_jacobians: np.ndarray,
+    joint_jacobians_derivative: np.ndarray,
+    v: np.ndarray,
+    supports: np.ndarray,
+    placements: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Jacobians and drifts of frames, world-aligned at the frame, from the joint Jacobians.
+
+    With ``J`` and ``Jdot`` the joint Jacobians in the world frame and their time variation
+    (Pinocchio's ``data.J``, ``data.dJ`` after ``computeAllTerms``), restricted to the columns
+    supporting a frame at ``p``: ``J_p = [J_lin - [p]x J_ang; J_ang]`` and, with
+    ``(a_o, alpha) = Jdot v``, ``(v_o, w) = J v``, the classical acceleration at zero qdd
+    ``[a_o + alpha x p + w x (v_o + w x p); alpha]`` (Pinocchio's
+    ``getFrameJacobian`` / ``getFrameClassicalAcceleration`` with ``LOCAL_WORLD_ALIGNED``).
+
+    Args:
+        joint_jacobians, joint_jacobians_derivative: (6, nv) each, rows [linear; angular].
+        v: Generalised velocity (nv,).
+        supports: (n_frames, nv) booleans, the velocity columns supporting each frame.
+        placements: (n_frames, 4, 4) frame placements in world.
+
+    Returns:
+        ``(jacobians (n_frames, 6, nv), drifts (n_frames, 6))``.
+    """
+    n_frames = supports.shape[0]
+    nv = v.shape[0]
+    jacobians = np.zeros((n_frames, 6, nv))
+    drifts = np.empty((n_frames, 6))
+    for f in range(n_frames):
+        px, py, pz = placements[f, 0, 3], placements[f, 1, 3], placements[f, 2, 3]
+        V = np.zeros(6)
+        A = np.zeros(6)
+        Jf = jacobians[f]
+        for j in range(nv):
+            if not supports[f, j]:
+                continue
+            wx, wy, wz = joint_jacobians[3, j], joint_jacobians[4, j], joint_jacobians[5, j]
+            # linear: J_lin - p x J_ang
+            Jf[0, j] = joint_jacobians[0, j] - (py * wz - pz * wy)
+            Jf[1, j] = joint_jacobians[1, j] - (pz * wx - px * wz)
+            Jf[2, j] = joint_jacobians[2, j] - (px * wy - py * wx)
+            Jf[3, j], Jf[4, j], Jf[5, j] = wx, wy, wz
+            vj = v[j]
+            for a in range(6):
+                V[a] += joint_jacobians[a, j] * vj
+                A[a] += joint_jacobians_derivative[a, j] * vj
+        # Velocity of the point: v_p = v_o + w x p.
+        vpx = V[0] + (V[4] * pz - V[5] * py)
+        vpy = V[1] + (V[5] * px - V[3] * pz)
+        vpz = V[2] + (V[3] * py - V[4] * px)
+        drifts[f, 0] = A[0] + (A[4] * pz - A[5] * py) + (V[4] * vpz - V[5] * vpy)
+        drifts[f, 1] = A[1] + (A[5] * px - A[3] * pz) + (V[5] * vpx - V[3] * vpz)
+        drifts[f, 2] = A[2] + (A[3] * py - A[4] * px) + (V[3] * vpy - V[4] * vpx)
+        drifts[f, 3], drifts[f, 4], drifts[f, 5] = A[3], A[4], A[5]
+    return jacobians, drifts

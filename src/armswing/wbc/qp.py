@@ -10,6 +10,7 @@ solving, so tests can inspect :class:`QpProblem` and check a :class:`WbcSolution
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -103,11 +104,13 @@ class _TaskTable:
     The tasks the kernels know (``Task.kernel_kind``) move their parameters into the rows of
     one array (``Task.bind_parameters``), so that a reference set between ticks is read in
     place; the others (``python_tasks``) are evaluated in Python each tick. The frames are
-    the feet in contact, then the frames the tasks use, fetched once per tick into
-    ``jacobians``, ``drifts`` and ``placements``.
+    the feet in contact, then the frames the tasks use: their placements are fetched once
+    per tick into ``placements``, their Jacobians and drifts computed in the kernel from the
+    joint Jacobians (``supports``: the velocity columns each frame depends on).
     """
 
     def __init__(self, robot: Robot, tasks: Sequence[Task], contacts: ContactSet) -> None:
+        self.tasks = list(tasks)
         self.compiled = [t for t in tasks if t.kernel_kind != KERNEL_PYTHON]
         self.python_tasks = [t for t in tasks if t.kernel_kind == KERNEL_PYTHON]
         _, _, custom = _split_tasks(self.python_tasks)
@@ -133,11 +136,12 @@ class _TaskTable:
             dtype=np.int64,
         ).reshape(len(self.compiled), 4)
         n_frames = len(self.frame_ids)
-        self.jacobians = np.zeros((n_frames, 6, robot.nv))
-        self.drifts = np.zeros((n_frames, 6))
+        self.supports = np.array([robot.frame_support_mask(f) for f in self.frame_ids], dtype=bool)
+        self.supports = self.supports.reshape(n_frames, robot.nv)
         self.placements = np.zeros((n_frames, 4, 4))
         self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
         self.inverse_mass = 1.0 / robot.mass_kg
+        self.constants: tuple = ()  # tick_qp's arguments that do not change (set by the QP)
 
     def bound(self) -> bool:
         """Whether every compiled task still writes into this table (not rebound elsewhere)."""
@@ -300,6 +304,7 @@ class WholeBodyQp:
         self._solvers: dict[ContactSet, QpSolver] = {}
         self._workspaces: dict[ContactSet, _QpWorkspace] = {}
         self._tables: dict[tuple, _TaskTable] = {}
+        self._last_table: tuple[Sequence[Task], ContactSet, _TaskTable, int] | None = None
 
     def solver_for(self, contacts: ContactSet) -> QpSolver:
         """The solver instance (and its warm start) kept for this contact set."""
@@ -318,11 +323,41 @@ class WholeBodyQp:
 
     def _task_table(self, tasks: Sequence[Task], contacts: ContactSet) -> _TaskTable:
         """The compiled tick's table of these tasks for this contact set (kept while valid)."""
+        last = self._last_table
+        if last is not None and last[0] is tasks and last[1] == contacts and last[3] == len(tasks):
+            table = last[2]  # the same list as last tick (the usual case): check its tasks
+            if table.bound() and all(map(operator.is_, tasks, table.tasks)):
+                return table
         key = (contacts, *map(id, tasks))
         table = self._tables.get(key)
         if table is None or not table.bound():
             table = _TaskTable(self.robot, tasks, contacts)
+            cfg, actuators, joint_limits = self.config, self.actuators, self.joint_limits
+            table.constants = (
+                table.inverse_mass,
+                table.supports,
+                table.contact_slots,
+                table.corners,
+                self.contact_constraint.config.velocity_damping_1_s,
+                self.friction.mu,
+                self.friction.max_normal_force_n,
+                table.meta,
+                table.parameters,
+                cfg.torque_regularisation,
+                cfg.acceleration_regularisation,
+                cfg.force_regularisation,
+                actuators.peak_torque_nm,
+                actuators.no_load_speed_rad_s,
+                actuators.slope_span_rad_s,
+                actuators.config.braking_full_torque,
+                joint_limits.lower_rad,
+                joint_limits.upper_rad,
+                joint_limits.config.horizon_s,
+                joint_limits.config.max_acceleration_rad_s2,
+                INFINITY,
+            )
             self._tables[key] = table
+        self._last_table = (tasks, contacts, table, len(tasks))
         return table
 
     def _fill_cost(
@@ -381,7 +416,7 @@ class WholeBodyQp:
             return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
         if cold:
             solver.reset()
-        state.fill_frames(table.frame_ids, table.jacobians, table.drifts, table.placements)
+        state.fill_placements(table.frame_ids, table.placements)
         if table.python_tasks:
             ws = self._workspace(contacts)
             extra_rows, extra_residual, extra_sqrt_w, _ = self._fill_cost(
@@ -390,43 +425,22 @@ class WholeBodyQp:
         else:
             extra_rows, extra_residual, extra_sqrt_w = _NO_ROWS
         M, h = state.mass_matrix, state.nonlinear_effects
-        cfg = self.config
-        actuators, joint_limits = self.actuators, self.joint_limits
         reduced = tick_qp(
             M,
             h,
             state.centroidal_momentum_matrix,
             state.centroidal_momentum_matrix_derivative,
             state.com_position_in_world_m,
-            table.inverse_mass,
             state.q,
             state.v,
-            table.jacobians,
-            table.drifts,
+            state.joint_jacobians_in_world,
+            state.joint_jacobians_time_variation,
             table.placements,
-            table.contact_slots,
-            table.corners,
-            self.contact_constraint.config.velocity_damping_1_s,
-            self.friction.mu,
-            self.friction.max_normal_force_n,
-            table.meta,
-            table.parameters,
             extra_rows,
             extra_residual,
             extra_sqrt_w,
-            cfg.torque_regularisation,
-            cfg.acceleration_regularisation,
-            cfg.force_regularisation,
-            actuators.peak_torque_nm,
-            actuators.no_load_speed_rad_s,
-            actuators.slope_span_rad_s,
-            actuators.config.braking_full_torque,
-            joint_limits.lower_rad,
-            joint_limits.upper_rad,
-            joint_limits.config.horizon_s,
-            joint_limits.config.max_acceleration_rad_s2,
-            INFINITY,
             solver.basic,
+            *table.constants,
         )
         result = solver.solve_reduced(*reduced[:11])
         if result.x is None:

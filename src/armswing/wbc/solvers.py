@@ -98,11 +98,13 @@ class DaqpSolver(QpSolver):
         self._working_sense: np.ndarray | None = None
         self._active: np.ndarray | None = None
         self._basic = _NO_BASIS
+        self._reduced_sense: np.ndarray | None = None
 
     def reset(self) -> None:
         self._sense = None
         self._active = None
         self._basic = _NO_BASIS
+        self._reduced_sense = None
 
     def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper, stacked=None):
         n, m_eq, m_in = H.shape[0], A.shape[0], C.shape[0]
@@ -152,13 +154,33 @@ class DaqpSolver(QpSolver):
         if not residual <= INCONSISTENCY_TOLERANCE:
             self.reset()
             return SolverResult(None, False, f"equalities inconsistent (residual {residual:.3g})")
-        if not same_basis:
-            self._sense = None  # another basis: the reduced constraints are other rows
+        sense = self._reduced_sense
+        if not same_basis or sense is None or sense.shape[0] != upper.shape[0]:
+            # Another basis: the reduced constraints are other rows, so start cold.
+            sense = np.zeros(upper.shape[0], dtype=np.int32)
             self._basic = basic
-        result = self._daqp(Hr, gr, rows, upper, lower, nonbasic.shape[0], 0)
-        if result.x is None:
-            self._basic = _NO_BASIS
-        return result
+        try:
+            x, _, flag, info = daqp.solve(
+                Hr,
+                gr,
+                rows,
+                upper,
+                lower,
+                sense,
+                primal_tol=self.primal_tol,
+                iter_limit=self.iter_limit,
+            )
+        except Exception as e:  # the wrapper raises on malformed input
+            self.reset()
+            return SolverResult(None, False, f"daqp raised {type(e).__name__}: {e}")
+        if flag != DAQP_OPTIMAL or not math.isfinite(x.sum()):  # NaN/inf anywhere
+            self.reset()
+            return SolverResult(
+                None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))
+            )
+        # Warm start of the next solve: the constraints active at this solution (sense 1).
+        self._reduced_sense = (info["lam"] != 0.0).astype(np.int32)
+        return SolverResult(x, True, "optimal", info["iterations"])
 
     def _daqp(
         self,

@@ -57,6 +57,7 @@ class RobotState:
         self._Ag, self._dAg = self.data.Ag, self.data.dAg
         self._M, self._nle = self.data.M, self.data.nle
         self._oMf = self.data.oMf
+        self._J, self._dJ = self.data.J, self.data.dJ
         if q is not None:
             self.update(q, np.zeros(robot.nv) if v is None else v)
 
@@ -136,25 +137,21 @@ class RobotState:
             self._frames[frame_id] = cached
         return cached
 
-    def fill_frames(
-        self,
-        frame_ids: list[int],
-        jacobians: np.ndarray,
-        drifts: np.ndarray,
-        placements: np.ndarray,
-    ) -> None:
-        """Write the Jacobian (6, nv), drift (6,) and placement (4, 4) of each frame in place.
-
-        The same quantities as :meth:`frame_jacobian_in_world`, :meth:`frame_drift_in_world`
-        and :meth:`frame_placement_in_world`, into ``(n, 6, nv)``, ``(n, 6)`` and ``(n, 4, 4)``
-        buffers (what the compiled tick reads).
-        """
-        model, data, oMf = self.model, self.data, self._oMf
-        jacobian, acceleration = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
+    def fill_placements(self, frame_ids: list[int], placements: np.ndarray) -> None:
+        """Write each frame's placement in world (4, 4) into ``placements`` (n, 4, 4)."""
+        oMf = self._oMf
         for i, fid in enumerate(frame_ids):
-            jacobians[i] = jacobian(model, data, fid, _LWA)
-            drifts[i] = acceleration(model, data, fid, _LWA).vector
             placements[i] = oMf[fid].homogeneous
+
+    @property
+    def joint_jacobians_in_world(self) -> np.ndarray:
+        """Pinocchio's ``data.J`` (6, nv): every joint's motion subspace in the world frame."""
+        return self._J
+
+    @property
+    def joint_jacobians_time_variation(self) -> np.ndarray:
+        """Pinocchio's ``data.dJ`` (6, nv): the time variation of ``data.J`` along v."""
+        return self._dJ
 
     @property
     def centroidal_momentum_matrix_derivative(self) -> np.ndarray:
