@@ -325,9 +325,9 @@ class WholeBodyQp:
         """The compiled tick's table of these tasks for this contact set (kept while valid)."""
         last = self._last_table
         if last is not None and last[0] is tasks and last[1] == contacts and last[3] == len(tasks):
-            table = last[2]  # the same list as last tick (the usual case): check its tasks
-            if table.bound() and all(map(operator.is_, tasks, table.tasks)):
-                return table
+            previous = last[2]  # the same list as last tick (the usual case): check its tasks
+            if previous.bound() and all(map(operator.is_, tasks, previous.tasks)):
+                return previous
         key = (contacts, *map(id, tasks))
         table = self._tables.get(key)
         if table is None or not table.bound():
