@@ -423,6 +423,42 @@ def _row_of_z(
         out[position[j]] += scale
 
 
+ReducedBuffers = tuple[
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+]
+
+
+def reduced_buffers(nv: int, n_feet: int, n_corners: int) -> ReducedBuffers:
+    """Output buffers of :func:`reduced_tick_qp` for a contact set (the largest sizes)."""
+    nf = 3 * n_feet * n_corners
+    n = nv + nf
+    m_eq = 6 + 6 * n_feet
+    p_max = (nv - 6) + 4 * n_feet * n_corners + m_eq
+    return (
+        np.zeros(n * n),  # Hr
+        np.zeros(n),  # gr
+        np.zeros(p_max * n),  # rows
+        np.zeros(n + p_max),  # upper
+        np.zeros(n + p_max),  # lower
+        np.zeros(m_eq, np.int64),  # basic
+        np.zeros(n, np.int64),  # nonbasic
+        np.zeros(m_eq * n),  # W
+        np.zeros(m_eq),  # t
+        np.zeros((nf, nv)),  # corner Jacobian
+        np.zeros(1, np.int64),  # rank of the last call
+    )
+
+
 @_jit
 def reduced_tick_qp(
     M: np.ndarray,
@@ -447,21 +483,9 @@ def reduced_tick_qp(
     qdd_lower: np.ndarray,
     qdd_upper: np.ndarray,
     infinity: float,
-    previous_basic: np.ndarray,
-) -> tuple[
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    float,
-    bool,
-    np.ndarray,
-]:
+    out: ReducedBuffers,
+    basis_valid: bool,
+) -> tuple[int, int, float, bool]:
     """The equality-reduced QP of one tick, built straight from the robot quantities.
 
     The same problem as :func:`assemble_qp` followed by :func:`eliminate_equalities` (the
@@ -471,9 +495,29 @@ def reduced_tick_qp(
     ``gr = (SZ)'(S x0 + s) + Z'(D x0 + d)``, where ``x = x0 + Z y`` spans the equalities'
     solutions. The friction pyramid and the bounds are applied row by row (they are sparse).
 
+    The results go into the flat buffers ``out`` (:func:`reduced_buffers`): ``Hr``
+    (nn, nn), ``gr``, the stacked constraints ``rows`` (p, nn), ``upper``, ``lower``
+    (nn + p), ``basic`` (rank), ``nonbasic`` (nn), ``W`` (rank, nn), ``t`` (rank) and the
+    corner Jacobian J_s (nf, nv), each at the start of its buffer; returning many new arrays
+    to Python would cost more than the arithmetic. ``basic`` holds the previous call's basis
+    on entry (compared when ``basis_valid``).
+
     Returns:
-        As :func:`eliminate_equalities`, plus the corner Jacobian J_s (nf, nv) last.
+        ``(nn, p, residual, same_basis)``, as in :func:`eliminate_equalities`.
     """
+    (
+        out_H,
+        out_g,
+        out_rows,
+        out_upper,
+        out_lower,
+        out_basic,
+        out_nonbasic,
+        out_W,
+        out_t,
+        out_Js,
+        out_rank,
+    ) = out
     nv = M.shape[0]
     nu = nv - 6
     n_feet = foot_jacobians.shape[0]
@@ -483,7 +527,7 @@ def reduced_tick_qp(
     n = nv + nf
     m_eq = 6 + 6 * n_feet
     # Corner Jacobians J_s and contact data.
-    J_s = np.empty((nf, nv))
+    J_s = out_Js
     positions = np.empty((n_forces, 3))
     corner_jacobians(foot_jacobians, foot_rotations, foot_positions, corners, J_s, positions)
     # Bounds of x.
@@ -576,15 +620,15 @@ def reduced_tick_qp(
     for i in range(m_eq):
         if not used[i]:
             residual = max(residual, abs(T[i, n]))
-    basic = basic_all[:rank].copy()
-    same_basis = previous_basic.shape[0] == rank
-    if same_basis:
-        for i in range(rank):
-            if previous_basic[i] != basic[i]:
-                same_basis = False
-                break
+    basic = out_basic[:rank]
+    same_basis = basis_valid and out_rank[0] == rank
+    for i in range(rank):
+        if basic[i] != basic_all[i]:
+            same_basis = False
+        basic[i] = basic_all[i]
+    out_rank[0] = rank
     nn = n - rank
-    nonbasic = np.empty(nn, np.int64)
+    nonbasic = out_nonbasic[:nn]
     position = np.empty(n, np.int64)  # index of column j among the basic or nonbasic ones
     c = 0
     for j in range(n):
@@ -594,8 +638,8 @@ def reduced_tick_qp(
             c += 1
     for b in range(rank):
         position[basic[b]] = b
-    W = np.empty((rank, nn))
-    t = np.empty(rank)
+    W = out_W[: rank * nn].reshape((rank, nn))
+    t = out_t[:rank]
     for b in range(rank):
         pr = pivot_row[b]
         t[b] = T[pr, n]
@@ -637,8 +681,10 @@ def reduced_tick_qp(
         for jj in range(nn):
             SZ[k + i, jj] = s_tau * CZ[i, jj]
         offset[k + i] = s_tau * (C_t[i] + h[6 + i])
-    Hr = SZ.T @ SZ
-    gr = SZ.T @ offset
+    Hr = out_H[: nn * nn].reshape((nn, nn))
+    Hr[:, :] = SZ.T @ SZ
+    gr = out_g[:nn]
+    gr[:] = SZ.T @ offset
     # Diagonal terms: Z'DZ = D_N + W' D_B W, Z'(D x0 + d) = d_N - W'(D_B t + d_B).
     DW = np.empty((rank, nn))
     v_B = np.empty(rank)
@@ -665,9 +711,10 @@ def reduced_tick_qp(
         if not free[basic[b]]:
             n_bounded_basic += 1
     p = nu + 4 * n_forces + n_bounded_basic
-    rows = np.zeros((p, nn))
-    upper = np.empty(nn + p)
-    lower = np.empty(nn + p)
+    rows = out_rows[: p * nn].reshape((p, nn))
+    rows[:, :] = 0.0
+    upper = out_upper[: nn + p]
+    lower = out_lower[: nn + p]
     for jj in range(nn):
         upper[jj] = x_upper[nonbasic[jj]]
         lower[jj] = x_lower[nonbasic[jj]]
@@ -699,7 +746,7 @@ def reduced_tick_qp(
         upper[nn + r] = x_upper[j] - t[b]
         lower[nn + r] = x_lower[j] - t[b]
         r += 1
-    return Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual / b_scale, same_basis, J_s
+    return nn, p, residual / b_scale, same_basis
 
 
 @_jit
@@ -925,7 +972,7 @@ def tick_qp(
     extra_rows: np.ndarray,
     extra_residual: np.ndarray,
     extra_sqrt_weight: np.ndarray,
-    previous_basic: np.ndarray,
+    basis_valid: bool,
     # The rest is constant for a table of tasks (armswing.wbc.qp passes it as one tuple).
     inverse_mass: float,
     frame_supports: np.ndarray,
@@ -948,27 +995,15 @@ def tick_qp(
     joint_limit_horizon_s: float,
     max_acceleration: float,
     infinity: float,
-) -> tuple[
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    float,
-    bool,
-    np.ndarray,
-]:
+    out: ReducedBuffers,
+) -> tuple[int, int, float, bool]:
     """One control tick's reduced QP: :func:`evaluate_tasks` then :func:`reduced_tick_qp`.
 
     The frames' Jacobians and drifts come from :func:`frame_kinematics`; ``contact_slots``
     are the frame slots of the feet in contact; ``extra_*`` the stacked
     rows of tasks evaluated in Python (possibly none). The torque bounds are the actuator
     model's (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
-    :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp`.
+    :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp` (results in ``out``).
     """
     nv = v.shape[0]
     nu = nv - 6
@@ -1064,7 +1099,8 @@ def tick_qp(
         qdd_lower,
         qdd_upper,
         infinity,
-        previous_basic,
+        out,
+        basis_valid,
     )
 
 

@@ -29,7 +29,7 @@ from armswing.wbc.constraints import (
     TorqueLimitConstraint,
 )
 from armswing.wbc.contacts import ContactGeometry, ContactSet
-from armswing.wbc.kernels import assemble_qp, expand_with_torques, tick_qp
+from armswing.wbc.kernels import assemble_qp, expand_with_torques, reduced_buffers, tick_qp
 from armswing.wbc.solvers import DaqpSolver, QpSolver, SolverResult, make_solver
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KERNEL_PYTHON, Task
@@ -142,6 +142,30 @@ class _TaskTable:
         self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
         self.inverse_mass = 1.0 / robot.mass_kg
         self.constants: tuple = ()  # tick_qp's arguments that do not change (set by the QP)
+        self.out = reduced_buffers(robot.nv, len(feet), self.corners.shape[0])
+        self.corner_jacobian = self.out[9]
+        self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
+        self._nv_nf = (robot.nv, 3 * len(feet) * self.corners.shape[0])
+
+    def reduced_views(self, nn: int, p: int) -> tuple[np.ndarray, ...]:
+        """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
+        views = self._views.get((nn, p))
+        if views is None:
+            H, g, rows, upper, lower, basic, nonbasic, W, t = self.out[:9]
+            rank = sum(self._nv_nf) - nn
+            views = (
+                H[: nn * nn].reshape(nn, nn),
+                g[:nn],
+                rows[: p * nn].reshape(p, nn),
+                upper[: nn + p],
+                lower[: nn + p],
+                basic[:rank],
+                nonbasic[:nn],
+                W[: rank * nn].reshape(rank, nn),
+                t[:rank],
+            )
+            self._views[(nn, p)] = views
+        return views
 
     def bound(self) -> bool:
         """Whether every compiled task still writes into this table (not rebound elsewhere)."""
@@ -355,6 +379,7 @@ class WholeBodyQp:
                 joint_limits.config.horizon_s,
                 joint_limits.config.max_acceleration_rad_s2,
                 INFINITY,
+                table.out,
             )
             self._tables[key] = table
         self._last_table = (tasks, contacts, table, len(tasks))
@@ -425,7 +450,7 @@ class WholeBodyQp:
         else:
             extra_rows, extra_residual, extra_sqrt_w = _NO_ROWS
         M, h = state.mass_matrix, state.nonlinear_effects
-        reduced = tick_qp(
+        nn, p, residual, same_basis = tick_qp(
             M,
             h,
             state.centroidal_momentum_matrix,
@@ -439,14 +464,16 @@ class WholeBodyQp:
             extra_rows,
             extra_residual,
             extra_sqrt_w,
-            solver.basic,
+            solver.basis_valid,
             *table.constants,
         )
-        result = solver.solve_reduced(*reduced[:11])
+        Hr, gr, rows, upper, lower, basic, nonbasic, W, t = table.reduced_views(nn, p)
+        result = solver.solve_reduced(
+            Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual, same_basis
+        )
         if result.x is None:
             return result, None
-        basic, nonbasic, W, t, corner_jacobian = *reduced[5:9], reduced[11]
-        x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, corner_jacobian)
+        x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, table.corner_jacobian)
         result.x = x
         nv = self.robot.nv
         solution = WbcSolution(

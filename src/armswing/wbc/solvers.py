@@ -132,6 +132,11 @@ class DaqpSolver(QpSolver):
         """The basic columns of the last reduced solve (empty before one, or after a reset)."""
         return self._basic
 
+    @property
+    def basis_valid(self) -> bool:
+        """Whether a warm start exists for the basis of the last reduced solve."""
+        return self._reduced_sense is not None
+
     def solve_reduced(
         self,
         Hr: np.ndarray,
@@ -158,7 +163,7 @@ class DaqpSolver(QpSolver):
         if not same_basis or sense is None or sense.shape[0] != upper.shape[0]:
             # Another basis: the reduced constraints are other rows, so start cold.
             sense = np.zeros(upper.shape[0], dtype=np.int32)
-            self._basic = basic
+            self._basic = basic.copy()
         try:
             x, _, flag, info = daqp.solve(
                 Hr,
