@@ -1161,3 +1161,9 @@ def frame_kinematics(
         drifts[f, 2] = A[2] + (A[3] * py - A[4] * px) + (V[3] * vpy - V[4] * vpx)
         drifts[f, 3], drifts[f, 4], drifts[f, 5] = A[3], A[4], A[5]
     return jacobians, drifts
+
+
+@_jit
+def all_finite(q: np.ndarray, v: np.ndarray) -> bool:
+    """Whether every entry of q and v is finite (no NaN, no inf)."""
+    return bool(np.isfinite(q).all() and np.isfinite(v).all())

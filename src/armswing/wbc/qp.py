@@ -246,7 +246,7 @@ class _QpWorkspace:
         return cached
 
 
-@dataclass
+@dataclass(slots=True)
 class WbcSolution:
     """Result of one tick of the controller.
 
@@ -259,6 +259,8 @@ class WbcSolution:
             ``"fallback_hold"``).
         solver_status: The solver's last message.
         iterations: Solver iterations.
+        residuals: The constraint residuals (:meth:`WholeBodyQp.residuals`) when the
+            controller checks them (``check_residuals``), else None.
     """
 
     qdd: np.ndarray
@@ -268,7 +270,7 @@ class WbcSolution:
     status: str
     solver_status: str = ""
     iterations: int = 0
-    residuals: dict[str, float] = field(default_factory=dict)
+    residuals: dict[str, float] | None = None
 
     @property
     def ok(self) -> bool:

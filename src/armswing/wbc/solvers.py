@@ -30,7 +30,7 @@ Stacked = tuple[np.ndarray, np.ndarray, np.ndarray]
 """``(rows, upper, lower)``: ``[A; C]``, ``[x_upper; b; upper]``, ``[x_lower; b; lower]``."""
 
 
-@dataclass
+@dataclass(slots=True)
 class SolverResult:
     """What a solve gave: ``x`` (None on failure), success and a one-line status."""
 

@@ -9,13 +9,12 @@ given here is expressed in the world frame at the point named (Pinocchio's
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 
 from armswing.errors import SimulationError
 from armswing.robot.robot import Robot
+from armswing.wbc.kernels import all_finite
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -58,6 +57,7 @@ class RobotState:
         self._M, self._nle = self.data.M, self.data.nle
         self._oMf = self.data.oMf
         self._J, self._dJ = self.data.J, self.data.dJ
+        self._com = self.data.com[0]  # a view, as the others
         if q is not None:
             self.update(q, np.zeros(robot.nv) if v is None else v)
 
@@ -75,15 +75,14 @@ class RobotState:
             raise SimulationError(
                 f"state (q, v) must have shapes ({model.nq},), ({model.nv},); got {q.shape}, {v.shape}"
             )
-        # A NaN or inf anywhere makes the sum non-finite (finite states never overflow it).
-        if not math.isfinite(q.sum() + v.sum()):
+        if not all_finite(q, v):
             raise SimulationError("state (q, v) is not finite: the simulation diverged")
         self.q = q = np.array(q, dtype=float)
         self.v = v = np.array(v, dtype=float)
         pin.computeAllTerms(model, data, q, v)
         pin.updateFramePlacements(model, data)
         self.centroidal_momentum_matrix = self._Ag  # (6, nv), view into data
-        self.com_position_in_world_m = np.array(data.com[0])
+        self.com_position_in_world_m = self._com.copy()
         self.mass_matrix = self._M.copy()  # symmetric (computeAllTerms fills both halves)
         self.nonlinear_effects = self._nle.copy()
         # Derived on first use (the compiled tick reads A_g and Adot_g directly).
