@@ -39,7 +39,7 @@ from armswing.wbc import (
     RobotState,
     StandingController,
 )
-from armswing.wbc.solvers import SOLVERS
+from armswing.wbc.solvers import SOLVERS, UNCONSTRAINED
 
 ROOT = Path(__file__).resolve().parent.parent
 PUSHOFF_ACCELERATION_M_S2 = np.array([2.0, 0.0, 25.0])
@@ -127,17 +127,20 @@ def _time_ticks(
     state = RobotState(robot)
     times = []
     statuses = []
+    solver_calls = 0
     for q, v in zip(qs, vs, strict=True):
         t0 = time.perf_counter()
         state.update(q, v)
         solution = controller.compute(state, references)
         times.append(time.perf_counter() - t0)
         statuses.append(solution.ok)
+        solver_calls += solution.solver_status != UNCONSTRAINED
     t = np.array(times[10:]) * 1e6
     return {
         "median_us": float(np.median(t)),
         "p99_us": float(np.percentile(t, 99)),
         "all_optimal": bool(all(statuses)),
+        "daqp_call_fraction": solver_calls / len(qs),
     }
 
 
@@ -321,6 +324,7 @@ def main(argv: list[str] | None = None) -> None:
         result[f"{prefix}armswing_tick_median_us"] = ours["median_us"]
         result[f"{prefix}armswing_tick_p99_us"] = ours["p99_us"]
         result[f"{prefix}armswing_all_optimal"] = ours["all_optimal"]
+        result[f"{prefix}armswing_daqp_call_fraction"] = ours["daqp_call_fraction"]
         for key, value in _solver_comparison(robot, controller, qs, vs, references).items():
             result[f"{prefix}{key}"] = value
         recorded[f"{scenario}_q"] = np.array(qs)

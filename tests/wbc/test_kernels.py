@@ -27,7 +27,7 @@ from armswing.wbc.config import TaskGains, WbcConfig
 from armswing.wbc.constraints import BASE_DOF, INFINITY
 from armswing.wbc.contacts import ContactSet
 from armswing.wbc.qp import _TaskTable
-from armswing.wbc.solvers import DaqpSolver
+from armswing.wbc.solvers import UNCONSTRAINED, DaqpSolver
 from armswing.wbc.tasks import FootTask, Task
 from armswing.wbc.tasks import base as task_base
 from armswing.wbc.tasks.frame import OrientationTask
@@ -191,16 +191,23 @@ def test_compiled_tasks_match_their_python_form(purple: Robot) -> None:
 
 @pytest.mark.parametrize("contacts", CONTACT_SETS)
 def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -> None:
-    """solve_tick's solution is daqp's on the full QP with its equality rows (build)."""
+    """solve_tick's solution is daqp's on the full QP with its equality rows (build).
+
+    Both ways the tick ends are met: daqp on the reduced QP, and the reduced QP's
+    unconstrained minimizer when it satisfies every constraint.
+    """
     rng = np.random.default_rng(sum(2**i for i, c in enumerate(contacts) if c) + 20)
+    paths = set()
     for controller in _controllers(purple):
-        for _ in range(3):
+        for scale in (1.0, 1.0, 0.01):  # fast states (constraints active) and near rest
             state = _random_state(purple, rng)
+            state.update(state.q, scale * state.v)
             controller._hold_references(state)
             result, solution = controller.qp.solve_tick(
                 state, controller.tasks, contacts, cold=True
             )
             assert solution is not None, result.status
+            paths.add(result.status == UNCONSTRAINED)
             p = controller.qp.build(state, controller.tasks, contacts)
             full = DaqpSolver(eliminate_equalities=False).solve(
                 p.H, p.g, p.A, p.b, p.C, p.lower, p.upper, p.x_lower, p.x_upper
@@ -216,6 +223,8 @@ def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -
             np.testing.assert_allclose(solution.torques_nm, tau, rtol=0, atol=1e-6 * scale)
             residuals = controller.qp.residuals(p, solution)
             assert max(residuals.values()) < 1e-6, residuals
+    if any(contacts):
+        assert paths == {True, False}  # both the daqp and the unconstrained-minimizer path
 
 
 def test_elimination_of_redundant_and_inconsistent_equalities() -> None:

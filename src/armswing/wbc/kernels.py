@@ -423,6 +423,27 @@ def _row_of_z(
         out[position[j]] += scale
 
 
+@_jit
+def _matvec(A: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """``out = A x`` for the small products of a tick (a loop: cheaper than a BLAS call)."""
+    for i in range(A.shape[0]):
+        s = 0.0
+        for j in range(A.shape[1]):
+            s += A[i, j] * x[j]
+        out[i] = s
+
+
+@_jit
+def _matvec_t(A: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """``out = A' x``."""
+    for j in range(A.shape[1]):
+        out[j] = 0.0
+    for i in range(A.shape[0]):
+        xi = x[i]
+        for j in range(A.shape[1]):
+            out[j] += A[i, j] * xi
+
+
 ReducedBuffers = tuple[
     np.ndarray,
     np.ndarray,
@@ -671,9 +692,11 @@ def reduced_tick_qp(
     if k > 0:
         SZ[:k] -= S_B @ W
     CZ -= C_B @ W
-    C_t = C_B @ t  # C_tau x0
+    C_t = np.empty(nu)  # C_tau x0
+    _matvec(C_B, t, C_t)
     offset = np.empty(k + nu)  # S x0 + s
-    task_offset = S_B @ t
+    task_offset = np.empty(k)
+    _matvec(S_B, t, task_offset)
     for i in range(k):
         offset[i] = task_offset[i] + cost_sqrt_weight[i] * cost_residual[i]
     s_tau = np.sqrt(torque_weight) if torque_weight > 0.0 else 0.0
@@ -684,7 +707,7 @@ def reduced_tick_qp(
     Hr = out_H[: nn * nn].reshape((nn, nn))
     Hr[:, :] = SZ.T @ SZ
     gr = out_g[:nn]
-    gr[:] = SZ.T @ offset
+    _matvec_t(SZ, offset, gr)
     # Diagonal terms: Z'DZ = D_N + W' D_B W, Z'(D x0 + d) = d_N - W'(D_B t + d_B).
     DW = np.empty((rank, nn))
     v_B = np.empty(rank)
@@ -695,7 +718,9 @@ def reduced_tick_qp(
             DW[b, jj] = sd * W[b, jj]
         v_B[b] = diagonal_weight[j] * t[b] + diagonal_gradient[j]
     Hr += DW.T @ DW
-    gr -= W.T @ v_B
+    WtvB = np.empty(nn)
+    _matvec_t(W, v_B, WtvB)
+    gr -= WtvB
     for jj in range(nn):
         j = nonbasic[jj]
         Hr[jj, jj] += diagonal_weight[j]
@@ -747,6 +772,59 @@ def reduced_tick_qp(
         lower[nn + r] = x_lower[j] - t[b]
         r += 1
     return nn, p, residual / b_scale, same_basis
+
+
+@_jit
+def unconstrained_minimizer(
+    H: np.ndarray,
+    g: np.ndarray,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    tolerance: float,
+    y: np.ndarray,
+) -> bool:
+    """``y = -H^-1 g`` (Cholesky); whether it satisfies every bound and row within ``tolerance``.
+
+    When it does, it is the solution of ``min 0.5 y'Hy + g'y`` under those constraints (a
+    strictly convex QP whose unconstrained minimizer is feasible), the first thing an
+    active-set solver checks; the controller then needs no solver call.
+    """
+    n = H.shape[0]
+    L = np.empty((n, n))
+    for j in range(n):
+        s = H[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            s = H[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / d
+    for i in range(n):  # L z = -g
+        s = -g[i]
+        for k in range(i):
+            s -= L[i, k] * y[k]
+        y[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):  # L' y = z
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * y[k]
+        y[i] = s / L[i, i]
+    for j in range(n):
+        if y[j] > upper[j] + tolerance or y[j] < lower[j] - tolerance:
+            return False
+    for i in range(rows.shape[0]):
+        s = 0.0
+        for j in range(n):
+            s += rows[i, j] * y[j]
+        if s > upper[n + i] + tolerance or s < lower[n + i] - tolerance:
+            return False
+    return True
 
 
 @_jit
@@ -879,8 +957,10 @@ def evaluate_tasks(
         diagonal[j] = acceleration_regularisation
     for j in range(nv, n_variables):
         diagonal[j] = force_regularisation
-    h = Ag @ v  # centroidal momentum (6,)
-    h_drift = dAg @ v  # Adot_g v (6,)
+    h = np.empty(6)  # centroidal momentum
+    _matvec(Ag, v, h)
+    h_drift = np.empty(6)  # Adot_g v
+    _matvec(dAg, v, h_drift)
     row = 0
     err = np.empty(3)
     E = np.empty((3, 3))
@@ -961,18 +1041,19 @@ def evaluate_tasks(
 def tick_qp(
     M: np.ndarray,
     h: np.ndarray,
-    Ag: np.ndarray,
-    dAg: np.ndarray,
     com_position: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
-    joint_jacobians: np.ndarray,
-    joint_jacobians_derivative: np.ndarray,
     frame_placements: np.ndarray,
     extra_rows: np.ndarray,
     extra_residual: np.ndarray,
     extra_sqrt_weight: np.ndarray,
     basis_valid: bool,
+    # Views into the state's Pinocchio data (RobotState.kernel_views).
+    Ag: np.ndarray,
+    dAg: np.ndarray,
+    joint_jacobians: np.ndarray,
+    joint_jacobians_derivative: np.ndarray,
     # The rest is constant for a table of tasks (armswing.wbc.qp passes it as one tuple).
     inverse_mass: float,
     frame_supports: np.ndarray,
@@ -995,15 +1076,19 @@ def tick_qp(
     joint_limit_horizon_s: float,
     max_acceleration: float,
     infinity: float,
+    primal_tolerance: float,
     out: ReducedBuffers,
-) -> tuple[int, int, float, bool]:
+    y_unconstrained: np.ndarray,
+) -> tuple[int, int, float, bool, bool]:
     """One control tick's reduced QP: :func:`evaluate_tasks` then :func:`reduced_tick_qp`.
 
     The frames' Jacobians and drifts come from :func:`frame_kinematics`; ``contact_slots``
     are the frame slots of the feet in contact; ``extra_*`` the stacked
     rows of tasks evaluated in Python (possibly none). The torque bounds are the actuator
     model's (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
-    :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp` (results in ``out``).
+    :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp` (results in ``out``)
+    and whether the reduced QP's unconstrained minimizer, written to ``y_unconstrained``, is
+    feasible (:func:`unconstrained_minimizer`): then it is the solution.
     """
     nv = v.shape[0]
     nu = nv - 6
@@ -1076,7 +1161,7 @@ def tick_qp(
         foot_rotations[i] = frame_placements[f, :3, :3]
         foot_positions[i] = frame_placements[f, :3, 3]
         foot_drifts[i] = frame_drifts[f]
-    return reduced_tick_qp(
+    nn, p, residual, same_basis = reduced_tick_qp(
         M,
         h,
         v,
@@ -1102,6 +1187,18 @@ def tick_qp(
         out,
         basis_valid,
     )
+    Hr = out[0][: nn * nn].reshape((nn, nn))
+    rows = out[2][: p * nn].reshape((p, nn))
+    feasible = unconstrained_minimizer(
+        Hr,
+        out[1][:nn],
+        rows,
+        out[3][: nn + p],
+        out[4][: nn + p],
+        primal_tolerance,
+        y_unconstrained[:nn],
+    )
+    return nn, p, residual, same_basis, feasible
 
 
 @_jit
@@ -1136,8 +1233,8 @@ def frame_kinematics(
     drifts = np.empty((n_frames, 6))
     for f in range(n_frames):
         px, py, pz = placements[f, 0, 3], placements[f, 1, 3], placements[f, 2, 3]
-        V = np.zeros(6)
-        A = np.zeros(6)
+        V = np.zeros(6)  # (v_o, w) = J v
+        A = np.zeros(6)  # (a_o, alpha) = Jdot v
         Jf = jacobians[f]
         for j in range(nv):
             if not supports[f, j]:

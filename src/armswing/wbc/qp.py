@@ -30,7 +30,13 @@ from armswing.wbc.constraints import (
 )
 from armswing.wbc.contacts import ContactGeometry, ContactSet
 from armswing.wbc.kernels import assemble_qp, expand_with_torques, reduced_buffers, tick_qp
-from armswing.wbc.solvers import DaqpSolver, QpSolver, SolverResult, make_solver
+from armswing.wbc.solvers import (
+    INCONSISTENCY_TOLERANCE,
+    DaqpSolver,
+    QpSolver,
+    SolverResult,
+    make_solver,
+)
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KERNEL_PYTHON, Task
 from armswing.wbc.tasks.posture import JointTask
@@ -143,13 +149,14 @@ class _TaskTable:
         self.inverse_mass = 1.0 / robot.mass_kg
         self.constants: tuple = ()  # tick_qp's arguments that do not change (set by the QP)
         self.out = reduced_buffers(robot.nv, len(feet), self.corners.shape[0])
+        self.y = np.zeros(robot.nv + 3 * len(feet) * self.corners.shape[0])
         self.corner_jacobian = self.out[9]
-        self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
+        self.views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
         self._nv_nf = (robot.nv, 3 * len(feet) * self.corners.shape[0])
 
     def reduced_views(self, nn: int, p: int) -> tuple[np.ndarray, ...]:
         """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
-        views = self._views.get((nn, p))
+        views = self.views.get((nn, p))
         if views is None:
             H, g, rows, upper, lower, basic, nonbasic, W, t = self.out[:9]
             rank = sum(self._nv_nf) - nn
@@ -164,7 +171,7 @@ class _TaskTable:
                 W[: rank * nn].reshape(rank, nn),
                 t[:rank],
             )
-            self._views[(nn, p)] = views
+            self.views[(nn, p)] = views
         return views
 
     def bound(self) -> bool:
@@ -328,6 +335,7 @@ class WholeBodyQp:
         self.torque_limits = TorqueLimitConstraint(self.actuators)
         self.joint_limits = JointLimitConstraint(robot, self.config.joint_limits)
         self._solvers: dict[ContactSet, QpSolver] = {}
+        self.solver_primal_tolerance = DaqpSolver().primal_tol
         self._workspaces: dict[ContactSet, _QpWorkspace] = {}
         self._tables: dict[tuple, _TaskTable] = {}
         self._last_table: tuple[Sequence[Task], ContactSet, _TaskTable, int] | None = None
@@ -381,7 +389,9 @@ class WholeBodyQp:
                 joint_limits.config.horizon_s,
                 joint_limits.config.max_acceleration_rad_s2,
                 INFINITY,
+                self.solver_primal_tolerance,
                 table.out,
+                table.y,
             )
             self._tables[key] = table
         self._last_table = (tasks, contacts, table, len(tasks))
@@ -436,8 +446,9 @@ class WholeBodyQp:
         (:func:`armswing.wbc.kernels.reduced_tick_qp`), without the full matrices; else
         this is :meth:`build` (in place) then :meth:`solve`.
         """
-        contacts = tuple(contacts)
-        solver = self.solver_for(contacts)
+        if type(contacts) is not tuple:
+            contacts = tuple(contacts)
+        solver = self._solvers.get(contacts) or self.solver_for(contacts)
         table = self._task_table(tasks, contacts)
         if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities) or table.custom:
             return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
@@ -452,27 +463,29 @@ class WholeBodyQp:
         else:
             extra_rows, extra_residual, extra_sqrt_w = _NO_ROWS
         M, h = state.mass_matrix, state.nonlinear_effects
-        nn, p, residual, same_basis = tick_qp(
+        nn, p, residual, same_basis, unconstrained = tick_qp(
             M,
             h,
-            state.centroidal_momentum_matrix,
-            state.centroidal_momentum_matrix_derivative,
             state.com_position_in_world_m,
             state.q,
             state.v,
-            state.joint_jacobians_in_world,
-            state.joint_jacobians_time_variation,
             table.placements,
             extra_rows,
             extra_residual,
             extra_sqrt_w,
             solver.basis_valid,
+            *state.kernel_views,
             *table.constants,
         )
-        Hr, gr, rows, upper, lower, basic, nonbasic, W, t = table.reduced_views(nn, p)
-        result = solver.solve_reduced(
-            Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual, same_basis
-        )
+        views = table.views.get((nn, p)) or table.reduced_views(nn, p)
+        Hr, gr, rows, upper, lower, basic, nonbasic, W, t = views
+        if unconstrained and residual <= INCONSISTENCY_TOLERANCE:
+            # The unconstrained minimizer satisfies every constraint: it is the solution.
+            result = solver.unconstrained_solution(table.y[:nn].copy(), basic, same_basis)
+        else:
+            result = solver.solve_reduced(
+                Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual, same_basis
+            )
         if result.x is None:
             return result, None
         x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, table.corner_jacobian)

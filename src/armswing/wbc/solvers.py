@@ -22,6 +22,9 @@ DAQP_EQUALITY = 5
 DAQP_ACTIVE = 1
 DAQP_OPTIMAL = 1
 _NO_BASIS = np.zeros(0, dtype=np.int64)
+UNCONSTRAINED = "optimal: unconstrained minimizer feasible"
+"""Status of a reduced solve that needed no solver call (no constraint active)."""
+_EMPTY_SENSE = np.zeros(0, dtype=np.int32)  # "no constraint active", of any length
 INCONSISTENCY_TOLERANCE = 1e-9
 """Largest relative right-hand side left in redundant equality rows of a feasible QP."""
 
@@ -137,6 +140,18 @@ class DaqpSolver(QpSolver):
         """Whether a warm start exists for the basis of the last reduced solve."""
         return self._reduced_sense is not None
 
+    def unconstrained_solution(
+        self, y: np.ndarray, basic: np.ndarray, same_basis: bool
+    ) -> SolverResult:
+        """Record a reduced solve whose solution is the unconstrained minimizer ``y``.
+
+        No constraint is active: the next solve's warm start is the empty active set.
+        """
+        if not same_basis:
+            self._basic = basic.copy()
+        self._reduced_sense = _EMPTY_SENSE
+        return SolverResult(y, True, UNCONSTRAINED, 0)
+
     def solve_reduced(
         self,
         Hr: np.ndarray,
@@ -161,6 +176,7 @@ class DaqpSolver(QpSolver):
             return SolverResult(None, False, f"equalities inconsistent (residual {residual:.3g})")
         sense = self._reduced_sense
         if not same_basis or sense is None or sense.shape[0] != upper.shape[0]:
+            # (also after an unconstrained solution: no constraint was active)
             # Another basis: the reduced constraints are other rows, so start cold.
             sense = np.zeros(upper.shape[0], dtype=np.int32)
             self._basic = basic.copy()
