@@ -1,11 +1,19 @@
 """Time one full control tick of the whole-body controller, against placo's DynamicsSolver.
 
-A tick is: RobotState update at the measured (q, v), QP build and solve (daqp), torques.
-Two scenarios, both on states recorded from MuJoCo closed loops of Purple:
+A tick is: RobotState update at the measured (q, v), the compiled build of the
+equality-reduced QP, its solution (daqp, or the unconstrained minimizer when no constraint
+is active) and the torques. Two scenarios, both on states recorded from MuJoCo closed loops
+of Purple:
 
-- standing: the standing task set (CoM, torso level, posture; both feet in contact);
-- pushoff: the jumping controller from the crouch with a large upward CoM acceleration
-  demand (torque and friction limits active), the tick where solvers slow down.
+- standing: the standing task set (CoM, torso level, posture; both feet in contact), where
+  no inequality is active;
+- pushoff: the jumping controller from the crouch with a CoM acceleration demand of
+  PUSHOFF_ACCELERATION_M_S2 for 100 ticks: daqp is needed at every tick, with about ten
+  inequalities (torque limits, friction) active, the tick where solvers slow down. The JSON
+  gives the fraction of ticks that called daqp (``*_daqp_call_fraction``).
+
+Both sides are timed in alternating rounds (``--rounds``) and each figure is the median
+over the rounds, so that a drift of the machine's speed hits both alike.
 
 placo pins its own Pinocchio, so its side runs in a separate virtual environment
 (``--placo-venv``, default ``.bench-venv`` at the repository root, created with
@@ -39,10 +47,12 @@ from armswing.wbc import (
     RobotState,
     StandingController,
 )
-from armswing.wbc.solvers import SOLVERS, UNCONSTRAINED
+from armswing.wbc.solvers import ACTIVE_SET_HELD, SOLVERS, UNCONSTRAINED
 
 ROOT = Path(__file__).resolve().parent.parent
-PUSHOFF_ACCELERATION_M_S2 = np.array([2.0, 0.0, 25.0])
+PUSHOFF_ACCELERATION_M_S2 = np.array([15.0, 0.0, 40.0])
+"""Push-off demand from the crouch: with it daqp is needed at every tick, with ~10 of the
+reduced QP's inequalities active (torque limits and friction), as at a jump's take-off."""
 
 PLACO_SIDE = r"""
 import json, sys, time
@@ -51,12 +61,12 @@ import placo
 urdf, states_path, out_path = sys.argv[1:4]
 data = np.load(states_path)
 robot = placo.RobotWrapper(urdf, placo.Flags.ignore_collisions)
-solver = placo.DynamicsSolver(robot)
-solver.enable_torque_limits(True)
-solver.mask_fbase(False)
-solver.dt = 0.001
 out = {}
 for scenario in ("standing", "pushoff"):
+    solver = placo.DynamicsSolver(robot)
+    solver.enable_torque_limits(True)
+    solver.mask_fbase(False)
+    solver.dt = 0.001
     Q, V = data[scenario + "_q"], data[scenario + "_v"]
     robot.state.q = Q[0].copy(); robot.state.qd = V[0].copy(); robot.update_kinematics()
     feet = []
@@ -70,9 +80,9 @@ for scenario in ("standing", "pushoff"):
     com = solver.add_com_task(robot.com_world())
     com.configure("com", "soft", 100.0)
     com.kp, com.kd = 150.0, 25.0
-    if scenario == "pushoff":
-        com.target_world = robot.com_world() + np.array([0.01, 0.0, 0.04])
-        com.kp = 400.0
+    if scenario == "pushoff":  # the same CoM reference as armswing's: p0, 0, a_pushoff
+        com.dtarget_world = np.zeros(3)
+        com.ddtarget_world = data["pushoff_acceleration"]
     torso = solver.add_orientation_task(str(data["torso_frame"]), np.eye(3))
     torso.configure("torso", "soft", 30.0)
     joints = solver.add_joints_task()
@@ -90,9 +100,6 @@ for scenario in ("standing", "pushoff"):
     times = np.array(times[10:]) * 1e6
     out[scenario] = {"median_us": float(np.median(times)), "p99_us": float(np.percentile(times, 99)),
                      "success": ok}
-    solver = placo.DynamicsSolver(robot)
-    solver.enable_torque_limits(True)
-    solver.dt = 0.001
 json.dump(out, open(out_path, "w"))
 """
 
@@ -134,7 +141,7 @@ def _time_ticks(
         solution = controller.compute(state, references)
         times.append(time.perf_counter() - t0)
         statuses.append(solution.ok)
-        solver_calls += solution.solver_status != UNCONSTRAINED
+        solver_calls += solution.solver_status not in (UNCONSTRAINED, ACTIVE_SET_HELD)
     t = np.array(times[10:]) * 1e6
     return {
         "median_us": float(np.median(t)),
@@ -206,6 +213,7 @@ def _placo(robot: Robot, recorded: dict, venv: Path) -> dict:
                 sole_length=np.ptp(corners[:, 0]),
                 sole_width=np.ptp(corners[:, 1]),
                 mu=robot.config.friction,
+                pushoff_acceleration=PUSHOFF_ACCELERATION_M_S2,
                 **recorded,
             )
             out_path = Path(tmp) / "out.json"
@@ -292,7 +300,8 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
     parser.add_argument("--ticks", type=int, default=1000, help="standing ticks timed")
-    parser.add_argument("--pushoff-ticks", type=int, default=150, help="push-off ticks timed")
+    parser.add_argument("--pushoff-ticks", type=int, default=100, help="push-off ticks timed")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds of both sides")
     parser.add_argument("--placo-venv", type=Path, default=ROOT / ".bench-venv")
     parser.add_argument(
         "--closed-loop",
@@ -304,8 +313,9 @@ def main(argv: list[str] | None = None) -> None:
     if args.closed_loop:
         print(json.dumps(closed_loop_figures(robot)))
         return
-    result: dict = {}
+    result: dict = {"rounds": args.rounds}
     recorded = {}
+    scenarios = {}
     for scenario, n in (("standing", args.ticks), ("pushoff", args.pushoff_ticks)):
         controller, qs, vs = _record(robot, scenario, n)
         references = (
@@ -319,31 +329,55 @@ def main(argv: list[str] | None = None) -> None:
                 )
             )
         )
-        ours = _time_ticks(robot, controller, qs, vs, references)
+        scenarios[scenario] = (controller, qs, vs, references)
         prefix = "" if scenario == "standing" else "pushoff_"
-        result[f"{prefix}armswing_tick_median_us"] = ours["median_us"]
-        result[f"{prefix}armswing_tick_p99_us"] = ours["p99_us"]
-        result[f"{prefix}armswing_all_optimal"] = ours["all_optimal"]
-        result[f"{prefix}armswing_daqp_call_fraction"] = ours["daqp_call_fraction"]
         for key, value in _solver_comparison(robot, controller, qs, vs, references).items():
             result[f"{prefix}{key}"] = value
         recorded[f"{scenario}_q"] = np.array(qs)
         recorded[f"{scenario}_v"] = np.array(vs)
-    placo = _placo(robot, recorded, args.placo_venv)
-    for scenario, prefix in (("standing", ""), ("pushoff", "pushoff_")):
-        if "error" in placo:
-            result[f"{prefix}placo_tick_median_us"] = None
-            result[f"{prefix}placo_tick_p99_us"] = None
-            result[f"{prefix}ratio_median"] = None
-            result["placo_error"] = placo["error"]
-            continue
-        side = placo[scenario]
-        result[f"{prefix}placo_tick_median_us"] = side["median_us"]
-        result[f"{prefix}placo_tick_p99_us"] = side["p99_us"]
-        result[f"{prefix}placo_success"] = side["success"]
-        result[f"{prefix}ratio_median"] = (
-            result[f"{prefix}armswing_tick_median_us"] / side["median_us"]
+    # Alternate rounds of armswing and placo, so that both see the same machine (its speed
+    # drifts over seconds on a shared host); each figure is the median over the rounds.
+    rounds: dict[str, list] = {}
+    for _ in range(args.rounds):
+        for scenario, (controller, qs, vs, references) in scenarios.items():
+            ours = _time_ticks(robot, controller, qs, vs, references)
+            prefix = "" if scenario == "standing" else "pushoff_"
+            for key in ("median_us", "p99_us", "all_optimal", "daqp_call_fraction"):
+                rounds.setdefault(f"{prefix}armswing_{key}", []).append(ours[key])
+        placo = _placo(robot, recorded, args.placo_venv)
+        for scenario, prefix in (("standing", ""), ("pushoff", "pushoff_")):
+            if "error" in placo:
+                result["placo_error"] = placo["error"]
+                continue
+            side = placo[scenario]
+            rounds.setdefault(f"{prefix}placo_median_us", []).append(side["median_us"])
+            rounds.setdefault(f"{prefix}placo_p99_us", []).append(side["p99_us"])
+            rounds.setdefault(f"{prefix}placo_success", []).append(side["success"])
+            rounds.setdefault(f"{prefix}ratio", []).append(
+                rounds[f"{prefix}armswing_median_us"][-1] / side["median_us"]
+            )
+    for prefix in ("", "pushoff_"):
+        result[f"{prefix}armswing_tick_median_us"] = float(
+            np.median(rounds[f"{prefix}armswing_median_us"])
         )
+        result[f"{prefix}armswing_tick_p99_us"] = float(
+            np.median(rounds[f"{prefix}armswing_p99_us"])
+        )
+        result[f"{prefix}armswing_all_optimal"] = all(rounds[f"{prefix}armswing_all_optimal"])
+        result[f"{prefix}armswing_daqp_call_fraction"] = rounds[
+            f"{prefix}armswing_daqp_call_fraction"
+        ][0]
+        if "placo_error" in result:
+            for key in ("placo_tick_median_us", "placo_tick_p99_us", "ratio_median"):
+                result[f"{prefix}{key}"] = None
+            continue
+        result[f"{prefix}placo_tick_median_us"] = float(
+            np.median(rounds[f"{prefix}placo_median_us"])
+        )
+        result[f"{prefix}placo_tick_p99_us"] = float(np.median(rounds[f"{prefix}placo_p99_us"]))
+        result[f"{prefix}placo_success"] = all(rounds[f"{prefix}placo_success"])
+        result[f"{prefix}ratio_median"] = float(np.median(rounds[f"{prefix}ratio"]))
+        result[f"{prefix}ratio_median_per_round"] = [round(r, 3) for r in rounds[f"{prefix}ratio"]]
     if not args.json:
         for key, value in result.items():
             print(f"{key}: {value}")

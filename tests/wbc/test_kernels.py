@@ -9,6 +9,7 @@ QP with its equality rows.
 
 from __future__ import annotations
 
+import daqp
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -27,13 +28,14 @@ from armswing.wbc.config import TaskGains, WbcConfig
 from armswing.wbc.constraints import BASE_DOF, INFINITY
 from armswing.wbc.contacts import ContactSet
 from armswing.wbc.qp import _TaskTable
-from armswing.wbc.solvers import UNCONSTRAINED, DaqpSolver
+from armswing.wbc.solvers import ACTIVE_SET_HELD, UNCONSTRAINED, DaqpSolver
 from armswing.wbc.tasks import FootTask, Task
 from armswing.wbc.tasks import base as task_base
 from armswing.wbc.tasks.frame import OrientationTask
 from armswing.wbc.tasks.posture import JointTask
 
 CONTACT_SETS: list[ContactSet] = [(True, True), (True, False), (False, True), (False, False)]
+KERNEL_PATHS = (UNCONSTRAINED, ACTIVE_SET_HELD)
 
 
 def _random_state(robot: Robot, rng: np.random.Generator) -> RobotState:
@@ -193,21 +195,27 @@ def test_compiled_tasks_match_their_python_form(purple: Robot) -> None:
 def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -> None:
     """solve_tick's solution is daqp's on the full QP with its equality rows (build).
 
-    Both ways the tick ends are met: daqp on the reduced QP, and the reduced QP's
-    unconstrained minimizer when it satisfies every constraint.
+    The three ways a tick ends are met: daqp on the reduced QP; the reduced QP's KKT point
+    with the last tick's active set, when it holds; and its unconstrained minimizer, when it
+    satisfies every constraint.
     """
     rng = np.random.default_rng(sum(2**i for i, c in enumerate(contacts) if c) + 20)
     paths = set()
     for controller in _controllers(purple):
-        for scale in (1.0, 1.0, 0.01):  # fast states (constraints active) and near rest
-            state = _random_state(purple, rng)
-            state.update(state.q, scale * state.v)
+        for scale, cold in ((1.0, True), (1.0, False), (1.0, True), (0.01, True)):
+            # Fast states (constraints active) and near rest; each warm tick is the state
+            # just before it moved a little, so that the last active set may still hold.
+            if cold:
+                state = _random_state(purple, rng)
+                state.update(state.q, scale * state.v)
+            else:
+                state.update(pin.integrate(purple.model, state.q, 1e-3 * state.v), state.v)
             controller._hold_references(state)
             result, solution = controller.qp.solve_tick(
-                state, controller.tasks, contacts, cold=True
+                state, controller.tasks, contacts, cold=cold
             )
             assert solution is not None, result.status
-            paths.add(result.status == UNCONSTRAINED)
+            paths.add(result.status if result.status in KERNEL_PATHS else "daqp")
             p = controller.qp.build(state, controller.tasks, contacts)
             full = DaqpSolver(eliminate_equalities=False).solve(
                 p.H, p.g, p.A, p.b, p.C, p.lower, p.upper, p.x_lower, p.x_upper
@@ -223,8 +231,8 @@ def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -
             np.testing.assert_allclose(solution.torques_nm, tau, rtol=0, atol=1e-6 * scale)
             residuals = controller.qp.residuals(p, solution)
             assert max(residuals.values()) < 1e-6, residuals
-    if any(contacts):
-        assert paths == {True, False}  # both the daqp and the unconstrained-minimizer path
+    if any(contacts):  # the three ways a tick ends
+        assert paths == {"daqp", UNCONSTRAINED, ACTIVE_SET_HELD}, paths
 
 
 def test_elimination_of_redundant_and_inconsistent_equalities() -> None:
@@ -259,3 +267,29 @@ def test_a_task_bound_into_a_new_table_leaves_the_old_one_invalid(purple: Robot)
     assert second.bound() and not first.bound()
     task.set_reference(np.array([0.1, 0.2, -0.7]))
     np.testing.assert_array_equal(second.parameters[0, 3:6], [0.1, 0.2, -0.7])
+
+
+def test_active_set_guess_is_taken_only_when_the_kkt_conditions_hold() -> None:
+    """A right guess gives daqp's solution; a wrong one is refused (never a wrong answer)."""
+    rng = np.random.default_rng(9)
+    n, m = 6, 5
+    for _ in range(20):
+        L = rng.normal(size=(n, n))
+        H = L @ L.T + 0.5 * np.eye(n)
+        g = rng.normal(scale=3.0, size=n)
+        rows = rng.normal(size=(m, n))
+        upper = np.concatenate((np.full(n, 0.5), rng.uniform(0.0, 1.0, m)))
+        lower = np.concatenate((np.full(n, -0.5), np.full(m, -INFINITY)))
+        x, _, flag, info = daqp.solve(H, g, rows, upper, lower, np.zeros(n + m, np.int32))
+        assert flag == 1
+        active = np.flatnonzero(info["lam"])
+        sides = np.sign(info["lam"][active])
+        y = np.empty(n)
+        code = kernels.active_set_solution(H, g, rows, upper, lower, 1e-9, active, sides, y)
+        assert code == (2 if active.size else 1)
+        np.testing.assert_allclose(y, x, atol=1e-8)
+        if active.size:
+            code = kernels.active_set_solution(H, g, rows, upper, lower, 1e-9, active, -sides, y)
+            assert code != 2
+            if code == 1:
+                np.testing.assert_allclose(y, x, atol=1e-8)

@@ -23,6 +23,9 @@ PIVOT_THRESHOLD = 0.1
 RANK_TOLERANCE = 1e-12
 """A row of the equalities whose entries are all below this (after elimination) is redundant."""
 
+DUAL_TOLERANCE = 1e-10
+"""A multiplier of a guessed active constraint may have the wrong sign by this much."""
+
 
 @_jit
 def corner_jacobians(
@@ -521,7 +524,9 @@ def reduced_tick_qp(
     (nn + p), ``basic`` (rank), ``nonbasic`` (nn), ``W`` (rank, nn), ``t`` (rank) and the
     corner Jacobian J_s (nf, nv), each at the start of its buffer; returning many new arrays
     to Python would cost more than the arithmetic. ``basic`` holds the previous call's basis
-    on entry (compared when ``basis_valid``).
+    on entry: when ``basis_valid``, each row keeps its previous pivot column if that is
+    still acceptable under the threshold, so that the basis (and the solver's warm start)
+    persists from tick to tick.
 
     Returns:
         ``(nn, p, residual, same_basis)``, as in :func:`eliminate_equalities`.
@@ -591,6 +596,7 @@ def reduced_tick_qp(
     # Gauss-Jordan elimination, pivoting within each row (see eliminate_equalities); a row
     # operation touches only the pivot row's nonzero columns.
     is_basic = np.zeros(n, np.bool_)
+    previous_rank = out_rank[0]
     basic_all = np.empty(m_eq, np.int64)
     pivot_row = np.empty(m_eq, np.int64)
     nonzero = np.empty(n + 1, np.int64)
@@ -606,14 +612,21 @@ def reduced_tick_qp(
             continue
         threshold = PIVOT_THRESHOLD * amax
         pj, pv, pfree = -1, 0.0, False
-        for j in range(n):
-            if is_basic[j]:
-                continue
-            a = abs(T[r, j])
-            if a < threshold:
-                continue
-            if (free[j] and not pfree) or (free[j] == pfree and a > pv):
-                pj, pv, pfree = j, a, free[j]
+        # Keep the previous call's pivot when it is still acceptable: the same basis keeps
+        # the reduced problem's rows, and so the solver's warm start.
+        if basis_valid and rank < previous_rank:
+            j = out_basic[rank]
+            if not is_basic[j] and abs(T[r, j]) >= threshold:
+                pj = j
+        if pj < 0:
+            for j in range(n):
+                if is_basic[j]:
+                    continue
+                a = abs(T[r, j])
+                if a < threshold:
+                    continue
+                if (free[j] and not pfree) or (free[j] == pfree and a > pv):
+                    pj, pv, pfree = j, a, free[j]
         inv = 1.0 / T[r, pj]
         n_nonzero = 0
         for c in range(n + 1):
@@ -775,46 +788,11 @@ def reduced_tick_qp(
 
 
 @_jit
-def unconstrained_minimizer(
-    H: np.ndarray,
-    g: np.ndarray,
-    rows: np.ndarray,
-    upper: np.ndarray,
-    lower: np.ndarray,
-    tolerance: float,
-    y: np.ndarray,
+def _feasible(
+    y: np.ndarray, rows: np.ndarray, upper: np.ndarray, lower: np.ndarray, tolerance: float
 ) -> bool:
-    """``y = -H^-1 g`` (Cholesky); whether it satisfies every bound and row within ``tolerance``.
-
-    When it does, it is the solution of ``min 0.5 y'Hy + g'y`` under those constraints (a
-    strictly convex QP whose unconstrained minimizer is feasible), the first thing an
-    active-set solver checks; the controller then needs no solver call.
-    """
-    n = H.shape[0]
-    L = np.empty((n, n))
-    for j in range(n):
-        s = H[j, j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        if not s > 0.0:
-            return False
-        d = np.sqrt(s)
-        L[j, j] = d
-        for i in range(j + 1, n):
-            s = H[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / d
-    for i in range(n):  # L z = -g
-        s = -g[i]
-        for k in range(i):
-            s -= L[i, k] * y[k]
-        y[i] = s / L[i, i]
-    for i in range(n - 1, -1, -1):  # L' y = z
-        s = y[i]
-        for k in range(i + 1, n):
-            s -= L[k, i] * y[k]
-        y[i] = s / L[i, i]
+    """Whether y satisfies its bounds and the rows (stacked as daqp reads them) within tolerance."""
+    n = y.shape[0]
     for j in range(n):
         if y[j] > upper[j] + tolerance or y[j] < lower[j] - tolerance:
             return False
@@ -825,6 +803,135 @@ def unconstrained_minimizer(
         if s > upper[n + i] + tolerance or s < lower[n + i] - tolerance:
             return False
     return True
+
+
+@_jit
+def active_set_solution(
+    H: np.ndarray,
+    g: np.ndarray,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    tolerance: float,
+    active: np.ndarray,
+    sides: np.ndarray,
+    y: np.ndarray,
+) -> int:
+    """Solve ``min 0.5 y'Hy + g'y`` under bounds and rows when a guess of its active set holds.
+
+    The KKT conditions decide, as for any convex QP: with the constraints ``active`` (indices
+    into ``[bounds; rows]``) held at their upper (``sides`` +1) or lower (-1) bound, the
+    stationary point ``Hy + g + A'lambda = 0``, ``A y = b`` is the solution when every
+    multiplier has its sign (``lambda >= 0`` at an upper bound, ``<= 0`` at a lower one) and y
+    satisfies every constraint (within ``tolerance``). Tried first: the guess (the previous
+    tick's active set), then no constraint at all (the unconstrained minimizer). Uses the
+    Cholesky factor ``H = L L'`` and ``(Y'Y) lambda = -(b + Y'z)`` with ``Y = L^-1 A'``,
+    ``z = L^-1 g``, ``y = -L^-T (z + Y lambda)``.
+
+    Returns:
+        2 when the guess holds, 1 when the unconstrained minimizer does, 0 when neither (a
+        solver is needed); y is the solution for 1 and 2.
+    """
+    n = H.shape[0]
+    L = np.empty((n, n))
+    for j in range(n):
+        s = H[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return 0
+        d = np.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            s = H[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / d
+    z = np.empty(n)  # L z = g
+    for i in range(n):
+        s = g[i]
+        for k in range(i):
+            s -= L[i, k] * z[k]
+        z[i] = s / L[i, i]
+    m = active.shape[0]
+    if m > 0:
+        # Y = L^-1 A' (column c: the active constraint's row), b: its bound.
+        Y = np.zeros((n, m))
+        b = np.empty(m)
+        for c in range(m):
+            idx = active[c]
+            a = np.zeros(n)
+            if idx < n:
+                a[idx] = 1.0
+            else:
+                a[:] = rows[idx - n]
+            b[c] = upper[idx] if sides[c] > 0 else lower[idx]
+            for i in range(n):
+                s = a[i]
+                for k in range(i):
+                    s -= L[i, k] * Y[k, c]
+                Y[i, c] = s / L[i, i]
+        S = Y.T @ Y
+        rhs = np.empty(m)
+        for c in range(m):
+            s = b[c]
+            for i in range(n):
+                s += Y[i, c] * z[i]
+            rhs[c] = -s
+        # Cholesky of S (positive definite when the active rows are independent).
+        Ls = np.empty((m, m))
+        ok = True
+        for j in range(m):
+            s = S[j, j]
+            for k in range(j):
+                s -= Ls[j, k] * Ls[j, k]
+            if not s > 1e-14 * (1.0 + S[j, j]):
+                ok = False
+                break
+            d = np.sqrt(s)
+            Ls[j, j] = d
+            for i in range(j + 1, m):
+                s = S[i, j]
+                for k in range(j):
+                    s -= Ls[i, k] * Ls[j, k]
+                Ls[i, j] = s / d
+        if ok:
+            lam = np.empty(m)
+            for i in range(m):
+                s = rhs[i]
+                for k in range(i):
+                    s -= Ls[i, k] * lam[k]
+                lam[i] = s / Ls[i, i]
+            for i in range(m - 1, -1, -1):
+                s = lam[i]
+                for k in range(i + 1, m):
+                    s -= Ls[k, i] * lam[k]
+                lam[i] = s / Ls[i, i]
+            for c in range(m):
+                if sides[c] * lam[c] < -DUAL_TOLERANCE:
+                    ok = False
+            if ok:
+                w = z + Y @ lam
+                _back_substitute(L, w, y)
+                if _feasible(y, rows, upper, lower, tolerance):
+                    return 2
+    _back_substitute(L, z, y)
+    if _feasible(y, rows, upper, lower, tolerance):
+        return 1
+    return 0
+
+
+@_jit
+def _back_substitute(L: np.ndarray, w: np.ndarray, y: np.ndarray) -> None:
+    """``y = -L^-T w`` (L lower triangular)."""
+    n = L.shape[0]
+    for i in range(n - 1, -1, -1):
+        s = w[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * y[k]
+        y[i] = s / L[i, i]
+    for i in range(n):
+        y[i] = -y[i]
 
 
 @_jit
@@ -1078,8 +1185,10 @@ def tick_qp(
     infinity: float,
     primal_tolerance: float,
     out: ReducedBuffers,
-    y_unconstrained: np.ndarray,
-) -> tuple[int, int, float, bool, bool]:
+    y_solution: np.ndarray,
+    active_guess: np.ndarray,
+    active_sides: np.ndarray,
+) -> tuple[int, int, float, bool, int]:
     """One control tick's reduced QP: :func:`evaluate_tasks` then :func:`reduced_tick_qp`.
 
     The frames' Jacobians and drifts come from :func:`frame_kinematics`; ``contact_slots``
@@ -1087,8 +1196,9 @@ def tick_qp(
     rows of tasks evaluated in Python (possibly none). The torque bounds are the actuator
     model's (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
     :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp` (results in ``out``)
-    and whether the reduced QP's unconstrained minimizer, written to ``y_unconstrained``, is
-    feasible (:func:`unconstrained_minimizer`): then it is the solution.
+    and :func:`active_set_solution`'s code: 2 or 1 when the solution, written to
+    ``y_solution``, was found from the guessed active set (``active_guess``, ``active_sides``:
+    the last tick's) or with no constraint active; 0 when daqp is needed.
     """
     nv = v.shape[0]
     nu = nv - 6
@@ -1189,16 +1299,20 @@ def tick_qp(
     )
     Hr = out[0][: nn * nn].reshape((nn, nn))
     rows = out[2][: p * nn].reshape((p, nn))
-    feasible = unconstrained_minimizer(
+    if not same_basis:
+        active_guess = active_guess[:0]  # the guess refers to another basis's rows
+    solved = active_set_solution(
         Hr,
         out[1][:nn],
         rows,
         out[3][: nn + p],
         out[4][: nn + p],
         primal_tolerance,
-        y_unconstrained[:nn],
+        active_guess,
+        active_sides,
+        y_solution[:nn],
     )
-    return nn, p, residual, same_basis, feasible
+    return nn, p, residual, same_basis, solved
 
 
 @_jit

@@ -463,7 +463,7 @@ class WholeBodyQp:
         else:
             extra_rows, extra_residual, extra_sqrt_w = _NO_ROWS
         M, h = state.mass_matrix, state.nonlinear_effects
-        nn, p, residual, same_basis, unconstrained = tick_qp(
+        nn, p, residual, same_basis, solved = tick_qp(  # type: ignore[call-arg]  # star-args
             M,
             h,
             state.com_position_in_world_m,
@@ -476,12 +476,14 @@ class WholeBodyQp:
             solver.basis_valid,
             *state.kernel_views,
             *table.constants,
+            solver.active_guess,
+            solver.active_sides,
         )
         views = table.views.get((nn, p)) or table.reduced_views(nn, p)
         Hr, gr, rows, upper, lower, basic, nonbasic, W, t = views
-        if unconstrained and residual <= INCONSISTENCY_TOLERANCE:
-            # The unconstrained minimizer satisfies every constraint: it is the solution.
-            result = solver.unconstrained_solution(table.y[:nn].copy(), basic, same_basis)
+        if solved and residual <= INCONSISTENCY_TOLERANCE:
+            # The KKT conditions hold with the last active set, or with none: the solution.
+            result = solver.kernel_solution(table.y[:nn].copy(), basic, same_basis, solved)
         else:
             result = solver.solve_reduced(
                 Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual, same_basis

@@ -23,7 +23,10 @@ DAQP_ACTIVE = 1
 DAQP_OPTIMAL = 1
 _NO_BASIS = np.zeros(0, dtype=np.int64)
 UNCONSTRAINED = "optimal: unconstrained minimizer feasible"
-"""Status of a reduced solve that needed no solver call (no constraint active)."""
+"""Status of a reduced solve that needed no solver call: no constraint is active."""
+ACTIVE_SET_HELD = "optimal: last active set holds"
+"""Status of a reduced solve that needed no solver call: the last tick's active set holds."""
+_NO_SIDES = np.zeros(0)
 _EMPTY_SENSE = np.zeros(0, dtype=np.int32)  # "no constraint active", of any length
 INCONSISTENCY_TOLERANCE = 1e-9
 """Largest relative right-hand side left in redundant equality rows of a feasible QP."""
@@ -102,12 +105,14 @@ class DaqpSolver(QpSolver):
         self._active: np.ndarray | None = None
         self._basic = _NO_BASIS
         self._reduced_sense: np.ndarray | None = None
+        self.active_guess, self.active_sides = _NO_BASIS, _NO_SIDES
 
     def reset(self) -> None:
         self._sense = None
         self._active = None
         self._basic = _NO_BASIS
         self._reduced_sense = None
+        self.active_guess, self.active_sides = _NO_BASIS, _NO_SIDES
 
     def solve(self, H, g, A, b, C, lower, upper, x_lower, x_upper, stacked=None):
         n, m_eq, m_in = H.shape[0], A.shape[0], C.shape[0]
@@ -140,17 +145,22 @@ class DaqpSolver(QpSolver):
         """Whether a warm start exists for the basis of the last reduced solve."""
         return self._reduced_sense is not None
 
-    def unconstrained_solution(
-        self, y: np.ndarray, basic: np.ndarray, same_basis: bool
+    def kernel_solution(
+        self, y: np.ndarray, basic: np.ndarray, same_basis: bool, how: int
     ) -> SolverResult:
-        """Record a reduced solve whose solution is the unconstrained minimizer ``y``.
+        """Record a reduced solve that the compiled tick settled without daqp.
 
-        No constraint is active: the next solve's warm start is the empty active set.
+        ``how`` is :func:`~armswing.wbc.kernels.active_set_solution`'s code: 2, the last
+        active set still holds (it stays the guess and the warm start); 1, no constraint is
+        active (both become empty).
         """
         if not same_basis:
             self._basic = basic.copy()
-        self._reduced_sense = _EMPTY_SENSE
-        return SolverResult(y, True, UNCONSTRAINED, 0)
+        if how == 1:
+            self._reduced_sense = _EMPTY_SENSE
+            self.active_guess, self.active_sides = _NO_BASIS, _NO_SIDES
+            return SolverResult(y, True, UNCONSTRAINED, 0)
+        return SolverResult(y, True, ACTIVE_SET_HELD, 0)
 
     def solve_reduced(
         self,
@@ -199,8 +209,12 @@ class DaqpSolver(QpSolver):
             return SolverResult(
                 None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))
             )
-        # Warm start of the next solve: the constraints active at this solution (sense 1).
-        self._reduced_sense = (info["lam"] != 0.0).astype(np.int32)
+        # Warm start of the next solve: the constraints active at this solution (sense 1),
+        # and the compiled tick's guess of the next active set (sides: +1 upper, -1 lower).
+        lam = info["lam"]
+        self._reduced_sense = (lam != 0.0).astype(np.int32)
+        self.active_guess = np.flatnonzero(lam)
+        self.active_sides = np.sign(lam[self.active_guess])
         return SolverResult(x, True, "optimal", info["iterations"])
 
     def _daqp(
