@@ -275,8 +275,16 @@ def check_page(
             f"--window-size={width_px},900",
             "about:blank",
         ]
+        # Chromium's own temporary files (org.chromium.Chromium.*) go inside the profile,
+        # which is removed with it, not into the system's temporary directory.
+        own_tmp = Path(profile) / "tmp"
+        own_tmp.mkdir()
         proc = subprocess.Popen(
-            args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+            args,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+            env={**os.environ, "TMPDIR": str(own_tmp)},
         )
         try:
             port_file = Path(profile) / "DevToolsActivePort"
