@@ -13,6 +13,7 @@ import daqp
 import numpy as np
 import pinocchio as pin
 import pytest
+from random_states import random_state
 
 from armswing.robot.robot import Robot
 from armswing.wbc import (
@@ -20,7 +21,6 @@ from armswing.wbc import (
     JumpingController,
     LandingController,
     PhaseController,
-    RobotState,
     StandingController,
     kernels,
 )
@@ -36,15 +36,6 @@ from armswing.wbc.tasks.posture import JointTask
 
 CONTACT_SETS: list[ContactSet] = [(True, True), (True, False), (False, True), (False, False)]
 KERNEL_PATHS = (UNCONSTRAINED, ACTIVE_SET_HELD)
-
-
-def _random_state(robot: Robot, rng: np.random.Generator) -> RobotState:
-    q = robot.posture("crouch" if rng.random() < 0.5 else "standing").copy()
-    q[:3] += rng.normal(scale=0.05, size=3)
-    quat = np.array([0.0, 0.0, 0.0, 1.0]) + rng.normal(scale=0.1, size=4)
-    q[3:7] = quat / np.linalg.norm(quat)
-    q[7:] += rng.normal(scale=0.1, size=robot.nu)
-    return RobotState(robot, q, rng.normal(scale=0.5, size=robot.nv))
 
 
 def _controllers(robot: Robot) -> list[PhaseController]:
@@ -100,7 +91,7 @@ def test_frame_kinematics_match_pinocchio(purple: Robot) -> None:
     supports = np.array([purple.frame_support_mask(f) for f in frames])
     placements = np.zeros((len(frames), 4, 4))
     for _ in range(5):
-        state = _random_state(purple, rng)
+        state = random_state(purple, rng, tilt=0.1)
         state.fill_placements(frames, placements)
         jacobians, drifts = kernels.frame_kinematics(
             state.joint_jacobians_in_world,
@@ -124,7 +115,7 @@ def test_compiled_tasks_match_their_python_form(purple: Robot) -> None:
     rng = np.random.default_rng(11)
     for controller in _controllers(purple):
         for contacts in CONTACT_SETS:
-            state = _random_state(purple, rng)
+            state = random_state(purple, rng, tilt=0.1)
             controller._hold_references(state)
             table = _TaskTable(purple, controller.tasks, contacts)
             for task in table.compiled:  # references off their hold values
@@ -206,7 +197,7 @@ def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -
             # Fast states (constraints active) and near rest; each warm tick is the state
             # just before it moved a little, so that the last active set may still hold.
             if cold:
-                state = _random_state(purple, rng)
+                state = random_state(purple, rng, tilt=0.1)
                 state.update(state.q, scale * state.v)
             else:
                 state.update(pin.integrate(purple.model, state.q, 1e-3 * state.v), state.v)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from random_states import random_state
 
 from armswing.robot.robot import Robot
 from armswing.wbc import (
@@ -98,15 +99,6 @@ def _reference_qp(
     }
 
 
-def _random_state(robot: Robot, rng: np.random.Generator) -> RobotState:
-    q = robot.posture("crouch" if rng.random() < 0.5 else "standing").copy()
-    q[:3] += rng.normal(scale=0.05, size=3)
-    quat = np.array([0.0, 0.0, 0.0, 1.0]) + rng.normal(scale=0.05, size=4)
-    q[3:7] = quat / np.linalg.norm(quat)
-    q[7:] += rng.normal(scale=0.1, size=robot.nu)
-    return RobotState(robot, q, rng.normal(scale=0.5, size=robot.nv))
-
-
 def _controllers(robot: Robot) -> list[PhaseController]:
     return [
         StandingController(robot),
@@ -120,7 +112,7 @@ def test_in_place_qp_matches_reference_assembly(purple: Robot, contacts: Contact
     rng = np.random.default_rng(sum(2**i for i, c in enumerate(contacts) if c))
     for controller in _controllers(purple):
         for _ in range(N_STATES):
-            state = _random_state(purple, rng)
+            state = random_state(purple, rng)
             controller._hold_references(state)
             reference = _reference_qp(controller.qp, state, controller.tasks, contacts)
             for in_place in (True, False):
@@ -162,11 +154,11 @@ def test_in_place_qp_matches_reference_assembly(purple: Robot, contacts: Contact
 def test_out_of_place_build_owns_its_arrays(purple: Robot) -> None:
     controller = StandingController(purple)
     rng = np.random.default_rng(7)
-    first_state = _random_state(purple, rng)
+    first_state = random_state(purple, rng)
     controller._hold_references(first_state)
     first = controller.qp.build(first_state, controller.tasks, (True, True))
     H, b = first.H.copy(), first.b.copy()
-    controller.qp.build(_random_state(purple, rng), controller.tasks, (True, True), in_place=True)
+    controller.qp.build(random_state(purple, rng), controller.tasks, (True, True), in_place=True)
     np.testing.assert_array_equal(first.H, H)
     np.testing.assert_array_equal(first.b, b)
 
@@ -177,7 +169,7 @@ def test_one_pass_state_update_equals_the_separate_algorithms(purple: Robot) -> 
     data = model.createData()
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     for _ in range(5):
-        state = _random_state(purple, rng)
+        state = random_state(purple, rng)
         q, v = state.q, state.v
         pin.dccrba(model, data, q, v)
         np.testing.assert_allclose(state.centroidal_momentum_matrix, data.Ag, atol=1e-12)

@@ -168,6 +168,121 @@ def assemble_qp(
 
 
 @_jit
+def _gauss_jordan(
+    T: np.ndarray, free: np.ndarray, previous_basic: np.ndarray, previous_rank: int
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """Gauss-Jordan elimination of ``T = [A | b]`` in place, pivoting within each row.
+
+    A row's pivot may be any column whose entry is at least :data:`PIVOT_THRESHOLD` of the
+    row's largest; the previous call's pivot for that position is kept when it passes
+    (``previous_rank`` > 0), else columns without bounds (``free``) come first, then the
+    largest entry. A row under :data:`RANK_TOLERANCE` after elimination is redundant.
+    Row operations touch only the pivot row's nonzero columns.
+
+    Returns:
+        ``(rank, is_basic (n,), basic columns (rank used), pivot rows (rank used))``.
+    """
+    m_eq = T.shape[0]
+    n = T.shape[1] - 1
+    is_basic = np.zeros(n, np.bool_)
+    basic = np.empty(m_eq, np.int64)
+    pivot_row = np.empty(m_eq, np.int64)
+    nonzero = np.empty(n + 1, np.int64)
+    rank = 0
+    for r in range(m_eq):
+        amax = 0.0
+        for j in range(n):
+            if not is_basic[j]:
+                a = abs(T[r, j])
+                if a > amax:
+                    amax = a
+        if amax < RANK_TOLERANCE:
+            continue
+        threshold = PIVOT_THRESHOLD * amax
+        pj, pv, pfree = -1, 0.0, False
+        # Keep the previous call's pivot when it is still acceptable: the same basis keeps
+        # the reduced problem's rows, and so the solver's warm start.
+        if rank < previous_rank:
+            j = previous_basic[rank]
+            if 0 <= j < n and not is_basic[j] and abs(T[r, j]) >= threshold:
+                pj = j
+        if pj < 0:
+            for j in range(n):
+                if is_basic[j]:
+                    continue
+                a = abs(T[r, j])
+                if a < threshold:
+                    continue
+                if (free[j] and not pfree) or (free[j] == pfree and a > pv):
+                    pj, pv, pfree = j, a, free[j]
+        inv = 1.0 / T[r, pj]
+        n_nonzero = 0
+        for c in range(n + 1):
+            if T[r, c] != 0.0:
+                T[r, c] *= inv
+                nonzero[n_nonzero] = c
+                n_nonzero += 1
+        T[r, pj] = 1.0
+        for i in range(m_eq):
+            if i != r:
+                fct = T[i, pj]
+                if fct != 0.0:
+                    for kk in range(n_nonzero):
+                        c = nonzero[kk]
+                        T[i, c] -= fct * T[r, c]
+                    T[i, pj] = 0.0
+        is_basic[pj] = True
+        basic[rank] = pj
+        pivot_row[rank] = r
+        rank += 1
+    return rank, is_basic, basic, pivot_row
+
+
+@_jit
+def _split_basis(
+    T: np.ndarray,
+    rank: int,
+    is_basic: np.ndarray,
+    basic_all: np.ndarray,
+    pivot_row: np.ndarray,
+    basic: np.ndarray,
+    nonbasic: np.ndarray,
+    W: np.ndarray,
+    t: np.ndarray,
+) -> tuple[float, bool]:
+    """``x_B = t - W y`` from the eliminated ``T``, into ``basic``, ``nonbasic``, ``W``, ``t``.
+
+    ``basic`` holds the previous basis on entry. Returns the largest right-hand side left
+    in the redundant rows (0 for a consistent system) and whether the basis is unchanged.
+    """
+    m_eq = T.shape[0]
+    n = T.shape[1] - 1
+    used = np.zeros(m_eq, np.bool_)
+    for i in range(rank):
+        used[pivot_row[i]] = True
+    residual = 0.0
+    for i in range(m_eq):
+        if not used[i]:
+            residual = max(residual, abs(T[i, n]))
+    same_basis = True
+    for i in range(rank):
+        if basic[i] != basic_all[i]:
+            same_basis = False
+        basic[i] = basic_all[i]
+    c = 0
+    for j in range(n):
+        if not is_basic[j]:
+            nonbasic[c] = j
+            c += 1
+    for b in range(rank):
+        pr = pivot_row[b]
+        t[b] = T[pr, n]
+        for jj in range(nonbasic.shape[0]):
+            W[b, jj] = T[pr, nonbasic[jj]]
+    return residual, same_basis
+
+
+@_jit
 def eliminate_equalities(
     H: np.ndarray,
     g: np.ndarray,
@@ -224,76 +339,24 @@ def eliminate_equalities(
     free = np.empty(n, np.bool_)
     for j in range(n):
         free[j] = lower[j] <= -infinity and upper[j] >= infinity
-    is_basic = np.zeros(n, np.bool_)
-    basic_all = np.empty(m_eq, np.int64)
-    pivot_row = np.empty(m_eq, np.int64)
-    rank = 0
-    for r in range(m_eq):
-        amax = 0.0
-        for j in range(n):
-            if not is_basic[j]:
-                a = abs(T[r, j])
-                if a > amax:
-                    amax = a
-        if amax < RANK_TOLERANCE:
-            continue
-        threshold = PIVOT_THRESHOLD * amax
-        pj, pv, pfree = -1, 0.0, False
-        for j in range(n):
-            if is_basic[j]:
-                continue
-            a = abs(T[r, j])
-            if a < threshold:
-                continue
-            if (free[j] and not pfree) or (free[j] == pfree and a > pv):
-                pj, pv, pfree = j, a, free[j]
-        inv = 1.0 / T[r, pj]
-        for c in range(n + 1):
-            T[r, c] *= inv
-        T[r, pj] = 1.0
-        for i in range(m_eq):
-            if i != r:
-                f = T[i, pj]
-                if f != 0.0:
-                    for c in range(n + 1):
-                        T[i, c] -= f * T[r, c]
-                    T[i, pj] = 0.0
-        is_basic[pj] = True
-        basic_all[rank] = pj
-        pivot_row[rank] = r
-        rank += 1
-    residual = 0.0
+    rank, is_basic, basic_all, pivot_row = _gauss_jordan(
+        T, free, previous_basic, previous_basic.shape[0]
+    )
     b_scale = 1.0
     for i in range(m_eq):
         b_scale = max(b_scale, abs(upper[n + i]))
-    used = np.zeros(m_eq, np.bool_)
-    for i in range(rank):
-        used[pivot_row[i]] = True
-    for i in range(m_eq):
-        if not used[i]:
-            residual = max(residual, abs(T[i, n]))
-    residual /= b_scale
-    basic = basic_all[:rank].copy()
-    same_basis = previous_basic.shape[0] == rank
-    if same_basis:
-        for i in range(rank):
-            if previous_basic[i] != basic[i]:
-                same_basis = False
-                break
     nn = n - rank
+    basic = np.full(rank, -1, np.int64)
+    if previous_basic.shape[0] == rank:
+        basic[:] = previous_basic
     nonbasic = np.empty(nn, np.int64)
-    c = 0
-    for j in range(n):
-        if not is_basic[j]:
-            nonbasic[c] = j
-            c += 1
     W = np.empty((rank, nn))
     t = np.empty(rank)
-    for i in range(rank):
-        pr = pivot_row[i]
-        t[i] = T[pr, n]
-        for jj in range(nn):
-            W[i, jj] = T[pr, nonbasic[jj]]
+    residual, same_basis = _split_basis(
+        T, rank, is_basic, basic_all, pivot_row, basic, nonbasic, W, t
+    )
+    same_basis = same_basis and previous_basic.shape[0] == rank
+    residual /= b_scale
     # Reduced cost: Hr = H_NN - H_NB W - W'H_BN + W'H_BB W, gr = g_N + H_NB t - W'(g_B + H_BB t).
     HBB = np.empty((rank, rank))
     HBN = np.empty((rank, nn))
@@ -593,92 +656,24 @@ def reduced_tick_qp(
     b_scale = 1.0
     for i in range(m_eq):
         b_scale = max(b_scale, abs(T[i, n]))
-    # Gauss-Jordan elimination, pivoting within each row (see eliminate_equalities); a row
-    # operation touches only the pivot row's nonzero columns.
-    is_basic = np.zeros(n, np.bool_)
-    previous_rank = out_rank[0]
-    basic_all = np.empty(m_eq, np.int64)
-    pivot_row = np.empty(m_eq, np.int64)
-    nonzero = np.empty(n + 1, np.int64)
-    rank = 0
-    for r in range(m_eq):
-        amax = 0.0
-        for j in range(n):
-            if not is_basic[j]:
-                a = abs(T[r, j])
-                if a > amax:
-                    amax = a
-        if amax < RANK_TOLERANCE:
-            continue
-        threshold = PIVOT_THRESHOLD * amax
-        pj, pv, pfree = -1, 0.0, False
-        # Keep the previous call's pivot when it is still acceptable: the same basis keeps
-        # the reduced problem's rows, and so the solver's warm start.
-        if basis_valid and rank < previous_rank:
-            j = out_basic[rank]
-            if not is_basic[j] and abs(T[r, j]) >= threshold:
-                pj = j
-        if pj < 0:
-            for j in range(n):
-                if is_basic[j]:
-                    continue
-                a = abs(T[r, j])
-                if a < threshold:
-                    continue
-                if (free[j] and not pfree) or (free[j] == pfree and a > pv):
-                    pj, pv, pfree = j, a, free[j]
-        inv = 1.0 / T[r, pj]
-        n_nonzero = 0
-        for c in range(n + 1):
-            if T[r, c] != 0.0:
-                T[r, c] *= inv
-                nonzero[n_nonzero] = c
-                n_nonzero += 1
-        T[r, pj] = 1.0
-        for i in range(m_eq):
-            if i != r:
-                fct = T[i, pj]
-                if fct != 0.0:
-                    for kk in range(n_nonzero):
-                        c = nonzero[kk]
-                        T[i, c] -= fct * T[r, c]
-                    T[i, pj] = 0.0
-        is_basic[pj] = True
-        basic_all[rank] = pj
-        pivot_row[rank] = r
-        rank += 1
-    residual = 0.0
-    used = np.zeros(m_eq, np.bool_)
-    for i in range(rank):
-        used[pivot_row[i]] = True
-    for i in range(m_eq):
-        if not used[i]:
-            residual = max(residual, abs(T[i, n]))
-    basic = out_basic[:rank]
-    same_basis = basis_valid and out_rank[0] == rank
-    for i in range(rank):
-        if basic[i] != basic_all[i]:
-            same_basis = False
-        basic[i] = basic_all[i]
-    out_rank[0] = rank
+    # Gauss-Jordan elimination (see eliminate_equalities), the previous basis kept when valid.
+    previous_rank = out_rank[0] if basis_valid else 0
+    rank, is_basic, basic_all, pivot_row = _gauss_jordan(T, free, out_basic, previous_rank)
     nn = n - rank
-    nonbasic = out_nonbasic[:nn]
-    position = np.empty(n, np.int64)  # index of column j among the basic or nonbasic ones
-    c = 0
-    for j in range(n):
-        if not is_basic[j]:
-            nonbasic[c] = j
-            position[j] = c
-            c += 1
-    for b in range(rank):
-        position[basic[b]] = b
     W = out_W[: rank * nn].reshape((rank, nn))
     t = out_t[:rank]
+    basic = out_basic[:rank]
+    nonbasic = out_nonbasic[:nn]
+    residual, same_basis = _split_basis(
+        T, rank, is_basic, basic_all, pivot_row, basic, nonbasic, W, t
+    )
+    same_basis = same_basis and basis_valid and out_rank[0] == rank
+    out_rank[0] = rank
+    position = np.empty(n, np.int64)  # index of column j among the basic or nonbasic ones
+    for jj in range(nn):
+        position[nonbasic[jj]] = jj
     for b in range(rank):
-        pr = pivot_row[b]
-        t[b] = T[pr, n]
-        for jj in range(nn):
-            W[b, jj] = T[pr, nonbasic[jj]]
+        position[basic[b]] = b
     # Cost factor rows: tasks (on qdd) and torques C_tau = [M_a, -J_a^T] (tau = C_tau x + h_a).
     k = cost_rows.shape[0]
     S_B = np.zeros((k, rank))
