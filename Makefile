@@ -2,7 +2,8 @@
 #   make demo   sets up .venv (if missing) and runs the main job
 #   make test   sets up .venv (if missing) and runs lint, types and the test suite
 # Set-up also installs the few Debian packages armswing needs (headless OpenGL, Chromium)
-# through .ci/install-system-deps.sh, which does nothing when they are present.
+# through .ci/install-system-deps.sh, which does nothing when they are present, and
+# compiles the controller's kernels once (python -m armswing.wbc.warmup).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -13,6 +14,7 @@ $(STAMP): pyproject.toml constraints.txt .ci/install-system-deps.sh
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[dev]"
+	$(BIN)/python -m armswing.wbc.warmup
 	touch $(STAMP)
 
 .PHONY: setup demo test lint
