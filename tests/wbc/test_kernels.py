@@ -29,7 +29,7 @@ from armswing.wbc.constraints import BASE_DOF, INFINITY
 from armswing.wbc.contacts import ContactSet
 from armswing.wbc.qp import _TaskTable
 from armswing.wbc.solvers import ACTIVE_SET_HELD, UNCONSTRAINED, DaqpSolver
-from armswing.wbc.tasks import FootTask, Task
+from armswing.wbc.tasks import ComTask, FootTask, PostureTask, Task
 from armswing.wbc.tasks import base as task_base
 from armswing.wbc.tasks.frame import OrientationTask
 from armswing.wbc.tasks.posture import JointTask
@@ -284,3 +284,49 @@ def test_active_set_guess_is_taken_only_when_the_kkt_conditions_hold() -> None:
             assert code != 2
             if code == 1:
                 np.testing.assert_allclose(y, x, atol=1e-8)
+
+
+class _PythonComTask(ComTask):
+    """The CoM task evaluated in Python (a task the kernels do not know)."""
+
+    kernel_kind = task_base.KERNEL_PYTHON
+
+
+class _OwnCostPosture(PostureTask):
+    """A task that adds its cost itself: the tick then takes the full-QP path."""
+
+    def add_cost(self, state: RobotState, hessian: np.ndarray, gradient: np.ndarray) -> None:
+        Task.add_cost(self, state, hessian, gradient)
+
+
+@pytest.mark.parametrize("extra", ["python_rows", "own_cost"])
+def test_tasks_outside_the_kernels_give_the_same_qp_solution(purple: Robot, extra: str) -> None:
+    """A task evaluated in Python joins the compiled tick as extra rows; one with its own
+    add_cost sends the tick through build and solve; either way daqp's full-QP solution."""
+    rng = np.random.default_rng(31 if extra == "python_rows" else 32)
+    controller = StandingController(purple)
+    if extra == "python_rows":
+        task: Task = _PythonComTask(TaskGains(weight=50.0, kp=100.0, kd=20.0))
+    else:
+        task = _OwnCostPosture(TaskGains(weight=0.5, kp=30.0, kd=10.0), purple.nv)
+    controller.tasks.append(task)
+    table = controller.qp._task_table(controller.tasks, (True, True))
+    if extra == "python_rows":
+        assert table.python_tasks == [task] and not table.custom
+    else:  # a posture task with its own add_cost is not the kernels' joint task
+        assert task_base.kernel_kind_of(task) == task_base.KERNEL_PYTHON and table.custom
+    for _ in range(3):
+        state = random_state(purple, rng)
+        controller._hold_references(state)
+        task.set_reference(  # type: ignore[attr-defined]
+            state.com_position_in_world_m + 0.01 if extra == "python_rows" else state.q[7:]
+        )
+        result, solution = controller.qp.solve_tick(state, controller.tasks, (True, True))
+        assert solution is not None, result.status
+        p = controller.qp.build(state, controller.tasks, (True, True))
+        full = DaqpSolver(eliminate_equalities=False).solve(
+            p.H, p.g, p.A, p.b, p.C, p.lower, p.upper, p.x_lower, p.x_upper
+        )
+        assert full.x is not None
+        scale = max(1.0, float(np.abs(full.x).max()))
+        np.testing.assert_allclose(solution.qdd, full.x[: purple.nv], atol=1e-6 * scale)

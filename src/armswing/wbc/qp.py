@@ -38,7 +38,7 @@ from armswing.wbc.solvers import (
     make_solver,
 )
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KERNEL_PYTHON, Task
+from armswing.wbc.tasks.base import KERNEL_PYTHON, Task, kernel_kind_of
 from armswing.wbc.tasks.posture import JointTask
 
 
@@ -117,8 +117,9 @@ class _TaskTable:
 
     def __init__(self, robot: Robot, tasks: Sequence[Task], contacts: ContactSet) -> None:
         self.tasks = list(tasks)
-        self.compiled = [t for t in tasks if t.kernel_kind != KERNEL_PYTHON]
-        self.python_tasks = [t for t in tasks if t.kernel_kind == KERNEL_PYTHON]
+        kinds = [kernel_kind_of(t) for t in tasks]
+        self.compiled = [t for t, k in zip(tasks, kinds, strict=True) if k != KERNEL_PYTHON]
+        self.python_tasks = [t for t, k in zip(tasks, kinds, strict=True) if k == KERNEL_PYTHON]
         _, _, custom = _split_tasks(self.python_tasks)
         self.custom = bool(custom)
         width = max((t.parameters.shape[0] for t in self.compiled), default=3)
@@ -136,7 +137,7 @@ class _TaskTable:
         self.contact_slots = np.array([slot[f] for f in feet], dtype=np.int64)
         self.meta = np.array(
             [
-                (t.kernel_kind, t.dim, slot.get(t.kernel_frame_id(), -1), t.kernel_flag())
+                (kernel_kind_of(t), t.dim, slot.get(t.kernel_frame_id(), -1), t.kernel_flag())
                 for t in self.compiled
             ],
             dtype=np.int64,

@@ -126,3 +126,32 @@ class Task(ABC):
         r = self.drift(state) - self.commanded_acceleration(state)
         hessian += w * (J.T @ J)
         gradient += w * (J.T @ r)
+
+
+_KERNEL_METHODS = (
+    "jacobian",
+    "drift",
+    "commanded_acceleration",
+    "value",
+    "velocity",
+    "add_cost",
+    "kernel_frame_id",
+    "kernel_flag",
+)
+
+
+def kernel_kind_of(task: Task) -> int:
+    """The kind the compiled tick may evaluate ``task`` as, or ``KERNEL_PYTHON``.
+
+    A subclass that changes how its kind's class computes the task (a method of
+    ``_KERNEL_METHODS`` overridden below the class that declares ``kernel_kind``) is
+    evaluated in Python, through its own methods.
+    """
+    cls = type(task)
+    if cls.kernel_kind == KERNEL_PYTHON:
+        return KERNEL_PYTHON
+    owner = next(c for c in cls.__mro__ if "kernel_kind" in c.__dict__)
+    for name in _KERNEL_METHODS:
+        if getattr(cls, name) is not getattr(owner, name):
+            return KERNEL_PYTHON
+    return cls.kernel_kind
