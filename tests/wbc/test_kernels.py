@@ -21,6 +21,7 @@ from armswing.wbc import (
     JumpingController,
     LandingController,
     PhaseController,
+    RobotState,
     StandingController,
     kernels,
 )
