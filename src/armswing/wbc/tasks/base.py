@@ -137,6 +137,8 @@ _KERNEL_METHODS = (
     "add_cost",
     "kernel_frame_id",
     "kernel_flag",
+    "error_in_world_rad",  # orientation tasks
+    "momentum",  # centroidal momentum tasks
 )
 
 
@@ -152,6 +154,6 @@ def kernel_kind_of(task: Task) -> int:
         return KERNEL_PYTHON
     owner = next(c for c in cls.__mro__ if "kernel_kind" in c.__dict__)
     for name in _KERNEL_METHODS:
-        if getattr(cls, name) is not getattr(owner, name):
+        if getattr(cls, name, None) is not getattr(owner, name, None):
             return KERNEL_PYTHON
     return cls.kernel_kind
