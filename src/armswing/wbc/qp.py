@@ -120,8 +120,9 @@ class _TaskTable:
         kinds = [kernel_kind_of(t) for t in tasks]
         self.compiled = [t for t, k in zip(tasks, kinds, strict=True) if k != KERNEL_PYTHON]
         self.python_tasks = [t for t, k in zip(tasks, kinds, strict=True) if k == KERNEL_PYTHON]
-        _, _, custom = _split_tasks(self.python_tasks)
-        self.custom = bool(custom)
+        _, joints, custom = _split_tasks(self.python_tasks)
+        # Python tasks with their own or a diagonal cost need the full QP (build).
+        self.custom = bool(custom) or bool(joints)
         width = max((t.parameters.shape[0] for t in self.compiled), default=3)
         self.parameters = np.zeros((len(self.compiled), width))
         self._bindings = [
@@ -442,10 +443,13 @@ class WholeBodyQp:
         """Build and solve this tick's QP; the solution is None when the solver failed.
 
         The same QP as :meth:`build` then :meth:`solve`. With the default solver (daqp on the
-        equality-reduced problem) and no task that adds its own cost, the reduced problem is
-        built straight from the robot quantities
-        (:func:`armswing.wbc.kernels.reduced_tick_qp`), without the full matrices; else
-        this is :meth:`build` (in place) then :meth:`solve`.
+        equality-reduced problem), the reduced problem is built straight from the robot
+        quantities in one compiled call (:func:`armswing.wbc.kernels.tick_qp`), without the
+        full matrices; its KKT conditions are checked with the last tick's active set and
+        with none, and daqp is called when neither holds. Tasks the kernels do not know are
+        evaluated in Python and join as stacked rows; with another solver, or a Python task
+        that adds its own (or a diagonal) cost, this is :meth:`build` (in place) then
+        :meth:`solve`.
         """
         if type(contacts) is not tuple:
             contacts = tuple(contacts)
