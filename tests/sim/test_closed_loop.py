@@ -89,6 +89,18 @@ def test_standing_10_s_without_drift_or_slip(purple: Robot, standing_sim) -> Non
     assert abs(log[-1].foot_wrenches_in_world[:, 2].sum() - weight_n) < 1e-3 * weight_n
 
 
+def test_the_second_biped_stands_with_the_same_controller(minibiped: Robot) -> None:
+    """The controller is robot-agnostic: the MJCF biped stands 2 s, every tick checked."""
+    sim = MujocoBackend(minibiped)
+    obs0 = sim.reset(standing_on_ground(minibiped.posture("standing")))
+    loop = CheckedLoop(minibiped, StandingController(minibiped))
+    log = run_closed_loop(sim, loop, 2.0, obs0)
+    loop.assert_constraints_held()
+    assert np.linalg.norm(log[-1].q[:3] - obs0.q[:3]) < 1e-3
+    weight_n = minibiped.mass_kg * 9.81
+    assert abs(log[-1].foot_wrenches_in_world[:, 2].sum() - weight_n) < 1e-3 * weight_n
+
+
 def test_forward_push_of_5_ns_is_recovered_without_stepping(purple: Robot, standing_sim) -> None:
     sim, obs0 = standing_sim
     force_n, duration_s = 50.0, 0.1  # 5 N s
