@@ -32,6 +32,7 @@ from armswing.wbc.contacts import ContactGeometry, ContactSet
 from armswing.wbc.kernels import assemble_qp, expand_with_torques, reduced_buffers, tick_qp
 from armswing.wbc.solvers import (
     INCONSISTENCY_TOLERANCE,
+    PRIMAL_TOLERANCE,
     DaqpSolver,
     QpSolver,
     SolverResult,
@@ -184,19 +185,6 @@ class _TaskTable:
         return True
 
 
-class _FootBuffers:
-    """Sole Jacobians, rotations, origins and drifts of the feet in contact, (n_feet, ...)."""
-
-    def __init__(self, robot: Robot, feet: list[int]) -> None:
-        self.frame_ids = [robot.foot_frame_ids[k] for k in feet]
-        n_feet = len(feet)
-        self.jacobians = np.zeros((n_feet, 6, robot.nv))
-        self.rotations = np.zeros((n_feet, 3, 3))
-        self.positions = np.zeros((n_feet, 3))
-        self.drifts = np.zeros((n_feet, 6))
-        self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
-
-
 class _QpWorkspace:
     """Preallocated arrays of the QP of one contact set, filled in place every tick.
 
@@ -231,7 +219,6 @@ class _QpWorkspace:
         self.diagonal_weight = np.zeros(n)
         self.diagonal_gradient = np.zeros(n)
         self.contact_rhs = np.zeros(self.m_eq - BASE_DOF)
-        self.feet = _FootBuffers(qp.robot, self.contact.feet)
         self._cost: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         # The in-place problem: views into these arrays, its state set by every build.
         self.problem = _problem(
@@ -337,7 +324,7 @@ class WholeBodyQp:
         self.torque_limits = TorqueLimitConstraint(self.actuators)
         self.joint_limits = JointLimitConstraint(robot, self.config.joint_limits)
         self._solvers: dict[ContactSet, QpSolver] = {}
-        self.solver_primal_tolerance = DaqpSolver().primal_tol
+        self.solver_primal_tolerance = PRIMAL_TOLERANCE
         self._workspaces: dict[ContactSet, _QpWorkspace] = {}
         self._tables: dict[tuple, _TaskTable] = {}
         self._last_table: tuple[Sequence[Task], ContactSet, _TaskTable, int] | None = None

@@ -28,6 +28,8 @@ ACTIVE_SET_HELD = "optimal: last active set holds"
 """Status of a reduced solve that needed no solver call: the last tick's active set holds."""
 _NO_SIDES = np.zeros(0)
 _EMPTY_SENSE = np.zeros(0, dtype=np.int32)  # "no constraint active", of any length
+PRIMAL_TOLERANCE = 1e-9
+"""daqp's primal feasibility tolerance, also the compiled tick's for its KKT checks."""
 INCONSISTENCY_TOLERANCE = 1e-9
 """Largest relative right-hand side left in redundant equality rows of a feasible QP."""
 
@@ -95,7 +97,10 @@ class DaqpSolver(QpSolver):
     name = "daqp"
 
     def __init__(
-        self, primal_tol: float = 1e-9, iter_limit: int = 1000, eliminate_equalities: bool = True
+        self,
+        primal_tol: float = PRIMAL_TOLERANCE,
+        iter_limit: int = 1000,
+        eliminate_equalities: bool = True,
     ) -> None:
         self.primal_tol = primal_tol
         self.iter_limit = iter_limit
@@ -134,11 +139,6 @@ class DaqpSolver(QpSolver):
             basic, nonbasic, W, t = reduced[5:9]
             result.x = expand_solution(result.x, basic, nonbasic, W, t)
         return result
-
-    @property
-    def basic(self) -> np.ndarray:
-        """The basic columns of the last reduced solve (empty before one, or after a reset)."""
-        return self._basic
 
     @property
     def basis_valid(self) -> bool:

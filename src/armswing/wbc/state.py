@@ -58,9 +58,9 @@ class RobotState:
         self._oMf = self.data.oMf
         self._J, self._dJ = self.data.J, self.data.dJ
         self._com = self.data.com[0]  # a view, as the others
+        # A_g, Adot_g, the joint Jacobians and their time variation: the views into the data
+        # that the compiled tick reads (armswing.wbc.kernels.tick_qp).
         self.kernel_views = (self._Ag, self._dAg, self._J, self._dJ)
-        """A_g, Adot_g, the joint Jacobians and their time variation: the views into the data
-        that the compiled tick reads (:func:`armswing.wbc.kernels.tick_qp`)."""
         if q is not None:
             self.update(q, np.zeros(robot.nv) if v is None else v)
 
