@@ -47,6 +47,7 @@ from armswing.wbc import (
     RobotState,
     StandingController,
 )
+from armswing.wbc.qp import WholeBodyQp
 from armswing.wbc.solvers import ACTIVE_SET_HELD, SOLVERS, UNCONSTRAINED
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -154,9 +155,8 @@ def _time_ticks(
 def _solver_comparison(
     robot: Robot, controller: PhaseController, qs: list, vs: list, references: References
 ) -> dict[str, float]:
-    """Median/p99 solve time and worst residual of daqp and proxsuite on the same problems."""
+    """Median/p99 solve time and worst residual of each solver on the same full problems."""
     controller.reset()
-    state = RobotState(robot)
     problems = []
     for q, v in zip(qs, vs, strict=True):
         state = RobotState(robot, q, v)
@@ -164,8 +164,6 @@ def _solver_comparison(
         controller.compute(state, references)
     out: dict[str, float] = {}
     for name in SOLVERS:
-        from armswing.wbc.qp import WholeBodyQp
-
         qp = WholeBodyQp(robot, controller.config, solver=name)
         times, worst = [], 0.0
         for p in problems:

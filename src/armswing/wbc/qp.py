@@ -121,6 +121,7 @@ class _TaskTable:
         kinds = [kernel_kind_of(t) for t in tasks]
         self.compiled = [t for t, k in zip(tasks, kinds, strict=True) if k != KERNEL_PYTHON]
         self.python_tasks = [t for t, k in zip(tasks, kinds, strict=True) if k == KERNEL_PYTHON]
+        compiled_kinds = [k for k in kinds if k != KERNEL_PYTHON]
         _, joints, custom = _split_tasks(self.python_tasks)
         # Python tasks with their own or a diagonal cost need the full QP (build).
         self.custom = bool(custom) or bool(joints)
@@ -139,8 +140,8 @@ class _TaskTable:
         self.contact_slots = np.array([slot[f] for f in feet], dtype=np.int64)
         self.meta = np.array(
             [
-                (kernel_kind_of(t), t.dim, slot.get(t.kernel_frame_id(), -1), t.kernel_flag())
-                for t in self.compiled
+                (k, t.dim, slot.get(t.kernel_frame_id(), -1), t.kernel_flag())
+                for t, k in zip(self.compiled, compiled_kinds, strict=True)
             ],
             dtype=np.int64,
         ).reshape(len(self.compiled), 4)
@@ -154,12 +155,12 @@ class _TaskTable:
         self.out = reduced_buffers(robot.nv, len(feet), self.corners.shape[0])
         self.y = np.zeros(robot.nv + 3 * len(feet) * self.corners.shape[0])
         self.corner_jacobian = self.out[9]
-        self.views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
+        self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
         self._nv_nf = (robot.nv, 3 * len(feet) * self.corners.shape[0])
 
     def reduced_views(self, nn: int, p: int) -> tuple[np.ndarray, ...]:
         """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
-        views = self.views.get((nn, p))
+        views = self._views.get((nn, p))
         if views is None:
             H, g, rows, upper, lower, basic, nonbasic, W, t = self.out[:9]
             rank = sum(self._nv_nf) - nn
@@ -174,7 +175,7 @@ class _TaskTable:
                 W[: rank * nn].reshape(rank, nn),
                 t[:rank],
             )
-            self.views[(nn, p)] = views
+            self._views[(nn, p)] = views
         return views
 
     def bound(self) -> bool:
@@ -471,8 +472,7 @@ class WholeBodyQp:
             solver.active_guess,
             solver.active_sides,
         )
-        views = table.views.get((nn, p)) or table.reduced_views(nn, p)
-        Hr, gr, rows, upper, lower, basic, nonbasic, W, t = views
+        Hr, gr, rows, upper, lower, basic, nonbasic, W, t = table.reduced_views(nn, p)
         if solved and residual <= INCONSISTENCY_TOLERANCE:
             # The KKT conditions hold with the last active set, or with none: the solution.
             result = solver.kernel_solution(table.y[:nn].copy(), basic, same_basis, solved)
