@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
+from armswing.wbc.profiles import EXTRA_TASKS, PROFILES
 
 if TYPE_CHECKING:
     from armswing.experiment.progress import ProgressBar
@@ -76,6 +77,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="M",
         help="motion distance d: CoM travel from initial to final rest [m] (default 0.1)",
+    )
+    parser.add_argument(
+        "--controller",
+        choices=PROFILES,
+        default=None,
+        help="controller profile: 'paper' (the paper's tasks per phase, as written) or "
+        "'armswing' (with this project's extra tasks); default: the config's (armswing)",
+    )
+    parser.add_argument(
+        "--extra",
+        action="append",
+        default=None,
+        metavar="NAME=on|off",
+        help="switch one extra task of the profile on or off (repeatable); names: "
+        + ", ".join(EXTRA_TASKS),
     )
     parser.add_argument(
         "--out",
@@ -133,8 +149,29 @@ def config_from_args(args: argparse.Namespace) -> JumpConfig:
         "robot": args.robot,
         "ground_height_m": args.ground_height,
         "landing_step_m": args.landing_step,
+        "controller": args.controller,
     }
+    if args.extra:
+        overrides["controller_switches"] = {
+            **base.controller_switches,
+            **parse_switches(args.extra),
+        }
     return base.with_overrides(**overrides)  # JumpConfig checks every value
+
+
+def parse_switches(items: list[str]) -> dict[str, bool]:
+    """``["flight_posture=off", ...]`` -> ``{"flight_posture": False, ...}``, checked by name."""
+    out: dict[str, bool] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or value not in ("on", "off"):
+            raise ConfigError(f"--extra expects NAME=on or NAME=off, got {item!r}")
+        if name not in EXTRA_TASKS:
+            raise ConfigError(
+                f"--extra: unknown extra task {name!r}; known ones are {', '.join(EXTRA_TASKS)}"
+            )
+        out[name] = value == "on"
+    return out
 
 
 def check_out_dir(out: Path) -> None:
@@ -175,7 +212,29 @@ def run(args: argparse.Namespace) -> int:
         bar.close()
     jump_run.save_outcome(outcome, out, video=args.video)
     print(summary_line(outcome.metadata, out))
+    failure = failure_line(outcome.metadata)
+    if failure is not None:
+        print(f"armswing jump: {failure}", file=sys.stderr)
+        return EXIT_FAILED_JUMP
     return 0
+
+
+EXIT_FAILED_JUMP = 3
+"""Exit code of a jump whose robot fell or never took off (its outputs are written)."""
+
+
+def failure_line(metadata: dict[str, Any]) -> str | None:
+    """One line saying how a run failed (fell, or no take-off), None for a jump that worked."""
+    result = metadata["result"]
+    fall = result.get("fall")
+    if fall is not None:
+        return (
+            f"the robot fell at t = {fall['time_s']:.3f} s ({fall['phase']} phase): "
+            f"{fall['reason']}"
+        )
+    if not result.get("took_off", True):
+        return "the robot did not take off: its feet were still on the ground after the planned take-off"
+    return None
 
 
 def _run_with_viewer(runner: JumpRun, bar: ProgressBar) -> JumpOutcome:

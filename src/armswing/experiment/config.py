@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from armswing.errors import ConfigError
+from armswing.wbc.profiles import EXTRA_TASKS, PROFILES, ControllerProfile
 
 SCENARIOS = ("AS", "NAS")
 
@@ -46,8 +47,12 @@ class JumpConfig:
         ground_height_m: Height of the floor.
         landing_step_m: The floor rises by this much at take-off (negative: it drops), so the
             robot lands on a step: a touch-down earlier or later than planned.
-        arm_momentum_tracking: Track the planned flywheel momentum rate in the jumping phase
-            instead of the paper's zero pitch-momentum rate (docs/paper-notes.md).
+        controller: The controller profile, ``"paper"`` (the paper's tasks per phase, as
+            written) or ``"armswing"`` (with this project's extra tasks); see
+            :mod:`armswing.wbc.profiles`.
+        controller_switches: Extra-task switches changed from the profile's
+            (``{"flight_torso_level": False, ...}``, names of
+            :data:`~armswing.wbc.profiles.EXTRA_TASKS`).
     """
 
     scenario: str = "AS"
@@ -69,11 +74,23 @@ class JumpConfig:
     record_after_rest_s: float = 0.5
     ground_height_m: float = 0.0
     landing_step_m: float = 0.0
-    arm_momentum_tracking: bool = False
+    controller: str = "armswing"
+    controller_switches: dict[str, bool] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.scenario not in SCENARIOS:
             raise ConfigError(f"scenario must be one of {SCENARIOS}, got {self.scenario!r}")
+        if self.controller not in PROFILES:
+            raise ConfigError(f"controller must be one of {PROFILES}, got {self.controller!r}")
+        for name, value in self.controller_switches.items():
+            if name not in EXTRA_TASKS:
+                raise ConfigError(
+                    f"unknown controller switch {name!r}; known switches are {sorted(EXTRA_TASKS)}"
+                )
+            if not isinstance(value, bool):
+                raise ConfigError(
+                    f"controller switch {name!r} must be true or false, got {value!r}"
+                )
         for f in fields(self):
             value = getattr(self, f.name)
             if f.type == "float" and not (isinstance(value, int | float) and math.isfinite(value)):
@@ -122,6 +139,11 @@ class JumpConfig:
         return self.scenario == "AS"
 
     @property
+    def controller_profile(self) -> ControllerProfile:
+        """The named profile with this config's switches applied."""
+        return ControllerProfile.named(self.controller).with_switches(**self.controller_switches)
+
+    @property
     def control_dt_s(self) -> float:
         return 1.0 / self.control_rate_hz
 
@@ -130,7 +152,9 @@ class JumpConfig:
         return round(1.0 / (self.control_rate_hz * self.sim_timestep_s))
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        out = asdict(self)
+        out["controller_switches"] = dict(sorted(self.controller_switches.items()))
+        return out
 
     def with_overrides(self, **overrides: Any) -> JumpConfig:
         return replace(self, **{k: v for k, v in overrides.items() if v is not None})
@@ -152,6 +176,8 @@ def jump_config_from_table(table: dict[str, Any], source: str = "<config>") -> J
             raise ConfigError(f"{source}: field 'jump.{key}' must be true or false, got {value!r}")
         if kind in ("str", "str | None") and not isinstance(value, str):
             raise ConfigError(f"{source}: field 'jump.{key}' must be a string, got {value!r}")
+        if kind == "dict[str, bool]" and not isinstance(value, dict):
+            raise ConfigError(f"{source}: field 'jump.{key}' must be a table, got {value!r}")
         kwargs[key] = float(value) if kind == "float" else value
     try:
         return JumpConfig(**kwargs)
@@ -168,7 +194,53 @@ def load_jump_config(path: str | Path) -> JumpConfig:
         raw = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"jump config '{path}' is not valid TOML: {e}") from None
-    table = raw.get("jump", {})
-    if not isinstance(table, dict):
-        raise ConfigError(f"{path}: 'jump' must be a table [jump]")
+    unknown = sorted(set(raw) - set(TABLES))
+    if unknown:
+        raise ConfigError(
+            f"{path}: unknown table(s) {unknown}; a jump config has the tables {list(TABLES)}"
+        )
+    for name in TABLES:
+        if not isinstance(raw.get(name, {}), dict):
+            raise ConfigError(f"{path}: '{name}' must be a table [{name}]")
+    table = dict(raw.get("jump", {}))
+    for key in ("controller", "controller_switches"):
+        if key in table:
+            raise ConfigError(
+                f"{path}: 'jump.{key}' is set in the [wbc] table (profile = \"paper\" or "
+                f'"armswing", and the extra-task switches by name)'
+            )
+    table.update(wbc_table_to_fields(raw.get("wbc", {}), str(path)))
     return jump_config_from_table(table, str(path))
+
+
+TABLES = ("jump", "wbc")
+"""The tables of a jump config file."""
+
+
+def wbc_table_to_fields(table: dict[str, Any], source: str) -> dict[str, Any]:
+    """The :class:`JumpConfig` fields of a TOML ``[wbc]`` table.
+
+    ``profile = "paper" | "armswing"`` names the controller profile; every other key is an
+    extra-task switch of :data:`~armswing.wbc.profiles.EXTRA_TASKS` set to true or false.
+    """
+    fields_out: dict[str, Any] = {}
+    switches: dict[str, bool] = {}
+    for key, value in table.items():
+        if key == "profile":
+            if value not in PROFILES:
+                raise ConfigError(
+                    f"{source}: 'wbc.profile' must be one of {list(PROFILES)}, got {value!r}"
+                )
+            fields_out["controller"] = value
+        elif key in EXTRA_TASKS:
+            if not isinstance(value, bool):
+                raise ConfigError(f"{source}: 'wbc.{key}' must be true or false, got {value!r}")
+            switches[key] = value
+        else:
+            raise ConfigError(
+                f"{source}: unknown key 'wbc.{key}'; known keys are "
+                f"{['profile', *sorted(EXTRA_TASKS)]}"
+            )
+    if switches:
+        fields_out["controller_switches"] = switches
+    return fields_out

@@ -94,6 +94,13 @@ class LogWriter:
                 self._float[col][i] = x
         self.n += 1
 
+    def relabel(self, name: str, start: int, stop: int, value: str) -> None:
+        """Set a string column to ``value`` in rows ``start:stop`` (e.g. a phase decided late)."""
+        if name not in self._other:
+            raise KeyError(f"'{name}' is not a string column of the log")
+        for i in range(max(start, 0), min(stop, self.n)):
+            self._other[name][i] = value
+
     def column(self, name: str) -> np.ndarray:
         """A filled column (the first ``n`` rows)."""
         if name in self._other:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -52,19 +52,15 @@ from armswing.robot.robot import Robot, load_robot
 from armswing.sim import MujocoBackend, SimConfig, standing_on_ground
 from armswing.sim.backend import Observation
 from armswing.wbc import (
-    FlightController,
-    JumpingController,
-    LandingController,
+    CONTROLLER_PHASES,
+    RELEASED,
+    SOLVED_STATUSES,
+    PhaseController,
     PointReference,
     References,
     RobotState,
-    StandingController,
-    WbcConfig,
 )
 
-PUSH_OFF_POSTURE_WEIGHT = 1e-3
-PUSH_OFF_JOINT_LIMIT_HORIZON_S = 0.01
-FLIGHT_TORSO_WEIGHT = 10.0
 FELL_TILT_RAD = 1.0  # torso tilt beyond which the robot has fallen
 FELL_COM_FRACTION = 0.5  # CoM below this fraction of its standing height: fallen
 Progress = Callable[[float, float, str], None]  # (time_s, expected_end_s, phase)
@@ -79,38 +75,6 @@ class JumpOutcome:
     plan: Plan
     qpos_frames: np.ndarray  # (n, nq_mujoco) for rendering
     times_s: np.ndarray
-
-
-def push_off_wbc_config(base: WbcConfig) -> WbcConfig:
-    """The jumping phase's WBC settings: ``base`` with a lighter posture task and a shorter
-    joint-limit horizon (docs/paper-notes.md, "Push-off regularisation").
-
-    The posture task damps joint speeds towards zero, and the joint-limit bound
-    ``2 (q_min - q - v h) / h^2`` anticipates a limit ``h`` ahead at the current speed: in a
-    push-off the knees extend at up to 18 rad/s, so both would brake the legs the plan
-    asks to accelerate. Tracking the plan is the paper's jumping-phase task (costs 22-23).
-    """
-    return replace(
-        base,
-        posture=replace(base.posture, weight=PUSH_OFF_POSTURE_WEIGHT),
-        joint_limits=replace(base.joint_limits, horizon_s=PUSH_OFF_JOINT_LIMIT_HORIZON_S),
-    )
-
-
-def flight_wbc_config(base: WbcConfig) -> WbcConfig:
-    """The flight phase's WBC settings: ``base`` with a torso-level regularisation
-    (docs/paper-notes.md, "Torso in flight").
-
-    The paper's flight tasks (costs 30-31) place the feet relative to the CoM and keep them
-    level, and leave the torso free: swinging the legs to the landing angle then turns the
-    torso back (angular momentum is conserved in flight), by 0.35 rad for Purple, and the
-    robot lands on straight knees at 10 body weights. A torso-level task of weight
-    ``FLIGHT_TORSO_WEIGHT`` (feet: 100) keeps it within about 0.15 rad.
-    """
-    return replace(
-        base,
-        torso_regularisation=replace(base.torso_regularisation, weight=FLIGHT_TORSO_WEIGHT),
-    )
 
 
 def make_plan(robot: Robot, config: JumpConfig) -> Plan:
@@ -136,13 +100,10 @@ class JumpRun:
         self.config = config
         self.robot = robot = load_robot(config.robot)
         self.plan = plan if plan is not None else make_plan(robot, config)
-        wbc = WbcConfig(track_planned_momentum_rate=config.arm_momentum_tracking)
-        arms = config.arm_swing
+        self.profile = profile = config.controller_profile
         self.controllers = {
-            "stand": StandingController(robot, wbc, arm_swing=arms),
-            "jumping": JumpingController(robot, push_off_wbc_config(wbc), arm_swing=arms),
-            "flight": FlightController(robot, flight_wbc_config(wbc), arm_swing=arms),
-            "landing": LandingController(robot, wbc, arm_swing=arms),
+            phase: PhaseController(robot, profile.phase(phase), arm_swing=config.arm_swing)
+            for phase in CONTROLLER_PHASES
         }
         self.controllers["crouch"] = self.controllers["stand"]
         self.sim = MujocoBackend(
@@ -190,7 +151,7 @@ class JumpRun:
             posture = posture_blend_rad(self.crouch_q[7:], self.extended_q[7:], stroke)
             theta = float(s["flywheel_angle_rad"][0])
             rate = float(s["flywheel_rate_rad_s"][0])
-            if cfg.arm_momentum_tracking and cfg.arm_swing:
+            if self.profile.flywheel_tracking_jumping and cfg.arm_swing:
                 posture = arm_reference_rad(posture, robot.swing_mask, theta, self.swing_sign)
             refs = References(
                 com=com,
@@ -206,8 +167,44 @@ class JumpRun:
             return References(feet=feet, posture_rad=posture), 0.0, 0.0
         # landing
         t_plan = plan.touchdown_s + (t_s - self._t_touchdown)
-        com, _ = stance_com_reference(plan.landing, t_plan, self._landing_offset, self._com_y)
-        return References(com=com, posture_rad=standing_joints), 0.0, 0.0
+        com, s = stance_com_reference(plan.landing, t_plan, self._landing_offset, self._com_y)
+        theta = float(s["flywheel_angle_rad"][0])
+        rate = float(s["flywheel_rate_rad_s"][0])
+        posture = standing_joints
+        torque = float(s["flywheel_torque_nm"][0]) if t_plan <= plan.landing.end_s else 0.0
+        if self.profile.flywheel_tracking_landing and cfg.arm_swing:
+            posture = arm_reference_rad(posture, robot.swing_mask, theta, self.swing_sign)
+        refs = References(
+            com=com,
+            posture_rad=posture,
+            pitch_momentum_rate_nm=torque,
+            pitch_momentum_nms=self.flywheel_inertia * rate,
+        )
+        return refs, theta, self.flywheel_inertia * rate
+
+    def _controller_contacts(
+        self, phase: str, t_s: float, measured: tuple[bool, bool]
+    ) -> tuple[bool, bool]:
+        """The feet whose stance rows the QP holds this tick.
+
+        Standing, crouching and the push-off: both (the feet are planted: a contact lost for a
+        tick or two in the push-off is MuJoCo's soft contact, not a lift-off; the take-off
+        releases them, :meth:`_may_release`). Flight: none. Landing: the measured contacts.
+        """
+        if phase == "flight":
+            return (False, False)
+        if phase in ("stand", "crouch", "jumping"):
+            return (True, True)
+        return (bool(measured[0]), bool(measured[1]))
+
+    def _may_release(self, phase: str, t_s: float) -> bool:
+        """Whether the QP may release the feet when none keeps them planted.
+
+        In the second half of the planned push-off: there an infeasible stance QP means that
+        the feet cannot stay on the ground with non-negative normal forces within the torque
+        limits, which is the take-off (docs/paper-notes.md, "Take-off").
+        """
+        return phase == "jumping" and t_s - self.t_jump_s > 0.5 * self.plan.takeoff_s
 
     # --------------------------------------------------------------------- run
     def run(self, progress: Progress | None = None) -> JumpOutcome:
@@ -250,7 +247,9 @@ class JumpRun:
         phase = "stand"
         rest_since: float | None = None
         airborne_since: float | None = None
+        airborne_row = 0
         fell = False
+        fall: dict[str, Any] | None = None
         end_reason = "timeout"
         wall0 = time.perf_counter()
         tick = 0
@@ -273,10 +272,14 @@ class JumpRun:
                     airborne_since = None
                 elif airborne_since is None:
                     airborne_since = t
+                    airborne_row = log.n
                 if airborne_since is not None and t - airborne_since >= cfg.takeoff_debounce_s:
+                    # Take-off: the first tick of the stretch with both feet unloaded; the
+                    # rows of that stretch are the flight's (the robot was airborne).
                     phase = "flight"
                     self._t_takeoff = airborne_since
                     switches["flight"] = airborne_since
+                    log.relabel("phase", airborne_row, log.n, "flight")
                     if cfg.landing_step_m != 0.0:
                         self.sim.set_ground_height(cfg.ground_height_m + cfg.landing_step_m)
                 elif t_plan > plan.takeoff_s + cfg.takeoff_guard_s:
@@ -302,16 +305,13 @@ class JumpRun:
                 switches["landing"] = t
             # ---- control
             references, theta_ref, momentum_ref = self._references(phase, t)
-            # Until take-off is confirmed the feet are planted: a contact lost for a tick or
-            # two in the push-off is MuJoCo's soft contact, not a lift-off.
-            controller_contacts = (
-                (False, False)
-                if phase == "flight"
-                else (True, True)
-                if phase in ("stand", "crouch", "jumping")
-                else contacts
+            controller_contacts = self._controller_contacts(phase, t, contacts)
+            solution = self.controllers[phase].compute(
+                state,
+                references,
+                controller_contacts,
+                release_if_infeasible=self._may_release(phase, t),
             )
-            solution = self.controllers[phase].compute(state, references, controller_contacts)
             hg_rate = float(
                 state.centroidal_momentum_matrix[ANGULAR_PITCH_ROW] @ solution.qdd
                 + state.centroidal_drift[ANGULAR_PITCH_ROW]
@@ -328,15 +328,29 @@ class JumpRun:
                 solution.status,
             )
             frames.append(self.sim.data.qpos.copy())
-            if solution.status != "optimal":
+            if solution.status == RELEASED:
+                events.append({"time_s": t, "kind": "contacts_released", "message": "take-off"})
+            elif solution.status not in SOLVED_STATUSES:
                 events.append({"time_s": t, "kind": "qp_fallback", "message": solution.status})
             # ---- end conditions
-            if _torso_tilt_rad(state) > FELL_TILT_RAD or (
-                state.com_position_in_world_m[2] - cfg.ground_height_m
-                < FELL_COM_FRACTION * (self._standing_com[2] - cfg.ground_height_m)
+            tilt = _torso_tilt_rad(state)
+            com_height = state.com_position_in_world_m[2] - cfg.ground_height_m
+            if tilt > FELL_TILT_RAD or com_height < FELL_COM_FRACTION * (
+                self._standing_com[2] - cfg.ground_height_m
             ):
                 fell = True
                 end_reason = "fell"
+                fall = {
+                    "time_s": t,
+                    "phase": phase,
+                    "torso_tilt_rad": tilt,
+                    "com_height_m": float(com_height),
+                    "reason": (
+                        f"torso tilt {tilt:.2f} rad > {FELL_TILT_RAD} rad"
+                        if tilt > FELL_TILT_RAD
+                        else f"CoM height {com_height:.3f} m below {FELL_COM_FRACTION} of standing"
+                    ),
+                }
                 break
             if phase == "landing":
                 v = state.com_velocity_in_world_m_s
@@ -363,7 +377,7 @@ class JumpRun:
             state.update(obs.q, obs.v)
             tick += 1
         wall_s = time.perf_counter() - wall0
-        metadata = self._metadata(log, switches, events, fell, end_reason, wall_s)
+        metadata = self._metadata(log, switches, events, fall, end_reason, wall_s)
         return JumpOutcome(log, metadata, plan, np.array(frames), log.column("time_s").copy())
 
     def _log_tick(
@@ -402,7 +416,7 @@ class JumpRun:
             "ref_flywheel_rad": theta_ref,
             "ref_hg_pitch_n_m_s": momentum_ref,
             "qp_status": "ok" if status == "optimal" else status,
-            "fallback": status != "optimal",
+            "fallback": status not in SOLVED_STATUSES,
         }
         if refs.com is not None:
             values.update(
@@ -445,7 +459,7 @@ class JumpRun:
         log: LogWriter,
         switches: dict[str, float | None],
         events: list[dict[str, Any]],
-        fell: bool,
+        fall: dict[str, Any] | None,
         end_reason: str,
         wall_s: float,
     ) -> dict[str, Any]:
@@ -468,12 +482,30 @@ class JumpRun:
             "arm_joints": list(robot.config.arm_joints),
             "swing_joints": list(robot.config.swing_joints),
             "mass_kg": robot.mass_kg,
+            "joint_limits_rad": {
+                name: [float(lo), float(hi)]
+                for name, lo, hi in zip(
+                    robot.joint_names,
+                    robot.position_lower_rad,
+                    robot.position_upper_rad,
+                    strict=True,
+                )
+            },
+            "controller": {
+                "profile": self.profile.name,
+                "switches": self.profile.switches(),
+                "tasks": {
+                    phase: list(self.controllers[phase].task_names) for phase in CONTROLLER_PHASES
+                },
+                "arm_joints_held": not cfg.arm_swing,
+            },
             "com_height_standing_m": float(self._standing_com[2] - cfg.ground_height_m),
             "plan": {
                 **plan.to_json(),
                 "takeoff_vx_m_per_s": float(takeoff[0]),
                 "takeoff_vz_m_per_s": float(takeoff[1]),
                 "start_time_s": self.t_jump_s,
+                "landing_duration_s": float(plan.duration_s - plan.touchdown_s),
             },
             "events": events,
             "result": {
@@ -484,7 +516,9 @@ class JumpRun:
                 "time_to_rest_s": (rest - touchdown)
                 if (rest is not None and touchdown is not None)
                 else None,
-                "fell": fell,
+                "fell": fall is not None,
+                "fall": fall,
+                "took_off": switches["flight"] is not None,
                 "end": end_reason,
                 "phase_switch_times_s": switches,
                 "qp_fallbacks": int(log.column("fallback").sum()),

@@ -64,6 +64,30 @@ class JointLimitConfig:
 
 
 @dataclass(frozen=True)
+class JointHoldConfig:
+    """Gains of the hold law of joints that do not move (NAS: the arms).
+
+    ``qdd = K_P (q0 - q) - K_D qd``, imposed as an equality (see
+    :class:`~armswing.wbc.constraints.JointHoldConstraint`); the defaults are critically
+    damped (``K_D = 2 sqrt(K_P)``), a 20 rad/s hold bandwidth.
+
+    Attributes:
+        kp_1_s2: K_P [1/s^2].
+        kd_1_s: K_D [1/s].
+    """
+
+    kp_1_s2: float = 400.0
+    kd_1_s: float = 40.0
+
+    def __post_init__(self) -> None:
+        if not (self.kp_1_s2 >= 0.0 and self.kd_1_s >= 0.0):
+            raise ConfigError(
+                f"joint hold gains must be non-negative, got kp_1_s2={self.kp_1_s2}, "
+                f"kd_1_s={self.kd_1_s}"
+            )
+
+
+@dataclass(frozen=True)
 class WbcConfig:
     """Weights and gains of every task, and the QP's regularisation.
 
@@ -75,13 +99,8 @@ class WbcConfig:
         foot: Foot trajectory task, eqs. (24)-(26), cost (30).
         foot_level: Foot level task, eqs. (27)-(29), cost (31).
         torso_level: Torso level task, eqs. (32)-(34), cost (36).
-        posture: Joint posture regularisation (not in the paper; low weight).
-        torso_regularisation: Torso-level regularisation added to the jumping and flight
-            controllers, whose paper task sets leave the torso's attitude free (not in the
-            paper; weight 0 leaves it out, the default).
-        arm_hold: Holds the arms at their reference when arm swing is off.
-        track_planned_momentum_rate: If True the pitch momentum task tracks the planned
-            F-SLIP flywheel torque (the rate of eq. 3) instead of the paper's 0 (eq. 21).
+        posture: Joint posture task (not in the paper; the ``armswing`` profile's extra).
+        arm_hold: Hold law of the arm joints when arm swing is off (an equality, not a task).
         force_regularisation: Weight of ``|F|^2`` [1/N^2, relative].
         torque_regularisation: Weight of ``|tau|^2`` [1/(N m)^2, relative].
         acceleration_regularisation: Weight of ``|qdd|^2`` (keeps the QP strictly convex).
@@ -97,11 +116,7 @@ class WbcConfig:
         default_factory=lambda: TaskGains(weight=30.0, kp=200.0, kd=30.0)
     )
     posture: TaskGains = field(default_factory=lambda: TaskGains(weight=0.1, kp=50.0, kd=14.0))
-    torso_regularisation: TaskGains = field(
-        default_factory=lambda: TaskGains(weight=0.0, kp=200.0, kd=30.0)
-    )
-    arm_hold: TaskGains = field(default_factory=lambda: TaskGains(weight=20.0, kp=200.0, kd=28.0))
-    track_planned_momentum_rate: bool = False
+    arm_hold: JointHoldConfig = field(default_factory=JointHoldConfig)
     force_regularisation: float = 1e-5
     torque_regularisation: float = 1e-5
     acceleration_regularisation: float = 1e-6

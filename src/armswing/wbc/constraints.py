@@ -16,9 +16,9 @@ import numpy as np
 
 from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
-from armswing.wbc.config import ContactConfig, JointLimitConfig
+from armswing.wbc.config import ContactConfig, JointHoldConfig, JointLimitConfig
 from armswing.wbc.contacts import ContactGeometry
-from armswing.wbc.kernels import joint_acceleration_bounds
+from armswing.wbc.kernels import joint_acceleration_bounds, joint_hold_bounds
 from armswing.wbc.state import RobotState
 
 BASE_DOF = 6
@@ -184,3 +184,51 @@ class JointLimitConstraint:
             upper,
         )
         return lower, upper
+
+
+class JointHoldConstraint:
+    """Held joints: their acceleration is fixed by a stiff hold law (NAS: the arms do not swing).
+
+    ``qdd_j = K_P (q0_j - q_j) - K_D qd_j`` for every held joint j, as an equality of the QP
+    (its lower and upper bounds on ``qdd_j`` are equal), so no task can use these joints and
+    they stay at their posture ``q0`` up to impacts; their torque still follows from eq. (5).
+    Written into the joint-acceleration bounds after :class:`JointLimitConstraint`, by the
+    same compiled function the tick calls (:func:`armswing.wbc.kernels.joint_hold_bounds`).
+
+    Args:
+        held_mask: (nu,) boolean mask of the held joints (may be all False: nothing held).
+        config: Hold gains.
+    """
+
+    def __init__(self, held_mask: np.ndarray, config: JointHoldConfig) -> None:
+        self.held_mask = np.ascontiguousarray(held_mask, dtype=bool)
+        self.reference_rad = np.zeros(self.held_mask.shape[0])
+        self.config = config
+
+    @property
+    def active(self) -> bool:
+        """Whether any joint is held."""
+        return bool(self.held_mask.any())
+
+    def set_reference(self, joint_positions_rad: np.ndarray) -> None:
+        """The posture q0 [rad] (nu,) the held joints are held at (written in place)."""
+        self.reference_rad[:] = joint_positions_rad
+
+    def hold_acceleration_rad_s2(self, state: RobotState) -> np.ndarray:
+        """The hold law's accelerations of the held joints [rad/s^2], (n_held,)."""
+        q, v = state.joint_positions_rad, state.joint_velocities_rad_s
+        m = self.held_mask
+        return self.config.kp_1_s2 * (self.reference_rad[m] - q[m]) - self.config.kd_1_s * v[m]
+
+    def apply(self, state: RobotState, lower: np.ndarray, upper: np.ndarray) -> None:
+        """Set ``lower = upper`` = the hold law for the held joints (in place, (nu,) each)."""
+        joint_hold_bounds(
+            state.joint_positions_rad,
+            state.joint_velocities_rad_s,
+            self.held_mask,
+            self.reference_rad,
+            self.config.kp_1_s2,
+            self.config.kd_1_s,
+            lower,
+            upper,
+        )

@@ -1,21 +1,26 @@
 """Per-phase whole-body controllers: standing, jumping, flight and landing (paper sec. IV).
 
-Each controller is the QP of :class:`~armswing.wbc.qp.WholeBodyQp` with the tasks the paper
-lists for its phase, plus low-weight regularisation (posture; the arm hold when arm swing is
-off):
+Every phase controller is one :class:`PhaseController`: the QP of
+:class:`~armswing.wbc.qp.WholeBodyQp` with the tasks its :class:`~armswing.wbc.profiles.PhaseWbc`
+lists (a profile's phase, :mod:`armswing.wbc.profiles`):
 
 =========  ==============================================  ===========================
-phase      tasks (paper)                                   costs
+phase      the paper's tasks                               costs
 =========  ==============================================  ===========================
-standing   CoM (17-19) + torso level (32-34)               not in the paper
+standing   CoM (17-19) + torso level (32-34) + posture     not in the paper
 jumping    CoM (17-19) + pitch momentum rate (20-21)       (22), (23)
 flight     foot trajectory (24-26) + foot level (27-29)    (30), (31), both feet
 landing    CoM (17-19) + torso level (32-34)               (35), (36)
 =========  ==============================================  ===========================
 
+plus, in the ``armswing`` profile, its switched extras. Without arm swing (NAS) the arm
+joints are held by an equality of the QP (:class:`~armswing.wbc.constraints.JointHoldConstraint`),
+not by a task, in every phase.
+
 Usage::
 
     controller = JumpingController(robot)            # or Standing/Flight/LandingController
+    controller = PhaseController(robot, ControllerProfile.named("paper").phase("jumping"))
     state = RobotState(robot).update(q, v)           # once per tick
     solution = controller.compute(state, References(com=PointReference(p, v, a)),
                                   contacts=(True, True))
@@ -34,14 +39,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from armswing.errors import ConfigError
 from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
 from armswing.wbc.config import WbcConfig
 from armswing.wbc.contacts import ContactSet
+from armswing.wbc.profiles import TASK_NAMES, ControllerProfile, PhaseWbc
 from armswing.wbc.qp import QpProblem, WbcSolution, WholeBodyQp
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks import (
-    ArmHoldTask,
     CentroidalPitchMomentumTask,
     ComTask,
     FootLevelTask,
@@ -55,6 +61,10 @@ LOG = logging.getLogger("armswing.wbc")
 HOLD_DAMPING_NM_S = 2.0  # joint damping [N m s/rad] of the hold fallback
 BOTH_FEET: ContactSet = (True, True)
 NO_FEET: ContactSet = (False, False)
+RELEASED = "released"
+"""Status of a solution whose feet were released because none kept them planted."""
+SOLVED_STATUSES = ("optimal", RELEASED)
+"""Statuses of a tick solved by the QP (anything else is a fallback)."""
 
 
 @dataclass(frozen=True)
@@ -75,10 +85,11 @@ class References:
         feet: (left, right) sole positions from the CoM, world axes (flight).
         foot_rotations_to_world: (left, right) sole orientations (flight); default level.
         torso_rotation_to_world: Torso orientation (standing, landing); default level.
-        pitch_momentum_rate_nm: Planned flywheel torque (eq. 3), used by the jumping
-            controller only with ``WbcConfig.track_planned_momentum_rate``.
+        pitch_momentum_rate_nm: Planned flywheel torque (eq. 3), used by a pitch-momentum
+            task only when its phase tracks the planned flywheel
+            (``PhaseWbc.track_planned_flywheel``).
         pitch_momentum_nms: Planned flywheel momentum, idem.
-        posture_rad: (nu,) joint reference of the posture and arm-hold tasks.
+        posture_rad: (nu,) joint reference of the posture task.
     """
 
     com: PointReference | None = None
@@ -101,59 +112,88 @@ class ControllerEvent:
 
 
 class PhaseController:
-    """Base of the per-phase controllers: tasks + :class:`WholeBodyQp` + fallback.
+    """One phase's controller: the tasks of a :class:`PhaseWbc` + :class:`WholeBodyQp` + fallback.
 
     Args:
         robot: The robot.
-        config: Weights and gains (default :class:`WbcConfig`).
-        arm_swing: If False the arm joints are held at the posture reference (the paper's NAS).
+        phase_wbc: The phase's task list, weights and gains.
+        arm_swing: If False the arm joints are held by :class:`JointHoldConstraint` at the
+            standing posture's angles (the paper's NAS: the arms do not swing).
         solver: QP solver name (``"daqp"`` or ``"proxsuite"``).
         actuators: Actuator model for the torque limits (default from ``robot.limits``).
         check_residuals: Store the constraint residuals in every solution (for tests).
 
     Attributes:
+        tasks: The QP's tasks, in the order of ``phase_wbc.tasks`` (feet: left, right).
+        task_names: One name per task (``"feet"`` and ``"foot_level"`` appear per foot).
         last_problem: The full QP of the last tick, built on request (see the property).
         last_solution: The solution of the last tick (its own arrays).
     """
 
     phase = "base"
-    _regularise_torso = False  # phases whose paper tasks leave the torso attitude free
 
     def __init__(
         self,
         robot: Robot,
-        config: WbcConfig | None = None,
+        phase_wbc: PhaseWbc,
         arm_swing: bool = True,
         solver: str = "daqp",
         actuators: ActuatorModel | None = None,
         check_residuals: bool = False,
     ) -> None:
         self.robot = robot
-        self.config = config or WbcConfig()
+        self.phase_wbc = phase_wbc
+        self.phase = phase_wbc.phase
+        self.config = config = phase_wbc.config
         self.arm_swing = arm_swing
-        self.qp = WholeBodyQp(robot, self.config, solver=solver, actuators=actuators)
+        held = np.zeros(robot.nu, dtype=bool) if arm_swing else robot.arm_mask
+        self.qp = WholeBodyQp(robot, config, solver=solver, actuators=actuators, held_joints=held)
+        self.qp.joint_hold.set_reference(robot.posture("standing")[7:])
         self.check_residuals = check_residuals
-        self.posture = PostureTask(self.config.posture, robot.nv)
-        self.posture.set_reference(robot.posture("standing")[7:])
-        self.arm_hold = ArmHoldTask(self.config.arm_hold, robot.nv, robot.arm_mask)
-        self.arm_hold.set_reference(robot.posture("standing")[7:])
-        self.tasks: list[Task] = self._phase_tasks()
-        self.tasks.append(self.posture)
-        if self._regularise_torso and self.config.torso_regularisation.weight > 0.0:
-            self.torso_regularisation = TorsoLevelTask(
-                self.config.torso_regularisation, robot.torso_frame_id
-            )
-            self.tasks.append(self.torso_regularisation)
-        if not arm_swing:
-            self.tasks.append(self.arm_hold)
+        self.com: ComTask | None = None
+        self.pitch_momentum: CentroidalPitchMomentumTask | None = None
+        self.feet: tuple[FootTask, ...] = ()
+        self.foot_levels: tuple[FootLevelTask, ...] = ()
+        self.torso: TorsoLevelTask | None = None
+        self.posture: PostureTask | None = None
+        self.tasks: list[Task] = []
+        self.task_names: list[str] = []
+        for name in phase_wbc.tasks:
+            for task in self._make_task(name):
+                self.tasks.append(task)
+                self.task_names.append(name)
+        if self.posture is not None:
+            self.posture.set_reference(robot.posture("standing")[7:])
         self.events: list[ControllerEvent] = []
         self._last_tick: tuple[RobotState, ContactSet] | None = None
         self.last_solution: WbcSolution | None = None
         self._tick = 0
         self._initialised = False
 
-    def _phase_tasks(self) -> list[Task]:
-        return []
+    def _make_task(self, name: str) -> list[Task]:
+        """The task(s) of one name of :data:`~armswing.wbc.profiles.TASK_NAMES`."""
+        robot, cfg = self.robot, self.config
+        if name == "com":
+            self.com = ComTask(cfg.com)
+            return [self.com]
+        if name == "pitch_momentum":
+            self.pitch_momentum = CentroidalPitchMomentumTask(cfg.pitch_momentum)
+            return [self.pitch_momentum]
+        if name == "feet":
+            self.feet = tuple(
+                FootTask(cfg.foot, fid, relative_to_com=True) for fid in robot.foot_frame_ids
+            )
+            return list(self.feet)
+        if name == "foot_level":
+            self.foot_levels = tuple(FootLevelTask(cfg.foot_level, f) for f in robot.foot_frame_ids)
+            return list(self.foot_levels)
+        if name == "torso_level":
+            self.torso = TorsoLevelTask(cfg.torso_level, robot.torso_frame_id)
+            return [self.torso]
+        if name == "posture":
+            self.posture = PostureTask(cfg.posture, robot.nv)
+            return [self.posture]
+        raise ConfigError(f"unknown task {name!r}: expected one of {TASK_NAMES}")
 
     def reset(self) -> None:
         """Forget the hold references, warm starts and the previous torques."""
@@ -164,17 +204,40 @@ class PhaseController:
 
     def _hold_references(self, state: RobotState) -> None:
         """First tick: references that keep the robot where it is (overridden by References)."""
+        if self.com is not None:
+            self.com.set_reference(state.com_position_in_world_m)
+        for task in self.feet:
+            task.set_reference(task.value(state))
 
     def _apply_references(self, state: RobotState, references: References) -> None:
-        if references.posture_rad is not None:
+        """Write this tick's references into the tasks that use them."""
+        if references.posture_rad is not None and self.posture is not None:
             self.posture.set_reference(references.posture_rad)
-            self.arm_hold.set_reference(references.posture_rad)
+        if references.com is not None and self.com is not None:
+            r = references.com
+            self.com.set_reference(r.position_m, r.velocity_m_s, r.acceleration_m_s2)
+        if self.pitch_momentum is not None:
+            if self.phase_wbc.track_planned_flywheel:
+                self.pitch_momentum.set_reference(
+                    references.pitch_momentum_rate_nm, references.pitch_momentum_nms
+                )
+            else:
+                self.pitch_momentum.set_reference(0.0, 0.0)
+        if references.feet is not None:
+            for task, r in zip(self.feet, references.feet, strict=True):
+                task.set_reference(r.position_m, r.velocity_m_s, r.acceleration_m_s2)
+        if references.foot_rotations_to_world is not None:
+            for level, R in zip(self.foot_levels, references.foot_rotations_to_world, strict=True):
+                level.set_reference(R)
+        if references.torso_rotation_to_world is not None and self.torso is not None:
+            self.torso.set_reference(references.torso_rotation_to_world)
 
     def compute(
         self,
         state: RobotState,
         references: References | None = None,
         contacts: ContactSet = BOTH_FEET,
+        release_if_infeasible: bool = False,
     ) -> WbcSolution:
         """One control tick: references -> QP -> torques.
 
@@ -182,6 +245,10 @@ class PhaseController:
             state: This tick's robot state (updated at the measured ``(q, v)``).
             references: References of this tick (None: hold).
             contacts: Feet in contact (left, right).
+            release_if_infeasible: When no solution keeps ``contacts`` planted (the QP is
+                infeasible, also from a cold start), solve with no foot held instead: the
+                feet are leaving the ground (the end of a push-off). The solution's status
+                is then ``"released"`` and its ``contacts`` the empty set.
 
         Returns:
             The solution: torques [N m] (nu,), qdd, corner forces [N], status.
@@ -198,6 +265,13 @@ class PhaseController:
             result, solution = self.qp.solve_tick(state, self.tasks, contacts, cold=True)
             if solution is not None:
                 solution.status = "fallback_cold_start"
+        if solution is None and release_if_infeasible and any(contacts):
+            self._event("contacts_released", f"{result.status} with {contacts}; feet released")
+            result, solution = self.qp.solve_tick(state, self.tasks, NO_FEET)
+            if solution is not None:
+                solution.status = RELEASED
+                contacts = NO_FEET
+                self._last_tick = (state, contacts)
         if solution is None:
             self._event("qp_failed", f"{result.status}; holding previous torques with damping")
             solution = self._hold(state, contacts, result.status)
@@ -249,92 +323,51 @@ class PhaseController:
         LOG.warning("wbc %s tick %d: %s: %s", self.phase, self._tick, kind, message)
 
 
-class _ComControllerMixin(PhaseController):
-    com: ComTask
+class _ProfileController(PhaseController):
+    """A phase of a profile as a controller class (default: the ``armswing`` profile).
 
-    def _hold_references(self, state: RobotState) -> None:
-        self.com.set_reference(state.com_position_in_world_m)
-
-    def _apply_references(self, state: RobotState, references: References) -> None:
-        super()._apply_references(state, references)
-        if references.com is not None:
-            r = references.com
-            self.com.set_reference(r.position_m, r.velocity_m_s, r.acceleration_m_s2)
-
-
-class StandingController(_ComControllerMixin):
-    """Standing balance: CoM + torso level (+ posture), feet in contact."""
-
-    phase = "standing"
-
-    def _phase_tasks(self) -> list[Task]:
-        self.com = ComTask(self.config.com)
-        self.torso = TorsoLevelTask(self.config.torso_level, self.robot.torso_frame_id)
-        return [self.com, self.torso]
-
-    def _apply_references(self, state: RobotState, references: References) -> None:
-        super()._apply_references(state, references)
-        if references.torso_rotation_to_world is not None:
-            self.torso.set_reference(references.torso_rotation_to_world)
-
-
-class LandingController(StandingController):
-    """Landing phase (costs 35-36): CoM tracking + torso level (+ posture)."""
-
-    phase = "landing"
-
-
-class JumpingController(_ComControllerMixin):
-    """Jumping phase (costs 22-23): CoM tracking + pitch momentum rate (+ posture).
-
-    The pitch momentum rate reference is 0 (eq. 21, the paper) unless
-    ``WbcConfig.track_planned_momentum_rate``: then it is
-    ``References.pitch_momentum_rate_nm`` (the planned flywheel torque of eq. 3).
+    Args:
+        robot: The robot.
+        config: Weights and gains before the phase's own settings (default :class:`WbcConfig`).
+        arm_swing, solver, actuators, check_residuals: As :class:`PhaseController`.
+        profile: The controller profile (default: ``ControllerProfile()``, ``armswing``).
     """
 
-    phase = "jumping"
-    _regularise_torso = True
+    profile_phase = "stand"
 
-    def _phase_tasks(self) -> list[Task]:
-        self.com = ComTask(self.config.com)
-        self.pitch_momentum = CentroidalPitchMomentumTask(self.config.pitch_momentum)
-        return [self.com, self.pitch_momentum]
-
-    def _apply_references(self, state: RobotState, references: References) -> None:
-        super()._apply_references(state, references)
-        if self.config.track_planned_momentum_rate:
-            self.pitch_momentum.set_reference(
-                references.pitch_momentum_rate_nm, references.pitch_momentum_nms
-            )
-        else:
-            self.pitch_momentum.set_reference(0.0, 0.0)
+    def __init__(
+        self,
+        robot: Robot,
+        config: WbcConfig | None = None,
+        arm_swing: bool = True,
+        solver: str = "daqp",
+        actuators: ActuatorModel | None = None,
+        check_residuals: bool = False,
+        profile: ControllerProfile | None = None,
+    ) -> None:
+        phase_wbc = (profile or ControllerProfile()).phase(self.profile_phase, config)
+        super().__init__(robot, phase_wbc, arm_swing, solver, actuators, check_residuals)
 
 
-class FlightController(PhaseController):
-    """Flight phase (costs 30-31): both feet track trajectories from the CoM and stay level."""
+class StandingController(_ProfileController):
+    """Standing balance (not in the paper): CoM + torso level + posture, feet down."""
 
-    phase = "flight"
-    _regularise_torso = True
+    profile_phase = "stand"
 
-    def _phase_tasks(self) -> list[Task]:
-        self.feet = tuple(
-            FootTask(self.config.foot, fid, relative_to_com=True)
-            for fid in self.robot.foot_frame_ids
-        )
-        self.foot_levels = tuple(
-            FootLevelTask(self.config.foot_level, fid) for fid in self.robot.foot_frame_ids
-        )
-        return [*self.feet, *self.foot_levels]
 
-    def _hold_references(self, state: RobotState) -> None:
-        for task in self.feet:
-            task.set_reference(task.value(state))
+class JumpingController(_ProfileController):
+    """Jumping phase (costs 22-23): CoM + pitch momentum rate (+ the profile's extras)."""
 
-    def _apply_references(self, state: RobotState, references: References) -> None:
-        super()._apply_references(state, references)
-        if references.feet is not None:
-            for task, r in zip(self.feet, references.feet, strict=True):
-                task.set_reference(r.position_m, r.velocity_m_s, r.acceleration_m_s2)
-        if references.foot_rotations_to_world is not None:
-            for level, R in zip(self.foot_levels, references.foot_rotations_to_world, strict=True):
-                level.set_reference(R)
+    profile_phase = "jumping"
+
+
+class FlightController(_ProfileController):
+    """Flight phase (costs 30-31): both feet from the CoM, kept level (+ extras)."""
+
+    profile_phase = "flight"
+
+
+class LandingController(_ProfileController):
+    """Landing phase (costs 35-36): CoM + torso level (+ extras)."""
+
+    profile_phase = "landing"

@@ -477,6 +477,30 @@ def joint_acceleration_bounds(
 
 
 @_jit
+def joint_hold_bounds(
+    q: np.ndarray,
+    v: np.ndarray,
+    held: np.ndarray,
+    reference: np.ndarray,
+    kp: float,
+    kd: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> None:
+    """Fix the held joints' accelerations to ``K_P (q_0 - q) - K_D qd`` (both bounds equal).
+
+    See :class:`~armswing.wbc.constraints.JointHoldConstraint`: the joints of ``held`` (nu,)
+    get ``lower = upper`` = the hold law, an equality on their ``qdd`` that no task can move;
+    the others keep ``lower`` and ``upper`` as they are.
+    """
+    for i in range(q.shape[0]):
+        if held[i]:
+            a = kp * (reference[i] - q[i]) - kd * v[i]
+            lower[i] = a
+            upper[i] = a
+
+
+@_jit
 def _row_of_z(
     j: int, position: np.ndarray, is_basic: np.ndarray, W: np.ndarray, out: np.ndarray, scale: float
 ) -> None:
@@ -1177,6 +1201,10 @@ def tick_qp(
     q_upper: np.ndarray,
     joint_limit_horizon_s: float,
     max_acceleration: float,
+    held_joints: np.ndarray,
+    hold_reference: np.ndarray,
+    hold_kp: float,
+    hold_kd: float,
     infinity: float,
     primal_tolerance: float,
     out: ReducedBuffers,
@@ -1190,7 +1218,8 @@ def tick_qp(
     are the frame slots of the feet in contact; ``extra_*`` the stacked
     rows of tasks evaluated in Python (possibly none). The torque bounds are the actuator
     model's (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
-    :func:`joint_acceleration_bounds`. Returns as :func:`reduced_tick_qp` (results in ``out``)
+    :func:`joint_acceleration_bounds`, with the held joints' fixed by :func:`joint_hold_bounds`.
+    Returns as :func:`reduced_tick_qp` (results in ``out``)
     and :func:`active_set_solution`'s code: 2 or 1 when the solution, written to
     ``y_solution``, was found from the guessed active set (``active_guess``, ``active_sides``:
     the last tick's) or with no constraint active; 0 when daqp is needed.
@@ -1224,6 +1253,9 @@ def tick_qp(
         max_acceleration,
         qdd_lower,
         qdd_upper,
+    )
+    joint_hold_bounds(
+        q[7:], v[6:], held_joints, hold_reference, hold_kp, hold_kd, qdd_lower, qdd_upper
     )
     n_feet = contact_slots.shape[0]
     n = nv + 3 * n_feet * corners.shape[0]

@@ -25,6 +25,7 @@ from armswing.wbc.constraints import (
     ContactConstraint,
     DynamicsConstraint,
     FrictionConstraint,
+    JointHoldConstraint,
     JointLimitConstraint,
     TorqueLimitConstraint,
 )
@@ -305,6 +306,8 @@ class WholeBodyQp:
         solver: ``"daqp"`` (default: the faster accurate one on this problem, see
             docs/paper-notes.md) or ``"proxsuite"``.
         actuators: The actuator model (default: from ``robot.limits``).
+        held_joints: (nu,) mask of joints held by :class:`JointHoldConstraint` (default:
+            none); their posture is set with ``joint_hold.set_reference``.
     """
 
     def __init__(
@@ -313,6 +316,7 @@ class WholeBodyQp:
         config: WbcConfig | None = None,
         solver: str = "daqp",
         actuators: ActuatorModel | None = None,
+        held_joints: np.ndarray | None = None,
     ) -> None:
         self.robot = robot
         self.config = config or WbcConfig()
@@ -324,6 +328,8 @@ class WholeBodyQp:
         self.friction = FrictionConstraint(robot.config.friction, self.config.contact)
         self.torque_limits = TorqueLimitConstraint(self.actuators)
         self.joint_limits = JointLimitConstraint(robot, self.config.joint_limits)
+        held = np.zeros(robot.nu, dtype=bool) if held_joints is None else held_joints
+        self.joint_hold = JointHoldConstraint(held, self.config.arm_hold)
         self._solvers: dict[ContactSet, QpSolver] = {}
         self.solver_primal_tolerance = PRIMAL_TOLERANCE
         self._workspaces: dict[ContactSet, _QpWorkspace] = {}
@@ -378,6 +384,10 @@ class WholeBodyQp:
                 joint_limits.upper_rad,
                 joint_limits.config.horizon_s,
                 joint_limits.config.max_acceleration_rad_s2,
+                self.joint_hold.held_mask,
+                self.joint_hold.reference_rad,
+                self.joint_hold.config.kp_1_s2,
+                self.joint_hold.config.kd_1_s,
                 INFINITY,
                 self.solver_primal_tolerance,
                 table.out,
@@ -532,6 +542,7 @@ class WholeBodyQp:
             ws.contact_rhs -= damping * contact.foot_velocity
         tau_lower, tau_upper = self.torque_limits.bounds_nm(state)
         qdd_lower, qdd_upper = self.joint_limits.bounds(state)
+        self.joint_hold.apply(state, qdd_lower, qdd_upper)
         J_all, r_all, sqrt_w, custom = self._fill_cost(ws, state, tasks)
         diagonal, gradient = ws.diagonal_weight, ws.diagonal_gradient
         # Equalities (DynamicsConstraint, ContactConstraint), torque and joint limits

@@ -4,10 +4,9 @@ from armswing.wbc.tasks.base import Task, TaskKind
 from armswing.wbc.tasks.com import ComTask
 from armswing.wbc.tasks.frame import FootLevelTask, FootTask, OrientationTask, TorsoLevelTask
 from armswing.wbc.tasks.momentum import CentroidalPitchMomentumTask
-from armswing.wbc.tasks.posture import ArmHoldTask, JointTask, PostureTask
+from armswing.wbc.tasks.posture import JointTask, PostureTask
 
 __all__ = [
-    "ArmHoldTask",
     "CentroidalPitchMomentumTask",
     "ComTask",
     "FootLevelTask",

@@ -1,4 +1,4 @@
-"""Joint-space tasks: posture regularisation and the arm hold used without arm swing."""
+"""Joint-space tasks: the posture task (not in the paper; an extra of the ``armswing`` profile)."""
 
 from __future__ import annotations
 
@@ -88,9 +88,3 @@ class PostureTask(JointTask):
 
     def __init__(self, gains: TaskGains, nv: int) -> None:
         super().__init__(gains, nv, np.ones(nv - BASE_DOF, dtype=bool))
-
-
-class ArmHoldTask(JointTask):
-    """Hold the arm joints at their reference: used when arm swing is off (the NAS case)."""
-
-    name = "arm_hold"
