@@ -17,10 +17,12 @@ from random_states import random_state
 
 from armswing.robot.robot import Robot
 from armswing.wbc import (
+    ControllerProfile,
     FlightController,
     JumpingController,
     LandingController,
     PhaseController,
+    PhaseWbc,
     RobotState,
     StandingController,
     kernels,
@@ -44,6 +46,11 @@ def _controllers(robot: Robot) -> list[PhaseController]:
         StandingController(robot),
         JumpingController(robot),
         JumpingController(robot, arm_swing=False, config=WbcConfig(torque_regularisation=0.0)),
+        JumpingController(robot, profile=ControllerProfile.named("paper")),
+        PhaseController(
+            robot,
+            PhaseWbc("jumping", ("com", "pitch_momentum", "posture"), WbcConfig(torque_regularisation=0.0)),
+        ),
         FlightController(robot),
         LandingController(robot),
     ]
@@ -194,10 +201,12 @@ def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -
     rng = np.random.default_rng(sum(2**i for i, c in enumerate(contacts) if c) + 20)
     paths = set()
     for controller in _controllers(purple):
-        for scale, cold in ((1.0, True), (1.0, False), (1.0, True), (0.01, True)):
+        for scale, cold in ((1.0, True), (1.0, False), (1.0, True), (0.01, True), (0.0, True)):
             # Fast states (constraints active) and near rest; each warm tick is the state
             # just before it moved a little, so that the last active set may still hold.
-            if cold:
+            if scale == 0.0:  # at rest in the standing posture: no constraint active
+                state = RobotState(purple, purple.posture("standing"), np.zeros(purple.nv))
+            elif cold:
                 state = random_state(purple, rng, tilt=0.1)
                 state.update(state.q, scale * state.v)
             else:

@@ -22,6 +22,7 @@ from armswing.wbc import (
     RobotState,
     StandingController,
 )
+from armswing.wbc.config import JointHoldConfig
 from armswing.wbc.constraints import BASE_DOF, INFINITY
 from armswing.wbc.contacts import ContactGeometry, ContactSet
 from armswing.wbc.qp import WholeBodyQp
@@ -49,7 +50,11 @@ def _reference_corner_jacobian(robot: Robot, state: RobotState, contacts: Contac
 
 
 def _reference_qp(
-    qp: WholeBodyQp, state: RobotState, tasks: list[Task], contacts: ContactSet
+    qp: WholeBodyQp,
+    state: RobotState,
+    tasks: list[Task],
+    contacts: ContactSet,
+    arm_swing: bool = True,
 ) -> dict[str, np.ndarray]:
     """The QP of one tick, each block built on its own and stacked."""
     robot, cfg = qp.robot, qp.config
@@ -84,6 +89,14 @@ def _reference_qp(
     hz, a_max = qp.joint_limits.config.horizon_s, qp.joint_limits.config.max_acceleration_rad_s2
     qdd_hi = np.clip(2 * (robot.position_upper_rad - q_j - v_j * hz) / hz**2, -a_max, a_max)
     qdd_lo = np.clip(2 * (robot.position_lower_rad - q_j - v_j * hz) / hz**2, -a_max, a_max)
+    if not arm_swing:  # NAS: the arms' qdd fixed to the hold law, from the robot config
+        hold = JointHoldConfig()
+        arms = [robot.joint_names.index(j) for j in robot.config.arm_joints]
+        q0 = robot.posture("standing")[7:]
+        law = hold.kp_1_s2 * (q0[arms] - q_j[arms]) - hold.kd_1_s * v_j[arms]
+        qdd_lo, qdd_hi = np.minimum(qdd_lo, qdd_hi), qdd_hi
+        qdd_lo[arms] = law
+        qdd_hi[arms] = law
     f_lo = np.tile([-INFINITY, -INFINITY, 0.0], nf // 3)
     f_hi = np.tile([INFINITY, INFINITY, cfg.contact.max_normal_force_n], nf // 3)
     return {
@@ -114,7 +127,9 @@ def test_in_place_qp_matches_reference_assembly(purple: Robot, contacts: Contact
         for _ in range(N_STATES):
             state = random_state(purple, rng)
             controller._hold_references(state)
-            reference = _reference_qp(controller.qp, state, controller.tasks, contacts)
+            reference = _reference_qp(
+                controller.qp, state, controller.tasks, contacts, controller.arm_swing
+            )
             for in_place in (True, False):
                 problem = controller.qp.build(state, controller.tasks, contacts, in_place=in_place)
                 for key, expected in reference.items():

@@ -12,11 +12,11 @@ from armswing.robot.robot import Robot, load_robot
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks import (
-    ArmHoldTask,
     CentroidalPitchMomentumTask,
     ComTask,
     FootLevelTask,
     FootTask,
+    JointTask,
     PostureTask,
     Task,
     TorsoLevelTask,
@@ -42,7 +42,7 @@ def _all_tasks(robot: Robot) -> dict[str, Callable[[], Task]]:
         "foot_level_left": lambda: FootLevelTask(g, left),
         "torso_level": lambda: TorsoLevelTask(g, robot.torso_frame_id),
         "posture": lambda: PostureTask(g, robot.nv),
-        "arm_hold": lambda: ArmHoldTask(g, robot.nv, robot.arm_mask),
+        "arm_joints": lambda: JointTask(g, robot.nv, robot.arm_mask),
     }
 
 

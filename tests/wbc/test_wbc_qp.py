@@ -73,13 +73,14 @@ def test_failed_solve_falls_back_and_is_logged(purple: Robot, monkeypatch) -> No
 
 
 def test_planned_momentum_rate_option(purple: Robot) -> None:
-    from armswing.wbc import References
+    from armswing.wbc import ControllerProfile, References
 
     state = RobotState(purple, purple.posture("crouch"), np.zeros(purple.nv))
     paper = JumpingController(purple)
     paper.compute(state, References(pitch_momentum_rate_nm=5.0))
     assert paper.pitch_momentum.rate_nm == 0.0  # eq. (21): driven to 0
-    planned = JumpingController(purple, WbcConfig(track_planned_momentum_rate=True))
+    profile = ControllerProfile().with_switches(flywheel_tracking_jumping=True)
+    planned = JumpingController(purple, profile=profile)
     sol = planned.compute(state, References(pitch_momentum_rate_nm=5.0))
     assert planned.pitch_momentum.rate_nm == 5.0
     hdot_pitch = planned.pitch_momentum.jacobian(state) @ sol.qdd + planned.pitch_momentum.drift(

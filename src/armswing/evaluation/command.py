@@ -1,9 +1,11 @@
-"""``armswing compare``: run the AS and NAS jumps and write the comparison report.
+"""``armswing compare``: run the AS and NAS jumps of both controller profiles and report.
 
-For each scenario it calls :func:`armswing.experiment.run.run_jump_to_dir` (which
-reuses ``DIR/<scenario>`` when its ``run.json`` has the same config), then
-:func:`armswing.evaluation.report.write_report` writes ``metrics.json``, ``tables.md``,
-the CSVs, ``figures/`` and ``report.html`` into ``DIR``.
+For each profile (``paper``, ``armswing``) and scenario it calls
+:func:`armswing.experiment.run.run_config_to_dir` (which reuses ``DIR/<profile>/<scenario>``
+when its ``run.json`` has the same config); with ``--ablation`` (the default) also the
+``armswing`` profile with each extra-task switch flipped, into ``DIR/ablation/<switch>/``.
+Then :func:`armswing.evaluation.report.write_report` writes ``metrics.json``,
+``tables.md``, the CSVs, ``figures/<profile>/`` and ``report.html`` into ``DIR``.
 """
 
 from __future__ import annotations
@@ -57,6 +59,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "report (repeatable; default: docs/paper-notes.md if present)",
     )
     parser.add_argument(
+        "--ablation",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="also run the armswing profile with each extra task switched, for the table "
+        "'What each extra task does' (default: yes; 14 more runs, no video)",
+    )
+    parser.add_argument(
         "--dwell",
         type=float,
         default=EvaluationConfig.dwell_s,
@@ -71,24 +80,32 @@ def _headline(out: Path) -> str:
     rows = [
         ("HDMA [m/s]", "hdma_m_per_s"),
         ("stabilization time [s]", "stabilization_time_s"),
-        ("energy total [J]", "energy_total_j"),
+        ("settling past plan [s]", "settling_time_past_plan_s"),
+        ("jump joint work [J]", "energy_total_j"),
     ]
-    lines = [f"{'':24s}{'AS':>12s}{'NAS':>12s}{'AS vs NAS':>12s}"]
-    for label, key in rows:
-        values = [doc.get(s, {}).get(key) for s in SCENARIOS]
-        change = doc.get("relative_change_as_vs_nas", {}).get(key)
-        cells = [
-            f"{v:12.4g}" if isinstance(v, float) and math.isfinite(v) else f"{'n/a':>12s}"
-            for v in values
-        ]
-        rel = f"{100 * change:+11.1f}%" if isinstance(change, float) else f"{'n/a':>12s}"
-        lines.append(f"{label:24s}{''.join(cells)}{rel}")
+    lines = [f"{'':34s}{'AS':>10s}{'NAS':>10s}{'AS vs NAS':>12s}"]
+    for profile, pair in doc["profiles"].items():
+        failed = pair.get("failed", [])
+        for label, key in rows:
+            values = [pair.get(s, {}).get(key) for s in SCENARIOS]
+            cells = [
+                f"{v:10.4g}" if isinstance(v, float) and math.isfinite(v) else f"{'n/a':>10s}"
+                for v in values
+            ]
+            change = pair.get("change", {}).get(key)
+            if failed:
+                rel = f"{', '.join(failed) + ' failed':>12s}"
+            else:
+                rel = f"{100 * change:+11.1f}%" if isinstance(change, float) else f"{'n/a':>12s}"
+            lines.append(f"{profile + ': ' + label:34s}{''.join(cells)}{rel}")
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run both scenarios (or reuse them) and write the report; 0 on success."""
-    from armswing.experiment.run import run_jump_to_dir  # the simulation layer, loaded late
+    """Run both profiles' scenarios (or reuse them) and write the report; 0 on success."""
+    from armswing.experiment.config import JumpConfig
+    from armswing.experiment.run import run_config_to_dir  # the simulation layer, loaded late
+    from armswing.wbc.profiles import EXTRA_TASKS, PROFILES, ControllerProfile
 
     if not args.height > 0.0:
         raise ConfigError(f"--height must be positive, got {args.height}")
@@ -98,17 +115,48 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--dwell must be >= 0, got {args.dwell}")
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    run_dirs: dict[str, Path] = {}
-    for scenario in SCENARIOS:
-        print(f"armswing compare: {scenario} ...", flush=True)
-        run_dirs[scenario] = Path(
-            run_jump_to_dir(
-                scenario, out / scenario, args.robot, args.height, args.distance, args.video
+
+    def one(label: str, config: JumpConfig, where: Path, video: bool) -> Path:
+        print(f"armswing compare: {label} ...", end=" ", flush=True)
+        directory, reused = run_config_to_dir(config, where, video)
+        print("reused" if reused else "done", flush=True)
+        return directory
+
+    base = {"height_m": args.height, "distance_m": args.distance, "robot": args.robot}
+    run_dirs: dict[str, dict[str, Path]] = {}
+    for profile in PROFILES:
+        run_dirs[profile] = {
+            s: one(
+                f"{profile} {s}",
+                JumpConfig(scenario=s, controller=profile, **base),
+                out / profile / s,
+                args.video,
             )
-        )
+            for s in SCENARIOS
+        }
+    ablation: dict[str, dict[str, Path]] = {}
+    if args.ablation:
+        defaults = ControllerProfile.named("armswing").switches()
+        for switch in EXTRA_TASKS:
+            flipped = {switch: not defaults[switch]}
+            ablation[switch] = {
+                s: one(
+                    f"armswing, {switch} {'on' if flipped[switch] else 'off'}, {s}",
+                    JumpConfig(
+                        scenario=s, controller="armswing", controller_switches=flipped, **base
+                    ),
+                    out / "ablation" / switch / s,
+                    False,
+                )
+                for s in SCENARIOS
+            }
     notes = args.notes if args.notes is not None else [Path(p) for p in DEFAULT_NOTES]
     write_report(
-        run_dirs, out, [p for p in notes if p.is_file()], EvaluationConfig(dwell_s=args.dwell)
+        run_dirs,
+        out,
+        [p for p in notes if p.is_file()],
+        EvaluationConfig(dwell_s=args.dwell),
+        ablation or None,
     )
     print(_headline(out))
     print(f"report: {out / REPORT_FILE}")

@@ -271,6 +271,18 @@ def stabilization_time_s(
     )
 
 
+def settling_past_s(rest_time_s: float, planned_end_s: float) -> float:
+    """How long after the end of the planned landing phase the robot comes to rest [s].
+
+    ``rest_time_s - planned_end_s``: negative when it is at rest before the plan ends;
+    ``nan`` if it never comes to rest. Unlike the stabilization time measured from
+    touch-down (Table III), it leaves out the planned landing duration both scenarios share.
+    """
+    if not _finite(rest_time_s, planned_end_s):
+        return math.nan
+    return rest_time_s - planned_end_s
+
+
 def tlse_sum(signal: np.ndarray, steady_state: float = 0.0) -> float:
     """Total landing steady-state error as the paper's units suggest: a sum over samples.
 
@@ -351,6 +363,73 @@ def absolute_joint_work_j(
         mask = np.asarray(interval_mask, dtype=bool)[:-1]
         energy = energy[mask]
     return np.asarray(np.sum(energy, axis=0), dtype=float)
+
+
+def positive_joint_work_j(
+    time_s: np.ndarray,
+    tau_nm: np.ndarray,
+    qd_rad_s: np.ndarray,
+    interval_mask: np.ndarray | None = None,
+) -> np.ndarray:
+    """Positive mechanical work of each joint, W+_j = integral max(tau_j qd_j, 0) dt [J].
+
+    The work the motors put into the robot, without the braking work that
+    :func:`absolute_joint_work_j` also counts. Trapezoidal rule on the clipped power, with
+    ``interval_mask`` as there.
+
+    Returns:
+        () or (k,) work per joint [J].
+    """
+    t = np.asarray(time_s, dtype=float)
+    power = np.maximum(joint_power_w(tau_nm, qd_rad_s), 0.0)
+    _check_time(t, power.shape[0], "positive_joint_work_j")
+    if len(t) < 2:
+        return np.zeros(power.shape[1:])
+    dt = np.diff(t)
+    interval = 0.5 * (power[:-1] + power[1:])
+    if power.ndim == 2:
+        dt = dt[:, None]
+    energy = interval * dt
+    if interval_mask is not None:
+        energy = energy[np.asarray(interval_mask, dtype=bool)[:-1]]
+    return np.asarray(np.sum(energy, axis=0), dtype=float)
+
+
+def time_at_joint_limits_s(
+    time_s: np.ndarray,
+    q_rad: np.ndarray,
+    lower_rad: np.ndarray,
+    upper_rad: np.ndarray,
+    margin_rad: float,
+    interval_mask: np.ndarray | None = None,
+) -> float:
+    """Time during which at least one joint is within ``margin_rad`` of a position limit [s].
+
+    An interval ``[t_i, t_{i+1}]`` counts when its first sample has a joint with
+    ``q <= lower + margin`` or ``q >= upper - margin``.
+
+    Args:
+        time_s: (n,) sample times [s].
+        q_rad: (n, k) joint positions [rad].
+        lower_rad, upper_rad: (k,) the joints' limits [rad].
+        margin_rad: How close to a limit counts as at it [rad], >= 0.
+        interval_mask: Optional (n,) booleans selecting intervals by their first sample.
+    """
+    t = np.asarray(time_s, dtype=float)
+    q = np.asarray(q_rad, dtype=float)
+    _check_time(t, q.shape[0], "time_at_joint_limits_s")
+    if not margin_rad >= 0.0:
+        raise ArmswingError(f"time_at_joint_limits_s: margin_rad must be >= 0, got {margin_rad}")
+    if len(t) < 2:
+        return 0.0
+    at = np.any(
+        (q <= np.asarray(lower_rad) + margin_rad) | (q >= np.asarray(upper_rad) - margin_rad),
+        axis=1,
+    )
+    selected = at[:-1]
+    if interval_mask is not None:
+        selected = selected & np.asarray(interval_mask, dtype=bool)[:-1]
+    return float(np.sum(np.diff(t)[selected]))
 
 
 def limb_power_w(tau_nm: np.ndarray, qd_rad_s: np.ndarray, absolute: bool = True) -> np.ndarray:

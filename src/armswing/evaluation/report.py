@@ -35,6 +35,7 @@ from armswing.evaluation.summary import (
     EvaluationConfig,
     ScenarioMetrics,
     evaluate_run,
+    fell,
     metrics_json_text,
 )
 from armswing.evaluation.tables import Table, all_tables, tables_markdown
@@ -80,7 +81,19 @@ def _agree(ok: bool, *values: float) -> bool | None:
 
 
 def paper_claims(as_m: ScenarioMetrics, nas_m: ScenarioMetrics) -> list[Claim]:
-    """The paper's claims (abstract, sec. V) checked against our AS and NAS metrics."""
+    """The paper's claims (abstract, sec. V) checked against our AS and NAS metrics.
+
+    When a run fell (or never took off) no claim is decided from it: each says which run
+    failed instead of a percentage.
+    """
+    failed = [r.scenario for r in (as_m, nas_m) if fell(r)]
+    if failed:
+        return [
+            Claim(
+                text, paper_value, f"n/a: {', '.join(failed)} fell or did not take off", None, None
+            )
+            for text, paper_value in PAPER_CLAIM_TEXTS
+        ]
     claims: list[Claim] = []
     hdma = relative_change(as_m.get("hdma_m_per_s"), nas_m.get("hdma_m_per_s"))
     table_hdma = relative_change(paper.PAPER_HDMA_M_PER_S["AS"], paper.PAPER_HDMA_M_PER_S["NAS"])
@@ -152,15 +165,32 @@ def paper_claims(as_m: ScenarioMetrics, nas_m: ScenarioMetrics) -> list[Claim]:
     return claims
 
 
-def claims_table(claims: Sequence[Claim]) -> Table:
+PAPER_CLAIM_TEXTS: tuple[tuple[str, str], ...] = (
+    ("Agility: HDMA of AS about 10 % higher than NAS (abstract, sec. V-A)", "+10 %"),
+    (
+        "Stability: stabilization time of AS reduced by a factor of two (abstract, sec. V-B)",
+        "factor 2",
+    ),
+    ("Stability: TLSE of vx, vz and pitch moment lower with AS (Table II)", "lower with AS"),
+    (
+        "Energy: total joint work of AS reduced by more than 20 % (abstract, sec. V-C)",
+        "-20 % or more",
+    ),
+    ("Energy: legs and trunk save more than the arms spend with AS (sec. V-C)", "50.4 J vs 12.5 J"),
+)
+"""The claims, for a pair whose runs cannot be compared."""
+
+
+def claims_table(claims: Sequence[Claim], profile: str = "") -> Table:
     """The claims as a table (paper, ours, direction agrees, magnitude reached)."""
 
     def yes(x: bool | None) -> str:
         return "n/a" if x is None else ("yes" if x else "NO")
 
     return Table(
-        key="claims",
-        title="The paper's claims against our runs",
+        key=f"claims_{profile}" if profile else "claims",
+        title="The paper's claims against our runs"
+        + (f" [controller: {profile}]" if profile else ""),
         columns=("Claim", "Paper", "Ours", "Direction agrees", "Magnitude reached"),
         rows=tuple(
             (c.claim, c.paper_value, c.ours, yes(c.direction_agrees), yes(c.magnitude_reached))
@@ -322,12 +352,12 @@ def _media_html(run_dirs: Mapping[str, Path], out_dir: Path) -> str:
     return "\n".join(parts)
 
 
-def _figures_html(figures: Sequence[FigureFile]) -> str:
+def _figures_html(figures: Sequence[FigureFile], profile: str) -> str:
     parts = []
     for f in figures:
-        svg = f"{FIGURES_DIR}/{f.svg.name}"
+        svg = f"{FIGURES_DIR}/{profile}/{f.svg.name}"
         parts.append(
-            f'<figure id="fig{f.number}"><img alt="{html.escape(f.caption)}" '
+            f'<figure id="fig{f.number}-{profile}"><img alt="{html.escape(f.caption)}" '
             f'src="{_data_uri(f.png, "image/png")}"><figcaption>{html.escape(f.caption)} '
             f'<a href="{svg}">SVG</a></figcaption></figure>'
         )
@@ -439,55 +469,152 @@ def _notes_html(notes_paths: Sequence[Path]) -> str:
     return "\n".join(parts)
 
 
+@dataclass(frozen=True)
+class ProfileResult:
+    """One controller profile's AS and NAS runs, evaluated, with their tables and figures."""
+
+    name: str
+    runs: Mapping[str, Run]
+    results: Mapping[str, ScenarioMetrics]
+    run_dirs: Mapping[str, Path]
+    tables: tuple[Table, ...]
+    figures: tuple[FigureFile, ...]
+
+
+def _profile_html(p: ProfileResult, out_dir: Path) -> str:
+    """The section of one profile: claims, Tables I-III, Fig. 3, Figs. 4-12, more quantities."""
+    claims = paper_claims(p.results["AS"], p.results["NAS"])
+    issues = disagreements(claims)
+    if issues:
+        verdict = (
+            '<div class="disagree"><p><strong>Where our runs disagree with the paper:'
+            "</strong></p><ul>"
+            + "".join(f"<li>{html.escape(x)}</li>" for x in issues)
+            + "</ul></div>"
+        )
+    else:
+        verdict = "<p>Every claim of the paper goes the same way in our runs.</p>"
+    failed = [
+        f"{s} ({(r.values.get('fell') and 'fell') or 'no take-off'})"
+        for s, r in p.results.items()
+        if fell(r)
+    ]
+    if failed:
+        verdict += (
+            f'<p class="disagree">Failed jump(s): {html.escape(", ".join(failed))}; no '
+            "AS-vs-NAS change is computed from them.</p>"
+        )
+    return "\n".join(
+        [
+            f'<h2 id="profile-{html.escape(p.name)}">Controller profile '
+            f"<code>{html.escape(p.name)}</code></h2>",
+            f"<p>{html.escape(PROFILE_TEXT.get(p.name, ''))}</p>",
+            _run_description(p.runs),
+            "<h3>Summary</h3>",
+            verdict,
+            _claims_html(claims_table(claims, p.name)),
+            "<h3>Tables I-III</h3>",
+            *(t.html() for t in p.tables),
+            "<h3>Fig. 3: the jumps</h3>",
+            _media_html(p.run_dirs, out_dir),
+            "<h3>Figs. 4-12</h3>",
+            _figures_html(p.figures, p.name),
+            "<h3>More quantities</h3>",
+            _key_table(p.results, OTHER_METRICS).html(),
+            _per_joint_table(p.results).html(),
+        ]
+    )
+
+
+PROFILE_TEXT = {
+    "paper": "The paper's tasks per phase as written (sec. IV): jumping CoM + pitch momentum "
+    "rate to 0, flight foot trajectory + foot level, landing CoM + torso level; nothing else "
+    "but the regularisation a strictly convex QP needs.",
+    "armswing": "The paper's tasks plus this project's extras (posture tasks, a torso-level "
+    "task in flight), each a named switch; the table 'What each extra task does' measures them.",
+}
+
+ABLATION_KEYS: tuple[tuple[str, str], ...] = (
+    ("hdma_m_per_s", "HDMA"),
+    ("stabilization_time_s", "stabilization time"),
+    ("settling_time_past_plan_s", "settling past plan"),
+    ("energy_total_j", "joint work"),
+)
+
+
+def ablation_table(
+    base: Mapping[str, ScenarioMetrics],
+    ablation: Mapping[str, Mapping[str, ScenarioMetrics]],
+    switches: Mapping[str, bool],
+) -> Table:
+    """What each extra task of the ``armswing`` profile does to the AS-vs-NAS difference.
+
+    One row per switch: the ``armswing`` profile with that one switch flipped, its AS-vs-NAS
+    change of each key metric beside the profile's own (``base``); a failed run is named.
+    """
+
+    def change(results: Mapping[str, ScenarioMetrics], key: str) -> str:
+        failed = [s for s, r in results.items() if fell(r)]
+        if failed:
+            return f"{', '.join(failed)} failed"
+        return _pct(relative_change(results["AS"].get(key), results["NAS"].get(key)))
+
+    rows: list[tuple[str, ...]] = [
+        ("armswing profile as is", "-", *(change(base, k) for k, _ in ABLATION_KEYS))
+    ]
+    for name, results in ablation.items():
+        flipped = "on" if not switches.get(name, False) else "off"
+        rows.append(
+            (
+                name,
+                f"{'off' if flipped == 'on' else 'on'} -> {flipped}",
+                *(change(results, k) for k, _ in ABLATION_KEYS),
+            )
+        )
+    return Table(
+        key="ablation",
+        title="What each extra task does: AS vs NAS with one switch of the armswing profile flipped",
+        columns=("Switch", "Flipped", *(f"{label}, AS vs NAS" for _, label in ABLATION_KEYS)),
+        rows=tuple(rows),
+        notes=(
+            "Each row: the armswing profile with only that switch flipped, AS and NAS run again.",
+        ),
+    )
+
+
 def report_html(
-    runs: Mapping[str, Run],
-    results: Mapping[str, ScenarioMetrics],
-    tables: Sequence[Table],
-    figures: Sequence[FigureFile],
-    run_dirs: Mapping[str, Path],
+    profiles: Sequence[ProfileResult],
     out_dir: Path,
     notes_paths: Sequence[Path],
     config: EvaluationConfig,
+    ablation: Table | None = None,
 ) -> str:
     """The report page as one HTML string (figures embedded as base64 PNG)."""
-    claims = paper_claims(results["AS"], results["NAS"])
-    synthetic = any(bool((r.metadata.get("config") or {}).get("synthetic")) for r in runs.values())
+    synthetic = any(
+        bool((r.metadata.get("config") or {}).get("synthetic"))
+        for p in profiles
+        for r in p.runs.values()
+    )
     banner = (
         '<p class="banner"><strong>These runs are synthetic test logs, not simulations.'
         "</strong> Their numbers say nothing about the paper.</p>"
         if synthetic
         else ""
     )
-    issues = disagreements(claims)
-    if issues:
-        verdict = (
-            '<div class="disagree"><p><strong>Where our runs disagree with the paper:'
-            "</strong></p><ul>"
-            + "".join(f"<li>{html.escape(s)}</li>" for s in issues)
-            + "</ul></div>"
-        )
-    else:
-        verdict = "<p>Every claim of the paper goes the same way in our runs.</p>"
-    fell = [s for s, r in results.items() if r.values.get("fell")]
-    if fell:
-        verdict += f'<p class="disagree">The robot fell in: {html.escape(", ".join(fell))}.</p>'
     body = [
         "<h1>Swing arms for a dynamic biped jump: our runs against the paper</h1>",
         banner,
-        "<p>AS: with arm swing, NAS: without. Runs:</p>",
-        _run_description(runs),
-        "<h2>Summary</h2>",
-        verdict,
-        _claims_html(claims_table(claims)),
-        "<h2>Tables I-III</h2>",
-        *(t.html() for t in tables),
-        "<h2>Fig. 3: the jumps</h2>",
-        _media_html(run_dirs, out_dir),
-        "<h2>Figs. 4-12</h2>",
-        _figures_html(figures),
-        "<h2>More quantities</h2>",
-        _key_table(results, OTHER_METRICS).html(),
-        _per_joint_table(results).html(),
+        "<p>AS: with arm swing, NAS: without (the arm joints held by an equality of the QP). "
+        "Each controller profile has its own section: "
+        + ", ".join(
+            f'<a href="#profile-{html.escape(p.name)}">{html.escape(p.name)}</a>' for p in profiles
+        )
+        + ".</p>",
+        *(_profile_html(p, out_dir) for p in profiles),
+    ]
+    if ablation is not None:
+        body += ["<h2>What each extra task does</h2>", ablation.html()]
+    body += [
         "<h2>How the metrics are computed</h2>",
         _definitions_html(config),
         "<h2>The paper's inconsistencies</h2>",
@@ -531,58 +658,101 @@ def _as_paths(notes_path: Path | Sequence[Path] | None) -> list[Path]:
     return [Path(p) for p in notes_path]
 
 
+def _as_profiles(
+    run_dirs: Mapping[str, Path] | Mapping[str, Mapping[str, Path]],
+) -> dict[str, dict[str, Path]]:
+    """``{profile: {scenario: dir}}`` from that or from one pair ``{scenario: dir}``."""
+    if all(isinstance(v, str | Path) for v in run_dirs.values()):
+        pair = {s: Path(d) for s, d in run_dirs.items()}  # type: ignore[arg-type]
+        missing = [s for s in SCENARIOS if s not in pair]
+        if missing:
+            raise RunLogError(f"write_report: no run directory for {missing}; give both AS and NAS")
+        meta = load_run(pair["AS"]).metadata
+        name = str((meta.get("controller") or {}).get("profile", "armswing"))
+        return {name: pair}
+    out: dict[str, dict[str, Path]] = {}
+    for name, given in run_dirs.items():
+        assert isinstance(given, Mapping)
+        missing = [s for s in SCENARIOS if s not in given]
+        if missing:
+            raise RunLogError(
+                f"write_report: profile {name!r} has no run directory for {missing}; "
+                "give both AS and NAS"
+            )
+        out[str(name)] = {s: Path(given[s]) for s in SCENARIOS}
+    return out
+
+
+def _load_pair(pair: Mapping[str, Path]) -> dict[str, Run]:
+    runs = {s: load_run(pair[s]) for s in SCENARIOS}
+    for s, run in runs.items():
+        if run.scenario != s:
+            raise RunLogError(f"{pair[s]}: run.json says scenario {run.scenario!r}, given as {s!r}")
+    return runs
+
+
 def write_report(
-    run_dirs: Mapping[str, Path],
+    run_dirs: Mapping[str, Path] | Mapping[str, Mapping[str, Path]],
     out_dir: Path,
     notes_path: Path | Sequence[Path] | None = None,
     config: EvaluationConfig | None = None,
+    ablation: Mapping[str, Mapping[str, Path]] | None = None,
 ) -> None:
-    """Evaluate the AS and NAS runs and write every output file into ``out_dir``.
+    """Evaluate the AS and NAS runs of each profile and write every output file into ``out_dir``.
 
     Args:
-        run_dirs: ``{"AS": dir, "NAS": dir}``: run directories (``log.parquet``, ``run.json``,
-            optionally ``filmstrip.png`` and ``jump.mp4``).
-        out_dir: Where ``metrics.json``, ``tables.md``, the CSVs, ``figures/`` and
+        run_dirs: ``{profile: {"AS": dir, "NAS": dir}}`` (or one pair ``{"AS": dir, "NAS":
+            dir}``, named by its run.json's controller profile): run directories
+            (``log.parquet``, ``run.json``, optionally ``filmstrip.png`` and ``jump.mp4``).
+        out_dir: Where ``metrics.json``, ``tables.md``, the CSVs, ``figures/<profile>/`` and
             ``report.html`` go (created if needed).
         notes_path: Markdown file(s) of interpretation choices to include
             (e.g. ``docs/paper-notes.md``); missing files are skipped.
         config: Thresholds and dwell time; defaults of :class:`EvaluationConfig`.
+        ablation: ``{switch: {"AS": dir, "NAS": dir}}``: the ``armswing`` profile with one
+            extra-task switch flipped (the table "What each extra task does").
 
     Raises:
         RunLogError: A scenario is missing, or a run directory is malformed.
     """
     cfg = config or EvaluationConfig()
-    missing = [s for s in SCENARIOS if s not in run_dirs]
-    if missing:
-        raise RunLogError(f"write_report: no run directory for {missing}; give both AS and NAS")
     out = Path(out_dir)
-    runs = {s: load_run(run_dirs[s]) for s in SCENARIOS}
-    for s, run in runs.items():
-        if run.scenario != s:
-            raise RunLogError(
-                f"{run_dirs[s]}: run.json says scenario {run.scenario!r}, given as {s!r}"
-            )
-    results = {s: evaluate_run(run, cfg) for s, run in runs.items()}
+    profiles_dirs = _as_profiles(run_dirs)
+    loaded = {name: _load_pair(pair) for name, pair in profiles_dirs.items()}
+    results = {
+        name: {s: evaluate_run(run, cfg) for s, run in runs.items()}
+        for name, runs in loaded.items()
+    }
+    ablation_results = {
+        name: {s: evaluate_run(run, cfg) for s, run in _load_pair(pair).items()}
+        for name, pair in (ablation or {}).items()
+    }
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".armswing-report-", dir=out))
     try:
-        (tmp / METRICS_FILE).write_text(metrics_json_text(results, cfg), encoding="utf-8")
-        tables = all_tables(results)
-        (tmp / TABLES_FILE).write_text(tables_markdown(tables), encoding="utf-8")
-        for table in tables:
-            (tmp / f"{table.key}.csv").write_text(table.csv(), encoding="utf-8")
-        figures = write_figures(runs, results, tmp / FIGURES_DIR, cfg)
-        page = report_html(
-            runs,
-            results,
-            tables,
-            figures,
-            {s: Path(run_dirs[s]) for s in SCENARIOS},
-            out,
-            _as_paths(notes_path),
-            cfg,
+        (tmp / METRICS_FILE).write_text(
+            metrics_json_text(results, cfg, ablation_results), encoding="utf-8"
         )
-        # the page links the SVGs where they will be after publishing
+        sections: list[ProfileResult] = []
+        all_tables_: list[Table] = []
+        for name, runs in loaded.items():
+            tables = all_tables(results[name], name)
+            all_tables_.extend(tables)
+            figures = write_figures(runs, results[name], tmp / FIGURES_DIR / name, cfg)
+            sections.append(
+                ProfileResult(
+                    name, runs, results[name], profiles_dirs[name], tables, tuple(figures)
+                )
+            )
+        ablation_tab = None
+        if ablation_results and "armswing" in results:
+            switches = loaded["armswing"]["AS"].metadata.get("controller", {}).get("switches", {})
+            ablation_tab = ablation_table(results["armswing"], ablation_results, switches)
+            all_tables_.append(ablation_tab)
+        (tmp / TABLES_FILE).write_text(tables_markdown(all_tables_), encoding="utf-8")
+        for table in all_tables_:
+            (tmp / f"{table.key}.csv").write_text(table.csv(), encoding="utf-8")
+        page = report_html(sections, out, _as_paths(notes_path), cfg, ablation_tab)
         (tmp / REPORT_FILE).write_text(page, encoding="utf-8")
         _publish(tmp, out)
     finally:

@@ -19,7 +19,7 @@ import numpy as np
 
 from armswing import __version__
 from armswing.evaluation import metrics as m
-from armswing.experiment.run_log import FEET, PHASES, Run
+from armswing.experiment.run_log import FEET, Run
 
 MetricValue = float | int | bool | dict[str, float]
 
@@ -36,6 +36,7 @@ class EvaluationConfig:
         dwell_s: How long each signal must stay in its band to count as at rest [s].
         contact_force_min_n: Normal force above which a foot counts as loaded for the
             friction ratio [N].
+        joint_limit_margin_rad: A joint this close to a position limit counts as at it [rad].
     """
 
     rest_vx_m_per_s: float = 0.01
@@ -43,6 +44,7 @@ class EvaluationConfig:
     rest_pitch_n_m_s: float = 0.05
     dwell_s: float = 0.3
     contact_force_min_n: float = 5.0
+    joint_limit_margin_rad: float = 0.01
 
     def thresholds(self) -> dict[str, float]:
         """Rest thresholds by signal name (``vx``, ``vz``, ``pitch``)."""
@@ -109,6 +111,30 @@ def landing_window(run: Run, config: EvaluationConfig) -> LandingWindow:
     if math.isfinite(stab.rest_time_s):
         return LandingWindow(phases.touchdown_s, stab.rest_time_s, True)
     return LandingWindow(phases.touchdown_s, end, False)
+
+
+JUMP_WINDOWS = ("before_jump", "push_off", "flight", "landing", "after_rest")
+"""The parts of a run the energy is split into (the jump: push-off, flight, landing)."""
+
+
+def jump_windows(run: Run, config: EvaluationConfig) -> dict[str, np.ndarray]:
+    """(n,) sample masks of :data:`JUMP_WINDOWS`.
+
+    ``before_jump``: standing and crouch (phases ``stand``, ``crouch``); ``push_off``: phase
+    ``jumping``; ``flight``; ``landing``: from touch-down to rest (the stabilization time's
+    rest, or the end of the log if never at rest); ``after_rest``: from rest to the end.
+    """
+    t, phase = run.time_s, run.phase
+    rest = stabilization(run, config).rest_time_s
+    landing = phase == "landing"
+    after = landing & (t >= rest) if math.isfinite(rest) else np.zeros(len(t), dtype=bool)
+    return {
+        "before_jump": (phase == "stand") | (phase == "crouch"),
+        "push_off": phase == "jumping",
+        "flight": phase == "flight",
+        "landing": landing & ~after,
+        "after_rest": after,
+    }
 
 
 def _mask(time_s: np.ndarray, start_s: float, end_s: float) -> np.ndarray:
@@ -256,32 +282,83 @@ def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMe
             reasons[k_sum] = reasons[k_int] = "no landing phase"
     values["landing_window_s"] = window.end_s - window.touchdown_s if has_landing else math.nan
 
-    # --- energy (sec. V-C, Fig. 12)
+    # --- energy (sec. V-C, Fig. 12): the jump is push-off + flight + landing (to rest)
     joints = run.joint_names
     tau = run.joint_matrix("tau_", "_nm", joints)
     qd = run.joint_matrix("qd_", "_rad_s", joints)
-    work = m.absolute_joint_work_j(t, tau, qd)
-    per_joint = {j: float(w) for j, w in zip(joints, work, strict=True)}
+    windows = jump_windows(run, cfg)
     arms = set(run.arm_joints)
+    arm_cols = [i for i, j in enumerate(joints) if j in arms]
+    legs = [i for i, j in enumerate(joints) if j not in arms]
+    in_jump = windows["push_off"] | windows["flight"] | windows["landing"]
+    work = m.absolute_joint_work_j(t, tau, qd, in_jump)
+    per_joint = {j: float(w) for j, w in zip(joints, work, strict=True)}
     values["energy_per_joint_j"] = per_joint
     values["energy_total_j"] = float(np.sum(work))
-    values["energy_arms_j"] = float(sum(w for j, w in per_joint.items() if j in arms))
-    values["energy_legs_trunk_j"] = float(sum(w for j, w in per_joint.items() if j not in arms))
+    values["energy_arms_j"] = float(np.sum(work[arm_cols]))
+    values["energy_legs_trunk_j"] = float(np.sum(work[legs]))
+    values["energy_positive_total_j"] = float(np.sum(m.positive_joint_work_j(t, tau, qd, in_jump)))
     by_phase: dict[str, float] = {}
-    for name in PHASES:
-        by_phase[name] = float(np.sum(m.absolute_joint_work_j(t, tau, qd, phase == name)))
+    positive_by_phase: dict[str, float] = {}
+    for name, mask in windows.items():
+        by_phase[name] = float(np.sum(m.absolute_joint_work_j(t, tau, qd, mask)))
+        positive_by_phase[name] = float(np.sum(m.positive_joint_work_j(t, tau, qd, mask)))
+        for limb, cols in (("arms", arm_cols), ("legs_trunk", legs)):
+            values[f"energy_{limb}_{name}_j"] = float(
+                np.sum(m.absolute_joint_work_j(t, tau[:, cols], qd[:, cols], mask))
+            )
     values["energy_by_phase_j"] = by_phase
-    legs = [i for i, j in enumerate(joints) if j not in arms]
-    jumping = phase == "jumping"
-    values["energy_legs_trunk_jumping_j"] = float(
-        np.sum(m.absolute_joint_work_j(t, tau[:, legs], qd[:, legs], jumping))
-    )
+    values["energy_positive_by_phase_j"] = positive_by_phase
+    values["energy_before_jump_j"] = by_phase["before_jump"]
+    if not windows["landing"].any():
+        reasons["energy_total_j"] = "no landing phase: the jump's work is push-off and flight"
+    jumping = windows["push_off"]
+    values["energy_legs_trunk_jumping_j"] = values["energy_legs_trunk_push_off_j"]
     lower_power = m.limb_power_w(tau[:, legs], qd[:, legs])
     values["peak_lower_limb_power_w"] = (
         m.peak_abs(lower_power[jumping]) if jumping.any() else (math.nan)
     )
     if not jumping.any():
         reasons["peak_lower_limb_power_w"] = "the log has no 'jumping' phase"
+
+    # --- what separates AS from NAS beyond the paper's measures
+    plan = run.metadata.get("plan") or {}
+    planned_landing = plan.get("landing_duration_s")
+    if isinstance(planned_landing, int | float) and has_landing:
+        values["planned_landing_end_s"] = ph.touchdown_s + float(planned_landing)
+        values["settling_time_past_plan_s"] = m.settling_past_s(
+            stab.rest_time_s, ph.touchdown_s + float(planned_landing)
+        )
+        if not math.isfinite(stab.rest_time_s):
+            reasons["settling_time_past_plan_s"] = reasons["stabilization_time_s"]
+    else:
+        values["planned_landing_end_s"] = values["settling_time_past_plan_s"] = math.nan
+        why = "no landing phase" if not has_landing else "run.json has no planned landing duration"
+        reasons["planned_landing_end_s"] = reasons["settling_time_past_plan_s"] = why
+    limits = run.metadata.get("joint_limits_rad")
+    q = run.joint_matrix("q_", "_rad", joints)
+    after_onset_mask = (
+        windows["push_off"] | windows["flight"] | windows["landing"] | windows["after_rest"]
+    )
+    if isinstance(limits, dict) and all(j in limits for j in joints):
+        lower = np.array([limits[j][0] for j in joints])
+        upper = np.array([limits[j][1] for j in joints])
+        values["time_at_joint_limits_s"] = m.time_at_joint_limits_s(
+            t, q, lower, upper, cfg.joint_limit_margin_rad, after_onset_mask
+        )
+    else:
+        values["time_at_joint_limits_s"] = math.nan
+        reasons["time_at_joint_limits_s"] = "run.json has no joint limits"
+    knees = [i for i, j in enumerate(joints) if "knee" in j]
+    landing_rows = windows["landing"]
+    if knees and landing_rows.any():
+        values["min_knee_angle_landing_rad"] = float(np.min(np.abs(q[landing_rows][:, knees])))
+    else:
+        values["min_knee_angle_landing_rad"] = math.nan
+        reasons["min_knee_angle_landing_rad"] = (
+            "no joint named '*knee*'" if not knees else "no landing phase"
+        )
+    values["qp_release_ticks"] = int(np.sum(run.column("qp_status") == "released"))
 
     # --- torques, forces, contact
     values["peak_torque_per_joint_nm"] = {j: m.peak_abs(tau[:, i]) for i, j in enumerate(joints)}
@@ -307,12 +384,19 @@ def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMe
         slip_landing = max(slip_landing, m.foot_slip_m(xy, contact & after_touchdown))
     values["peak_grf_total_z_n"] = float(np.max(fz_total))
     values["peak_grf_total_z_per_weight"] = float(np.max(fz_total)) / weight_n
+    landing_rows = windows["landing"]
+    values["peak_grf_landing_per_weight"] = (
+        float(np.max(fz_total[landing_rows])) / weight_n if landing_rows.any() else math.nan
+    )
+    if not landing_rows.any():
+        reasons["peak_grf_landing_per_weight"] = "no landing phase"
     values["peak_friction_ratio"] = peak_ratio
     values["foot_slip_stance_m"] = slip_stance
     values["foot_slip_landing_m"] = slip_landing
 
     # --- controller health
-    values["qp_failure_ticks"] = int(np.sum(run.column("qp_status") != "ok"))
+    status = run.column("qp_status")
+    values["qp_failure_ticks"] = int(np.sum((status != "ok") & (status != "released")))
     values["fallback_ticks"] = int(np.sum(run.column("fallback")))
     values["fell"] = bool(run.result.get("fell", False))
     return ScenarioMetrics(scenario=run.scenario, values=values, reasons=reasons)
@@ -332,8 +416,13 @@ def _relative(a: MetricValue, b: MetricValue) -> MetricValue | None:
 def relative_changes(
     as_metrics: ScenarioMetrics, nas_metrics: ScenarioMetrics
 ) -> dict[str, MetricValue]:
-    """(AS - NAS) / |NAS| for every numeric metric both runs have (``nan`` if NAS is 0)."""
+    """(AS - NAS) / |NAS| for every numeric metric both runs have (``nan`` if NAS is 0).
+
+    Empty when either run fell: no change is computed from a fallen run.
+    """
     out: dict[str, MetricValue] = {}
+    if fell(as_metrics) or fell(nas_metrics):
+        return out
     for key in sorted(set(as_metrics.values) & set(nas_metrics.values)):
         change = _relative(as_metrics.values[key], nas_metrics.values[key])
         if change is not None:
@@ -357,23 +446,48 @@ def _clean(value: Any) -> Any:
     raise TypeError(f"cannot write {type(value).__name__} to metrics.json")
 
 
+def fell(result: ScenarioMetrics) -> bool:
+    """Whether the run fell or never took off (a failed jump, not a result to compare)."""
+    return bool(result.values.get("fell")) or not math.isfinite(result.get("takeoff_time_s"))
+
+
+def pair_document(results: Mapping[str, ScenarioMetrics]) -> dict[str, Any]:
+    """One AS/NAS pair: each scenario's metrics, ``change`` (AS vs NAS), ``reasons``, ``failed``."""
+    doc: dict[str, Any] = {scenario: result.values for scenario, result in results.items()}
+    doc["reasons"] = {s: r.reasons for s, r in results.items()}
+    doc["failed"] = sorted(s for s, r in results.items() if fell(r))
+    if "AS" in results and "NAS" in results:
+        doc["change"] = relative_changes(results["AS"], results["NAS"])
+    return doc
+
+
 def metrics_document(
-    results: Mapping[str, ScenarioMetrics], config: EvaluationConfig
+    profiles: Mapping[str, Mapping[str, ScenarioMetrics]],
+    config: EvaluationConfig,
+    ablation: Mapping[str, Mapping[str, ScenarioMetrics]] | None = None,
 ) -> dict[str, Any]:
-    """The content of ``metrics.json``: per scenario, the AS-vs-NAS change, the reasons."""
+    """The content of ``metrics.json``.
+
+    ``{"profiles": {profile: {"AS": {...}, "NAS": {...}, "change": {...}, "reasons": ...,
+    "failed": [...]}}, "ablation": {switch: {...}}}``, ``change`` being (AS - NAS) / |NAS|
+    per metric (empty when a run fell).
+    """
     doc: dict[str, Any] = {
         "armswing_version": __version__,
         "evaluation_config": asdict(config),
         "nan_is_written_as": "null",
+        "profiles": {name: pair_document(results) for name, results in profiles.items()},
     }
-    for scenario, result in results.items():
-        doc[scenario] = result.values
-    doc["reasons"] = {s: r.reasons for s, r in results.items()}
-    if "AS" in results and "NAS" in results:
-        doc["relative_change_as_vs_nas"] = relative_changes(results["AS"], results["NAS"])
+    if ablation:
+        doc["ablation"] = {name: pair_document(results) for name, results in ablation.items()}
     return doc
 
 
-def metrics_json_text(results: Mapping[str, ScenarioMetrics], config: EvaluationConfig) -> str:
+def metrics_json_text(
+    profiles: Mapping[str, Mapping[str, ScenarioMetrics]],
+    config: EvaluationConfig,
+    ablation: Mapping[str, Mapping[str, ScenarioMetrics]] | None = None,
+) -> str:
     """``metrics.json`` as text: sorted keys, fixed float formatting, so it is reproducible."""
-    return json.dumps(_clean(metrics_document(results, config)), indent=2, sort_keys=True) + "\n"
+    document = metrics_document(profiles, config, ablation)
+    return json.dumps(_clean(document), indent=2, sort_keys=True) + "\n"

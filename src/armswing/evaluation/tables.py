@@ -12,10 +12,10 @@ import html
 import io
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from armswing.evaluation import paper
-from armswing.evaluation.summary import ScenarioMetrics
+from armswing.evaluation.summary import ScenarioMetrics, fell
 
 Cell = float | str
 
@@ -94,7 +94,7 @@ def _reasons(results: Mapping[str, ScenarioMetrics], keys: Sequence[str]) -> tup
 def table_1_hdma(results: Mapping[str, ScenarioMetrics]) -> Table:
     """Table I: HDMA (eq. 37) per scenario, ours and the paper's."""
     rows: tuple[tuple[Cell, ...], ...] = tuple(
-        (s, r.get("hdma_m_per_s"), paper.PAPER_HDMA_M_PER_S.get(s, math.nan))
+        (s, r.get("hdma_m_per_s"), paper.PAPER_HDMA_M_PER_S.get(r.scenario, math.nan))
         for s, r in results.items()
     )
     return Table(
@@ -159,7 +159,7 @@ def table_2_tlse(results: Mapping[str, ScenarioMetrics]) -> Table:
                 label,
                 sum_unit,
                 *(results[s].get(k_sum) for s in scenarios),
-                *(paper.PAPER_TLSE[name].get(s, math.nan) for s in scenarios),
+                *(paper.PAPER_TLSE[name].get(results[s].scenario, math.nan) for s in scenarios),
                 int_unit,
                 *(results[s].get(k_int) for s in scenarios),
             )
@@ -192,7 +192,7 @@ def table_3_stabilization(results: Mapping[str, ScenarioMetrics]) -> Table:
         (
             s,
             r.get("stabilization_time_s"),
-            paper.PAPER_STABILIZATION_TIME_S.get(s, math.nan),
+            paper.PAPER_STABILIZATION_TIME_S.get(r.scenario, math.nan),
             r.get("stabilization_time_vx_s"),
             r.get("stabilization_time_vz_s"),
             r.get("stabilization_time_pitch_s"),
@@ -215,13 +215,30 @@ def table_3_stabilization(results: Mapping[str, ScenarioMetrics]) -> Table:
     )
 
 
-def all_tables(results: Mapping[str, ScenarioMetrics]) -> tuple[Table, ...]:
-    """Tables I, I-a, II and III."""
-    return (
+def labelled(results: Mapping[str, ScenarioMetrics]) -> dict[str, ScenarioMetrics]:
+    """The results keyed by a row label that marks a failed run: ``"NAS (fell)"``."""
+    out = {}
+    for s, r in results.items():
+        if fell(r):
+            s = f"{s} ({'fell' if r.values.get('fell') else 'no take-off'})"
+        out[s] = r
+    return out
+
+
+def all_tables(results: Mapping[str, ScenarioMetrics], profile: str = "") -> tuple[Table, ...]:
+    """Tables I, I-a, II and III; a failed run's rows are marked; ``profile`` names them."""
+    results = labelled(results)
+    tables = (
         table_1_hdma(results),
         table_1a_agility_inputs(results),
         table_2_tlse(results),
         table_3_stabilization(results),
+    )
+    if not profile:
+        return tables
+    return tuple(
+        replace(t, key=f"{t.key}_{profile}", title=f"{t.title} [controller: {profile}]")
+        for t in tables
     )
 
 

@@ -248,7 +248,6 @@ class JumpRun:
         rest_since: float | None = None
         airborne_since: float | None = None
         airborne_row = 0
-        fell = False
         fall: dict[str, Any] | None = None
         end_reason = "timeout"
         wall0 = time.perf_counter()
@@ -338,7 +337,6 @@ class JumpRun:
             if tilt > FELL_TILT_RAD or com_height < FELL_COM_FRACTION * (
                 self._standing_com[2] - cfg.ground_height_m
             ):
-                fell = True
                 end_reason = "fell"
                 fall = {
                     "time_s": t,
@@ -599,12 +597,23 @@ def run_jump_to_dir(
     config = JumpConfig(
         scenario=scenario, height_m=height_m, distance_m=distance_m, robot=robot_config
     )
+    return run_config_to_dir(config, out_dir, video, progress)[0]
+
+
+def run_config_to_dir(
+    config: JumpConfig, out_dir: Path, video: bool = False, progress: Progress | None = None
+) -> tuple[Path, bool]:
+    """Run ``config`` into ``out_dir`` unless a run with the same config is there.
+
+    Returns:
+        The directory, and whether an existing run was reused.
+    """
     out_dir = Path(out_dir)
     if _reusable(out_dir, config, video):
-        return out_dir
+        return out_dir, True
     outcome = run_jump(config, progress)
     save_outcome(outcome, out_dir, video=video)
-    return out_dir
+    return out_dir, False
 
 
 def _reusable(out_dir: Path, config: JumpConfig, video: bool) -> bool:
@@ -622,4 +631,12 @@ def _reusable(out_dir: Path, config: JumpConfig, video: bool) -> bool:
     )
 
 
-__all__ = ["JumpOutcome", "JumpRun", "make_plan", "run_jump", "run_jump_to_dir", "save_outcome"]
+__all__ = [
+    "JumpOutcome",
+    "JumpRun",
+    "make_plan",
+    "run_config_to_dir",
+    "run_jump",
+    "run_jump_to_dir",
+    "save_outcome",
+]
