@@ -1,8 +1,8 @@
-"""``armswing compare`` end to end on real AS and NAS simulations (issue: the report).
+"""``armswing compare`` end to end on real AS and NAS simulations of both profiles.
 
-One real compare with videos writes every file of the report; a second compare into
-another folder (fresh runs, no video) gives the same metrics.json byte for byte; a third
-call on the first folder reuses its runs.
+One real compare with videos and the per-extra-task runs writes every file of the report;
+a second compare into another folder (fresh runs, no video, no ablation) gives the same
+profile metrics byte for byte; a third call on the first folder reuses its runs.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from armswing.cli import main
+from armswing.wbc.profiles import EXTRA_TASKS, PROFILES
 
 FIGURES = (
     "fig04_vx_jumping",
@@ -35,30 +36,31 @@ def compared(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_compare_writes_every_file(compared: Path) -> None:
-    for name in (
-        "metrics.json",
-        "tables.md",
-        "report.html",
-        "table1_hdma.csv",
-        "table2_tlse.csv",
-        "table3_stabilization_time.csv",
-    ):
+    for name in ("metrics.json", "tables.md", "report.html", "ablation.csv"):
         assert (compared / name).is_file(), name
-    for fig in FIGURES:
-        for ext in ("png", "svg"):
-            assert (compared / "figures" / f"{fig}.{ext}").stat().st_size > 1000, fig
-    for scenario in ("AS", "NAS"):
-        for name in ("log.parquet", "run.json", "jump.mp4", "filmstrip.png"):
-            assert (compared / scenario / name).is_file(), (scenario, name)
+    for profile in PROFILES:
+        for table in ("table1_hdma", "table2_tlse", "table3_stabilization_time"):
+            assert (compared / f"{table}_{profile}.csv").is_file(), (profile, table)
+        for fig in FIGURES:
+            for ext in ("png", "svg"):
+                path = compared / "figures" / profile / f"{fig}.{ext}"
+                assert path.stat().st_size > 1000, path
+        for scenario in ("AS", "NAS"):
+            for name in ("log.parquet", "run.json", "jump.mp4", "filmstrip.png"):
+                assert (compared / profile / scenario / name).is_file(), (scenario, name)
     html = (compared / "report.html").read_text()
     assert "jump.mp4" in html and "filmstrip" in html
+    assert html.count("The paper's claims against our runs [controller:") == 2
+    assert "What each extra task does" in html
+    ablation = (compared / "ablation.csv").read_text().splitlines()
+    assert len(ablation) == 2 + len(EXTRA_TASKS)  # header, the profile as is, one per switch
 
 
 def test_metrics_are_the_simulation_with_units_in_the_keys(compared: Path) -> None:
-    metrics = json.loads((compared / "metrics.json").read_text())
+    pair = json.loads((compared / "metrics.json").read_text())["profiles"]["armswing"]
     for scenario in ("AS", "NAS"):
-        values = metrics[scenario]
-        run = json.loads((compared / scenario / "run.json").read_text())
+        values = pair[scenario]
+        run = json.loads((compared / "armswing" / scenario / "run.json").read_text())
         assert values["reached_height_m"] == pytest.approx(run["result"]["height_m"], abs=1e-9)
         assert values["distance_m"] == pytest.approx(run["result"]["distance_m"], abs=1e-9)
         for key in (
@@ -72,19 +74,34 @@ def test_metrics_are_the_simulation_with_units_in_the_keys(compared: Path) -> No
         assert values["energy_total_j"] == pytest.approx(
             values["energy_arms_j"] + values["energy_legs_trunk_j"], rel=1e-9
         )
-    change = metrics["relative_change_as_vs_nas"]["hdma_m_per_s"]
+    change = pair["change"]["hdma_m_per_s"]
     assert change == pytest.approx(
-        metrics["AS"]["hdma_m_per_s"] / metrics["NAS"]["hdma_m_per_s"] - 1.0, rel=1e-6
+        pair["AS"]["hdma_m_per_s"] / pair["NAS"]["hdma_m_per_s"] - 1.0, rel=1e-6
     )
+
+
+def test_compare_flags_a_fallen_run_and_computes_no_change_from_it(compared: Path) -> None:
+    pair = json.loads((compared / "metrics.json").read_text())["profiles"]["paper"]
+    assert pair["failed"] == ["NAS"] and pair["change"] == {}
+    for table in ("table1_hdma", "table2_tlse", "table3_stabilization_time"):
+        text = (compared / f"{table}_paper.csv").read_text()
+        assert "NAS (fell)" in text, table
+    claims = (compared / "tables.md").read_text()
+    assert "%" not in claims.split("[controller: paper]")[1].split("[controller: armswing]")[0]
 
 
 def test_metrics_json_is_the_same_for_fresh_runs(compared: Path, tmp_path: Path) -> None:
     again = tmp_path / "again"
-    assert main(["compare", "--out", str(again), "--no-video"]) == 0
-    assert (again / "metrics.json").read_bytes() == (compared / "metrics.json").read_bytes()
+    assert main(["compare", "--out", str(again), "--no-video", "--no-ablation"]) == 0
+    first = json.loads((compared / "metrics.json").read_text())
+    second = json.loads((again / "metrics.json").read_text())
+    assert second["profiles"] == first["profiles"]
 
 
 def test_compare_reuses_runs_with_the_same_config(compared: Path) -> None:
-    stamps = {s: (compared / s / "log.parquet").stat().st_mtime_ns for s in ("AS", "NAS")}
+    runs = [compared / p / s / "log.parquet" for p in PROFILES for s in ("AS", "NAS")]
+    runs += list((compared / "ablation").glob("*/*/log.parquet"))
+    assert len(runs) == 4 + 2 * len(EXTRA_TASKS)
+    stamps = {r: r.stat().st_mtime_ns for r in runs}
     assert main(["compare", "--out", str(compared)]) == 0
-    assert {s: (compared / s / "log.parquet").stat().st_mtime_ns for s in stamps} == stamps
+    assert {r: r.stat().st_mtime_ns for r in runs} == stamps

@@ -19,6 +19,7 @@ from armswing.evaluation.figures import FIGURES
 from armswing.evaluation.report import markdown_to_html, paper_claims
 from armswing.evaluation.summary import relative_changes
 from armswing.evaluation.synthetic import paper_like_synthetic_jumps, write_synthetic_run
+from armswing.experiment.config import JumpConfig
 from armswing.experiment.run_log import RunLogError
 
 NOTES = """# Paper notes
@@ -30,10 +31,10 @@ NOTES = """# Paper notes
 FILES = (
     "metrics.json",
     "tables.md",
-    "table1_hdma.csv",
-    "table1a_agility_inputs.csv",
-    "table2_tlse.csv",
-    "table3_stabilization_time.csv",
+    "table1_hdma_armswing.csv",
+    "table1a_agility_inputs_armswing.csv",
+    "table2_tlse_armswing.csv",
+    "table3_stabilization_time_armswing.csv",
     "report.html",
 )
 
@@ -72,7 +73,7 @@ def test_every_report_file_is_written(report_dir: Path) -> None:
         assert (report_dir / name).is_file(), name
     for _, stem, _, _ in FIGURES:
         for ext in ("png", "svg"):
-            path = report_dir / "figures" / f"{stem}.{ext}"
+            path = report_dir / "figures" / "armswing" / f"{stem}.{ext}"
             assert path.stat().st_size > 1000, path
     assert [n for n, *_ in FIGURES] == list(range(4, 13))
     assert not list(report_dir.glob(".armswing-report-*"))  # no temporary left
@@ -81,14 +82,14 @@ def test_every_report_file_is_written(report_dir: Path) -> None:
 def test_png_figures_are_3_5_in_wide_at_300_dpi(report_dir: Path) -> None:
     from matplotlib.image import imread
 
-    image = imread(report_dir / "figures" / "fig04_vx_jumping.png")
+    image = imread(report_dir / "figures" / "armswing" / "fig04_vx_jumping.png")
     assert image.shape[1] == round(3.5 * 300)
 
 
 def test_metrics_json_holds_both_scenarios_and_the_relative_change(
     report_dir: Path, runs: dict[str, Path]
 ) -> None:
-    doc = json.loads((report_dir / "metrics.json").read_text())
+    doc = json.loads((report_dir / "metrics.json").read_text())["profiles"]["armswing"]
     results = {s: evaluate_run(load_run(runs[s])) for s in ("AS", "NAS")}
     for s in ("AS", "NAS"):
         for key in (
@@ -102,14 +103,16 @@ def test_metrics_json_holds_both_scenarios_and_the_relative_change(
         ):
             assert doc[s][key] == pytest.approx(results[s].get(key), rel=1e-9), key
     a, b = doc["AS"]["energy_total_j"], doc["NAS"]["energy_total_j"]
-    assert doc["relative_change_as_vs_nas"]["energy_total_j"] == pytest.approx((a - b) / b)
+    assert doc["change"]["energy_total_j"] == pytest.approx((a - b) / b)
     assert doc["NAS"]["energy_arms_j"] == 0.0
     # per-joint metrics are nested, NAS has no arm work, so that relative change is null
     rel = relative_changes(results["AS"], results["NAS"])
     arm = "left_shoulder_pitch"
     assert math.isnan(rel["energy_per_joint_j"][arm])  # type: ignore[index]
-    assert doc["relative_change_as_vs_nas"]["energy_per_joint_j"][arm] is None
-    assert doc["evaluation_config"]["dwell_s"] == 0.3
+    assert doc["change"]["energy_per_joint_j"][arm] is None
+    top = json.loads((report_dir / "metrics.json").read_text())
+    assert top["evaluation_config"]["dwell_s"] == 0.3
+    assert doc["failed"] == []
 
 
 def test_metrics_json_and_tables_are_identical_across_two_runs(
@@ -127,7 +130,7 @@ def test_tables_show_ours_beside_the_paper(report_dir: Path) -> None:
     assert "| AS | " in md and "| 0.29 |" in md and "| 0.32 |" in md
     assert "| 1.582 |" in md and "| 4.526 |" in md
     assert "| 449.3 | 505.3 |" in md and "| 300 | 797 |" in md
-    csv = (report_dir / "table1_hdma.csv").read_text().splitlines()
+    csv = (report_dir / "table1_hdma_armswing.csv").read_text().splitlines()
     assert csv[0] == 'Scenario,"HDMA, ours [m/s]","HDMA, paper [m/s]"'
     assert csv[1].startswith("AS,") and csv[1].endswith(",0.29")
 
@@ -146,7 +149,7 @@ def test_report_lists_claims_inconsistencies_and_notes(report_dir: Path) -> None
     assert "<strong>Table I</strong> contradicts the text" in page  # the notes file
     assert "&lt;script&gt;" in page and "<script>" not in page
     assert page.count("data:image/png;base64,") == len(FIGURES) + 1  # + the AS filmstrip
-    assert 'href="figures/fig12_energy.svg"' in page
+    assert 'href="figures/armswing/fig12_energy.svg"' in page
 
 
 def test_claims_state_disagreements_plainly(runs: dict[str, Path]) -> None:
@@ -203,20 +206,13 @@ def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
     calls = []
     jumps = paper_like_synthetic_jumps()
 
-    def run_jump_to_dir(
-        scenario: str,
-        out_dir: Path,
-        robot_config: str | None,
-        height_m: float,
-        distance_m: float,
-        video: bool,
-    ) -> Path:
-        calls.append((scenario, out_dir, robot_config, height_m, distance_m, video))
-        write_synthetic_run(out_dir, jumps[scenario])
-        return out_dir
+    def run_config_to_dir(config: JumpConfig, out_dir: Path, video: bool) -> tuple[Path, bool]:
+        calls.append((config.controller, config.scenario, out_dir, config.height_m, video))
+        write_synthetic_run(out_dir, jumps[config.scenario])
+        return out_dir, False
 
     fake = types.ModuleType("armswing.experiment.run")
-    fake.run_jump_to_dir = run_jump_to_dir  # type: ignore[attr-defined]
+    fake.run_config_to_dir = run_config_to_dir  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "armswing.experiment.run", fake)
     out = tmp_path / "cmp"
     code = cli.main(
@@ -227,16 +223,19 @@ def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
             "--height",
             "0.2",
             "--no-video",
+            "--no-ablation",
             "--notes",
             str(tmp_path / "absent.md"),
         ]
     )
     assert code == 0
     assert calls == [
-        ("AS", out / "AS", None, 0.2, 0.1, False),
-        ("NAS", out / "NAS", None, 0.2, 0.1, False),
+        (profile, s, out / profile / s, 0.2, False)
+        for profile in ("paper", "armswing")
+        for s in ("AS", "NAS")
     ]
     for name in FILES:
+        assert (out / name.replace("_armswing.csv", "_paper.csv")).is_file()
         assert (out / name).is_file()
     printed = capsys.readouterr().out
     assert "HDMA [m/s]" in printed and f"report: {out / 'report.html'}" in printed
@@ -246,7 +245,7 @@ def test_armswing_compare_rejects_a_bad_height(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     fake = types.ModuleType("armswing.experiment.run")
-    fake.run_jump_to_dir = lambda *a: None  # type: ignore[attr-defined]
+    fake.run_config_to_dir = lambda *a: None  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "armswing.experiment.run", fake)
     assert cli.main(["compare", "--out", str(tmp_path), "--height", "-1"]) == 2
     assert "armswing: error: --height must be positive, got -1.0" in capsys.readouterr().err

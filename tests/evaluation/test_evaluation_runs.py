@@ -99,7 +99,8 @@ JUMP = SyntheticJump(scenario="AS", stance_s=0.3, flight_s=0.32, takeoff_vx_m_pe
 
 def test_metrics_of_a_synthetic_jump_match_its_closed_form() -> None:
     p = JUMP.quantized()
-    result = evaluate_run(make_synthetic_run(JUMP))
+    run = make_synthetic_run(JUMP)
+    result = evaluate_run(run)
     v = result.values
     assert v["stance_duration_s"] == pytest.approx(p.stance_s, abs=1e-9)
     assert v["flight_duration_s"] == pytest.approx(p.flight_s, abs=1e-9)
@@ -119,15 +120,19 @@ def test_metrics_of_a_synthetic_jump_match_its_closed_form() -> None:
     assert v["vertical_agility_m_per_s"] == pytest.approx(
         h_exact / (p.stance_s + p.flight_s / 2), rel=5e-3
     )
-    duration = float(v["duration_s"])
-    legs = len(p.leg_joints) * p.leg_torque_nm * p.leg_speed_rad_s * duration
-    arms = len(p.arm_joints) * p.arm_torque_nm * p.arm_speed_rad_s * duration
-    assert v["energy_legs_trunk_j"] == pytest.approx(legs, rel=1e-9)
-    assert v["energy_arms_j"] == pytest.approx(arms, rel=1e-9)
-    assert v["energy_total_j"] == pytest.approx(legs + arms, rel=1e-9)
+    # the jump's work: constant torque and speed from the onset of the push-off to rest
+    # (to the first sample at or after rest: its interval starts before rest)
+    t = run.time_s
+    jump_s = float(t[np.searchsorted(t, float(v["rest_time_s"]))]) - float(v["jumping_onset_s"])
+    legs_power = len(p.leg_joints) * p.leg_torque_nm * p.leg_speed_rad_s
+    arms_power = len(p.arm_joints) * p.arm_torque_nm * p.arm_speed_rad_s
+    assert v["energy_legs_trunk_j"] == pytest.approx(legs_power * jump_s, rel=1e-9)
+    assert v["energy_arms_j"] == pytest.approx(arms_power * jump_s, rel=1e-9)
+    assert v["energy_total_j"] == pytest.approx((legs_power + arms_power) * jump_s, rel=1e-9)
     by_phase = v["energy_by_phase_j"]
     assert isinstance(by_phase, dict)
-    assert sum(by_phase.values()) == pytest.approx(legs + arms, rel=1e-9)
+    duration = float(v["duration_s"])  # the phases of the energy split cover the whole run
+    assert sum(by_phase.values()) == pytest.approx((legs_power + arms_power) * duration, rel=1e-9)
     assert v["peak_torque_nm"] == pytest.approx(max(p.leg_torque_nm, p.arm_torque_nm))
     assert v["sample_rate_hz"] == pytest.approx(1000.0)
     assert result.reasons == {}

@@ -49,7 +49,11 @@ def _controllers(robot: Robot) -> list[PhaseController]:
         JumpingController(robot, profile=ControllerProfile.named("paper")),
         PhaseController(
             robot,
-            PhaseWbc("jumping", ("com", "pitch_momentum", "posture"), WbcConfig(torque_regularisation=0.0)),
+            PhaseWbc(
+                "jumping",
+                ("com", "pitch_momentum", "posture"),
+                WbcConfig(torque_regularisation=0.0),
+            ),
         ),
         FlightController(robot),
         LandingController(robot),

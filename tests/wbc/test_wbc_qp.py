@@ -15,7 +15,6 @@ from armswing.wbc import (
     RobotState,
     StandingController,
     TaskGains,
-    WbcConfig,
 )
 from armswing.wbc.solvers import SolverResult
 

@@ -48,6 +48,7 @@ def column_names(joint_names: Sequence[str]) -> list[str]:
     cols += [f"base_{a}_m" for a in "xyz"] + [f"base_q{a}" for a in "xyzw"] + ["torso_pitch_rad"]
     for j in joint_names:
         cols += [f"q_{j}_rad", f"qd_{j}_rad_s", f"tau_cmd_{j}_nm", f"tau_{j}_nm"]
+        cols += [f"qdd_cmd_{j}_rad_s2"]
     for f in FEET:
         cols += [f"grf_{f}_{a}_n" for a in "xyz"] + [f"foot_{f}_{a}_m" for a in "xyz"]
         cols += [f"contact_{f}"]
@@ -76,7 +77,13 @@ class LogWriter:
                 self._float[c] = np.full(capacity, np.nan)
         self._joint_cols = {
             kind: [f"{kind}_{j}_{unit}" for j in self.joint_names]
-            for kind, unit in (("q", "rad"), ("qd", "rad_s"), ("tau_cmd", "nm"), ("tau", "nm"))
+            for kind, unit in (
+                ("q", "rad"),
+                ("qd", "rad_s"),
+                ("tau_cmd", "nm"),
+                ("tau", "nm"),
+                ("qdd_cmd", "rad_s2"),
+            )
         }
 
     def append(self, values: dict[str, Any], joints: dict[str, np.ndarray]) -> None:

@@ -320,6 +320,7 @@ class JumpRun:
                 phase,
                 obs,
                 solution.torques_nm,
+                solution.qdd,
                 references,
                 theta_ref,
                 momentum_ref,
@@ -384,6 +385,7 @@ class JumpRun:
         phase: str,
         obs: Observation,
         tau_cmd: np.ndarray,
+        qdd_cmd: np.ndarray,
         refs: References,
         theta_ref: float,
         momentum_ref: float,
@@ -449,6 +451,7 @@ class JumpRun:
                 "qd": obs.v[6:],
                 "tau_cmd": tau_cmd,
                 "tau": self.sim.actuators.apply(tau_cmd, obs.v[6:]),
+                "qdd_cmd": qdd_cmd[6:],
             },
         )
 

@@ -1,0 +1,146 @@
+"""The controller profiles in the nominal jumps (paper and armswing, AS and NAS).
+
+Each of the four nominal runs (h = 0.15 m, d = 0.1 m) is simulated once per test session;
+the checks read their logs: the tasks of each phase's QP, the NAS arm hold in every QP
+solution, the fallback ticks, and a fall reported as a fall.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from armswing.cli import main
+from armswing.experiment.config import JumpConfig, load_jump_config
+from armswing.experiment.run import JumpOutcome, run_jump
+from armswing.robot.robot import Robot
+from armswing.wbc import ControllerProfile, JointHoldConfig, PhaseController
+from armswing.wbc.profiles import EXTRA_TASKS, regularisation_ratio
+
+PAPER_TASKS_PER_PHASE = {
+    # sec. IV: costs (22)-(23), (30)-(31) for both feet, (35)-(36)
+    "jumping": ["com", "pitch_momentum"],
+    "flight": ["feet", "feet", "foot_level", "foot_level"],
+    "landing": ["com", "torso_level"],
+}
+
+
+@pytest.fixture(scope="session")
+def nominal() -> dict[tuple[str, str], JumpOutcome]:
+    return {
+        (profile, scenario): run_jump(JumpConfig(scenario=scenario, controller=profile))
+        for profile in ("paper", "armswing")
+        for scenario in ("AS", "NAS")
+    }
+
+
+def test_the_paper_profile_holds_only_the_papers_tasks(
+    nominal: dict[tuple[str, str], JumpOutcome], purple: Robot
+) -> None:
+    for scenario in ("AS", "NAS"):
+        tasks = nominal["paper", scenario].metadata["controller"]["tasks"]
+        for phase, expected in PAPER_TASKS_PER_PHASE.items():
+            assert tasks[phase] == expected, (scenario, phase)
+    # and so do the controllers themselves, their regularisation 100x below every task
+    profile = ControllerProfile.named("paper")
+    for phase, expected in PAPER_TASKS_PER_PHASE.items():
+        controller = PhaseController(purple, profile.phase(phase), arm_swing=False)
+        assert controller.task_names == expected
+        assert controller.posture is None and controller.qp.joint_hold.active
+        assert regularisation_ratio(profile.phase(phase)) <= 1e-2
+
+
+def test_the_armswing_profile_adds_its_switched_extras(
+    nominal: dict[tuple[str, str], JumpOutcome],
+) -> None:
+    tasks = nominal["armswing", "AS"].metadata["controller"]["tasks"]
+    assert tasks["jumping"] == ["com", "pitch_momentum", "posture"]
+    assert tasks["flight"][-2:] == ["torso_level", "posture"]
+    assert tasks["landing"] == ["com", "torso_level", "posture"]
+    switches = nominal["armswing", "AS"].metadata["controller"]["switches"]
+    assert set(switches) == set(EXTRA_TASKS)
+
+
+def test_nas_arm_accelerations_are_the_hold_law_in_every_qp_solution(
+    nominal: dict[tuple[str, str], JumpOutcome], purple: Robot
+) -> None:
+    hold = JointHoldConfig()  # the default gains, from the config class, not the controller
+    q0 = purple.posture("standing")[7:]
+    for profile in ("paper", "armswing"):
+        log = nominal[profile, "NAS"].log
+        solved = ~log.column("fallback")
+        assert solved.sum() > 1000
+        for i, joint in enumerate(purple.joint_names):
+            if joint not in purple.config.arm_joints:
+                continue
+            q, qd = log.column(f"q_{joint}_rad"), log.column(f"qd_{joint}_rad_s")
+            law = hold.kp_1_s2 * (q0[i] - q) - hold.kd_1_s * qd
+            error = np.abs(log.column(f"qdd_cmd_{joint}_rad_s2") - law)[solved]
+            assert error.max() <= 1e-9 * (1.0 + np.abs(law[solved]).max()), (profile, joint)
+        # AS leaves them free: somewhere the arms do not follow that law
+    log = nominal["armswing", "AS"].log
+    joint = purple.config.swing_joints[0]
+    i = purple.joint_names.index(joint)
+    law = hold.kp_1_s2 * (q0[i] - log.column(f"q_{joint}_rad")) - hold.kd_1_s * log.column(
+        f"qd_{joint}_rad_s"
+    )
+    assert np.abs(log.column(f"qdd_cmd_{joint}_rad_s2") - law).max() > 1.0
+
+
+def test_no_fallback_tick_in_the_jumps_that_land(
+    nominal: dict[tuple[str, str], JumpOutcome],
+) -> None:
+    for key, outcome in nominal.items():
+        result = outcome.metadata["result"]
+        if result["fell"]:
+            continue  # a fall is a result (next test); its last ticks may not be solvable
+        assert result["qp_fallbacks"] == 0, key
+        assert not outcome.log.column("fallback").any(), key
+        # the take-off time is the first tick of the stretch with both feet unloaded
+        t = outcome.log.column("time_s")
+        takeoff = result["phase_switch_times_s"]["flight"]
+        i = int(np.searchsorted(t, takeoff))
+        assert not outcome.log.column("contact_left")[i]
+        assert not outcome.log.column("contact_right")[i]
+        assert (
+            outcome.log.column("contact_left")[i - 1] or outcome.log.column("contact_right")[i - 1]
+        )
+        assert outcome.log.column("phase")[i] == "flight"
+
+
+def test_the_paper_profile_nas_jump_is_reported_as_a_fall(
+    nominal: dict[tuple[str, str], JumpOutcome],
+) -> None:
+    """What the paper's controller gives without arm swing on Purple (docs/paper-notes.md)."""
+    result = nominal["paper", "NAS"].metadata["result"]
+    assert result["fell"] and result["end"] == "fell"
+    assert result["fall"]["phase"] == "landing"
+    assert not nominal["paper", "AS"].metadata["result"]["fell"]
+
+
+def test_a_fall_exits_3_with_one_line_after_writing_its_outputs(
+    tmp_path: pytest.TempPathFactory, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"  # type: ignore[operator]
+    code = main(["jump", "--controller", "paper", "--arms", "off", "--out", str(out), "--quiet"])
+    assert code == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("armswing jump: the robot fell at t = ")
+    assert "(landing phase)" in err[0]
+    assert (out / "log.parquet").is_file() and (out / "run.json").is_file()
+
+
+def test_controller_profile_from_toml_and_its_errors(tmp_path: pytest.TempPathFactory) -> None:
+    path = tmp_path / "jump.toml"  # type: ignore[operator]
+    path.write_text('[jump]\nscenario = "NAS"\n[wbc]\nprofile = "paper"\nflight_posture = true\n')
+    config = load_jump_config(path)
+    assert config.controller == "paper" and config.controller_switches == {"flight_posture": True}
+    assert (
+        config.controller_profile.flight_posture and not config.controller_profile.landing_posture
+    )
+    path.write_text('[wbc]\nprofile = "mine"\n')
+    with pytest.raises(Exception, match=r"'wbc.profile' must be one of \['paper', 'armswing'\]"):
+        load_jump_config(path)
+    path.write_text("[wbc]\nflight_torso = false\n")
+    with pytest.raises(Exception, match=r"unknown key 'wbc.flight_torso'"):
+        load_jump_config(path)
