@@ -50,7 +50,7 @@ def test_compare_writes_every_file(compared: Path) -> None:
                 assert (compared / profile / scenario / name).is_file(), (scenario, name)
     html = (compared / "report.html").read_text()
     assert "jump.mp4" in html and "filmstrip" in html
-    assert html.count("The paper's claims against our runs [controller:") == 2
+    assert html.count("claims against our runs [controller:") == 2
     assert "What each extra task does" in html
     ablation = (compared / "ablation.csv").read_text().splitlines()
     assert len(ablation) == 2 + len(EXTRA_TASKS)  # header, the profile as is, one per switch

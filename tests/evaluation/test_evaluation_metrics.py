@@ -201,3 +201,25 @@ def test_friction_ratio_and_relative_change() -> None:
     assert ratio[0] == pytest.approx(0.5) and math.isnan(ratio[1])
     assert m.relative_change(0.9, 1.0) == pytest.approx(-0.1)
     assert math.isnan(m.relative_change(1.0, 0.0))
+
+
+def test_positive_work_and_time_at_limits_in_closed_form() -> None:
+    from armswing.evaluation.metrics import (
+        positive_joint_work_j,
+        settling_past_s,
+        time_at_joint_limits_s,
+    )
+
+    # tau = 2 N m; qd = +1 rad/s on [0, 0.5), -1 rad/s on [0.5, 1]: the motor puts 2 W in
+    # for 0.5 s (1 J) and brakes the rest (no positive work), up to the switching interval.
+    t = np.linspace(0.0, 1.0, 1001)
+    qd = np.where(t < 0.5, 1.0, -1.0)
+    tau = np.full_like(t, 2.0)
+    assert float(positive_joint_work_j(t, tau, qd)) == pytest.approx(1.0, abs=2e-3)
+    assert float(m.absolute_joint_work_j(t, tau, qd)) == pytest.approx(2.0, abs=1e-12)
+    # q ramps 0 -> 1 rad in 1 s; upper limit 0.8 rad, margin 0.05: at the limit from 0.75 s
+    q = t[:, None]
+    at = time_at_joint_limits_s(t, q, np.array([-1.0]), np.array([0.8]), 0.05)
+    assert at == pytest.approx(0.25, abs=1.5e-3)
+    assert time_at_joint_limits_s(t, q, np.array([-1.0]), np.array([2.0]), 0.05) == 0.0
+    assert settling_past_s(2.5, 2.0) == 0.5 and math.isnan(settling_past_s(math.nan, 2.0))

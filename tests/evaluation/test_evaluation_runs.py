@@ -129,6 +129,13 @@ def test_metrics_of_a_synthetic_jump_match_its_closed_form() -> None:
     assert v["energy_legs_trunk_j"] == pytest.approx(legs_power * jump_s, rel=1e-9)
     assert v["energy_arms_j"] == pytest.approx(arms_power * jump_s, rel=1e-9)
     assert v["energy_total_j"] == pytest.approx((legs_power + arms_power) * jump_s, rel=1e-9)
+    # the measures beyond the paper's, in closed form
+    rest, touchdown = float(v["rest_time_s"]), float(v["touchdown_time_s"])
+    assert v["settling_time_past_plan_s"] == pytest.approx(
+        rest - (touchdown + p.planned_landing_s), abs=1e-12
+    )
+    assert v["time_at_joint_limits_s"] == 0.0  # the limits are +-100 rad
+    assert v["fallback_ticks"] == 0 and v["qp_release_ticks"] == 0
     by_phase = v["energy_by_phase_j"]
     assert isinstance(by_phase, dict)
     duration = float(v["duration_s"])  # the phases of the energy split cover the whole run

@@ -76,6 +76,8 @@ class SyntheticJump:
         stance_slip_m: Drift of each foot along x during the push-off [m].
         plan_takeoff_vx_m_per_s: Planned take-off vx [m/s] (``nan``: as achieved).
         plan_takeoff_vz_m_per_s: Planned take-off vz [m/s] (``nan``: as achieved).
+        planned_landing_s: The plan's landing duration written to run.json [s].
+        joint_limit_rad: Every joint's position limits are +-this [rad] in run.json.
         leg_joints: Names of the legs+trunk joints.
         arm_joints: Names of the arm joints.
         swing_joints: Names of the swing (flywheel) joints, a subset of ``arm_joints``.
@@ -103,6 +105,8 @@ class SyntheticJump:
     stance_slip_m: float = 0.0
     plan_takeoff_vx_m_per_s: float = math.nan
     plan_takeoff_vz_m_per_s: float = math.nan
+    planned_landing_s: float = 0.5
+    joint_limit_rad: float = 100.0
     leg_joints: tuple[str, ...] = SYNTHETIC_LEG_JOINTS
     arm_joints: tuple[str, ...] = SYNTHETIC_ARM_JOINTS
     swing_joints: tuple[str, ...] = field(default=SYNTHETIC_SWING_JOINTS)
@@ -287,7 +291,14 @@ def make_synthetic_run(jump: SyntheticJump | None = None) -> Run:
         "robot": "synthetic",
         "mass_kg": p.mass_kg,
         "com_height_standing_m": p.standing_com_z_m,
-        "plan": {"takeoff_vx_m_per_s": plan_vx, "takeoff_vz_m_per_s": plan_vz},
+        "plan": {
+            "takeoff_vx_m_per_s": plan_vx,
+            "takeoff_vz_m_per_s": plan_vz,
+            "landing_duration_s": p.planned_landing_s,
+        },
+        "joint_limits_rad": {
+            j: [-p.joint_limit_rad, p.joint_limit_rad] for j in (*p.leg_joints, *p.arm_joints)
+        },
         "result": {
             "height_m": float(np.max(com_z) - p.standing_com_z_m),
             "distance_m": float(com_x[-1] - com_x[0]),
