@@ -10,9 +10,11 @@ import argparse
 import importlib
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from armswing import __version__
 from armswing.errors import ArmswingError
+from armswing.outputs import writable_error
 
 # Subcommands contributed by the package's layers: (name, module). Each module has
 # ``add_arguments(parser)`` and ``run(args) -> int``.
@@ -73,6 +75,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return handler(args)
     except ArmswingError as e:
         print(f"armswing: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # an output or input path the system refused
+        print(f"armswing: error: {writable_error(Path(e.filename or '.'), e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("armswing: interrupted", file=sys.stderr)

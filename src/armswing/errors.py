@@ -25,3 +25,7 @@ class InfeasibleJumpError(ArmswingError):
 
 class SimulationError(ArmswingError):
     """A simulation run could not be carried out as configured."""
+
+
+class OutputError(ArmswingError):
+    """An output path cannot be written, or holds data armswing would overwrite."""

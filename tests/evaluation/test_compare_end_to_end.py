@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from armswing.cli import main
+from armswing.evaluation.browser import check_page
 from armswing.wbc.profiles import EXTRA_TASKS, PROFILES
 
 FIGURES = (
@@ -105,3 +106,11 @@ def test_compare_reuses_runs_with_the_same_config(compared: Path) -> None:
     stamps = {r: r.stat().st_mtime_ns for r in runs}
     assert main(["compare", "--out", str(compared)]) == 0
     assert {r: r.stat().st_mtime_ns for r in runs} == stamps
+
+
+def test_the_two_profile_report_opens_in_headless_chromium(compared: Path, tmp_path: Path) -> None:
+    """Fails (does not skip) when Chromium is missing: apt-get install -y chromium."""
+    result = check_page(compared / "report.html", tmp_path / "report_screenshot.png")
+    # per profile: Figs. 4-12 and the AS and NAS filmstrips
+    assert len(result.images) == len(PROFILES) * (len(FIGURES) + 2)
+    assert result.broken_images == ()

@@ -215,6 +215,8 @@ def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
     fake.run_config_to_dir = run_config_to_dir  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "armswing.experiment.run", fake)
     out = tmp_path / "cmp"
+    notes = tmp_path / "notes.md"
+    notes.write_text(NOTES, encoding="utf-8")
     code = cli.main(
         [
             "compare",
@@ -225,7 +227,7 @@ def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
             "--no-video",
             "--no-ablation",
             "--notes",
-            str(tmp_path / "absent.md"),
+            str(notes),
         ]
     )
     assert code == 0
@@ -239,6 +241,29 @@ def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
         assert (out / name).is_file()
     printed = capsys.readouterr().out
     assert "HDMA [m/s]" in printed and f"report: {out / 'report.html'}" in printed
+
+
+def test_armswing_compare_refuses_missing_notes_and_a_foreign_directory(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    missing = tmp_path / "absent.md"
+    assert cli.main(["compare", "--out", str(tmp_path / "a"), "--notes", str(missing)]) == 2
+    assert f"--notes: no such file '{missing}'" in capsys.readouterr().err
+    foreign = tmp_path / "b"
+    foreign.mkdir()
+    (foreign / "thesis.tex").write_text("mine")
+    assert cli.main(["compare", "--out", str(foreign)]) == 2
+    err = capsys.readouterr().err
+    assert "holds 1 entry that armswing compare did not write (thesis.tex)" in err
+    assert (foreign / "thesis.tex").read_text() == "mine"
+
+
+def test_the_default_notes_ship_inside_the_package() -> None:
+    from armswing.evaluation.command import DEFAULT_NOTES
+
+    (notes,) = DEFAULT_NOTES
+    assert "site-packages" in str(notes) or "src/armswing" in str(notes)
+    assert notes.read_text(encoding="utf-8").startswith("# Paper notes")
 
 
 def test_armswing_compare_rejects_a_bad_height(

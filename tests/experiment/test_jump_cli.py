@@ -170,7 +170,7 @@ def test_out_that_is_a_file_is_refused(tmp_path: Path, no_simulation: None) -> N
     result = call_cli(["jump", "--out", str(out)])
     assert result.code == 2
     assert result.stderr == (
-        f"armswing: error: --out '{out}' is a file; expected a directory to write the run into\n"
+        f"armswing: error: --out '{out}' is a file; expected a directory to write the jump into\n"
     )
     assert out.read_text() == "not a directory"
 

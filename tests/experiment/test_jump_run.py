@@ -100,7 +100,7 @@ def test_nan_as_null_compares_nan_positions() -> None:
 def test_same_config_gives_identical_log_and_run_json(
     outcome: JumpOutcome, run_dir: Path, tmp_path: Path
 ) -> None:
-    config = JumpConfig(**outcome.metadata["config"])
+    config = JumpConfig.from_dict(outcome.metadata["config"])
     again = run_jump(config)
     assert again.log.n == outcome.log.n
     assert nan_as_null(again.log.to_table()).equals(nan_as_null(outcome.log.to_table()))

@@ -10,7 +10,8 @@ import pytest
 
 from armswing.errors import ConfigError
 from armswing.experiment.config import JumpConfig, jump_config_from_table, load_jump_config
-from armswing.experiment.log import LogWriter, atomic_directory, column_names, write_run
+from armswing.experiment.log import LogWriter, column_names, write_run
+from armswing.outputs import atomic_directory
 
 JOINTS = ("a", "b")
 

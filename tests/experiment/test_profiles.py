@@ -144,3 +144,39 @@ def test_controller_profile_from_toml_and_its_errors(tmp_path: pytest.TempPathFa
     path.write_text("[wbc]\nflight_torso = false\n")
     with pytest.raises(Exception, match=r"unknown key 'wbc.flight_torso'"):
         load_jump_config(path)
+
+
+def test_a_wbc_gain_from_toml_is_recorded_and_changes_the_jump(
+    nominal: dict[tuple[str, str], JumpOutcome], tmp_path: pytest.TempPathFactory
+) -> None:
+    import json
+
+    path = tmp_path / "jump.toml"  # type: ignore[operator]
+    path.write_text("[wbc.com]\nkp = 60.0\n[wbc.landing.torso_level]\nweight = 5.0\n")
+    out = tmp_path / "run"  # type: ignore[operator]
+    assert main(["jump", "--config", str(path), "--out", str(out), "--quiet"]) == 0
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["config"]["wbc"] == {
+        "com": {"kp": 60.0},
+        "landing": {"torso_level": {"weight": 5.0}},
+    }
+    resolved = meta["config"]["wbc_resolved"]
+    assert resolved["jumping"]["config"]["com"]["kp"] == 60.0
+    assert resolved["landing"]["config"]["torso_level"]["weight"] == 5.0
+    assert resolved["flight"]["config"]["torso_level"]["weight"] == 10.0  # the profile's
+    default = nominal["armswing", "AS"].metadata["result"]
+    assert meta["result"]["height_m"] != default["height_m"]
+    assert meta["result"]["time_to_rest_s"] != default["time_to_rest_s"]
+
+
+def test_an_unknown_wbc_key_fails_by_name(
+    tmp_path: pytest.TempPathFactory, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "jump.toml"  # type: ignore[operator]
+    path.write_text("[wbc.com]\nkq = 60.0\n")
+    assert main(["jump", "--config", str(path), "--out", str(tmp_path / "x")]) == 2  # type: ignore[operator]
+    err = capsys.readouterr().err
+    assert "unknown key 'wbc.com.kq'; known keys are ['kd', 'kp', 'weight']" in err
+    path.write_text("[wbc]\ncom_gain = 1.0\n")
+    assert main(["jump", "--config", str(path), "--out", str(tmp_path / "x")]) == 2  # type: ignore[operator]
+    assert "unknown key 'wbc.com_gain'" in capsys.readouterr().err

@@ -49,4 +49,4 @@ def test_plan_command_refuses_a_file_as_out(
     target = tmp_path / "file.txt"
     target.write_text("x")
     assert main(["plan", "--out", str(target)]) == 2
-    assert "is a file; expected a folder" in capsys.readouterr().err
+    assert "is a file; expected a directory to write the plan into" in capsys.readouterr().err

@@ -13,16 +13,32 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
-from armswing.errors import ConfigError
+from armswing.errors import ConfigError, OutputError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
 from armswing.evaluation.summary import EvaluationConfig
 from armswing.experiment.run_log import SCENARIOS
+from armswing.outputs import check_output_dir, writable_error
 
-#: Notes read into the report when ``--notes`` is not given, relative to the current
-#: directory (the repository root when run through the README's command).
-DEFAULT_NOTES: tuple[str, ...] = ("docs/paper-notes.md",)
+#: Notes read into the report when ``--notes`` is not given: docs/paper-notes.md, shipped
+#: inside the package, so the report does not depend on the working directory.
+DEFAULT_NOTES: tuple[Path, ...] = (Path(__file__).resolve().parent.parent / "paper-notes.md",)
+
+COMPARE_OUTPUTS = (
+    "metrics.json",
+    "tables.md",
+    "report.html",
+    "figures",
+    "paper",
+    "armswing",
+    "ablation",
+    "table*.csv",
+    "claims*.csv",
+    "ablation.csv",
+)
+"""The entries of a compare directory (what ``--out`` may already hold)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,10 +54,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
     )
     parser.add_argument(
-        "--height", type=float, default=0.15, metavar="M", help="jump height [m] (paper: 0.15)"
+        "--height",
+        type=float,
+        default=None,
+        metavar="M",
+        help="jump height [m] (default: the config's, 0.15 as in the paper)",
     )
     parser.add_argument(
-        "--distance", type=float, default=0.1, metavar="M", help="jump distance [m] (paper: 0.1)"
+        "--distance",
+        type=float,
+        default=None,
+        metavar="M",
+        help="jump distance [m] (default: the config's, 0.1 as in the paper)",
+    )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        metavar="JUMP.toml",
+        help="the jump config every run starts from ([jump] and the [wbc] settings; its "
+        "profile and extra-task switches are set by compare itself)",
     )
     parser.add_argument(
         "--video",
@@ -56,7 +88,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="MD",
         help="Markdown file of interpretation choices to include in the "
-        "report (repeatable; default: docs/paper-notes.md if present)",
+        "report (repeatable; default: the package's copy of docs/paper-notes.md)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into --out even if it holds files compare did not write (they may be lost)",
     )
     parser.add_argument(
         "--ablation",
@@ -103,18 +140,26 @@ def _headline(out: Path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run both profiles' scenarios (or reuse them) and write the report; 0 on success."""
-    from armswing.experiment.config import JumpConfig
+    from armswing.experiment.config import JumpConfig, load_jump_config
     from armswing.experiment.run import run_config_to_dir  # the simulation layer, loaded late
     from armswing.wbc.profiles import EXTRA_TASKS, PROFILES, ControllerProfile
 
-    if not args.height > 0.0:
+    if args.height is not None and not args.height > 0.0:
         raise ConfigError(f"--height must be positive, got {args.height}")
-    if not math.isfinite(args.distance):
+    if args.distance is not None and not math.isfinite(args.distance):
         raise ConfigError(f"--distance must be a finite number, got {args.distance}")
     if not args.dwell >= 0.0:
         raise ConfigError(f"--dwell must be >= 0, got {args.dwell}")
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    check_output_dir(out, "compare", COMPARE_OUTPUTS, args.force)
+    notes = list(args.notes) if args.notes is not None else list(DEFAULT_NOTES)
+    missing = [str(p) for p in notes if not Path(p).is_file()]
+    if missing:
+        raise ConfigError(f"--notes: no such file {missing[0]!r}; give an existing Markdown file")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputError(writable_error(out, e)) from None
 
     def one(label: str, config: JumpConfig, where: Path, video: bool) -> Path:
         print(f"armswing compare: {label} ...", end=" ", flush=True)
@@ -122,13 +167,20 @@ def run(args: argparse.Namespace) -> int:
         print("reused" if reused else "done", flush=True)
         return directory
 
-    base = {"height_m": args.height, "distance_m": args.distance, "robot": args.robot}
+    start = load_jump_config(args.config) if args.config is not None else JumpConfig()
+    start = start.with_overrides(height_m=args.height, distance_m=args.distance, robot=args.robot)
+
+    def config(scenario: str, profile: str, switches: dict[str, bool] | None = None) -> JumpConfig:
+        return replace(
+            start, scenario=scenario, controller=profile, controller_switches=switches or {}
+        )
+
     run_dirs: dict[str, dict[str, Path]] = {}
     for profile in PROFILES:
         run_dirs[profile] = {
             s: one(
                 f"{profile} {s}",
-                JumpConfig(scenario=s, controller=profile, **base),
+                config(s, profile),
                 out / profile / s,
                 args.video,
             )
@@ -142,19 +194,16 @@ def run(args: argparse.Namespace) -> int:
             ablation[switch] = {
                 s: one(
                     f"armswing, {switch} {'on' if flipped[switch] else 'off'}, {s}",
-                    JumpConfig(
-                        scenario=s, controller="armswing", controller_switches=flipped, **base
-                    ),
+                    config(s, "armswing", flipped),
                     out / "ablation" / switch / s,
                     False,
                 )
                 for s in SCENARIOS
             }
-    notes = args.notes if args.notes is not None else [Path(p) for p in DEFAULT_NOTES]
     write_report(
         run_dirs,
         out,
-        [p for p in notes if p.is_file()],
+        [Path(p) for p in notes],
         EvaluationConfig(dwell_s=args.dwell),
         ablation or None,
     )

@@ -38,7 +38,7 @@ from armswing.evaluation.summary import (
     fell,
     metrics_json_text,
 )
-from armswing.evaluation.tables import Table, all_tables, tables_markdown
+from armswing.evaluation.tables import Table, all_tables, labelled, tables_markdown
 from armswing.experiment.run_log import SCENARIOS, Run, RunLogError, load_run
 
 METRICS_FILE = "metrics.json"
@@ -421,8 +421,15 @@ OTHER_METRICS: tuple[tuple[str, str], ...] = (
     ("peak_friction_ratio", "peak |F_xy| / F_z of a loaded foot [-]"),
     ("foot_slip_stance_m", "foot slip before take-off [m]"),
     ("foot_slip_landing_m", "foot slip after touch-down [m]"),
+    ("settling_time_past_plan_s", "rest after the planned landing ends [s]"),
+    ("energy_positive_total_j", "positive joint work over the jump [J]"),
+    ("energy_before_jump_j", "joint work standing and crouching, not in the total [J]"),
+    ("time_at_joint_limits_s", "time with a joint at a position limit [s]"),
+    ("min_knee_angle_landing_rad", "smallest knee angle after touch-down [rad]"),
+    ("peak_grf_landing_per_weight", "peak vertical GRF after touch-down / body weight [-]"),
     ("qp_failure_ticks", "QP failures [ticks]"),
     ("fallback_ticks", "fallback commands [ticks]"),
+    ("qp_release_ticks", "feet released at take-off [ticks]"),
 )
 
 
@@ -440,8 +447,11 @@ def _definitions_html(config: EvaluationConfig) -> str:
         "entry, minus touch-down.",
         "TLSE: |s| summed over the samples from touch-down to rest (the paper's units), and "
         "its time integral (independent of the sampling rate).",
-        "Energy: absolute joint work ∫|τ q̇| dt of the applied torques over the whole log, "
-        "split into arms (the robot's arm joints) and legs + trunk (all other joints).",
+        "Energy: absolute joint work ∫|τ q̇| dt of the applied torques over the jump (push-off, "
+        "flight and landing to rest; standing, crouch and the time after rest apart), split "
+        "into arms (the robot's arm joints) and legs + trunk (all other joints).",
+        "Settling past the plan: rest time minus the end of the planned landing phase "
+        "(touch-down + the plan's landing duration).",
         "Parameters: " + ", ".join(f"{k} = {v}" for k, v in sorted(cfg.items())) + ".",
     ]
     return "<ul>" + "".join(f"<li>{html.escape(i)}</li>" for i in items) + "</ul>"
@@ -520,8 +530,8 @@ def _profile_html(p: ProfileResult, out_dir: Path) -> str:
             "<h3>Figs. 4-12</h3>",
             _figures_html(p.figures, p.name),
             "<h3>More quantities</h3>",
-            _key_table(p.results, OTHER_METRICS).html(),
-            _per_joint_table(p.results).html(),
+            _key_table(labelled(p.results), OTHER_METRICS).html(),
+            _per_joint_table(labelled(p.results)).html(),
         ]
     )
 

@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
+from armswing.outputs import check_output_dir
 from armswing.wbc.profiles import EXTRA_TASKS, PROFILES
 
 if TYPE_CHECKING:
@@ -97,7 +98,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out",
         required=True,
         metavar="DIR",
-        help="run directory to write (log.parquet, run.json, ...); replaced if it exists",
+        help="run directory to write (log.parquet, run.json, ...); a previous run there is "
+        "replaced, a directory with other files is refused (see --force)",
     )
     parser.add_argument(
         "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
@@ -130,6 +132,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--viewer",
         action="store_true",
         help="show the simulation live in MuJoCo's viewer (needs a display)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace --out even if it holds files a jump did not write (they are lost)",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -174,10 +181,11 @@ def parse_switches(items: list[str]) -> dict[str, bool]:
     return out
 
 
-def check_out_dir(out: Path) -> None:
-    """Refuse an ``--out`` that exists but is not a directory."""
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out '{out}' is a file; expected a directory to write the run into")
+def check_out_dir(out: Path, force: bool = False) -> None:
+    """Refuse an ``--out`` that is a file, or a directory holding what a jump did not write."""
+    from armswing.experiment.run import RUN_OUTPUTS
+
+    check_output_dir(out, "jump", RUN_OUTPUTS, force)
 
 
 def summary_line(metadata: dict[str, Any], out: Path) -> str:
@@ -201,7 +209,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = config_from_args(args)
     out = Path(args.out)
-    check_out_dir(out)
+    check_out_dir(out, args.force)
     if args.viewer:
         require_display("--viewer", "use --video for a headless recording instead")
     runner = jump_run.JumpRun(config)

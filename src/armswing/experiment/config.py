@@ -13,7 +13,15 @@ from pathlib import Path
 from typing import Any
 
 from armswing.errors import ConfigError
-from armswing.wbc.profiles import EXTRA_TASKS, PROFILES, ControllerProfile
+from armswing.wbc.config import WbcConfig
+from armswing.wbc.overrides import base_config, phase_with_overrides
+from armswing.wbc.profiles import (
+    CONTROLLER_PHASES,
+    EXTRA_TASKS,
+    PROFILES,
+    ControllerProfile,
+    PhaseWbc,
+)
 
 SCENARIOS = ("AS", "NAS")
 
@@ -53,6 +61,10 @@ class JumpConfig:
         controller_switches: Extra-task switches changed from the profile's
             (``{"flight_torso_level": False, ...}``, names of
             :data:`~armswing.wbc.profiles.EXTRA_TASKS`).
+        wbc: WBC gains, weights and constraint settings overriding the defaults, as a
+            table mirroring :class:`~armswing.wbc.config.WbcConfig`
+            (``{"com": {"kp": 200.0}, "landing": {"torso_level": {"weight": 50.0}}}``;
+            :mod:`armswing.wbc.overrides`).
     """
 
     scenario: str = "AS"
@@ -76,6 +88,7 @@ class JumpConfig:
     landing_step_m: float = 0.0
     controller: str = "armswing"
     controller_switches: dict[str, bool] = field(default_factory=dict)
+    wbc: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.scenario not in SCENARIOS:
@@ -91,6 +104,10 @@ class JumpConfig:
                 raise ConfigError(
                     f"controller switch {name!r} must be true or false, got {value!r}"
                 )
+        if not isinstance(self.wbc, dict):
+            raise ConfigError(f"jump config field 'wbc' must be a table, got {self.wbc!r}")
+        for phase in CONTROLLER_PHASES:  # every WBC override checked now, by name
+            self.phase_wbc(phase)
         for f in fields(self):
             value = getattr(self, f.name)
             if f.type == "float" and not (isinstance(value, int | float) and math.isfinite(value)):
@@ -143,6 +160,23 @@ class JumpConfig:
         """The named profile with this config's switches applied."""
         return ControllerProfile.named(self.controller).with_switches(**self.controller_switches)
 
+    def phase_wbc(self, phase: str) -> PhaseWbc:
+        """The controller of ``phase``: the profile's tasks, with this config's WBC settings."""
+        phase_wbc = self.controller_profile.phase(phase, base_config(self.wbc))
+        return phase_with_overrides(phase_wbc, self.wbc)
+
+    def resolved_wbc(self) -> dict[str, Any]:
+        """Every phase's task list and full WBC settings, as recorded in run.json."""
+        out = {}
+        for phase in CONTROLLER_PHASES:
+            p = self.phase_wbc(phase)
+            out[phase] = {
+                "tasks": list(p.tasks),
+                "track_planned_flywheel": p.track_planned_flywheel,
+                "config": asdict(p.config),
+            }
+        return out
+
     @property
     def control_dt_s(self) -> float:
         return 1.0 / self.control_rate_hz
@@ -154,7 +188,13 @@ class JumpConfig:
     def to_dict(self) -> dict[str, Any]:
         out = asdict(self)
         out["controller_switches"] = dict(sorted(self.controller_switches.items()))
+        out["wbc_resolved"] = self.resolved_wbc()
         return out
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> JumpConfig:
+        """The config recorded in a run.json (its ``wbc_resolved`` is derived, not read)."""
+        return cls(**{k: v for k, v in data.items() if k != "wbc_resolved"})
 
     def with_overrides(self, **overrides: Any) -> JumpConfig:
         return replace(self, **{k: v for k, v in overrides.items() if v is not None})
@@ -203,7 +243,7 @@ def load_jump_config(path: str | Path) -> JumpConfig:
         if not isinstance(raw.get(name, {}), dict):
             raise ConfigError(f"{path}: '{name}' must be a table [{name}]")
     table = dict(raw.get("jump", {}))
-    for key in ("controller", "controller_switches"):
+    for key in ("controller", "controller_switches", "wbc"):
         if key in table:
             raise ConfigError(
                 f"{path}: 'jump.{key}' is set in the [wbc] table (profile = \"paper\" or "
@@ -220,11 +260,13 @@ TABLES = ("jump", "wbc")
 def wbc_table_to_fields(table: dict[str, Any], source: str) -> dict[str, Any]:
     """The :class:`JumpConfig` fields of a TOML ``[wbc]`` table.
 
-    ``profile = "paper" | "armswing"`` names the controller profile; every other key is an
-    extra-task switch of :data:`~armswing.wbc.profiles.EXTRA_TASKS` set to true or false.
+    ``profile = "paper" | "armswing"`` names the controller profile; an extra-task switch of
+    :data:`~armswing.wbc.profiles.EXTRA_TASKS` is set to true or false; the other keys are
+    WBC settings (:mod:`armswing.wbc.overrides`: gains, weights, per-phase tables).
     """
     fields_out: dict[str, Any] = {}
     switches: dict[str, bool] = {}
+    settings: dict[str, Any] = {}
     for key, value in table.items():
         if key == "profile":
             if value not in PROFILES:
@@ -236,11 +278,20 @@ def wbc_table_to_fields(table: dict[str, Any], source: str) -> dict[str, Any]:
             if not isinstance(value, bool):
                 raise ConfigError(f"{source}: 'wbc.{key}' must be true or false, got {value!r}")
             switches[key] = value
+        elif key in WBC_SETTING_KEYS or key in CONTROLLER_PHASES:
+            settings[key] = value
         else:
             raise ConfigError(
-                f"{source}: unknown key 'wbc.{key}'; known keys are "
-                f"{['profile', *sorted(EXTRA_TASKS)]}"
+                f"{source}: unknown key 'wbc.{key}'; known keys are 'profile', the extra-task "
+                f"switches {sorted(EXTRA_TASKS)}, the settings {sorted(WBC_SETTING_KEYS)} and "
+                f"the per-phase tables {list(CONTROLLER_PHASES)}"
             )
     if switches:
         fields_out["controller_switches"] = switches
+    if settings:
+        fields_out["wbc"] = settings
     return fields_out
+
+
+WBC_SETTING_KEYS = tuple(f.name for f in fields(WbcConfig))
+"""The keys of :class:`~armswing.wbc.config.WbcConfig` a ``[wbc]`` table may set."""

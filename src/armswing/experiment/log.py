@@ -21,11 +21,7 @@ The writer preallocates every column, so logging costs one row copy per tick.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -139,31 +135,6 @@ def _json_default(obj: Any) -> Any:
 def dumps_json(obj: Any) -> str:
     """Deterministic JSON (sorted keys, 2-space indent, numpy and paths converted)."""
     return json.dumps(obj, indent=2, sort_keys=True, default=_json_default, allow_nan=True) + "\n"
-
-
-@contextmanager
-def atomic_directory(final: Path) -> Iterator[Path]:
-    """Write into a temporary sibling directory; on success it replaces ``final`` whole.
-
-    On an exception the temporary directory is removed and ``final`` is left as it was,
-    so no half-written output remains.
-    """
-    final = Path(final)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
-    try:
-        yield tmp
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    if final.exists():
-        old = final.with_name(f".{final.name}.old")
-        shutil.rmtree(old, ignore_errors=True)
-        os.replace(final, old)
-        os.replace(tmp, final)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(tmp, final)
 
 
 def write_run(directory: Path, table: pa.Table, metadata: dict[str, Any]) -> None:

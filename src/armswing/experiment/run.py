@@ -33,7 +33,6 @@ from armswing.experiment.log import (
     LOG_FILE,
     META_FILE,
     LogWriter,
-    atomic_directory,
     dumps_json,
     write_run,
 )
@@ -47,6 +46,7 @@ from armswing.experiment.references import (
 from armswing.fslip.params import fslip_params_from_robot, swing_joint_sign
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import plan_jump
+from armswing.outputs import atomic_directory
 from armswing.robot.info import ANGULAR_PITCH_ROW
 from armswing.robot.robot import Robot, load_robot
 from armswing.sim import MujocoBackend, SimConfig, standing_on_ground
@@ -100,9 +100,9 @@ class JumpRun:
         self.config = config
         self.robot = robot = load_robot(config.robot)
         self.plan = plan if plan is not None else make_plan(robot, config)
-        self.profile = profile = config.controller_profile
+        self.profile = config.controller_profile
         self.controllers = {
-            phase: PhaseController(robot, profile.phase(phase), arm_swing=config.arm_swing)
+            phase: PhaseController(robot, config.phase_wbc(phase), arm_swing=config.arm_swing)
             for phase in CONTROLLER_PHASES
         }
         self.controllers["crouch"] = self.controllers["stand"]
@@ -550,6 +550,8 @@ def save_outcome(outcome: JumpOutcome, out_dir: Path, video: bool = False) -> Pa
 
 
 TIMING_KEYS = ("wall_s", "real_time_factor")
+RUN_OUTPUTS = (LOG_FILE, META_FILE, "timing.json", "jump.mp4", "filmstrip.png")
+"""The entries of a run directory (what ``--out`` of ``armswing jump`` may already hold)."""
 
 
 def _without_timing(metadata: dict[str, Any]) -> dict[str, Any]:

@@ -12,32 +12,32 @@ import argparse
 import math
 from pathlib import Path
 
-from armswing.errors import ConfigError
 from armswing.fslip.params import fslip_params_from_robot
 from armswing.fslip.planner import JumpPlanner, JumpTarget
 from armswing.fslip.plot import plot_plan
+from armswing.outputs import atomic_directory, check_output_dir
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--arms",
         choices=("on", "off"),
-        default="on",
-        help="arm swing: on (AS, flywheel torque free) or off (NAS, tau = 0)",
+        default=None,
+        help="arm swing: on (AS, flywheel torque free) or off (NAS, tau = 0); default on",
     )
     parser.add_argument(
         "--height",
         type=float,
-        default=0.15,
+        default=None,
         metavar="M",
-        help="motion height h: CoM apex above its standing height [m]",
+        help="motion height h: CoM apex above its standing height [m] (default 0.15)",
     )
     parser.add_argument(
         "--distance",
         type=float,
-        default=0.10,
+        default=None,
         metavar="M",
-        help="motion distance d: CoM travel from initial to final rest [m]",
+        help="motion distance d: CoM travel from initial to final rest [m] (default 0.1)",
     )
     parser.add_argument(
         "--out", required=True, metavar="DIR", help="output folder for plan.json and plan.png"
@@ -45,19 +45,48 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
     )
+    parser.add_argument(
+        "--config",
+        default=None,
+        metavar="JUMP.toml",
+        help="a jump config file (as for jump and compare): its target, robot and scenario; "
+        "the options above override it",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace --out even if it holds files a plan did not write (they are lost)",
+    )
+
+
+PLAN_OUTPUTS = ("plan.json", "plan.png")
+"""The entries of a plan directory."""
 
 
 def run(args: argparse.Namespace) -> int:
     from armswing.robot.robot import load_robot
 
-    target = JumpTarget(height_m=args.height, distance_m=args.distance)  # refuses nonsense
+    height, distance, robot, arms = args.height, args.distance, args.robot, args.arms
+    if args.config is not None:  # the same file as jump and compare read
+        from armswing.experiment.config import load_jump_config
+
+        config = load_jump_config(args.config)
+        height = config.height_m if height is None else height
+        distance = config.distance_m if distance is None else distance
+        robot = config.robot if robot is None else robot
+        arms = ("on" if config.arm_swing else "off") if arms is None else arms
+    target = JumpTarget(
+        height_m=0.15 if height is None else height,
+        distance_m=0.10 if distance is None else distance,
+    )  # refuses nonsense
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out '{out}' is a file; expected a folder to write plan.json into")
-    planner = JumpPlanner(fslip_params_from_robot(load_robot(args.robot)))
-    plan = planner.plan(target, arm_swing=args.arms == "on")
-    plan_path = plan.save(out / "plan.json")
-    figure_path = plot_plan(plan, out / "plan.png")
+    check_output_dir(out, "plan", PLAN_OUTPUTS, args.force)
+    planner = JumpPlanner(fslip_params_from_robot(load_robot(robot)))
+    plan = planner.plan(target, arm_swing=(arms or "on") == "on")
+    with atomic_directory(out) as tmp:
+        plan.save(tmp / "plan.json")
+        plot_plan(plan, tmp / "plan.png")
+    plan_path, figure_path = out / "plan.json", out / "plan.png"
     vx, vz = plan.takeoff_velocity_in_world_m_s
     beta = math.degrees(plan.flight.landing_leg_angle_rad)
     print(

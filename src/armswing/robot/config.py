@@ -141,15 +141,35 @@ def _joint_table(path: Path, actuators: _Fields, key: str) -> dict[str, float]:
     return {k: fields.number(k, lo=0.0) for k in table}
 
 
+def builtin_robots() -> tuple[str, ...]:
+    """The short names of the robots shipped with armswing (``purple``, ``minibiped``)."""
+    return tuple(
+        sorted(p.parent.name for p in ROBOTS_DIR.glob("*/*.toml") if p.stem == p.parent.name)
+    )
+
+
+def resolve_robot(name_or_path: str | Path | None) -> Path:
+    """A robot config path from a path, a built-in robot's short name, or None (Purple)."""
+    if name_or_path is None:
+        return DEFAULT_ROBOT
+    text = str(name_or_path)
+    if text in builtin_robots():
+        return ROBOTS_DIR / text / f"{text}.toml"
+    return Path(name_or_path)
+
+
 def load_robot_config(path: str | Path | None = None) -> RobotConfig:
     """Read and check a robot config TOML file (default: Purple).
 
     Raises:
         ConfigError: the file is missing, not TOML, or a field is missing or has a wrong type.
     """
-    path = Path(path) if path is not None else DEFAULT_ROBOT
+    path = resolve_robot(path)
     if not path.is_file():
-        raise ConfigError(f"robot config '{path}' does not exist: expected a TOML file")
+        raise ConfigError(
+            f"robot config '{path}' does not exist: expected a TOML file or a built-in robot "
+            f"name ({', '.join(builtin_robots())})"
+        )
     try:
         with path.open("rb") as f:
             raw = tomllib.load(f)

@@ -1,0 +1,97 @@
+"""Outputs never lose data: foreign directories refused, writes atomic, OS errors one line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from armswing.cli import main
+from armswing.outputs import atomic_directory
+
+
+def test_jump_refuses_a_directory_with_a_foreign_file_and_leaves_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "notes.txt").write_text("my notes")
+    assert main(["jump", "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        f"armswing: error: --out '{out}' holds 1 entry that armswing jump did not write "
+        "(notes.txt); give an empty or new directory, or --force to replace it"
+    ]
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    assert (out / "notes.txt").read_text() == "my notes"
+
+
+def test_plan_on_an_unwritable_path_is_one_line_and_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    out = blocker / "plan"  # a directory inside a file cannot be made
+    assert main(["plan", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("armswing: error: cannot write to ")
+    assert "choose a writable --out directory" in err[0]
+
+
+def test_plan_refuses_a_foreign_directory_unless_forced(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "plan"
+    out.mkdir()
+    (out / "draft.md").write_text("keep")
+    assert main(["plan", "--out", str(out)]) == 2
+    assert "armswing plan did not write (draft.md)" in capsys.readouterr().err
+    assert main(["plan", "--out", str(out), "--force"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "plan.png"]
+    # a plan directory is the plan command's own: planning again replaces it
+    assert main(["plan", "--out", str(out), "--arms", "off"]) == 0
+
+
+KILLED_WRITER = """
+import os, signal, sys
+from pathlib import Path
+from armswing.outputs import atomic_directory
+
+final = Path(sys.argv[1])
+with atomic_directory(final) as tmp:
+    (tmp / "log.parquet").write_text("new log, half written")
+    os.kill(os.getpid(), signal.SIGKILL)  # the process dies before run.json is written
+    (tmp / "run.json").write_text("never")
+"""
+
+
+def test_a_run_killed_mid_write_leaves_the_old_directory_whole(tmp_path: Path) -> None:
+    final = tmp_path / "run"
+    with atomic_directory(final) as tmp:
+        (tmp / "log.parquet").write_text("old log")
+        (tmp / "run.json").write_text("old meta")
+    script = tmp_path / "killed.py"
+    script.write_text(textwrap.dedent(KILLED_WRITER))
+    done = subprocess.run([sys.executable, str(script), str(final)], check=False)
+    assert done.returncode == -9  # SIGKILL
+    assert sorted(p.name for p in final.iterdir()) == ["log.parquet", "run.json"]
+    assert (final / "log.parquet").read_text() == "old log"
+    assert (final / "run.json").read_text() == "old meta"
+    # what the killed run left is a hidden sibling, never the run directory itself
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name not in ("run", "killed.py")]
+    assert leftovers and all(name.startswith(".run.") for name in leftovers)
+
+
+def test_an_atomic_directory_gets_the_users_umask(tmp_path: Path) -> None:
+    import os
+
+    old = os.umask(0o022)
+    try:
+        with atomic_directory(tmp_path / "out") as tmp:
+            (tmp / "f").write_text("x")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "out").stat().st_mode & 0o777 == 0o755
