@@ -205,3 +205,53 @@ def test_foot_slip_during_the_push_off() -> None:
     v = evaluate_run(make_synthetic_run(replace(JUMP, stance_slip_m=0.006))).values
     assert v["foot_slip_stance_m"] == pytest.approx(0.006, abs=1e-4)
     assert v["foot_slip_landing_m"] == pytest.approx(0.0)
+
+
+def test_every_phase_and_limb_has_its_own_work_in_closed_form() -> None:
+    """Distinct constant |tau qd| per phase and per limb: a mislabelled sum cannot pass.
+
+    The work of a part is its power times its intervals (an interval belongs to the part of
+    its first sample; the last interval of a part averages the two parts' powers).
+    """
+    jump = replace(
+        JUMP, leg_phase_scale=(1.0, 2.0, 3.0, 4.0, 5.0), arm_phase_scale=(0.5, 1.5, 2.5, 3.5, 4.5)
+    )
+    run = make_synthetic_run(jump)
+    v = evaluate_run(run).values
+    p = jump.quantized()
+    t = run.time_s
+    labels = ("stand", "crouch", "jumping", "flight", "landing")
+    limbs = {
+        "legs_trunk": len(p.leg_joints) * p.leg_torque_nm * p.leg_speed_rad_s,
+        "arms": len(p.arm_joints) * p.arm_torque_nm * p.arm_speed_rad_s,
+    }
+    scales = {"legs_trunk": p.leg_phase_scale, "arms": p.arm_phase_scale}
+    i_rest = int(np.searchsorted(t, float(v["rest_time_s"])))
+    starts = [int(np.flatnonzero(run.phase == name)[0]) for name in labels]
+    # parts: (first sample, first sample of the next part, phase index of the power)
+    parts = {
+        "before_jump": [(starts[0], starts[1], 0), (starts[1], starts[2], 1)],
+        "push_off": [(starts[2], starts[3], 2)],
+        "flight": [(starts[3], starts[4], 3)],
+        "landing": [(starts[4], i_rest, 4)],
+        "after_rest": [(i_rest, len(t) - 1, 4)],
+    }
+    dt = p.dt_s
+    for limb, power in limbs.items():
+        scale = scales[limb]
+        total = 0.0
+        for part, pieces in parts.items():
+            expected = 0.0
+            for first, stop, k in pieces:
+                nxt = k + 1 if (stop < len(t) and stop in starts) else k
+                if stop == len(t) - 1:  # the last part ends at the last sample
+                    expected += power * scale[k] * (stop - first) * dt
+                else:
+                    expected += power * scale[k] * (stop - first - 1) * dt
+                    expected += 0.5 * power * (scale[k] + scale[nxt]) * dt
+            assert v[f"energy_{limb}_{part}_j"] == pytest.approx(expected, rel=1e-9), (limb, part)
+            total += expected if part in ("push_off", "flight", "landing") else 0.0
+        assert v[f"energy_{limb}_j"] == pytest.approx(total, rel=1e-9), limb
+    assert v["energy_before_jump_j"] == pytest.approx(
+        v["energy_legs_trunk_before_jump_j"] + v["energy_arms_before_jump_j"], rel=1e-12
+    )

@@ -14,6 +14,7 @@ import pinocchio as pin
 import pytest
 from random_states import random_state
 
+from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
 from armswing.wbc import (
     FlightController,
@@ -81,10 +82,16 @@ def _reference_qp(
     k_damp = cfg.contact.velocity_damping_1_s
     b_con = -np.concatenate(drift) - k_damp * np.concatenate(vel) if feet else np.zeros(0)
     C_tau = np.hstack((M[BASE_DOF:], -J_s[:, BASE_DOF:].T))
-    tau_lo, tau_hi = qp.torque_limits.bounds_nm(state)
+    tau_lo, tau_hi = ActuatorModel(robot.limits).torque_bounds_nm(state.joint_velocities_rad_s)
     H += cfg.torque_regularisation * (C_tau.T @ C_tau)
     g += cfg.torque_regularisation * (C_tau.T @ h[BASE_DOF:])
-    C_fr, l_fr, u_fr = qp.friction.inequality(nv, nf // 3)
+    # friction (eq. 10) from the robot config: +-f_x +- f_y <= mu f_z per corner
+    mu = robot.config.friction
+    C_fr = np.zeros((4 * (nf // 3), n))
+    for i in range(nf // 3):
+        for j, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
+            C_fr[4 * i + j, nv + 3 * i : nv + 3 * i + 3] = (sx, sy, -mu)
+    l_fr, u_fr = np.full(4 * (nf // 3), -INFINITY), np.zeros(4 * (nf // 3))
     q_j, v_j = state.joint_positions_rad, state.joint_velocities_rad_s
     hz, a_max = qp.joint_limits.config.horizon_s, qp.joint_limits.config.max_acceleration_rad_s2
     qdd_hi = np.clip(2 * (robot.position_upper_rad - q_j - v_j * hz) / hz**2, -a_max, a_max)

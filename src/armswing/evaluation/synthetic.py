@@ -78,6 +78,9 @@ class SyntheticJump:
         plan_takeoff_vz_m_per_s: Planned take-off vz [m/s] (``nan``: as achieved).
         planned_landing_s: The plan's landing duration written to run.json [s].
         joint_limit_rad: Every joint's position limits are +-this [rad] in run.json.
+        leg_phase_scale: Factor on the legs' |tau| in each phase (stand, crouch, jumping,
+            flight, landing), so that every phase's work has its own closed form.
+        arm_phase_scale: The same for the arms.
         leg_joints: Names of the legs+trunk joints.
         arm_joints: Names of the arm joints.
         swing_joints: Names of the swing (flywheel) joints, a subset of ``arm_joints``.
@@ -107,6 +110,8 @@ class SyntheticJump:
     plan_takeoff_vz_m_per_s: float = math.nan
     planned_landing_s: float = 0.5
     joint_limit_rad: float = 100.0
+    leg_phase_scale: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0)
+    arm_phase_scale: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0)
     leg_joints: tuple[str, ...] = SYNTHETIC_LEG_JOINTS
     arm_joints: tuple[str, ...] = SYNTHETIC_ARM_JOINTS
     swing_joints: tuple[str, ...] = field(default=SYNTHETIC_SWING_JOINTS)
@@ -245,15 +250,20 @@ def make_synthetic_run(jump: SyntheticJump | None = None) -> Run:
 
     # joints: constant |tau| and |qd|, the speed switching sign at joint_switch_hz
     sign = np.where(np.sin(2.0 * math.pi * p.joint_switch_hz * time + 0.5) >= 0.0, 1.0, -1.0)
+    for scale in (p.leg_phase_scale, p.arm_phase_scale):
+        if len(scale) != len(labels):
+            raise ArmswingError(f"synthetic run: a phase scale needs {len(labels)} factors")
+    leg_scale = np.repeat(np.asarray(p.leg_phase_scale, dtype=float), counts)
+    arm_scale = np.repeat(np.asarray(p.arm_phase_scale, dtype=float), counts)
     for joint in (*p.leg_joints, *p.arm_joints):
         is_arm = joint in p.arm_joints
         speed = p.arm_speed_rad_s if is_arm else p.leg_speed_rad_s
-        torque = p.arm_torque_nm if is_arm else p.leg_torque_nm
+        torque = (p.arm_torque_nm * arm_scale) if is_arm else (p.leg_torque_nm * leg_scale)
         qd = speed * sign
         cols[f"q_{joint}_rad"] = integrate(qd, 0.0)
         cols[f"qd_{joint}_rad_s"] = qd
-        cols[f"tau_cmd_{joint}_nm"] = np.full(n, torque)
-        cols[f"tau_{joint}_nm"] = np.full(n, torque)
+        cols[f"tau_cmd_{joint}_nm"] = torque.copy()
+        cols[f"tau_{joint}_nm"] = torque.copy()
 
     weight = p.mass_kg * g
     for foot, y in zip(FEET, (0.1, -0.1), strict=True):

@@ -89,11 +89,17 @@ class ContactConstraint:
 
 
 class FrictionConstraint:
-    """Friction pyramid (eq. 10 in x and in y) and unilateral, bounded normal force per corner.
+    """Friction (eq. 10) and unilateral, bounded normal force per corner, inscribed in the cone.
 
-    ``|f_x| <= mu f_z``, ``|f_y| <= mu f_z`` (world axes: the ground is the plane z = const),
-    ``0 <= f_z <= f_max``.
+    ``+-f_x +- f_y <= mu f_z`` (four rows; world axes: the ground is the plane z = const) and
+    ``0 <= f_z <= f_max``. This pyramid is the largest one with four faces inside MuJoCo's
+    elliptic cone ``|f_xy| <= mu f_z`` whose edges lie on the x and y axes: every force it
+    admits also sticks in the simulator, and along x (the sagittal plane of the F-SLIP plan)
+    it admits exactly eq. (10)'s ``|F_x| <= mu F_z`` (docs/paper-notes.md, "One contact model").
     """
+
+    SIGNS = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))
+    """``(s_x, s_y)`` of the four rows ``s_x f_x + s_y f_y - mu f_z <= 0``, in row order."""
 
     def __init__(self, friction: float, config: ContactConfig) -> None:
         self.mu = friction * config.friction_scale
@@ -101,12 +107,13 @@ class FrictionConstraint:
         self._bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def inequality(self, nv: int, n_forces: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(C, l, u)``, C (4 n_forces, nv + 3 n_forces): ``-inf <= +-f_t - mu f_z <= 0``."""
+        """``(C, l, u)``, C (4 n_forces, nv + 3 n_forces): ``s_x f_x + s_y f_y - mu f_z <= 0``."""
         C = np.zeros((4 * n_forces, nv + 3 * n_forces))
         for i in range(n_forces):
             col = nv + 3 * i
-            for j, (axis, sign) in enumerate(((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0))):
-                C[4 * i + j, col + axis] = sign
+            for j, (sx, sy) in enumerate(self.SIGNS):
+                C[4 * i + j, col] = sx
+                C[4 * i + j, col + 1] = sy
                 C[4 * i + j, col + 2] = -self.mu
         return C, np.full(4 * n_forces, -INFINITY), np.zeros(4 * n_forces)
 
@@ -123,11 +130,11 @@ class FrictionConstraint:
         return self._bounds[n_forces]
 
     def violation(self, forces: np.ndarray) -> float:
-        """Largest violation of the pyramid and normal bounds [N] (0 when satisfied)."""
+        """Largest violation of ``|f_x| + |f_y| <= mu f_z`` and the normal bounds [N] (0: none)."""
         f = forces.reshape(-1, 3)
         if f.size == 0:
             return 0.0
-        tangential = np.abs(f[:, :2]).max(axis=1) - self.mu * f[:, 2]
+        tangential = np.abs(f[:, :2]).sum(axis=1) - self.mu * f[:, 2]
         return float(
             max(tangential.max(), (-f[:, 2]).max(), (f[:, 2] - self.max_normal_force_n).max(), 0.0)
         )

@@ -786,12 +786,13 @@ def reduced_tick_qp(
     r = nu
     for cf in range(n_forces):
         col = nv + 3 * cf
-        for axis in range(2):
-            for sign in (1.0, -1.0):
-                # sign f_t - mu f_z <= 0
-                _row_of_z(col + axis, position, is_basic, W, rows[r], sign)
+        for sx in (1.0, -1.0):
+            for sy in (1.0, -1.0):
+                # sx f_x + sy f_y - mu f_z <= 0 (FrictionConstraint: inscribed in the cone)
+                _row_of_z(col, position, is_basic, W, rows[r], sx)
+                _row_of_z(col + 1, position, is_basic, W, rows[r], sy)
                 _row_of_z(col + 2, position, is_basic, W, rows[r], -mu)
-                upper[nn + r] = -(sign * x0[col + axis] - mu * x0[col + 2])
+                upper[nn + r] = -(sx * x0[col] + sy * x0[col + 1] - mu * x0[col + 2])
                 lower[nn + r] = -infinity
                 r += 1
     for b in range(rank):
