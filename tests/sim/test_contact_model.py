@@ -34,7 +34,7 @@ def _sole_model(robot: Robot) -> mujoco.MjModel:
         sole.add_geom(
             type=mujoco.mjtGeom.mjGEOM_SPHERE,
             size=[CORNER_SPHERE_RADIUS_M, 0, 0],
-            pos=(corner + [0.0, 0.0, CORNER_SPHERE_RADIUS_M]).tolist(),
+            pos=(corner + np.array([0.0, 0.0, CORNER_SPHERE_RADIUS_M])).tolist(),
             contype=1,
             conaffinity=0,
             condim=3,
