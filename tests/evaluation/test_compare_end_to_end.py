@@ -14,7 +14,13 @@ import pytest
 
 from armswing.cli import main
 from armswing.evaluation.browser import check_page
-from armswing.wbc.profiles import EXTRA_TASKS, PROFILES
+from armswing.wbc.profiles import PROFILES
+
+# one worker runs this module (its compare fixture is built once): see the Makefile's
+# --dist loadgroup
+pytestmark = pytest.mark.xdist_group("compare_end_to_end")
+
+ABLATED = ("flight_torso_level", "landing_posture")  # two of the switches, to keep it short
 
 FIGURES = (
     "fig04_vx_jumping",
@@ -32,7 +38,7 @@ FIGURES = (
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("compare") / "out"
-    assert main(["compare", "--out", str(out)]) == 0
+    assert main(["compare", "--out", str(out), "--ablation", ",".join(ABLATED)]) == 0
     return out
 
 
@@ -54,7 +60,8 @@ def test_compare_writes_every_file(compared: Path) -> None:
     assert html.count("claims against our runs [controller:") == 2
     assert "What each extra task does" in html
     ablation = (compared / "ablation.csv").read_text().splitlines()
-    assert len(ablation) == 2 + len(EXTRA_TASKS)  # header, the profile as is, one per switch
+    assert len(ablation) == 2 + len(ABLATED)  # header, the profile as is, one per switch
+    assert [row.split(",")[0] for row in ablation[2:]] == list(ABLATED)
 
 
 def test_metrics_are_the_simulation_with_units_in_the_keys(compared: Path) -> None:
@@ -102,9 +109,9 @@ def test_metrics_json_is_the_same_for_fresh_runs(compared: Path, tmp_path: Path)
 def test_compare_reuses_runs_with_the_same_config(compared: Path) -> None:
     runs = [compared / p / s / "log.parquet" for p in PROFILES for s in ("AS", "NAS")]
     runs += list((compared / "ablation").glob("*/*/log.parquet"))
-    assert len(runs) == 4 + 2 * len(EXTRA_TASKS)
+    assert len(runs) == 4 + 2 * len(ABLATED)
     stamps = {r: r.stat().st_mtime_ns for r in runs}
-    assert main(["compare", "--out", str(compared)]) == 0
+    assert main(["compare", "--out", str(compared), "--ablation", ",".join(ABLATED)]) == 0
     assert {r: r.stat().st_mtime_ns for r in runs} == stamps
 
 

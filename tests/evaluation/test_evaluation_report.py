@@ -258,6 +258,14 @@ def test_armswing_compare_refuses_missing_notes_and_a_foreign_directory(
     assert (foreign / "thesis.tex").read_text() == "mine"
 
 
+def test_armswing_compare_refuses_an_unknown_ablation_switch(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert cli.main(["compare", "--out", str(tmp_path / "c"), "--ablation", "arms_on"]) == 2
+    err = capsys.readouterr().err
+    assert "--ablation: unknown switch 'arms_on'; expected 'all', 'none' or names from " in err
+
+
 def test_the_default_notes_ship_inside_the_package() -> None:
     from armswing.evaluation.command import DEFAULT_NOTES
 

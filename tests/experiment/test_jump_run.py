@@ -31,6 +31,7 @@ from armswing.experiment.run_log import Run, load_run
 from armswing.robot.actuator import ActuatorModel
 from armswing.robot.mujoco_model import build_mujoco_model
 from armswing.robot.robot import Robot, load_robot
+from default_jumps import DEFAULT_JUMPS_GROUP, default_jump
 
 TORQUE_TOLERANCE_NM = 1e-9
 MAX_FOOT_SLIP_M = 0.01  # horizontal sole travel allowed during one stance
@@ -38,9 +39,12 @@ REPLAY_TOLERANCE = 1e-12
 PHASE_ORDER = ("stand", "crouch", "jumping", "flight", "landing")
 
 
+pytestmark = pytest.mark.xdist_group(DEFAULT_JUMPS_GROUP)
+
+
 @pytest.fixture(scope="module", params=("AS", "NAS"))
 def outcome(request: pytest.FixtureRequest) -> JumpOutcome:
-    return run_jump(JumpConfig(scenario=request.param))
+    return default_jump("armswing", request.param)
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +105,7 @@ def test_same_config_gives_identical_log_and_run_json(
     outcome: JumpOutcome, run_dir: Path, tmp_path: Path
 ) -> None:
     config = JumpConfig.from_dict(outcome.metadata["config"])
-    again = run_jump(config)
+    again = run_jump(config)  # a fresh run, without the residual checks of the cached one
     assert again.log.n == outcome.log.n
     assert nan_as_null(again.log.to_table()).equals(nan_as_null(outcome.log.to_table()))
     np.testing.assert_array_equal(again.qpos_frames, outcome.qpos_frames)

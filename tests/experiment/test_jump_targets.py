@@ -15,6 +15,7 @@ import pytest
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.run import JumpOutcome, make_plan, run_jump
 from armswing.robot.robot import Robot
+from default_jumps import DEFAULT_JUMPS_GROUP, default_jump
 
 TARGET_HEIGHT_M = 0.15
 TARGET_DISTANCE_M = 0.10
@@ -22,14 +23,12 @@ TOLERANCE_M = 0.02
 SHIFT_S = 0.030
 
 
-_RUNS: dict[str, JumpOutcome] = {}
+pytestmark = pytest.mark.xdist_group(DEFAULT_JUMPS_GROUP)
 
 
 def nominal_run(scenario: str) -> JumpOutcome:
-    """One run per scenario for the whole module."""
-    if scenario not in _RUNS:
-        _RUNS[scenario] = run_jump(JumpConfig(scenario=scenario))
-    return _RUNS[scenario]
+    """The session's nominal jump of the armswing profile (tests/conftest.py)."""
+    return default_jump("armswing", scenario)
 
 
 @pytest.fixture(scope="module", params=["AS", "NAS"])

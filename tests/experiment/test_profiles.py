@@ -11,11 +11,13 @@ import numpy as np
 import pytest
 
 from armswing.cli import main
-from armswing.experiment.config import JumpConfig, load_jump_config
-from armswing.experiment.run import JumpOutcome, run_jump
+from armswing.experiment.config import load_jump_config
+from armswing.experiment.run import JumpOutcome
+from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
 from armswing.wbc import ControllerProfile, JointHoldConfig, PhaseController
 from armswing.wbc.profiles import EXTRA_TASKS, regularisation_ratio
+from default_jumps import DEFAULT_JUMPS_GROUP, default_jump
 
 PAPER_TASKS_PER_PHASE = {
     # sec. IV: costs (22)-(23), (30)-(31) for both feet, (35)-(36)
@@ -25,10 +27,13 @@ PAPER_TASKS_PER_PHASE = {
 }
 
 
+pytestmark = pytest.mark.xdist_group(DEFAULT_JUMPS_GROUP)
+
+
 @pytest.fixture(scope="session")
 def nominal() -> dict[tuple[str, str], JumpOutcome]:
     return {
-        (profile, scenario): run_jump(JumpConfig(scenario=scenario, controller=profile))
+        (profile, scenario): default_jump(profile, scenario)
         for profile in ("paper", "armswing")
         for scenario in ("AS", "NAS")
     }
@@ -180,3 +185,26 @@ def test_an_unknown_wbc_key_fails_by_name(
     path.write_text("[wbc]\ncom_gain = 1.0\n")
     assert main(["jump", "--config", str(path), "--out", str(tmp_path / "x")]) == 2  # type: ignore[operator]
     assert "unknown key 'wbc.com_gain'" in capsys.readouterr().err
+
+
+def test_every_tick_of_the_jumps_that_land_satisfies_the_qp_constraints(
+    nominal: dict[tuple[str, str], JumpOutcome], purple: Robot
+) -> None:
+    """Dynamics (eq. 5), contact, friction, torque and hold residuals to 1e-6 at every tick,
+    the commanded torques within the actuator model (built here from the robot config)
+    before any clipping, and no fallback tick where the robot lands."""
+    actuators = ActuatorModel(purple.limits)
+    for key, outcome in nominal.items():
+        residuals = outcome.residuals
+        assert residuals is not None
+        solved = ~outcome.log.column("fallback")
+        for name in ("dynamics", "contact", "friction", "torque", "hold"):
+            worst = float(np.max(residuals[name][solved]))
+            assert worst < 1e-6, (key, name, worst)
+        tau = np.column_stack([outcome.log.column(f"tau_cmd_{j}_nm") for j in purple.joint_names])
+        qd = np.column_stack([outcome.log.column(f"qd_{j}_rad_s") for j in purple.joint_names])
+        lower, upper = actuators.torque_bounds_nm(qd)
+        excess = np.maximum(tau - upper, lower - tau)[solved]
+        assert excess.max() <= 1e-6, key
+        if not outcome.metadata["result"]["fell"]:
+            assert solved.all(), key

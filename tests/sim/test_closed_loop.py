@@ -35,7 +35,7 @@ class CheckedLoop:
         self.state = RobotState(robot)
         self.references = References()
         self.contacts = BOTH_FEET
-        self.worst = {"dynamics": 0.0, "contact": 0.0, "friction": 0.0, "torque": 0.0}
+        self.worst = {"dynamics": 0.0, "contact": 0.0, "friction": 0.0, "torque": 0.0, "hold": 0.0}
         self.ticks = 0
         self.states: list[RobotState] = []
 

@@ -97,10 +97,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--ablation",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="also run the armswing profile with each extra task switched, for the table "
-        "'What each extra task does' (default: yes; 14 more runs, no video)",
+        default="all",
+        metavar="SWITCHES",
+        help="the extra-task switches to flip one at a time in the armswing profile, for the "
+        "table 'What each extra task does': 'all' (default: 14 more runs, no video), 'none', "
+        "or names separated by commas, e.g. flight_torso_level,landing_posture",
+    )
+    parser.add_argument(
+        "--no-ablation",
+        dest="ablation",
+        action="store_const",
+        const="none",
+        help="the same as --ablation none",
     )
     parser.add_argument(
         "--dwell",
@@ -138,11 +146,29 @@ def _headline(out: Path) -> str:
     return "\n".join(lines)
 
 
+def ablation_switches(value: str) -> tuple[str, ...]:
+    """The switches of ``--ablation``: 'all', 'none' or names separated by commas."""
+    from armswing.wbc.profiles import EXTRA_TASKS
+
+    if value == "all":
+        return tuple(EXTRA_TASKS)
+    if value == "none":
+        return ()
+    names = tuple(n.strip() for n in value.split(",") if n.strip())
+    unknown = [n for n in names if n not in EXTRA_TASKS]
+    if unknown or not names:
+        raise ConfigError(
+            f"--ablation: unknown switch {unknown[0] if unknown else value!r}; expected 'all', "
+            f"'none' or names from {', '.join(EXTRA_TASKS)}"
+        )
+    return names
+
+
 def run(args: argparse.Namespace) -> int:
     """Run both profiles' scenarios (or reuse them) and write the report; 0 on success."""
     from armswing.experiment.config import JumpConfig, load_jump_config
     from armswing.experiment.run import run_config_to_dir  # the simulation layer, loaded late
-    from armswing.wbc.profiles import EXTRA_TASKS, PROFILES, ControllerProfile
+    from armswing.wbc.profiles import PROFILES, ControllerProfile
 
     if args.height is not None and not args.height > 0.0:
         raise ConfigError(f"--height must be positive, got {args.height}")
@@ -150,6 +176,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--distance must be a finite number, got {args.distance}")
     if not args.dwell >= 0.0:
         raise ConfigError(f"--dwell must be >= 0, got {args.dwell}")
+    switches = ablation_switches(args.ablation)
     out: Path = args.out
     check_output_dir(out, "compare", COMPARE_OUTPUTS, args.force)
     notes = list(args.notes) if args.notes is not None else list(DEFAULT_NOTES)
@@ -187,19 +214,18 @@ def run(args: argparse.Namespace) -> int:
             for s in SCENARIOS
         }
     ablation: dict[str, dict[str, Path]] = {}
-    if args.ablation:
-        defaults = ControllerProfile.named("armswing").switches()
-        for switch in EXTRA_TASKS:
-            flipped = {switch: not defaults[switch]}
-            ablation[switch] = {
-                s: one(
-                    f"armswing, {switch} {'on' if flipped[switch] else 'off'}, {s}",
-                    config(s, "armswing", flipped),
-                    out / "ablation" / switch / s,
-                    False,
-                )
-                for s in SCENARIOS
-            }
+    defaults = ControllerProfile.named("armswing").switches()
+    for switch in switches:
+        flipped = {switch: not defaults[switch]}
+        ablation[switch] = {
+            s: one(
+                f"armswing, {switch} {'on' if flipped[switch] else 'off'}, {s}",
+                config(s, "armswing", flipped),
+                out / "ablation" / switch / s,
+                False,
+            )
+            for s in SCENARIOS
+        }
     write_report(
         run_dirs,
         out,

@@ -75,6 +75,9 @@ class JumpOutcome:
     plan: Plan
     qpos_frames: np.ndarray  # (n, nq_mujoco) for rendering
     times_s: np.ndarray
+    residuals: dict[str, np.ndarray] | None = None
+    """Per tick, each constraint residual of the QP's solution (``WholeBodyQp.residuals``;
+    nan on a fallback tick), when the run was made with ``check_residuals``."""
 
 
 def make_plan(robot: Robot, config: JumpConfig) -> Plan:
@@ -96,13 +99,21 @@ def _torso_pitch_rad(state: RobotState) -> float:
 class JumpRun:
     """The closed loop of one jump; :meth:`run` executes it (see the module docstring)."""
 
-    def __init__(self, config: JumpConfig, plan: Plan | None = None) -> None:
+    def __init__(
+        self, config: JumpConfig, plan: Plan | None = None, check_residuals: bool = False
+    ) -> None:
         self.config = config
+        self.check_residuals = check_residuals
         self.robot = robot = load_robot(config.robot)
         self.plan = plan if plan is not None else make_plan(robot, config)
         self.profile = config.controller_profile
         self.controllers = {
-            phase: PhaseController(robot, config.phase_wbc(phase), arm_swing=config.arm_swing)
+            phase: PhaseController(
+                robot,
+                config.phase_wbc(phase),
+                arm_swing=config.arm_swing,
+                check_residuals=check_residuals,
+            )
             for phase in CONTROLLER_PHASES
         }
         self.controllers["crouch"] = self.controllers["stand"]
@@ -216,6 +227,7 @@ class JumpRun:
         capacity = int(np.ceil((expected_end + cfg.takeoff_guard_s + after_rest_s + 1.0) / dt))
         log = LogWriter(robot.joint_names, capacity)
         frames: list[np.ndarray] = []
+        residual_rows: list[dict[str, float] | None] = []
         obs = self.sim.reset(self.standing_q)
         state.update(obs.q, obs.v)
         self._standing_com = state.com_position_in_world_m.copy()
@@ -328,6 +340,12 @@ class JumpRun:
                 solution.status,
             )
             frames.append(self.sim.data.qpos.copy())
+            if self.check_residuals:
+                residual_rows.append(
+                    solution.residuals
+                    if solution.residuals is not None and solution.status in SOLVED_STATUSES
+                    else None
+                )
             if solution.status == RELEASED:
                 events.append({"time_s": t, "kind": "contacts_released", "message": "take-off"})
             elif solution.status not in SOLVED_STATUSES:
@@ -377,7 +395,16 @@ class JumpRun:
             tick += 1
         wall_s = time.perf_counter() - wall0
         metadata = self._metadata(log, switches, events, fall, end_reason, wall_s)
-        return JumpOutcome(log, metadata, plan, np.array(frames), log.column("time_s").copy())
+        residuals = None
+        if self.check_residuals:
+            keys = next((sorted(r) for r in residual_rows if r is not None), [])
+            residuals = {
+                k: np.array([r[k] if r is not None else np.nan for r in residual_rows])
+                for k in keys
+            }
+        return JumpOutcome(
+            log, metadata, plan, np.array(frames), log.column("time_s").copy(), residuals
+        )
 
     def _log_tick(
         self,

@@ -630,7 +630,8 @@ class WholeBodyQp:
 
         Keys: ``dynamics`` (max |eq. 5 residual|), ``contact`` (max |J_c qdd + Jdot_c v + k J_c v|),
         ``friction`` (largest pyramid / normal-force violation [N]) and ``torque`` (largest excess
-        over the actuator bounds at the current speeds [N m]); all 0 for an exact solution.
+        over the actuator bounds at the current speeds [N m]) and ``hold`` (largest
+        |qdd - hold law| of the held joints [rad/s^2]); all 0 for an exact solution.
         """
         f = solution.forces_in_world_n.ravel()
         dyn = self.dynamics.residual(
@@ -640,9 +641,15 @@ class WholeBodyQp:
         lower, upper = self.torque_limits.bounds_nm(problem.state)
         tau = solution.torques_nm
         torque_excess = max(float(np.max(tau - upper)), float(np.max(lower - tau)), 0.0)
+        hold = 0.0
+        if self.joint_hold.active:
+            held = self.joint_hold.held_mask
+            law = self.joint_hold.hold_acceleration_rad_s2(problem.state)
+            hold = float(np.max(np.abs(solution.qdd[BASE_DOF:][held] - law)))
         return {
             "dynamics": float(np.max(np.abs(dyn))),
             "contact": float(np.max(np.abs(con))) if con.size else 0.0,
             "friction": self.friction.violation(f),
             "torque": torque_excess,
+            "hold": hold,
         }
