@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 
 from armswing.robot.robot import Robot
@@ -17,3 +19,8 @@ def random_state(robot: Robot, rng: np.random.Generator, tilt: float = 0.05) -> 
     q[3:7] = quat / np.linalg.norm(quat)
     q[7:] += rng.normal(scale=0.1, size=robot.nu)
     return RobotState(robot, q, rng.normal(scale=0.5, size=robot.nv))
+
+
+def rng_for(name: str) -> np.random.Generator:
+    """A generator seeded by ``name`` (CRC-32: the same in every process, unlike ``hash``)."""
+    return np.random.default_rng(zlib.crc32(name.encode()))

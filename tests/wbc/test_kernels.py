@@ -30,7 +30,7 @@ from armswing.wbc import (
 from armswing.wbc.config import TaskGains, WbcConfig
 from armswing.wbc.constraints import BASE_DOF, INFINITY
 from armswing.wbc.contacts import ContactSet
-from armswing.wbc.qp import _TaskTable
+from armswing.wbc.qp import TaskTable
 from armswing.wbc.solvers import ACTIVE_SET_HELD, UNCONSTRAINED, DaqpSolver
 from armswing.wbc.tasks import ComTask, FootTask, PostureTask, Task
 from armswing.wbc.tasks import base as task_base
@@ -128,8 +128,8 @@ def test_compiled_tasks_match_their_python_form(purple: Robot) -> None:
     for controller in _controllers(purple):
         for contacts in CONTACT_SETS:
             state = random_state(purple, rng, tilt=0.1)
-            controller._hold_references(state)
-            table = _TaskTable(purple, controller.tasks, contacts)
+            controller.hold_references(state)
+            table = TaskTable(purple, controller.tasks, contacts)
             for task in table.compiled:  # references off their hold values
                 if isinstance(task, OrientationTask):
                     task.set_reference(
@@ -215,7 +215,7 @@ def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -
                 state.update(state.q, scale * state.v)
             else:
                 state.update(pin.integrate(purple.model, state.q, 1e-3 * state.v), state.v)
-            controller._hold_references(state)
+            controller.hold_references(state)
             result, solution = controller.qp.solve_tick(
                 state, controller.tasks, contacts, cold=cold
             )
@@ -266,9 +266,9 @@ def test_elimination_of_redundant_and_inconsistent_equalities() -> None:
 
 def test_a_task_bound_into_a_new_table_leaves_the_old_one_invalid(purple: Robot) -> None:
     task: Task = FootTask(TaskGains(weight=1.0, kp=10.0, kd=1.0), purple.foot_frame_ids[0])
-    first = _TaskTable(purple, [task], (False, False))
+    first = TaskTable(purple, [task], (False, False))
     assert first.bound()
-    second = _TaskTable(purple, [task], (True, False))
+    second = TaskTable(purple, [task], (True, False))
     assert second.bound() and not first.bound()
     task.set_reference(np.array([0.1, 0.2, -0.7]))
     np.testing.assert_array_equal(second.parameters[0, 3:6], [0.1, 0.2, -0.7])
@@ -324,14 +324,14 @@ def test_tasks_outside_the_kernels_give_the_same_qp_solution(purple: Robot, extr
     else:
         task = _OwnCostPosture(TaskGains(weight=0.5, kp=30.0, kd=10.0), purple.nv)
     controller.tasks.append(task)
-    table = controller.qp._task_table(controller.tasks, (True, True))
+    table = controller.qp.task_table(controller.tasks, (True, True))
     if extra == "python_rows":
         assert table.python_tasks == [task] and not table.custom
     else:  # a posture task with its own add_cost is not the kernels' joint task
         assert task_base.kernel_kind_of(task) == task_base.KERNEL_PYTHON and table.custom
     for _ in range(3):
         state = random_state(purple, rng)
-        controller._hold_references(state)
+        controller.hold_references(state)
         task.set_reference(  # type: ignore[attr-defined]
             state.com_position_in_world_m + 0.01 if extra == "python_rows" else state.q[7:]
         )

@@ -133,7 +133,7 @@ def test_in_place_qp_matches_reference_assembly(purple: Robot, contacts: Contact
     for controller in _controllers(purple):
         for _ in range(N_STATES):
             state = random_state(purple, rng)
-            controller._hold_references(state)
+            controller.hold_references(state)
             reference = _reference_qp(
                 controller.qp, state, controller.tasks, contacts, controller.arm_swing
             )
@@ -177,7 +177,7 @@ def test_out_of_place_build_owns_its_arrays(purple: Robot) -> None:
     controller = StandingController(purple)
     rng = np.random.default_rng(7)
     first_state = random_state(purple, rng)
-    controller._hold_references(first_state)
+    controller.hold_references(first_state)
     first = controller.qp.build(first_state, controller.tasks, (True, True))
     H, b = first.H.copy(), first.b.copy()
     controller.qp.build(random_state(purple, rng), controller.tasks, (True, True), in_place=True)

@@ -7,6 +7,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 import pytest
+from random_states import rng_for
 
 from armswing.robot.robot import Robot, load_robot
 from armswing.wbc.config import TaskGains
@@ -78,7 +79,7 @@ def _velocity_reference(task: Task, robot: Robot, q: np.ndarray, v: np.ndarray) 
 
 @pytest.mark.parametrize("name", TASK_NAMES)
 def test_task_jacobian_and_drift_match_finite_differences(robot: Robot, name: str) -> None:
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = rng_for(name)
     make = _all_tasks(robot)[name]
     for _ in range(N_STATES):
         q, v, a = _random_state(robot, rng)

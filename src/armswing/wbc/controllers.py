@@ -202,7 +202,7 @@ class PhaseController:
         for contacts in list(self.qp._solvers):
             self.qp.solver_for(contacts).reset()
 
-    def _hold_references(self, state: RobotState) -> None:
+    def hold_references(self, state: RobotState) -> None:
         """First tick: references that keep the robot where it is (overridden by References)."""
         if self.com is not None:
             self.com.set_reference(state.com_position_in_world_m)
@@ -254,7 +254,7 @@ class PhaseController:
             The solution: torques [N m] (nu,), qdd, corner forces [N], status.
         """
         if not self._initialised:
-            self._hold_references(state)
+            self.hold_references(state)
             self._initialised = True
         self._apply_references(state, references or References())
         contacts = tuple(map(bool, contacts))

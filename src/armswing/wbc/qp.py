@@ -106,7 +106,7 @@ def _problem(
 _NO_ROWS = (np.zeros((0, 0)), np.zeros(0), np.zeros(0))
 
 
-class _TaskTable:
+class TaskTable:
     """Tasks and frames of one tick as :func:`armswing.wbc.kernels.tick_qp` reads them.
 
     The tasks the kernels know (``Task.kernel_kind``) move their parameters into the rows of
@@ -333,8 +333,8 @@ class WholeBodyQp:
         self._solvers: dict[ContactSet, QpSolver] = {}
         self.solver_primal_tolerance = PRIMAL_TOLERANCE
         self._workspaces: dict[ContactSet, _QpWorkspace] = {}
-        self._tables: dict[tuple, _TaskTable] = {}
-        self._last_table: tuple[Sequence[Task], ContactSet, _TaskTable, int] | None = None
+        self._tables: dict[tuple, TaskTable] = {}
+        self._last_table: tuple[Sequence[Task], ContactSet, TaskTable, int] | None = None
 
     def solver_for(self, contacts: ContactSet) -> QpSolver:
         """The solver instance (and its warm start) kept for this contact set."""
@@ -351,7 +351,7 @@ class WholeBodyQp:
             self._workspaces[contacts] = ws
         return ws
 
-    def _task_table(self, tasks: Sequence[Task], contacts: ContactSet) -> _TaskTable:
+    def task_table(self, tasks: Sequence[Task], contacts: ContactSet) -> TaskTable:
         """The compiled tick's table of these tasks for this contact set (kept while valid)."""
         last = self._last_table
         if last is not None and last[0] is tasks and last[1] == contacts and last[3] == len(tasks):
@@ -361,7 +361,7 @@ class WholeBodyQp:
         key = (contacts, *map(id, tasks))
         table = self._tables.get(key)
         if table is None or not table.bound():
-            table = _TaskTable(self.robot, tasks, contacts)
+            table = TaskTable(self.robot, tasks, contacts)
             cfg, actuators, joint_limits = self.config, self.actuators, self.joint_limits
             table.constants = (
                 table.inverse_mass,
@@ -452,7 +452,7 @@ class WholeBodyQp:
         if type(contacts) is not tuple:
             contacts = tuple(contacts)
         solver = self._solvers.get(contacts) or self.solver_for(contacts)
-        table = self._task_table(tasks, contacts)
+        table = self.task_table(tasks, contacts)
         if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities) or table.custom:
             return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
         if cold:
