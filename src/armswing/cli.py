@@ -22,8 +22,30 @@ SUBCOMMANDS: tuple[tuple[str, str, str], ...] = (
     ("plan", "armswing.fslip.command", "plan a jump with the F-SLIP model (paper sec. III)"),
     ("jump", "armswing.experiment.command", "simulate one jump: plan, track, land"),
     ("replay", "armswing.experiment.replay_command", "replay a logged jump in MuJoCo's viewer"),
-    ("compare", "armswing.evaluation.command", "run AS and NAS and write the report"),
+    ("render", "armswing.experiment.render_command", "video and filmstrip of a logged jump"),
+    (
+        "compare",
+        "armswing.evaluation.command",
+        "run AS and NAS under both controller profiles and write the report",
+    ),
 )
+
+
+class DefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help that shows each option's default, unless it has none or its text gives it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or default is None
+            or default is argparse.SUPPRESS
+            or isinstance(default, bool)
+            or action.option_strings == []
+        ):
+            return text
+        return f"{text} (default: %(default)s)"
 
 
 def _robot_info(args: argparse.Namespace) -> int:
@@ -48,7 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
         "info", help="degrees of freedom, masses, limits, F-SLIP quantities"
     )
     info.add_argument(
-        "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
+        "--robot",
+        default=None,
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
     )
     info.set_defaults(handler=_robot_info)
     for name, module_name, help_text in SUBCOMMANDS:
@@ -58,7 +83,13 @@ def build_parser() -> argparse.ArgumentParser:
             if e.name is not None and module_name.startswith(e.name):
                 continue  # that layer is not part of this build
             raise
-        p = sub.add_parser(name, help=help_text)
+        p = sub.add_parser(
+            name,
+            help=help_text,
+            description=help_text,
+            epilog=getattr(module, "EXAMPLE", None),
+            formatter_class=DefaultsHelpFormatter,
+        )
         module.add_arguments(p)
         p.set_defaults(handler=module.run)
     return parser

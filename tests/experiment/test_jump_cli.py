@@ -51,6 +51,9 @@ def error_lines(run: CliRun) -> list[str]:
     return [line for line in run.stderr.splitlines() if line.startswith("armswing: error:")]
 
 
+pytestmark = pytest.mark.xdist_group("jump_cli")  # one worker builds the module's run
+
+
 @pytest.fixture(scope="module")
 def cli_run(tmp_path_factory: pytest.TempPathFactory) -> CliRun:
     out = tmp_path_factory.mktemp("cli") / "nas"
@@ -287,3 +290,59 @@ def test_progress_bar_draws_on_a_terminal_only() -> None:
         silent(1.0, 2.0, "flight")
         silent.close()
         assert stream.getvalue() == ""
+
+
+# ------------------------------------------------------------------------ render, help, quiet
+def test_render_makes_the_video_and_filmstrip_from_the_log_alone(
+    cli_run: CliRun, tmp_path: Path, no_simulation: None
+) -> None:
+    import shutil
+
+    run_dir = tmp_path / "copy"
+    run_dir.mkdir()
+    for name in ("log.parquet", "run.json"):
+        shutil.copy(cli_run.out / name, run_dir / name)
+    result = call_cli(["render", str(run_dir), "--slowmo", "2", "--quiet"])
+    assert result.code == 0, result.stderr
+    assert result.stdout == ""
+    assert sorted(p.name for p in run_dir.iterdir()) == [
+        "filmstrip.png",
+        "jump.mp4",
+        "log.parquet",
+        "run.json",
+    ]
+    original = decode_video(cli_run.out / "jump.mp4")
+    slow = decode_video(run_dir / "jump.mp4")
+    assert abs(len(slow) - 2 * len(original)) <= 2  # twice as long at the same frame rate
+    a = np.asarray(Image.open(cli_run.out / "filmstrip.png"))
+    b = np.asarray(Image.open(run_dir / "filmstrip.png"))
+    assert a.shape == b.shape and np.abs(a.astype(int) - b.astype(int)).mean() < 2.0
+
+
+def test_render_refuses_a_slowmo_below_one(tmp_path: Path) -> None:
+    result = call_cli(["render", str(tmp_path), "--slowmo", "0.5"])
+    assert result.code == 2
+    assert "--slowmo must be a finite number >= 1, got 0.5" in result.stderr
+
+
+@pytest.mark.parametrize("command", ["plan", "jump", "replay", "render", "compare"])
+def test_every_help_shows_defaults_and_an_example(command: str) -> None:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), pytest.raises(SystemExit) as done:
+        cli.main([command, "--help"])
+    assert done.value.code == 0
+    assert f"example: armswing {command} " in out.getvalue()
+    assert "default" in out.getvalue()
+
+
+def test_compile_notice_names_what_it_does_and_how_long(monkeypatch: pytest.MonkeyPatch) -> None:
+    from armswing.wbc import warmup
+
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
+    monkeypatch.setattr(warmup, "warm_up", lambda: 24.6)
+    lines: list[str] = []
+    assert warmup.ensure_compiled(lines.append) == 24.6
+    assert lines == [
+        "armswing: compiling the controller's kernels (once, about 25 s) ...",
+        "armswing: compiled the controller's kernels in 24.6 s (cached from now on)",
+    ]

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -41,6 +42,10 @@ COMPARE_OUTPUTS = (
 """The entries of a compare directory (what ``--out`` may already hold)."""
 
 
+EXAMPLE = "example: armswing compare --out out/compare --ablation flight_torso_level"
+"""Shown under ``--help``."""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``armswing compare``."""
     parser.add_argument(
@@ -51,7 +56,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="output folder: DIR/AS, DIR/NAS runs, metrics.json, tables.md, figures/, report.html",
     )
     parser.add_argument(
-        "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
+        "--robot",
+        default=None,
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
     )
     parser.add_argument(
         "--height",
@@ -109,6 +117,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_const",
         const="none",
         help="the same as --ablation none",
+    )
+    parser.add_argument(
+        "--quiet", action="store_true", help="print only the report's path (and errors)"
     )
     parser.add_argument(
         "--dwell",
@@ -169,6 +180,7 @@ def run(args: argparse.Namespace) -> int:
     from armswing.experiment.config import JumpConfig, load_jump_config
     from armswing.experiment.run import run_config_to_dir  # the simulation layer, loaded late
     from armswing.wbc.profiles import PROFILES, ControllerProfile
+    from armswing.wbc.warmup import ensure_compiled
 
     if args.height is not None and not args.height > 0.0:
         raise ConfigError(f"--height must be positive, got {args.height}")
@@ -188,10 +200,22 @@ def run(args: argparse.Namespace) -> int:
     except OSError as e:
         raise OutputError(writable_error(out, e)) from None
 
+    say = (lambda line: None) if args.quiet else (lambda line: print(line, flush=True))
+    if not args.quiet:
+        ensure_compiled(say)
+    runs_total = len(PROFILES) * len(SCENARIOS) + len(switches) * len(SCENARIOS)
+    done = [0]
+
     def one(label: str, config: JumpConfig, where: Path, video: bool) -> Path:
-        print(f"armswing compare: {label} ...", end=" ", flush=True)
+        started = time.perf_counter()
         directory, reused = run_config_to_dir(config, where, video)
-        print("reused" if reused else "done", flush=True)
+        done[0] += 1
+        how = (
+            "reused the run already there"
+            if reused
+            else f"ran in {time.perf_counter() - started:.1f} s"
+        )
+        say(f"armswing compare [{done[0]}/{runs_total}] {label}: {how}")
         return directory
 
     start = load_jump_config(args.config) if args.config is not None else JumpConfig()
@@ -233,6 +257,6 @@ def run(args: argparse.Namespace) -> int:
         EvaluationConfig(dwell_s=args.dwell),
         ablation or None,
     )
-    print(_headline(out))
+    say(_headline(out))
     print(f"report: {out / REPORT_FILE}")
     return 0

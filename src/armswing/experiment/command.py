@@ -57,6 +57,10 @@ def require_display(option: str, alternative: str) -> None:
         )
 
 
+EXAMPLE = "example: armswing jump --arms off --controller paper --out runs/nas-paper --video"
+"""Shown under ``--help``."""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--arms",
@@ -102,13 +106,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "replaced, a directory with other files is refused (see --force)",
     )
     parser.add_argument(
-        "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
+        "--robot",
+        default=None,
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
     )
     parser.add_argument(
         "--config",
         default=None,
         metavar="JUMP.toml",
-        help="TOML file with a [jump] table; the options above override it",
+        help="TOML file with a [jump] table and a [wbc] table (profile, extra-task switches, "
+        "gains and weights); the options above override it",
     )
     parser.add_argument(
         "--ground-height",
@@ -206,12 +214,15 @@ def summary_line(metadata: dict[str, Any], out: Path) -> str:
 def run(args: argparse.Namespace) -> int:
     from armswing.experiment import run as jump_run
     from armswing.experiment.progress import ProgressBar
+    from armswing.wbc.warmup import ensure_compiled
 
     config = config_from_args(args)
     out = Path(args.out)
     check_out_dir(out, args.force)
     if args.viewer:
         require_display("--viewer", "use --video for a headless recording instead")
+    if not args.quiet:
+        ensure_compiled(lambda line: print(line, file=sys.stderr, flush=True))
     runner = jump_run.JumpRun(config)
     bar = ProgressBar(f"jump {config.scenario}", quiet=args.quiet)
     try:

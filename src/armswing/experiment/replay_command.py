@@ -35,6 +35,10 @@ BASE_COLUMNS = (
 )  # Pinocchio q[0:7]: base position in world [m], base orientation quaternion (x, y, z, w)
 
 
+EXAMPLE = "example: armswing replay runs/nas-paper --speed 0.25"
+"""Shown under ``--help``."""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run_dir", metavar="DIR", help="run directory written by 'armswing jump'")
     parser.add_argument(

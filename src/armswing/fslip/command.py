@@ -17,6 +17,9 @@ from armswing.fslip.planner import JumpPlanner, JumpTarget
 from armswing.fslip.plot import plot_plan
 from armswing.outputs import atomic_directory, check_output_dir
 
+EXAMPLE = "example: armswing plan --arms on --height 0.15 --distance 0.1 --out runs/plan"
+"""Shown under ``--help``."""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
@@ -43,7 +46,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out", required=True, metavar="DIR", help="output folder for plan.json and plan.png"
     )
     parser.add_argument(
-        "--robot", default=None, metavar="CONFIG", help="robot config TOML (default: Purple)"
+        "--robot",
+        default=None,
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
     )
     parser.add_argument(
         "--config",
@@ -52,6 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a jump config file (as for jump and compare): its target, robot and scenario; "
         "the options above override it",
     )
+    parser.add_argument("--quiet", action="store_true", help="print nothing on success")
     parser.add_argument(
         "--force",
         action="store_true",
@@ -87,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
         plan.save(tmp / "plan.json")
         plot_plan(plan, tmp / "plan.png")
     plan_path, figure_path = out / "plan.json", out / "plan.png"
+    if args.quiet:
+        return 0
     vx, vz = plan.takeoff_velocity_in_world_m_s
     beta = math.degrees(plan.flight.landing_leg_angle_rad)
     print(

@@ -9,6 +9,8 @@ every contact set, meets every kernel and every type it is called with.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -38,6 +40,31 @@ def warm_up(robot: Robot | None = None) -> float:
             controller.qp.build(state, controller.tasks, contacts)
             controller.qp.solve(controller.qp.build(state, controller.tasks, contacts))
     return time.perf_counter() - start
+
+
+COMPILE_NOTICE_S = 3.0  # a warm-up longer than this compiled something: say so
+
+
+def kernels_cached() -> bool:
+    """Whether the compiled tick's on-disk cache exists (it may still be stale)."""
+    from armswing.wbc import kernels
+
+    cache = Path(kernels.__file__).parent / "__pycache__"
+    return any(cache.glob("kernels.tick_qp-*.nbi"))
+
+
+def ensure_compiled(say: Callable[[str], None] | None = None) -> float:
+    """Compile (or load) the controller's kernels now, telling ``say`` when that takes long.
+
+    Returns:
+        The seconds it took.
+    """
+    if say is not None and not kernels_cached():
+        say("armswing: compiling the controller's kernels (once, about 25 s) ...")
+    seconds = warm_up()
+    if say is not None and seconds > COMPILE_NOTICE_S:
+        say(f"armswing: compiled the controller's kernels in {seconds:.1f} s (cached from now on)")
+    return seconds
 
 
 if __name__ == "__main__":

@@ -1,0 +1,72 @@
+"""``armswing render``: the video and filmstrip of a logged jump, without simulating again.
+
+    armswing render DIR [--slowmo K]
+
+reads ``DIR/log.parquet`` and ``DIR/run.json`` (written by ``armswing jump`` or
+``armswing compare``), maps the logged configurations to MuJoCo (as ``armswing replay``
+does) and writes ``DIR/jump.mp4`` (``K`` times slower than real time) and
+``DIR/filmstrip.png`` (Fig. 3), each written to a temporary file and renamed into place.
+Needs no display (offscreen rendering).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from armswing.errors import ConfigError, OutputError
+from armswing.outputs import writable_error
+
+EXAMPLE = "example: armswing render out/compare/armswing/AS --slowmo 4"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run_dir", metavar="DIR", help="run directory written by 'armswing jump'")
+    parser.add_argument(
+        "--slowmo",
+        type=float,
+        default=1.0,
+        metavar="K",
+        help="the video is K times slower than real time (1: real time)",
+    )
+    parser.add_argument("--no-video", action="store_true", help="only the filmstrip")
+    parser.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def run(args: argparse.Namespace) -> int:
+    from armswing.experiment.replay_command import qpos_frames_from_log
+    from armswing.experiment.run_log import load_run
+    from armswing.render import key_times_from_log, render_filmstrip, render_video
+    from armswing.robot.mujoco_model import build_mujoco_model
+    from armswing.robot.robot import load_robot
+
+    if not (math.isfinite(args.slowmo) and args.slowmo >= 1.0):
+        raise ConfigError(f"--slowmo must be a finite number >= 1, got {args.slowmo}")
+    run_dir = Path(args.run_dir)
+    run_log = load_run(run_dir)  # one-line errors for a missing or bad DIR
+    robot = load_robot((run_log.metadata.get("config") or {}).get("robot"))
+    model, imap = build_mujoco_model(robot)
+    frames = qpos_frames_from_log(run_log.columns, robot.joint_names, imap, model.nq, model.nv)
+    times_s = np.asarray(run_log.columns["time_s"], dtype=float)
+    keys = key_times_from_log(times_s, run_log.columns["phase"], run_log.columns["com_z_m"])
+    written = []
+    try:
+        outputs = [("filmstrip.png", lambda p: render_filmstrip(robot, frames, times_s, keys, p))]
+        if not args.no_video:
+            slow = times_s[0] + (times_s - times_s[0]) * args.slowmo
+            outputs.append(("jump.mp4", lambda p: render_video(robot, frames, slow, p)))
+        for name, draw in outputs:
+            final = run_dir / name
+            tmp = run_dir / f".{name}.tmp{final.suffix}"
+            draw(tmp)
+            os.replace(tmp, final)
+            written.append(final)
+    except OSError as e:
+        raise OutputError(writable_error(run_dir, e)) from None
+    if not args.quiet:
+        print("wrote " + " and ".join(str(p) for p in written))
+    return 0
