@@ -102,3 +102,19 @@ def test_load_jump_config(tmp_path: Path) -> None:
     assert (config.scenario, config.height_m, config.arm_swing) == ("NAS", 0.12, False)
     with pytest.raises(ConfigError, match="does not exist"):
         load_jump_config(tmp_path / "none.toml")
+
+
+def test_the_readme_toml_example_is_a_valid_experiment(tmp_path: Path) -> None:
+    import re
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    example = re.search(r"```toml\n(.*?)```", readme, re.S)
+    assert example is not None
+    path = tmp_path / "experiment.toml"
+    path.write_text(example.group(1))
+    config = load_jump_config(path)
+    assert config.controller == "paper" and config.controller_switches == {
+        "flight_torso_level": True
+    }
+    assert config.phase_wbc("landing").config.torso_level.weight == 50.0
+    assert "torso_level" in config.phase_wbc("flight").tasks

@@ -544,12 +544,14 @@ PROFILE_TEXT = {
     "task in flight), each a named switch; the table 'What each extra task does' measures them.",
 }
 
-ABLATION_KEYS: tuple[tuple[str, str], ...] = (
-    ("hdma_m_per_s", "HDMA"),
-    ("stabilization_time_s", "stabilization time"),
-    ("settling_time_past_plan_s", "settling past plan"),
-    ("energy_total_j", "joint work"),
+ABLATION_KEYS: tuple[tuple[str, str, str], ...] = (
+    ("hdma_m_per_s", "HDMA, AS vs NAS", "relative"),
+    ("stabilization_time_s", "stabilization time, AS - NAS [s]", "difference"),
+    ("peak_grf_landing_per_weight", "peak landing force, AS - NAS [body weights]", "difference"),
+    ("energy_total_j", "joint work, AS vs NAS", "relative"),
 )
+"""The key metrics of the per-extra-task table: a relative change, or a difference (for
+times that can be near zero, where a ratio says little)."""
 
 
 def ablation_table(
@@ -563,28 +565,28 @@ def ablation_table(
     change of each key metric beside the profile's own (``base``); a failed run is named.
     """
 
-    def change(results: Mapping[str, ScenarioMetrics], key: str) -> str:
+    def change(results: Mapping[str, ScenarioMetrics], key: str, kind: str) -> str:
         failed = [s for s, r in results.items() if fell(r)]
         if failed:
             return f"{', '.join(failed)} failed"
-        return _pct(relative_change(results["AS"].get(key), results["NAS"].get(key)))
+        a, b = results["AS"].get(key), results["NAS"].get(key)
+        if kind == "difference":
+            return f"{a - b:+.3f}" if math.isfinite(a - b) else "n/a"
+        return _pct(relative_change(a, b))
 
     rows: list[tuple[str, ...]] = [
-        ("armswing profile as is", "-", *(change(base, k) for k, _ in ABLATION_KEYS))
+        ("armswing profile as is", "-", *(change(base, k, c) for k, _, c in ABLATION_KEYS))
     ]
     for name, results in ablation.items():
-        flipped = "on" if not switches.get(name, False) else "off"
+        was = "on" if switches.get(name, False) else "off"
+        now = "off" if was == "on" else "on"
         rows.append(
-            (
-                name,
-                f"{'off' if flipped == 'on' else 'on'} -> {flipped}",
-                *(change(results, k) for k, _ in ABLATION_KEYS),
-            )
+            (name, f"{was} -> {now}", *(change(results, k, c) for k, _, c in ABLATION_KEYS))
         )
     return Table(
         key="ablation",
         title="What each extra task does: AS vs NAS with one switch of the armswing profile flipped",
-        columns=("Switch", "Flipped", *(f"{label}, AS vs NAS" for _, label in ABLATION_KEYS)),
+        columns=("Switch", "Flipped", *(label for _, label, _ in ABLATION_KEYS)),
         rows=tuple(rows),
         notes=(
             "Each row: the armswing profile with only that switch flipped, AS and NAS run again.",
@@ -747,6 +749,9 @@ def write_report(
         all_tables_: list[Table] = []
         for name, runs in loaded.items():
             tables = all_tables(results[name], name)
+            all_tables_.append(
+                claims_table(paper_claims(results[name]["AS"], results[name]["NAS"]), name)
+            )
             all_tables_.extend(tables)
             figures = write_figures(runs, results[name], tmp / FIGURES_DIR / name, cfg)
             sections.append(
