@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml constraints.txt .ci/install-system-deps.sh
 	$(BIN)/python -m armswing.wbc.warmup
 	touch $(STAMP)
 
-.PHONY: setup demo test lint
+.PHONY: setup demo test lint mutants
 setup: $(STAMP)
 
 demo: $(STAMP)
@@ -30,3 +30,13 @@ lint: $(STAMP)
 
 test: lint
 	$(BIN)/python -m pytest -n 2 --dist loadgroup -q
+
+# Mutation testing (docs/mutation-testing.md): slow, so not part of `make test`.
+mutants: $(STAMP)
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[dev,mutation]"
+	rm -rf mutants
+	$(BIN)/mutmut run > mutants-run.log 2>&1 || true
+	$(BIN)/mutmut results > mutants-survivors.txt 2>&1 || true
+	$(BIN)/mutmut export-cicd-stats
+	$(BIN)/python -c "import json; s = json.load(open('mutants/mutmut-cicd-stats.json')); \
+	k = s['killed'] + s['timeout']; print(f\"mutation score: {k} of {s['total']} killed ({100 * k / s['total']:.1f} %), {s['survived']} survived, {s['no_tests']} without tests\")"

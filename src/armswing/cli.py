@@ -15,6 +15,7 @@ from pathlib import Path
 from armswing import __version__
 from armswing.errors import ArmswingError
 from armswing.outputs import writable_error
+from armswing.robot.config import add_robot_argument
 
 # Subcommands contributed by the package's layers: (name, module). Each module has
 # ``add_arguments(parser)`` and ``run(args) -> int``.
@@ -69,12 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     info = robot_sub.add_parser(
         "info", help="degrees of freedom, masses, limits, F-SLIP quantities"
     )
-    info.add_argument(
-        "--robot",
-        default=None,
-        metavar="CONFIG",
-        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
-    )
+    add_robot_argument(info)
     info.set_defaults(handler=_robot_info)
     for name, module_name, help_text in SUBCOMMANDS:
         try:

@@ -11,6 +11,7 @@ user's umask.
 
 from __future__ import annotations
 
+import argparse
 import os
 import shutil
 import tempfile
@@ -21,7 +22,22 @@ from pathlib import Path
 
 from armswing.errors import OutputError
 
-__all__ = ["OutputError", "atomic_directory", "check_output_dir", "writable_error"]
+__all__ = [
+    "OutputError",
+    "add_force_argument",
+    "atomic_directory",
+    "check_output_dir",
+    "writable_error",
+]
+
+
+def add_force_argument(parser: argparse.ArgumentParser, command: str) -> None:
+    """The ``--force`` option of a command that writes an ``--out`` directory."""
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help=f"replace --out even if it holds files {command} did not write (they are lost)",
+    )
 
 
 def check_output_dir(

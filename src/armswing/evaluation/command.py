@@ -22,6 +22,7 @@ from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
 from armswing.evaluation.summary import EvaluationConfig
 from armswing.experiment.run_log import SCENARIOS
 from armswing.outputs import check_output_dir, writable_error
+from armswing.robot.config import add_robot_argument
 
 #: Notes read into the report when ``--notes`` is not given: docs/paper-notes.md, shipped
 #: inside the package, so the report does not depend on the working directory.
@@ -55,12 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="output folder: DIR/AS, DIR/NAS runs, metrics.json, tables.md, figures/, report.html",
     )
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="CONFIG",
-        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
-    )
+    add_robot_argument(parser)
     parser.add_argument(
         "--height",
         type=float,

@@ -142,20 +142,6 @@ def apex_height_m(com_z_m: np.ndarray, standing_com_z_m: float) -> float:
     return float(np.max(z) - standing_com_z_m)
 
 
-def ballistic_flight_duration_s(takeoff_vz_m_per_s: float, drop_m: float = 0.0) -> float:
-    """Flight time of a ballistic CoM leaving at vz and landing ``drop_m`` lower [s].
-
-    Solves drop = -vz t + g t^2 / 2 for its positive root; used to compare a run's
-    flight time with the one its take-off velocity implies.
-    """
-    g = GRAVITY_M_PER_S2
-    vz = takeoff_vz_m_per_s
-    disc = vz * vz + 2.0 * g * drop_m
-    if disc < 0.0:
-        return math.nan
-    return (vz + math.sqrt(disc)) / g
-
-
 # --------------------------------------------------------------------------- stability
 
 
@@ -349,20 +335,8 @@ def absolute_joint_work_j(
     Returns:
         () or (k,) work per joint [J].
     """
-    t = np.asarray(time_s, dtype=float)
     power = np.abs(joint_power_w(tau_nm, qd_rad_s))
-    _check_time(t, power.shape[0], "absolute_joint_work_j")
-    if len(t) < 2:
-        return np.zeros(power.shape[1:])
-    dt = np.diff(t)
-    interval = 0.5 * (power[:-1] + power[1:])
-    if power.ndim == 2:
-        dt = dt[:, None]
-    energy = interval * dt
-    if interval_mask is not None:
-        mask = np.asarray(interval_mask, dtype=bool)[:-1]
-        energy = energy[mask]
-    return np.asarray(np.sum(energy, axis=0), dtype=float)
+    return _integrate_power(time_s, power, interval_mask, "absolute_joint_work_j")
 
 
 def positive_joint_work_j(
@@ -380,14 +354,22 @@ def positive_joint_work_j(
     Returns:
         () or (k,) work per joint [J].
     """
-    t = np.asarray(time_s, dtype=float)
     power = np.maximum(joint_power_w(tau_nm, qd_rad_s), 0.0)
-    _check_time(t, power.shape[0], "positive_joint_work_j")
+    return _integrate_power(time_s, power, interval_mask, "positive_joint_work_j")
+
+
+def _integrate_power(
+    time_s: np.ndarray, power_w: np.ndarray, interval_mask: np.ndarray | None, what: str
+) -> np.ndarray:
+    """Trapezoidal integral of (n,) or (n, k) power over the intervals selected by their
+    first sample (all without a mask) [J]."""
+    t = np.asarray(time_s, dtype=float)
+    _check_time(t, power_w.shape[0], what)
     if len(t) < 2:
-        return np.zeros(power.shape[1:])
+        return np.zeros(power_w.shape[1:])
     dt = np.diff(t)
-    interval = 0.5 * (power[:-1] + power[1:])
-    if power.ndim == 2:
+    interval = 0.5 * (power_w[:-1] + power_w[1:])
+    if power_w.ndim == 2:
         dt = dt[:, None]
     energy = interval * dt
     if interval_mask is not None:

@@ -31,7 +31,8 @@ from typing import TYPE_CHECKING, Any
 
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
-from armswing.outputs import check_output_dir
+from armswing.outputs import add_force_argument, check_output_dir
+from armswing.robot.config import add_robot_argument
 from armswing.wbc.profiles import EXTRA_TASKS, PROFILES
 
 if TYPE_CHECKING:
@@ -105,12 +106,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="run directory to write (log.parquet, run.json, ...); a previous run there is "
         "replaced, a directory with other files is refused (see --force)",
     )
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="CONFIG",
-        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
-    )
+    add_robot_argument(parser)
     parser.add_argument(
         "--config",
         default=None,
@@ -141,11 +137,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="show the simulation live in MuJoCo's viewer (needs a display)",
     )
-    parser.add_argument(
-        "--force",
-        action="store_true",
-        help="replace --out even if it holds files a jump did not write (they are lost)",
-    )
+    add_force_argument(parser, "a jump")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 

@@ -15,7 +15,8 @@ from pathlib import Path
 from armswing.fslip.params import fslip_params_from_robot
 from armswing.fslip.planner import JumpPlanner, JumpTarget
 from armswing.fslip.plot import plot_plan
-from armswing.outputs import atomic_directory, check_output_dir
+from armswing.outputs import add_force_argument, atomic_directory, check_output_dir
+from armswing.robot.config import add_robot_argument
 
 EXAMPLE = "example: armswing plan --arms on --height 0.15 --distance 0.1 --out runs/plan"
 """Shown under ``--help``."""
@@ -45,12 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", required=True, metavar="DIR", help="output folder for plan.json and plan.png"
     )
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="CONFIG",
-        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
-    )
+    add_robot_argument(parser)
     parser.add_argument(
         "--config",
         default=None,
@@ -59,11 +55,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "the options above override it",
     )
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")
-    parser.add_argument(
-        "--force",
-        action="store_true",
-        help="replace --out even if it holds files a plan did not write (they are lost)",
-    )
+    add_force_argument(parser, "a plan")
 
 
 PLAN_OUTPUTS = ("plan.json", "plan.png")

@@ -8,6 +8,7 @@ armswing reads them from a :class:`RobotConfig`. See
 
 from __future__ import annotations
 
+import argparse
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -139,6 +140,16 @@ def _joint_table(path: Path, actuators: _Fields, key: str) -> dict[str, float]:
         )
     fields = _Fields(path, table, f"actuators.{key}.")
     return {k: fields.number(k, lo=0.0) for k in table}
+
+
+def add_robot_argument(parser: argparse.ArgumentParser) -> None:
+    """The ``--robot`` option every command shares: a config file or a built-in robot."""
+    parser.add_argument(
+        "--robot",
+        default=None,
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
+    )
 
 
 def builtin_robots() -> tuple[str, ...]:

@@ -28,27 +28,6 @@ INFINITY = 1e10  # bound used for "no bound" (finite: both solvers accept it)
 class DynamicsConstraint:
     """Floating-base rows of eq. (5): ``M_u qdd + h_u = J_u^T F`` (no actuation there)."""
 
-    def equality(
-        self, state: RobotState, contact: ContactGeometry
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """``(A, b)``, A (6, nv + 3 n_forces)."""
-        nv = state.robot.nv
-        A = np.empty((BASE_DOF, nv + 3 * contact.n_forces))
-        A[:, :nv] = state.mass_matrix[:BASE_DOF]
-        A[:, nv:] = -contact.corner_jacobian[:, :BASE_DOF].T
-        return A, -state.nonlinear_effects[:BASE_DOF]
-
-    @staticmethod
-    def torques_nm(
-        state: RobotState, contact: ContactGeometry, qdd: np.ndarray, forces: np.ndarray
-    ) -> np.ndarray:
-        """Actuated rows of eq. (5): ``tau = M_a qdd + h_a - J_a^T F`` [N m], (nu,)."""
-        return (
-            state.mass_matrix[BASE_DOF:] @ qdd
-            + state.nonlinear_effects[BASE_DOF:]
-            - contact.corner_jacobian[:, BASE_DOF:].T @ forces
-        )
-
     @staticmethod
     def residual(
         state: RobotState,
@@ -149,18 +128,6 @@ class TorqueLimitConstraint:
     def bounds_nm(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
         """Torque bounds [N m] at the state's joint speeds, each (nu,)."""
         return self.actuators.torque_bounds_nm(state.joint_velocities_rad_s)
-
-    def inequality(
-        self, state: RobotState, contact: ContactGeometry
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(C, l, u)``, C (nu, nv + 3 n_forces)."""
-        nv = state.robot.nv
-        C = np.empty((nv - BASE_DOF, nv + 3 * contact.n_forces))
-        C[:, :nv] = state.mass_matrix[BASE_DOF:]
-        C[:, nv:] = -contact.corner_jacobian[:, BASE_DOF:].T
-        lower, upper = self.bounds_nm(state)
-        h_a = state.nonlinear_effects[BASE_DOF:]
-        return C, lower - h_a, upper - h_a
 
 
 class JointLimitConstraint:

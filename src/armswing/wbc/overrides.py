@@ -73,11 +73,11 @@ def apply_table(config: T, table: Mapping[str, Any], where: str) -> T:
 
 def split_phases(table: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     """The global keys of a ``[wbc]`` settings table, and its per-phase sub-tables."""
-    common = {k: v for k, v in table.items() if k not in CONTROLLER_PHASES}
-    phases = {k: dict(v) for k, v in table.items() if k in CONTROLLER_PHASES}
     for name, value in table.items():
         if name in CONTROLLER_PHASES and not isinstance(value, Mapping):
             raise ConfigError(f"'wbc.{name}' must be a table of that phase's settings")
+    common = {k: v for k, v in table.items() if k not in CONTROLLER_PHASES}
+    phases = {k: dict(v) for k, v in table.items() if k in CONTROLLER_PHASES}
     return common, phases
 
 
