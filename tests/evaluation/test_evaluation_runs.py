@@ -255,3 +255,24 @@ def test_every_phase_and_limb_has_its_own_work_in_closed_form() -> None:
     assert v["energy_before_jump_j"] == pytest.approx(
         v["energy_legs_trunk_before_jump_j"] + v["energy_arms_before_jump_j"], rel=1e-12
     )
+
+
+def test_landing_knee_angle_and_peak_force_in_closed_form() -> None:
+    """The smallest knee angle and the peak normal force after touch-down, from the
+    synthetic jump's analytic signals (not from its log)."""
+    run = make_synthetic_run(JUMP)
+    v = evaluate_run(run).values
+    p = JUMP.quantized()
+    touchdown, rest = float(v["touchdown_time_s"]), float(v["rest_time_s"])
+    # knees: q = integral of leg_speed * sign(sin(2 pi f t + 0.5)), sampled finely here
+    fine = np.linspace(0.0, rest, 2_000_001)
+    sign = np.where(np.sin(2.0 * math.pi * p.joint_switch_hz * fine + 0.5) >= 0.0, 1.0, -1.0)
+    q = np.concatenate(([0.0], np.cumsum(p.leg_speed_rad_s * sign[1:] * np.diff(fine))))
+    landing = fine >= touchdown
+    assert v["min_knee_angle_landing_rad"] == pytest.approx(np.abs(q[landing]).min(), abs=3e-3)
+    # normal force: m (g + az), az of vz = -vz0 exp(-s t) cos(w t) after touch-down
+    s, w, vz0 = p.decay_per_s, p.omega_rad_s, p.takeoff_vz_m_per_s
+    tl = np.linspace(0.0, rest - touchdown, 200_001)
+    az = vz0 * np.exp(-s * tl) * (s * np.cos(w * tl) + w * np.sin(w * tl))
+    expected = 1.0 + az.max() / GRAVITY_M_PER_S2
+    assert v["peak_grf_landing_per_weight"] == pytest.approx(expected, rel=1e-2)
