@@ -159,3 +159,15 @@ def test_foot_slip_at_the_ends_of_the_log() -> None:
         math.hypot(1.0, 1.0)
     )
     assert m.foot_slip_m(xy, np.zeros(5, dtype=bool)) == 0.0
+
+
+def test_settling_after_several_samples_outside_and_a_short_first_visit() -> None:
+    t = np.arange(10.0)
+    # outside for three samples, inside for one (too short), outside, then inside for good
+    signal = np.array([5.0, 4.0, 3.0, 0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    entry = 4.0 + (3.0 - 0.1) / 3.0  # interpolated between t = 4 (3.0) and t = 5 (0.0)
+    assert m.settling_time_s(t, signal, 0.1, 0.0, 3.0) == pytest.approx(entry)
+    # the dwell met exactly counts: inside from t = 5 on, the log ends at t = 9
+    assert m.settling_time_s(
+        t, np.r_[np.full(5, 5.0), np.zeros(5)], 0.1, 0.0, 9.0 - (4.0 + 4.9 / 5.0)
+    ) == pytest.approx(4.0 + 4.9 / 5.0)

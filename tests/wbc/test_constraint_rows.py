@@ -32,6 +32,7 @@ def test_friction_rows_are_the_four_faces_with_the_scaled_coefficient() -> None:
 def test_friction_violation_in_newtons() -> None:
     friction = FrictionConstraint(0.5, ContactConfig(max_normal_force_n=100.0))
     assert friction.violation(np.array([3.0, 2.0, 10.0])) == 0.0  # 5 <= 0.5 * 10
+    assert friction.violation(np.array([1.0, 1.0, 10.0])) == 0.0  # inside: 0, not negative
     assert friction.violation(np.array([4.0, -3.0, 10.0])) == pytest.approx(2.0)
     assert friction.violation(np.array([0.0, 0.0, -2.0])) == pytest.approx(2.0)  # pulling
     assert friction.violation(np.array([0.0, 0.0, 130.0])) == pytest.approx(30.0)  # too hard

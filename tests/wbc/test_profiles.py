@@ -31,7 +31,7 @@ PAPER = {
 
 def test_the_paper_profile_is_the_papers_task_lists_with_default_weights() -> None:
     profile = ControllerProfile.named("paper")
-    assert profile.name == "paper" and not any(profile.switches().values())
+    assert profile.name == "paper" and profile.switches() == dict.fromkeys(EXTRA_TASKS, False)
     base = WbcConfig()
     for phase, tasks in PAPER.items():
         p = profile.phase(phase)
@@ -43,7 +43,8 @@ def test_the_paper_profile_is_the_papers_task_lists_with_default_weights() -> No
         assert cfg.pitch_momentum == base.pitch_momentum
         expected_horizon = 0.01 if phase == "jumping" else base.joint_limits.horizon_s
         assert cfg.joint_limits.horizon_s == expected_horizon
-    assert profile.phase("stand").tasks == ("com", "torso_level", "posture")
+    stand = profile.phase("stand")
+    assert stand.phase == "stand" and stand.tasks == ("com", "torso_level", "posture")
 
 
 def test_the_armswing_profile_switches_each_extra_task() -> None:

@@ -55,10 +55,6 @@ def apply_table(config: T, table: Mapping[str, Any], where: str) -> T:
             if not isinstance(value, Mapping):
                 raise ConfigError(f"'{where}.{key}' must be a table, got {value!r}")
             changes[key] = apply_table(current, value, f"{where}.{key}")
-        elif kind == "bool":
-            if not isinstance(value, bool):
-                raise ConfigError(f"'{where}.{key}' must be true or false, got {value!r}")
-            changes[key] = value
         else:
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"'{where}.{key}' must be a number, got {value!r}")
