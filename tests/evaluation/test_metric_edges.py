@@ -113,6 +113,8 @@ def test_bounds_met_with_equality_count() -> None:
     assert m.time_at_joint_limits_s(t, q, [-1.0], [1.0], 0.1) == 1.0
     mask = np.array([False, True, True])
     assert m.time_at_joint_limits_s(t, q, [-1.0], [1.0], 0.1, mask) == 0.0
+    q2 = np.array([[-0.9], [-0.95], [0.0]])  # at the limit over both intervals
+    assert m.time_at_joint_limits_s(t, q2, [-1.0], [1.0], 0.1, mask) == 2.0  # the second only
     # a normal force exactly at the threshold is not a loaded foot
     ratio = m.friction_ratio(np.array([[1.0, 0.0, 5.0], [1.0, 0.0, 10.0]]), 5.0)
     assert math.isnan(ratio[0]) and ratio[1] == 0.1

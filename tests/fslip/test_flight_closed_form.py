@@ -92,6 +92,8 @@ def test_flight_phase_samples_are_ballistic_with_the_leg_swinging_linearly() -> 
     np.testing.assert_allclose(com[:, 1] - foot[:, 1], 0.7 * np.cos(beta))
     np.testing.assert_allclose(out["flywheel_angle_rad"], 0.05 + 2.0 * s)
     np.testing.assert_allclose(out["flywheel_rate_rad_s"], 2.0)
+    before = phase.sample(np.array([0.9]))  # before take-off the leg holds its take-off angle
+    np.testing.assert_allclose(before["leg_angle_rad"], [0.2])
     for key in ("flywheel_torque_nm", "leg_force_n"):
         np.testing.assert_array_equal(out[key], 0.0)
     np.testing.assert_allclose(out["leg_length_m"], 0.7)
