@@ -94,8 +94,14 @@ def test_compare_flags_a_fallen_run_and_computes_no_change_from_it(compared: Pat
     for table in ("table1_hdma", "table2_tlse", "table3_stabilization_time"):
         text = (compared / f"{table}_paper.csv").read_text()
         assert "NAS (fell)" in text, table
-    claims = (compared / "tables.md").read_text()
-    assert "%" not in claims.split("[controller: paper]")[1].split("[controller: armswing]")[0]
+    import csv
+
+    with (compared / "claims_paper.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 5
+    for row in rows:  # no percentage computed from the fallen run: every claim undecided
+        assert row["Ours"] == "n/a: NAS fell or did not take off", row
+        assert row["Direction agrees"] == "n/a" and row["Magnitude reached"] == "n/a"
 
 
 def test_metrics_json_is_the_same_for_fresh_runs(compared: Path, tmp_path: Path) -> None:
