@@ -98,7 +98,7 @@ def fslip_accelerations(
 def ground_reaction_force_n(
     leg: LegGeometry, leg_force_n: Scalar, flywheel_torque_nm: Scalar
 ) -> tuple[Scalar, Scalar]:
-    """Ground reaction force ``(Fx, Fz)`` [N] on the foot: the right-hand sides of eqs. (1)-(2)
+    """Ground reaction force ``(Fx, Fz)`` [N] on the foot: the right-hand sides of eq. (1) and eq. (2)
     without gravity, ``Fx = -(tau/r) cos beta + Fs sin beta``, ``Fz = (tau/r) sin beta + Fs cos beta``.
 
     These are the forces of the friction cone, eq. (10).

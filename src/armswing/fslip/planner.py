@@ -365,7 +365,8 @@ class JumpPlanner:
         last = (ln.knots - 1) * NX
         final_lo = [0.0, prm.com_height_standing_m, 0.0, 0.0, prm.flywheel_angle_lower_rad, 0.0]
         final_hi = [0.0, prm.com_height_standing_m, 0.0, 0.0, prm.flywheel_angle_upper_rad, 0.0]
-        lbx[last : last + NX], ubx[last : last + NX] = final_lo, final_hi  # eqs. (14)-(15)
+        # eq. (14): z_N = z^d; eq. (15): zd_N = x_N = xd_N = thetad_N = 0
+        lbx[last : last + NX], ubx[last : last + NX] = final_lo, final_hi
         tau_last = ln.control_index(ln.knots - 1, 1)
         cop_last = ln.control_index(ln.knots - 1, 2)
         lbx[tau_last] = ubx[tau_last] = 0.0  # rest: no flywheel torque

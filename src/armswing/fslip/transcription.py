@@ -237,8 +237,8 @@ class StanceNlp:
                 "take-off with the leg extended",
                 N - 1,
             )
-            add(xdN - vx, 0.0, 0.0, "take-off velocity xd = xd^d (eq. 6)", N - 1)
-            add(zdN - vz, 0.0, 0.0, "take-off velocity zd = zd^d (eq. 7)", N - 1)
+            add(xdN - vx, 0.0, 0.0, "take-off velocity xd = xd^d (eq. (6))", N - 1)
+            add(zdN - vz, 0.0, 0.0, "take-off velocity zd = zd^d (eq. (7))", N - 1)
             add(
                 vz * vz - 2.0 * g0 * (params.com_height_standing_m + h - zN),
                 0.0,
@@ -290,7 +290,7 @@ class StanceNlp:
             r0N, _tauN, copN = U[-1]
             xN, zN = X[-1][0], X[-1][1]
             fsN = spring_force_n(k, r0N, leg_geometry(xN - copN, zN).length_m)
-            add(fsN / mg - 1.0, 0.0, 0.0, "final leg force Fs_N = m g (eq. 16)", N - 1)
+            add(fsN / mg - 1.0, 0.0, 0.0, "final leg force Fs_N = m g (eq. (16))", N - 1)
 
         self.rows = tuple(rows)
         self.lbg = np.array(lbg)

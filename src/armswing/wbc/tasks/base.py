@@ -114,6 +114,9 @@ class Task(ABC):
     def add_cost(self, state: RobotState, hessian: np.ndarray, gradient: np.ndarray) -> None:
         """Add ``w |J qdd + Jdot v - a_c|^2`` (halved) to a QP cost ``0.5 x'Hx + g'x`` in qdd.
 
+        This is the form of every cost of the paper: eq. (22) and eq. (23) in the jumping
+        phase, eq. (30) and eq. (31) in flight, eq. (35) and eq. (36) in the landing phase.
+
         Args:
             state: The robot state of this tick.
             hessian: (nv, nv) block of the QP Hessian on qdd, updated in place.

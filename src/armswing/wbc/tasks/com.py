@@ -52,13 +52,16 @@ class ComTask(Task):
         return state.com_position_in_world_m
 
     def jacobian(self, state: RobotState) -> np.ndarray:
+        """``J_p`` of eq. (17), ``pdot = J_p qdot`` [m/s]: the CoM Jacobian in world, (3, nv)."""
         return state.com_jacobian_in_world
 
     def drift(self, state: RobotState) -> np.ndarray:
+        """``Jdot_p qdot`` of eq. (18), ``pddot = J_p qddot + Jdot_p qdot`` [m/s^2], (3,)."""
         return state.com_drift_in_world_m_s2
 
     def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        """Eq. (19): ``pddot_d + K_D (pdot_d - pdot) + K_P (p_d - p)`` [m/s^2]."""
+        """The commanded ``pddot_c`` of eq. (19): ``pddot_d + K_D (pdot_d - pdot) + K_P (p_d - p)``
+        [m/s^2]."""
         g = self.gains
         return (
             self.acceleration_in_world_m_s2

@@ -73,10 +73,12 @@ class FootTask(Task):
         return p - state.com_position_in_world_m if self.relative_to_com else np.array(p)
 
     def jacobian(self, state: RobotState) -> np.ndarray:
+        """``J_f`` of eq. (24), ``pdot_f = J_f qdot`` (minus the CoM's when relative), (3, nv)."""
         J = state.frame_jacobian_in_world(self.frame_id)[:3]
         return J - state.com_jacobian_in_world if self.relative_to_com else J
 
     def drift(self, state: RobotState) -> np.ndarray:
+        """``Jdot_f qdot`` of eq. (25), ``pddot_f = J_f qddot + Jdot_f qdot`` [m/s^2], (3,)."""
         d = state.frame_drift_in_world(self.frame_id)[:3]
         return d - state.com_drift_in_world_m_s2 if self.relative_to_com else d
 
@@ -85,7 +87,8 @@ class FootTask(Task):
         return vel - state.com_velocity_in_world_m_s if self.relative_to_com else vel
 
     def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        """Eq. (26) [m/s^2]."""
+        """The commanded ``pddot_fc`` of eq. (26): ``pddot_fd + K_D (pdot_fd - pdot_f) +
+        K_P (p_fd - p_f)`` [m/s^2]."""
         g = self.gains
         return (
             self.acceleration_m_s2
@@ -160,16 +163,20 @@ class OrientationTask(Task):
         return np.asarray(pin.log3(self.rotation_to_world @ R.T))
 
     def jacobian(self, state: RobotState) -> np.ndarray:
+        """``J_fw`` of eq. (27) (foot) or ``J_tw`` of eq. (32) (torso), ``thetadot = J qdot``:
+        the frame's angular Jacobian in world, (3, nv)."""
         return state.frame_jacobian_in_world(self.frame_id)[3:]
 
     def drift(self, state: RobotState) -> np.ndarray:
+        """``Jdot qdot`` of eq. (28) (foot) or eq. (33) (torso) [rad/s^2], (3,)."""
         return state.frame_drift_in_world(self.frame_id)[3:]
 
     def velocity(self, state: RobotState) -> np.ndarray:
         return state.frame_velocity_in_world(self.frame_id)[3:]
 
     def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        """Eq. (29) / (34) [rad/s^2]."""
+        """The commanded angular acceleration of eq. (29) (foot) or eq. (34) (torso):
+        ``thetaddot_d + K_D (thetadot_d - thetadot) + K_P log3(R_d R^T)`` [rad/s^2]."""
         g = self.gains
         return (
             self.angular_acceleration_in_world_rad_s2
