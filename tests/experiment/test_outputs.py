@@ -13,12 +13,17 @@ from armswing.cli import main
 from armswing.outputs import atomic_directory
 
 
+def _directory_holding(path: Path, name: str, text: str) -> Path:
+    """A directory with one file the command did not write (the user's own)."""
+    path.mkdir()
+    (path / name).write_text(text)
+    return path
+
+
 def test_jump_refuses_a_directory_with_a_foreign_file_and_leaves_it(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "notes.txt").write_text("my notes")
+    out = _directory_holding(tmp_path / "run", "notes.txt", "my notes")
     assert main(["jump", "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [
@@ -44,9 +49,7 @@ def test_plan_on_an_unwritable_path_is_one_line_and_exit_2(
 def test_plan_refuses_a_foreign_directory_unless_forced(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = tmp_path / "plan"
-    out.mkdir()
-    (out / "draft.md").write_text("keep")
+    out = _directory_holding(tmp_path / "plan", "draft.md", "keep")
     assert main(["plan", "--out", str(out)]) == 2
     assert "armswing plan did not write (draft.md)" in capsys.readouterr().err
     assert main(["plan", "--out", str(out), "--force"]) == 0

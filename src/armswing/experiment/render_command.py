@@ -19,13 +19,14 @@ from pathlib import Path
 import numpy as np
 
 from armswing.errors import ConfigError, OutputError
+from armswing.experiment.run_log import add_run_dir_argument
 from armswing.outputs import writable_error
 
 EXAMPLE = "example: armswing render out/compare/armswing/AS --slowmo 4"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("run_dir", metavar="DIR", help="run directory written by 'armswing jump'")
+    add_run_dir_argument(parser)
     parser.add_argument(
         "--slowmo",
         type=float,

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from armswing.errors import ConfigError
+from armswing.experiment.run_log import add_run_dir_argument
 from armswing.robot.mujoco_model import IndexMap, mujoco_state_from_pin
 
 VIEWER_FRAME_S = 1.0 / 60.0  # wall-clock period of the viewer's redraws [s]
@@ -40,7 +41,7 @@ EXAMPLE = "example: armswing replay runs/nas-paper --speed 0.25"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("run_dir", metavar="DIR", help="run directory written by 'armswing jump'")
+    add_run_dir_argument(parser)
     parser.add_argument(
         "--speed",
         type=float,

@@ -16,6 +16,7 @@ evaluation. A run directory holds
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -237,6 +238,11 @@ def _table_to_columns(table: pa.Table) -> dict[str, np.ndarray]:
         else:
             columns[name] = np.asarray(chunked.to_numpy(zero_copy_only=False), dtype=np.float64)
     return columns
+
+
+def add_run_dir_argument(parser: argparse.ArgumentParser) -> None:
+    """The ``DIR`` argument of the commands that read a logged run (replay, render)."""
+    parser.add_argument("run_dir", metavar="DIR", help="run directory written by 'armswing jump'")
 
 
 def load_run(run_dir: str | Path) -> Run:
