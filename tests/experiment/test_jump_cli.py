@@ -149,7 +149,8 @@ def test_filmstrip_is_not_blank(cli_run: CliRun) -> None:
     [
         (["--height", "-0.1"], "jump height must be > 0 m, got -0.1"),
         (["--height", "nan"], "field 'height_m' must be a finite number, got nan"),
-        (["--distance", "-1"], "jump distance must be >= 0 m, got -1.0"),
+        (["--distance", "inf"], "field 'distance_m' must be a finite number, got inf"),
+        (["--push-at", "landing"], "perturbation.push.at must be 'none', one of"),
         (["--ground-height", "inf"], "field 'ground_height_m' must be a finite number, got inf"),
         (["--config", "missing.toml"], "jump config 'missing.toml' does not exist"),
     ],

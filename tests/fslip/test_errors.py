@@ -26,7 +26,6 @@ def no_solve(monkeypatch: pytest.MonkeyPatch) -> None:
         (0.0, 0.1, r"jump height_m = 0.0 must be > 0"),
         (math.nan, 0.1, r"jump height_m = nan must be a finite number"),
         (0.15, math.inf, r"jump distance_m = inf must be a finite number"),
-        (0.15, -0.2, r"jump distance_m = -0.2 must be >= 0 \(forward jumps only\)"),
         ("high", 0.1, r"jump height_m = 'high' must be a number"),
     ],
 )
@@ -51,7 +50,10 @@ def test_too_far_is_refused_before_solving(planner: JumpPlanner, no_solve: None)
     with pytest.raises(InfeasibleJumpError) as info:
         planner.plan(JumpTarget(0.15, 5.0))
     assert "jump distance 5 m is out of reach at height 0.15 m" in str(info.value)
-    assert f"reachable distance in [0, {reach.distance_max_m:.3f}] m" in str(info.value)
+    d = reach.distance_max_m
+    assert f"reachable distance in [{-d:.3f}, {d:.3f}] m" in str(info.value)
+    with pytest.raises(InfeasibleJumpError, match=r"jump distance -5 m is out of reach"):
+        planner.plan(JumpTarget(0.15, -5.0))  # backwards alike
 
 
 def test_reachable_height_bound_is_physical(planner: JumpPlanner) -> None:

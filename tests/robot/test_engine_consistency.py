@@ -20,7 +20,7 @@ from armswing.robot.mujoco_model import (
     pin_state_from_mujoco,
     velocity_map,
 )
-from armswing.robot.robot import Robot
+from armswing.robot.robot import Robot, load_robot
 
 N_STATES = 24
 REL_TOL = 1e-8
@@ -41,9 +41,14 @@ def random_state(robot: Robot, rng: np.random.Generator) -> tuple[np.ndarray, np
     return q, v
 
 
-@pytest.fixture(params=["purple", "minibiped"])
+@pytest.fixture(params=["purple", "minibiped", "purple-arms-x3"])
 def engines(request: pytest.FixtureRequest, purple: Robot, minibiped: Robot):
-    robot = {"purple": purple, "minibiped": minibiped}[request.param]
+    # purple-arms-x3: the arm mass factor changes both engines' models alike.
+    robot = (
+        load_robot(None, arm_mass_scale=3.0)
+        if request.param == "purple-arms-x3"
+        else {"purple": purple, "minibiped": minibiped}[request.param]
+    )
     model, imap = build_mujoco_model(robot, floor=False)
     return robot, model, imap
 

@@ -31,8 +31,10 @@ from typing import TYPE_CHECKING, Any
 
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
+from armswing.experiment.perturbations import Perturbations
 from armswing.outputs import add_force_argument, check_output_dir
 from armswing.robot.config import add_robot_argument
+from armswing.sim.mujoco_backend import MujocoBackend
 from armswing.wbc.profiles import EXTRA_TASKS, PROFILES
 
 if TYPE_CHECKING:
@@ -139,6 +141,96 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_force_argument(parser, "a jump")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_perturbation_arguments(parser)
+
+
+PERTURBATION_OPTIONS: dict[str, tuple[str, str]] = {
+    # option dest: (Perturbations path, help); all default to the config's (off).
+    "mass_scale": ("model.mass_scale", "simulated bodies' mass and inertia times this"),
+    "inertia_scale": ("model.inertia_scale", "simulated bodies' rotational inertia times this"),
+    "sim_friction": ("model.friction", "simulated friction coefficient (the controller keeps its)"),
+    "delay_ticks": ("delay_ticks", "actuation delay in control ticks"),
+    "delay_s": ("delay_s", "actuation delay in seconds (whole control periods)"),
+    "noise_q": ("noise.joint_position_rad", "joint position noise, std [rad]"),
+    "noise_qd": ("noise.joint_velocity_rad_s", "joint velocity noise, std [rad/s]"),
+    "noise_orientation": ("noise.base_orientation_rad", "base orientation noise, std [rad]"),
+    "noise_omega": (
+        "noise.base_angular_velocity_rad_s",
+        "base angular velocity noise, std [rad/s]",
+    ),
+    "noise_seed": ("noise.seed", "seed of the measurement noise"),
+    "push_at": ("push.at", "push trigger: takeoff, apex, touchdown or a time [s]"),
+    "push_offset": ("push.offset_s", "delay from the trigger to the push [s]"),
+    "push_impulse": ("push.impulse_n_s", "push impulse on the torso [N s]"),
+    "push_duration": ("push.duration_s", "push duration [s]"),
+    "push_direction": ("push.direction", "push direction X,Y,Z in the world (default -1,0,0)"),
+}
+"""The perturbation flags of ``armswing jump``: each sets one field of the run's
+:class:`~armswing.experiment.perturbations.Perturbations` (the ``[perturbation]`` table)."""
+
+
+def _number_or_event(text: str) -> str | float:
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _vector3(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z numbers, got {text!r}") from None
+    if len(values) != 3:
+        raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, got {text!r}")
+    return values
+
+
+def add_perturbation_arguments(parser: argparse.ArgumentParser) -> None:
+    """The robot-model factor and the perturbations (all off unless given)."""
+    group = parser.add_argument_group(
+        "robot model and perturbations (off by default; the controller keeps the nominal model)"
+    )
+    group.add_argument(
+        "--arm-mass-scale",
+        type=float,
+        default=None,
+        metavar="K",
+        help="arms K times heavier, mass taken from the torso, arm torque limits times K "
+        "(planner, controller and simulator alike)",
+    )
+    kinds: dict[str, Any] = {
+        "delay_ticks": int,
+        "noise_seed": int,
+        "push_at": _number_or_event,
+        "push_direction": _vector3,
+    }
+    for dest, (_, text) in PERTURBATION_OPTIONS.items():
+        group.add_argument(
+            "--" + dest.replace("_", "-"),
+            dest=dest,
+            type=kinds.get(dest, float),
+            default=None,
+            metavar="V",
+            help=text,
+        )
+
+
+def perturbation_from_args(base: Perturbations, args: argparse.Namespace) -> Perturbations:
+    """``base`` with the perturbation flags given on the command line."""
+    table = base.to_dict()
+    changed = False
+    for dest, (path, _) in PERTURBATION_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if value is None:
+            continue
+        changed = True
+        *parents, key = path.split(".")
+        node = table
+        for parent in parents:
+            node = node[parent]
+        node[key] = list(value) if isinstance(value, tuple) else value
+    return Perturbations.from_table(table, "command line") if changed else base
 
 
 def config_from_args(args: argparse.Namespace) -> JumpConfig:
@@ -157,6 +249,8 @@ def config_from_args(args: argparse.Namespace) -> JumpConfig:
         "ground_height_m": args.ground_height,
         "landing_step_m": args.landing_step,
         "controller": args.controller,
+        "arm_mass_scale": getattr(args, "arm_mass_scale", None),
+        "perturbation": perturbation_from_args(base.perturbation, args),
     }
     if args.extra:
         overrides["controller_switches"] = {
@@ -252,7 +346,10 @@ def _run_with_viewer(runner: JumpRun, bar: ProgressBar) -> JumpOutcome:
     """Run with MuJoCo's passive viewer synchronised at each progress call (every 50 ticks)."""
     import mujoco.viewer
 
-    model, data = runner.sim.model, runner.sim.data
+    sim = runner.sim
+    if not isinstance(sim, MujocoBackend):
+        raise SimulationError("the live viewer needs the MuJoCo backend")
+    model, data = sim.model, sim.data
     with mujoco.viewer.launch_passive(model, data) as viewer:
 
         def progress(time_s: float, expected_end_s: float, phase: str) -> None:

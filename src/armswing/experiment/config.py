@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from armswing.errors import ConfigError
+from armswing.experiment.perturbations import Perturbations
 from armswing.wbc.config import WbcConfig
 from armswing.wbc.overrides import base_config, phase_with_overrides
 from armswing.wbc.profiles import (
@@ -34,7 +35,8 @@ class JumpConfig:
         scenario: "AS" (arm swing: flywheel free in the plan, arms moved by the WBC) or
             "NAS" (no arm swing: flywheel locked, arms held at their nominal posture).
         height_m: Motion height h: CoM apex above its standing height (docs/paper-notes.md).
-        distance_m: Motion distance d: CoM displacement from the initial to the final rest.
+        distance_m: Motion distance d: CoM displacement from the initial to the final rest
+            (negative: a backward jump).
         robot: Robot config TOML; None for Purple.
         control_rate_hz: Whole-body controller rate.
         sim_timestep_s: MuJoCo time step (the control period is a whole number of steps).
@@ -65,6 +67,13 @@ class JumpConfig:
             table mirroring :class:`~armswing.wbc.config.WbcConfig`
             (``{"com": {"kp": 200.0}, "landing": {"torso_level": {"weight": 50.0}}}``;
             :mod:`armswing.wbc.overrides`).
+        arm_mass_scale: The arms this many times heavier, the mass taken from the torso
+            (total mass unchanged) and the arm joints' torque limits scaled alike; a change
+            of the robot, for the planner, the controller and the simulator
+            (:func:`armswing.robot.robot.arm_mass_redistribution`).
+        perturbation: What the simulated world does that the controller does not model
+            (model mismatch, delay, noise, a push; :mod:`armswing.experiment.perturbations`);
+            all off by default.
     """
 
     scenario: str = "AS"
@@ -89,8 +98,12 @@ class JumpConfig:
     controller: str = "armswing"
     controller_switches: dict[str, bool] = field(default_factory=dict)
     wbc: dict[str, Any] = field(default_factory=dict)
+    arm_mass_scale: float = 1.0
+    perturbation: Perturbations = field(default_factory=Perturbations)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.perturbation, Perturbations):
+            object.__setattr__(self, "perturbation", Perturbations.from_table(self.perturbation))
         if self.scenario not in SCENARIOS:
             raise ConfigError(f"scenario must be one of {SCENARIOS}, got {self.scenario!r}")
         if self.controller not in PROFILES:
@@ -121,6 +134,7 @@ class JumpConfig:
             "rest_speed_m_per_s",
             "rest_momentum_n_m_s",
             "timeout_after_touchdown_s",
+            "arm_mass_scale",
         )
         for name in positive:
             if getattr(self, name) <= 0.0:
@@ -142,14 +156,13 @@ class JumpConfig:
                 )
         if self.height_m <= 0.0:
             raise ConfigError(f"jump height must be > 0 m, got {self.height_m}")
-        if self.distance_m < 0.0:
-            raise ConfigError(f"jump distance must be >= 0 m, got {self.distance_m}")
         steps = 1.0 / (self.control_rate_hz * self.sim_timestep_s)
         if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
             raise ConfigError(
                 f"the control period 1/{self.control_rate_hz} s must be a whole number of "
                 f"simulation steps of {self.sim_timestep_s} s"
             )
+        self.perturbation.delay_in_ticks(self.control_dt_s)
 
     @property
     def arm_swing(self) -> bool:
@@ -188,13 +201,17 @@ class JumpConfig:
     def to_dict(self) -> dict[str, Any]:
         out = asdict(self)
         out["controller_switches"] = dict(sorted(self.controller_switches.items()))
+        out["perturbation"] = self.perturbation.to_dict()
         out["wbc_resolved"] = self.resolved_wbc()
         return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> JumpConfig:
         """The config recorded in a run.json (its ``wbc_resolved`` is derived, not read)."""
-        return cls(**{k: v for k, v in data.items() if k != "wbc_resolved"})
+        kwargs = {k: v for k, v in data.items() if k != "wbc_resolved"}
+        if "perturbation" in kwargs:
+            kwargs["perturbation"] = Perturbations.from_table(kwargs["perturbation"], "run.json")
+        return cls(**kwargs)
 
     def with_overrides(self, **overrides: Any) -> JumpConfig:
         return replace(self, **{k: v for k, v in overrides.items() if v is not None})
@@ -216,7 +233,9 @@ def jump_config_from_table(table: dict[str, Any], source: str = "<config>") -> J
             raise ConfigError(f"{source}: field 'jump.{key}' must be true or false, got {value!r}")
         if kind in ("str", "str | None") and not isinstance(value, str):
             raise ConfigError(f"{source}: field 'jump.{key}' must be a string, got {value!r}")
-        if kind == "dict[str, bool]" and not isinstance(value, dict):
+        if key == "perturbation":
+            value = Perturbations.from_table(value, source)
+        elif kind == "dict[str, bool]" and not isinstance(value, dict):
             raise ConfigError(f"{source}: field 'jump.{key}' must be a table, got {value!r}")
         kwargs[key] = float(value) if kind == "float" else value
     try:
@@ -250,10 +269,14 @@ def load_jump_config(path: str | Path) -> JumpConfig:
                 f'"armswing", and the extra-task switches by name)'
             )
     table.update(wbc_table_to_fields(raw.get("wbc", {}), str(path)))
+    if "perturbation" in table:
+        raise ConfigError(f"{path}: 'jump.perturbation' is set in its own table [perturbation]")
+    if "perturbation" in raw:
+        table["perturbation"] = Perturbations.from_table(raw["perturbation"], str(path))
     return jump_config_from_table(table, str(path))
 
 
-TABLES = ("jump", "wbc")
+TABLES = ("jump", "wbc", "perturbation")
 """The tables of a jump config file."""
 
 

@@ -36,6 +36,7 @@ from armswing.experiment.log import (
     dumps_json,
     write_run,
 )
+from armswing.experiment.perturbations import DelayLine, NoiseSource
 from armswing.experiment.references import (
     arm_reference_rad,
     blend_reference,
@@ -50,7 +51,7 @@ from armswing.outputs import atomic_directory
 from armswing.robot.info import ANGULAR_PITCH_ROW
 from armswing.robot.robot import Robot, load_robot
 from armswing.sim import MujocoBackend, SimConfig, standing_on_ground
-from armswing.sim.backend import Observation
+from armswing.sim.backend import Backend, Observation, Push
 from armswing.wbc import (
     CONTROLLER_PHASES,
     RELEASED,
@@ -100,11 +101,15 @@ class JumpRun:
     """The closed loop of one jump; :meth:`run` executes it (see the module docstring)."""
 
     def __init__(
-        self, config: JumpConfig, plan: Plan | None = None, check_residuals: bool = False
+        self,
+        config: JumpConfig,
+        plan: Plan | None = None,
+        check_residuals: bool = False,
+        backend: Backend | None = None,
     ) -> None:
         self.config = config
         self.check_residuals = check_residuals
-        self.robot = robot = load_robot(config.robot)
+        self.robot = robot = load_robot(config.robot, arm_mass_scale=config.arm_mass_scale)
         self.plan = plan if plan is not None else make_plan(robot, config)
         self.profile = config.controller_profile
         self.controllers = {
@@ -117,15 +122,29 @@ class JumpRun:
             for phase in CONTROLLER_PHASES
         }
         self.controllers["crouch"] = self.controllers["stand"]
-        self.sim = MujocoBackend(
-            robot,
-            SimConfig(
-                timestep_s=config.sim_timestep_s,
-                substeps=config.substeps,
-                ground_height_m=config.ground_height_m,
-            ),
+        mismatch = config.perturbation.model
+        self.sim: Backend = (
+            backend
+            if backend is not None
+            else MujocoBackend(
+                robot,
+                SimConfig(
+                    timestep_s=config.sim_timestep_s,
+                    substeps=config.substeps,
+                    ground_height_m=config.ground_height_m,
+                    mass_scale=mismatch.mass_scale,
+                    inertia_scale=mismatch.inertia_scale,
+                    body_mass_scale=tuple(sorted(mismatch.body_mass_scale.items())),
+                    friction=mismatch.friction,
+                ),
+            )
         )
         self.state = RobotState(robot)
+        # The controller's view of the robot: the true state, or a noisy copy of it.
+        noise = config.perturbation.noise
+        self.noise = NoiseSource(noise, robot.nu) if noise.enabled else None
+        self.control_state = RobotState(robot) if self.noise is not None else self.state
+        self.delay = DelayLine(config.perturbation.delay_in_ticks(config.control_dt_s))
         self.standing_q = standing_on_ground(robot.posture("standing"), config.ground_height_m)
         self.crouch_q = robot.posture("crouch")
         self.extended_q = robot.posture("extended")
@@ -136,7 +155,8 @@ class JumpRun:
     # ----------------------------------------------------------------- helpers
     def _foot_midpoint_xz(self) -> np.ndarray:
         left, right = (
-            self.state.frame_placement_in_world(f).translation for f in self.robot.foot_frame_ids
+            self.control_state.frame_placement_in_world(f).translation
+            for f in self.robot.foot_frame_ids
         )
         mid = 0.5 * (left + right)
         return np.array([mid[0], mid[2]])
@@ -149,7 +169,7 @@ class JumpRun:
             return References(com=self._hold_com, posture_rad=standing_joints), 0.0, 0.0
         if phase == "crouch":
             t = t_s - cfg.stand_s
-            com = blend_reference(self._standing_com, self._crouch_com, t, cfg.crouch_s)
+            com = blend_reference(self._hold_com.position_m, self._crouch_com, t, cfg.crouch_s)
             fraction = t / cfg.crouch_s if cfg.crouch_s > 0 else 1.0
             posture = posture_blend_rad(standing_joints, self.crouch_q[7:], fraction)
             return References(com=com, posture_rad=posture), 0.0, 0.0
@@ -229,10 +249,11 @@ class JumpRun:
         frames: list[np.ndarray] = []
         residual_rows: list[dict[str, float] | None] = []
         obs = self.sim.reset(self.standing_q)
-        state.update(obs.q, obs.v)
+        self._update_states(obs)
+        cstate = self.control_state
         self._standing_com = state.com_position_in_world_m.copy()
-        self._hold_com = PointReference(self._standing_com.copy())
-        self._com_y = float(self._standing_com[1])
+        self._hold_com = PointReference(cstate.com_position_in_world_m.copy())
+        self._com_y = float(self._hold_com.position_m[1])
         foot0 = self._foot_midpoint_xz()
         plan_start = plan.jumping.com_position_in_world_m[0]
         self._jump_offset = foot0 - plan.stance_foot_in_world_m
@@ -243,7 +264,7 @@ class JumpRun:
                 plan_start[1] + self._jump_offset[1],
             ]
         )
-        soles_y = [state.frame_placement_in_world(f).translation[1] for f in robot.foot_frame_ids]
+        soles_y = [cstate.frame_placement_in_world(f).translation[1] for f in robot.foot_frame_ids]
         self._feet_y_from_com = (soles_y[0] - self._com_y, soles_y[1] - self._com_y)
         self._t_takeoff = np.nan
         self._t_touchdown = np.nan
@@ -256,6 +277,10 @@ class JumpRun:
             "rest": None,
         }
         events: list[dict[str, Any]] = []
+        push = cfg.perturbation.push
+        if push.enabled and not isinstance(push.at, str):
+            self._schedule_push(float(push.at), obs.time_s, events)
+        apex_seen = False
         phase = "stand"
         rest_since: float | None = None
         airborne_since: float | None = None
@@ -291,6 +316,8 @@ class JumpRun:
                     self._t_takeoff = airborne_since
                     switches["flight"] = airborne_since
                     log.relabel("phase", airborne_row, log.n, "flight")
+                    if push.enabled and push.at == "takeoff":
+                        self._schedule_push(airborne_since, t, events)
                     if cfg.landing_step_m != 0.0:
                         self.sim.set_ground_height(cfg.ground_height_m + cfg.landing_step_m)
                 elif t_plan > plan.takeoff_s + cfg.takeoff_guard_s:
@@ -314,24 +341,33 @@ class JumpRun:
                 self._t_touchdown = t
                 self._landing_offset = self._foot_midpoint_xz() - plan.landing_foot_in_world_m
                 switches["landing"] = t
+                if push.enabled and push.at == "touchdown":
+                    self._schedule_push(t, t, events)
+            if phase == "flight" and not apex_seen and state.com_velocity_in_world_m_s[2] <= 0.0:
+                apex_seen = True
+                if push.enabled and push.at == "apex":
+                    self._schedule_push(t, t, events)
             # ---- control
             references, theta_ref, momentum_ref = self._references(phase, t)
             controller_contacts = self._controller_contacts(phase, t, contacts)
             solution = self.controllers[phase].compute(
-                state,
+                cstate,
                 references,
                 controller_contacts,
                 release_if_infeasible=self._may_release(phase, t),
             )
             hg_rate = float(
-                state.centroidal_momentum_matrix[ANGULAR_PITCH_ROW] @ solution.qdd
-                + state.centroidal_drift[ANGULAR_PITCH_ROW]
+                cstate.centroidal_momentum_matrix[ANGULAR_PITCH_ROW] @ solution.qdd
+                + cstate.centroidal_drift[ANGULAR_PITCH_ROW]
             )
+            # What the motors are sent this tick: the command of `delay` ticks ago.
+            sent_nm = self.delay.push(solution.torques_nm)
             self._log_tick(
                 log,
                 phase,
                 obs,
                 solution.torques_nm,
+                sent_nm,
                 solution.qdd,
                 references,
                 theta_ref,
@@ -339,7 +375,7 @@ class JumpRun:
                 hg_rate,
                 solution.status,
             )
-            frames.append(self.sim.data.qpos.copy())
+            frames.append(self.sim.render_frame())
             if self.check_residuals:
                 residual_rows.append(
                     solution.residuals
@@ -390,8 +426,8 @@ class JumpRun:
                 break
             if progress is not None and tick % 50 == 0:
                 progress(t, expected_end, phase)
-            obs = self.sim.step(solution.torques_nm)
-            state.update(obs.q, obs.v)
+            obs = self.sim.step(sent_nm)
+            self._update_states(obs)
             tick += 1
         wall_s = time.perf_counter() - wall0
         metadata = self._metadata(log, switches, events, fall, end_reason, wall_s)
@@ -406,12 +442,36 @@ class JumpRun:
             log, metadata, plan, np.array(frames), log.column("time_s").copy(), residuals
         )
 
+    def _update_states(self, obs: Observation) -> None:
+        """The true state (log, end conditions) and the controller's view of it (noisy when
+        the run has measurement noise)."""
+        self.state.update(obs.q, obs.v)
+        if self.noise is not None:
+            self.control_state.update(*self.noise.corrupt(obs.q, obs.v))
+
+    def _schedule_push(self, event_s: float, now_s: float, events: list[dict[str, Any]]) -> None:
+        """The configured push, ``offset_s`` after the event at ``event_s`` (not before now)."""
+        push = self.config.perturbation.push
+        start = max(event_s + push.offset_s, now_s)
+        force = push.force_in_world_n()
+        self.sim.add_push(Push(force, start, push.duration_s))
+        events.append(
+            {
+                "time_s": start,
+                "kind": "push",
+                "message": f"{push.impulse_n_s:g} N s on the torso at {push.at!r}",
+                "force_in_world_n": [float(f) for f in force],
+                "duration_s": push.duration_s,
+            }
+        )
+
     def _log_tick(
         self,
         log: LogWriter,
         phase: str,
         obs: Observation,
         tau_cmd: np.ndarray,
+        tau_sent: np.ndarray,
         qdd_cmd: np.ndarray,
         refs: References,
         theta_ref: float,
@@ -477,7 +537,7 @@ class JumpRun:
                 "q": obs.q[7:],
                 "qd": obs.v[6:],
                 "tau_cmd": tau_cmd,
-                "tau": self.sim.actuators.apply(tau_cmd, obs.v[6:]),
+                "tau": self.sim.actuators.apply(tau_sent, obs.v[6:]),
                 "qdd_cmd": qdd_cmd[6:],
             },
         )

@@ -58,22 +58,21 @@ class JumpTarget:
     Attributes:
         height_m: Motion height h: CoM apex above its standing height [m], > 0.
         distance_m: Motion distance d: CoM horizontal travel from the initial rest to the
-            final rest [m], >= 0 (forward jumps).
+            final rest [m]; negative for a backward jump.
     """
 
     height_m: float = 0.15
     distance_m: float = 0.10
 
     def __post_init__(self) -> None:
-        for name, lowest, strict in (("height_m", 0.0, True), ("distance_m", 0.0, False)):
+        for name in ("height_m", "distance_m"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
                 raise InvalidJumpTargetError(f"jump {name} = {value!r} must be a number")
             if not math.isfinite(value):
                 raise InvalidJumpTargetError(f"jump {name} = {value!r} must be a finite number")
-            if value < lowest or (strict and value == lowest):
-                need = "> 0" if strict else ">= 0 (forward jumps only)"
-                raise InvalidJumpTargetError(f"jump {name} = {value!r} must be {need}")
+        if self.height_m <= 0.0:
+            raise InvalidJumpTargetError(f"jump height_m = {self.height_m!r} must be > 0")
 
 
 @dataclass(frozen=True)
@@ -147,13 +146,13 @@ class JumpPlanner:
                 f"stroke lifts the CoM at most {reach.height_max_m:.3f} m above standing; "
                 f"reachable height in (0, {reach.height_max_m:.3f}] m"
             )
-        if target.distance_m > reach.distance_max_m:
+        if abs(target.distance_m) > reach.distance_max_m:
             raise InfeasibleJumpError(
                 f"jump distance {target.distance_m:g} m is out of reach at height "
                 f"{target.height_m:g} m: the leg force limit {self.params.leg_force_limit_n:.0f} N "
                 f"and the leg angle limit {self.settings.leg_angle_limit_rad:g} rad allow at most "
-                f"{reach.distance_max_m:.3f} m; reachable distance in [0, "
-                f"{reach.distance_max_m:.3f}] m"
+                f"{reach.distance_max_m:.3f} m either way; reachable distance in "
+                f"[{-reach.distance_max_m:.3f}, {reach.distance_max_m:.3f}] m"
             )
 
     def _fail(self, phase: StancePhase, target: JumpTarget, result: NlpResult) -> None:
@@ -226,7 +225,9 @@ class JumpPlanner:
     def _jump_guess(self, nlp: StanceNlp, target: JumpTarget) -> np.ndarray:
         p = self.params
         start = self.start_state()
-        foot = float(np.clip(start[0] + 0.05, *self.foot_range_m()))
+        foot = float(
+            np.clip(start[0] + math.copysign(0.05, target.distance_m), *self.foot_range_m())
+        )
         x0 = start.copy()
         x0[0] -= foot  # relative to the foot (CoP); back to world below
         r_e, T = p.leg_length_extended_m, nlp.duration_s

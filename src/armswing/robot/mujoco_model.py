@@ -181,7 +181,45 @@ def build_mujoco_model(
     """Compile the MuJoCo model of ``robot`` and its :class:`IndexMap`."""
     spec = build_mujoco_spec(robot, timestep_s=timestep_s, floor=floor)
     model = spec.compile()
+    scale = body_scales_of_joints(robot, model)
+    if np.any(scale != 1.0):
+        scale_body_masses(model, scale)
     return model, index_map(robot, model)
+
+
+def body_scales_of_joints(robot: Robot, model: mujoco.MjModel) -> np.ndarray:
+    """(nbody,) the robot's per-joint mass factors (:attr:`Robot.joint_mass_scale`) on the
+    MuJoCo bodies: each body takes the factor of the nearest jointed body at or above it,
+    which is how Pinocchio lumps bodies without a joint into their parent joint's inertia."""
+    out = np.ones(model.nbody)
+    by_name = {
+        robot.model.names[j]: float(robot.joint_mass_scale[j])
+        for j in range(1, robot.model.njoints)
+    }
+    for b in range(1, model.nbody):
+        a = b
+        while a > 0 and model.body_jntnum[a] == 0:
+            a = int(model.body_parentid[a])
+        if a == 0:
+            continue
+        joint = int(model.body_jntadr[a])
+        if model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_FREE:
+            out[b] = float(robot.joint_mass_scale[1])
+        else:
+            out[b] = by_name.get(model.joint(joint).name, 1.0)
+    return out
+
+
+def scale_body_masses(
+    model: mujoco.MjModel, mass_scale: np.ndarray, inertia_scale: np.ndarray | None = None
+) -> None:
+    """Scale each body's mass and rotational inertia by ``mass_scale`` (nbody,) (and the
+    inertia once more by ``inertia_scale``), then recompute MuJoCo's derived constants."""
+    model.body_mass[:] = model.body_mass * mass_scale
+    factor = mass_scale if inertia_scale is None else mass_scale * inertia_scale
+    model.body_inertia[:] = model.body_inertia * factor[:, None]
+    data = mujoco.MjData(model)
+    mujoco.mj_setConst(model, data)
 
 
 def index_map(robot: Robot, model: mujoco.MjModel) -> IndexMap:

@@ -11,6 +11,7 @@ The MuJoCo side and the maps between the two are in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -76,7 +77,7 @@ class Robot:
         mass_kg: Total mass.
     """
 
-    def __init__(self, config: RobotConfig) -> None:
+    def __init__(self, config: RobotConfig, arm_mass_scale: float = 1.0) -> None:
         self.config = config
         model = _load_pinocchio_model(config.model_path)
         src = config.source_path
@@ -136,11 +137,31 @@ class Robot:
             ),
             torque_speed_knee=config.torque_speed_knee,
         )
-        model.effortLimit[6:] = self.limits.torque_nm
-        model.velocityLimit[6:] = self.limits.speed_rad_s
         self.position_lower_rad = np.array(model.lowerPositionLimit[7:])
         self.position_upper_rad = np.array(model.upperPositionLimit[7:])
         self.arm_mask = np.array([n in config.arm_joints for n in names])
+        self.arm_mass_scale = float(arm_mass_scale)
+        self.joint_mass_scale = arm_mass_redistribution(
+            model, self.arm_mask, model.frames[self.torso_frame_id].parentJoint, arm_mass_scale, src
+        )
+        for j in range(1, model.njoints):
+            s = float(self.joint_mass_scale[j])
+            if s != 1.0:
+                inertia = model.inertias[j]
+                model.inertias[j] = pin.Inertia(
+                    s * inertia.mass, inertia.lever, s * inertia.inertia
+                )
+        if arm_mass_scale != 1.0:
+            # The arm joints carry arm_mass_scale times the mass: their torques scale with it.
+            torques = self.limits.torque_nm.copy()
+            torques[self.arm_mask] *= arm_mass_scale
+            self.limits = ActuatorLimits(
+                torque_nm=torques,
+                speed_rad_s=self.limits.speed_rad_s,
+                torque_speed_knee=self.limits.torque_speed_knee,
+            )
+        model.effortLimit[6:] = self.limits.torque_nm
+        model.velocityLimit[6:] = self.limits.speed_rad_s
         self.swing_mask = np.array([n in config.swing_joints for n in names])
         self.model = model
         self.data = model.createData()
@@ -237,6 +258,49 @@ class Robot:
         return sorted(self._postures)
 
 
-def load_robot(path: str | Path | None = None) -> Robot:
-    """Load a robot from its config TOML (default: Purple)."""
-    return Robot(load_robot_config(path))
+def arm_mass_redistribution(
+    model: pin.Model,
+    arm_mask: np.ndarray,
+    torso_joint_id: int,
+    arm_mass_scale: float,
+    source: object = "<robot>",
+) -> np.ndarray:
+    """Per Pinocchio joint, the factor on its body's mass and inertia that makes the arms
+    ``arm_mass_scale`` times heavier, the mass taken from the torso (total mass unchanged).
+
+    The arms are every body on or below an arm joint; the torso is the body of the torso
+    frame's joint. Each body's mass and rotational inertia are scaled together (the same
+    shape, denser), so its centre of mass does not move.
+
+    Raises:
+        RobotModelError: the scale is not > 0, or the torso is lighter than the moved mass.
+    """
+    scale = np.ones(model.njoints)
+    if (
+        isinstance(arm_mass_scale, bool)
+        or not (isinstance(arm_mass_scale, int | float) and math.isfinite(arm_mass_scale))
+        or arm_mass_scale <= 0.0
+    ):
+        raise RobotModelError(f"arm_mass_scale must be a number > 0, got {arm_mass_scale!r}")
+    if arm_mass_scale == 1.0:
+        return scale
+    arm_roots = {2 + i for i in np.flatnonzero(arm_mask)}
+    arm_joints = [j for j in range(2, model.njoints) if arm_roots & set(model.supports[j])]
+    arm_mass = sum(model.inertias[j].mass for j in arm_joints)
+    torso_mass = model.inertias[torso_joint_id].mass
+    moved = (arm_mass_scale - 1.0) * arm_mass
+    if torso_joint_id in arm_joints or moved >= torso_mass:
+        raise RobotModelError(
+            f"{source}: arm_mass_scale {arm_mass_scale:g} moves {moved:.2f} kg into the arms "
+            f"({arm_mass:.2f} kg) but the torso has {torso_mass:.2f} kg; use a scale below "
+            f"{1.0 + torso_mass / max(arm_mass, 1e-12):.2f}"
+        )
+    scale[arm_joints] = arm_mass_scale
+    scale[torso_joint_id] = (torso_mass - moved) / torso_mass
+    return scale
+
+
+def load_robot(path: str | Path | None = None, arm_mass_scale: float = 1.0) -> Robot:
+    """Load a robot from its config TOML (default: Purple), its arms ``arm_mass_scale``
+    times heavier (:func:`arm_mass_redistribution`)."""
+    return Robot(load_robot_config(path), arm_mass_scale=arm_mass_scale)

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from armswing.robot.actuator import ActuatorModel
+
 
 @dataclass(frozen=True)
 class Observation:
@@ -60,9 +62,16 @@ class Push:
 
 
 class Backend(ABC):
-    """A simulator of the robot, stepped at the control period with torques held in between."""
+    """A simulator of the robot, stepped at the control period with torques held in between.
+
+    Attributes:
+        control_dt_s: The control period [s].
+        actuators: The actuator model between the command and the joint (what a command
+            becomes at given joint speeds).
+    """
 
     control_dt_s: float
+    actuators: ActuatorModel
 
     @property
     @abstractmethod
@@ -80,3 +89,15 @@ class Backend(ABC):
     @abstractmethod
     def observe(self) -> Observation:
         """The observation of the current state."""
+
+    @abstractmethod
+    def add_push(self, push: Push) -> None:
+        """Schedule an external force on the torso body."""
+
+    @abstractmethod
+    def set_ground_height(self, height_m: float) -> None:
+        """Move the floor to ``height_m`` now (a step under a robot in flight)."""
+
+    @abstractmethod
+    def render_frame(self) -> np.ndarray:
+        """What a renderer of this backend needs to draw the current instant (a copy)."""

@@ -7,7 +7,7 @@ import pinocchio as pin
 
 from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot
-from armswing.sim.backend import Backend, Observation
+from armswing.sim.backend import Backend, Observation, Push
 
 
 class MockBackend(Backend):
@@ -34,6 +34,8 @@ class MockBackend(Backend):
         self._v = np.zeros(robot.nv)
         self._time_s = 0.0
         self._applied = np.zeros(robot.nu)
+        self.pushes: list[Push] = []
+        self.ground_height_m = 0.0
 
     @property
     def time_s(self) -> float:
@@ -52,6 +54,17 @@ class MockBackend(Backend):
         self._q = pin.integrate(self.robot.model, self._q, self._v * self.control_dt_s)
         self._time_s += self.control_dt_s
         return self.observe()
+
+    def add_push(self, push: Push) -> None:
+        """Recorded in :attr:`pushes` (no physics acts on it)."""
+        self.pushes.append(push)
+
+    def set_ground_height(self, height_m: float) -> None:
+        self.ground_height_m = height_m
+
+    def render_frame(self) -> np.ndarray:
+        """The configuration ``q`` (Pinocchio convention)."""
+        return self._q.copy()
 
     def observe(self) -> Observation:
         n_c = self.robot.config.corners_in_foot_m.shape[0]

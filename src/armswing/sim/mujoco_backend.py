@@ -14,12 +14,13 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from armswing.errors import SimulationError
+from armswing.errors import ConfigError, SimulationError
 from armswing.robot.actuator import ActuatorConfig, ActuatorModel
 from armswing.robot.mujoco_model import (
     build_mujoco_model,
     mujoco_state_from_pin,
     pin_state_from_mujoco,
+    scale_body_masses,
 )
 from armswing.robot.robot import Robot
 from armswing.sim.backend import Backend, Observation, Push
@@ -34,12 +35,23 @@ class SimConfig:
         substeps: Physics steps per control step (control period = substeps * timestep).
         ground_height_m: Height of the floor plane [m] (shifts the ground, e.g. for a step).
         actuators: Actuator model options.
+        mass_scale: Every simulated body's mass and inertia times this; the controller's
+            model keeps the nominal (a model mismatch).
+        inertia_scale: Every simulated body's rotational inertia times this, on top.
+        body_mass_scale: ``(body name, factor)`` pairs: that body's mass and inertia times
+            the factor, on top of ``mass_scale``.
+        friction: Simulated friction coefficient of the floor and the sole spheres; None
+            keeps the robot config's (the controller's).
     """
 
     timestep_s: float = 0.0005
     substeps: int = 2
     ground_height_m: float = 0.0
     actuators: ActuatorConfig = field(default_factory=ActuatorConfig)
+    mass_scale: float = 1.0
+    inertia_scale: float = 1.0
+    body_mass_scale: tuple[tuple[str, float], ...] = ()
+    friction: float | None = None
 
     def __post_init__(self) -> None:
         if self.timestep_s <= 0.0 or self.substeps < 1:
@@ -72,6 +84,7 @@ class MujocoBackend(Backend):
         self.robot = robot
         self.config = config or SimConfig()
         self.model, self.imap = build_mujoco_model(robot, timestep_s=self.config.timestep_s)
+        self._apply_mismatch()
         self.data = mujoco.MjData(self.model)
         self.control_dt_s = self.config.timestep_s * self.config.substeps
         self.actuators = ActuatorModel(robot.limits, self.config.actuators)
@@ -92,6 +105,27 @@ class MujocoBackend(Backend):
         self._applied = np.zeros(robot.nu)
         self._force6 = np.zeros(6)
 
+    def _apply_mismatch(self) -> None:
+        """The simulated world's differences from the controller's model (SimConfig)."""
+        cfg, model = self.config, self.model
+        mass = np.full(model.nbody, cfg.mass_scale)
+        mass[0] = 1.0
+        names = [model.body(b).name for b in range(model.nbody)]
+        for body, factor in cfg.body_mass_scale:
+            if body not in names[1:]:
+                raise ConfigError(
+                    f"perturbation.body_mass_scale names unknown body {body!r}; the simulated "
+                    f"bodies are {[n for n in names[1:] if model.body_mass[names.index(n)] > 0]}"
+                )
+            mass[names.index(body)] *= factor
+        if np.any(mass != 1.0) or cfg.inertia_scale != 1.0:
+            scale_body_masses(model, mass, np.full(model.nbody, cfg.inertia_scale))
+        if cfg.friction is not None:
+            geoms = [int(g) for g in self.imap.corner_geom_ids.ravel()]
+            if self.imap.floor_geom_id >= 0:
+                geoms.append(self.imap.floor_geom_id)
+            model.geom_friction[geoms, 0] = cfg.friction
+
     def _free_joint_id(self) -> int:
         free = mujoco.mjtJoint.mjJNT_FREE
         return next(j for j in range(self.model.njnt) if self.model.jnt_type[j] == free)
@@ -109,6 +143,10 @@ class MujocoBackend(Backend):
     def add_push(self, push: Push) -> None:
         """Schedule an external force on the torso body (``xfrc_applied``)."""
         self.pushes.append(push)
+
+    def render_frame(self) -> np.ndarray:
+        """MuJoCo's ``qpos`` (what :mod:`armswing.render` draws)."""
+        return self.data.qpos.copy()
 
     def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> Observation:
         mujoco.mj_resetData(self.model, self.data)
