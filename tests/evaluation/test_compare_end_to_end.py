@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 from armswing.cli import main
-from armswing.evaluation.browser import check_page
 from armswing.wbc.profiles import PROFILES
+from browser_check import check_page
 
 # one worker runs this module (its compare fixture is built once): see the Makefile's
 # --dist loadgroup

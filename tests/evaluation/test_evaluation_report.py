@@ -14,13 +14,13 @@ import pytest
 from armswing import cli
 from armswing.evaluation import evaluate_run, load_run, write_report
 from armswing.evaluation import report as report_module
-from armswing.evaluation.browser import BrowserError, check_page
 from armswing.evaluation.figures import FIGURES
 from armswing.evaluation.report import markdown_to_html, paper_claims
 from armswing.evaluation.summary import relative_changes
 from armswing.evaluation.synthetic import paper_like_synthetic_jumps, write_synthetic_run
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.run_log import RunLogError
+from browser_check import BrowserError, check_page
 
 NOTES = """# Paper notes
 
