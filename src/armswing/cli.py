@@ -29,6 +29,12 @@ SUBCOMMANDS: tuple[tuple[str, str, str], ...] = (
         "armswing.evaluation.command",
         "run AS and NAS under both controller profiles and write the report",
     ),
+    ("sweep", "armswing.sweep.command", "run a sweep of jumps over factors (Dask, resumable)"),
+    (
+        "sweep-report",
+        "armswing.sweep.report_command",
+        "effect maps of a sweep: AS minus NAS over its factors",
+    ),
 )
 
 

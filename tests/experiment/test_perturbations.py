@@ -160,9 +160,7 @@ def test_the_arm_mass_factor_moves_torso_mass_into_the_arms() -> None:
     arm_joints = [2 + int(i) for i in np.flatnonzero(nominal.arm_mask)]
     arm_mass = sum(nominal.model.inertias[j].mass for j in arm_joints)
     assert sum(heavy.model.inertias[j].mass for j in arm_joints) == pytest.approx(2.0 * arm_mass)
-    assert heavy.model.inertias[1].mass == pytest.approx(
-        nominal.model.inertias[1].mass - arm_mass
-    )
+    assert heavy.model.inertias[1].mass == pytest.approx(nominal.model.inertias[1].mass - arm_mass)
     np.testing.assert_allclose(
         heavy.limits.torque_nm[heavy.arm_mask], 2.0 * nominal.limits.torque_nm[nominal.arm_mask]
     )

@@ -1,0 +1,143 @@
+"""One cell of a sweep: run its jump, evaluate it, and give one row of results.
+
+:func:`run_cell` is what a Dask worker executes. It never raises: a jump that falls, never
+takes off, or fails (bad target, solver error, diverged simulation, any exception) is a row
+whose ``status`` says so (``ok``, ``fell``, ``no_takeoff``, ``error``) and whose
+``message`` gives the one-line reason. The row holds the factor values, the scenario and
+seed, every scalar metric of :func:`~armswing.evaluation.summary.evaluate_run` (null where
+not computable), the wall time and the armswing version.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+import traceback
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+
+from armswing import __version__
+from armswing.sweep.spec import Cell
+
+STATUSES = ("ok", "fell", "no_takeoff", "error")
+ID_COLUMNS = ("cell_index", "cell_id", "scenario", "seed", "status", "message")
+RUN_COLUMNS = ("wall_s", "simulated_s", "armswing_version")
+
+
+@cache
+def metric_columns() -> tuple[str, ...]:
+    """The scalar metric names of a run (from a synthetic jump with every phase), so every
+    row of every sweep has the same columns."""
+    from armswing.evaluation.summary import evaluate_run
+    from armswing.evaluation.synthetic import make_synthetic_run, paper_like_synthetic_jumps
+
+    run = make_synthetic_run(paper_like_synthetic_jumps()["AS"])
+    values = evaluate_run(run).values
+    return tuple(sorted(k for k, v in values.items() if not isinstance(v, dict)))
+
+
+def _scalar(value: Any) -> float | None:
+    if isinstance(value, bool):
+        return float(value)
+    if isinstance(value, int | float):
+        x = float(value)
+        return x if math.isfinite(x) else None
+    return None
+
+
+def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
+    """Run ``cell``'s jump and return its row (see the module docstring); never raises."""
+    from armswing.evaluation.summary import evaluate_run
+    from armswing.experiment.run import JumpRun, save_outcome
+    from armswing.experiment.run_log import load_run
+
+    row: dict[str, Any] = {
+        "cell_index": cell.index,
+        "cell_id": cell.cell_id,
+        "scenario": cell.scenario,
+        "seed": cell.seed,
+        **cell.factors,
+        "status": "error",
+        "message": "",
+        "wall_s": math.nan,
+        "simulated_s": math.nan,
+        "armswing_version": __version__,
+    }
+    metrics: dict[str, Any] = {}
+    start = time.perf_counter()
+    try:
+        outcome = JumpRun(cell.config).run()
+        result = outcome.metadata["result"]
+        with tempfile.TemporaryDirectory(prefix="armswing-cell-") as tmp:
+            run_dir = (
+                Path(keep_runs_dir) / cell.cell_id
+                if keep_runs_dir is not None
+                else Path(tmp) / "run"
+            )
+            save_outcome(outcome, run_dir)
+            metrics = evaluate_run(load_run(run_dir)).values
+        row["simulated_s"] = float(result["simulated_s"])
+        if result["fell"]:
+            row["status"], row["message"] = "fell", str(result["fall"]["reason"])
+        elif not result["took_off"]:
+            row["status"], row["message"] = "no_takeoff", "still on the ground after the plan"
+        else:
+            row["status"] = "ok"
+    except Exception as e:  # a cell's failure is a result of the sweep, not its end
+        first = str(e).strip().splitlines()[0] if str(e).strip() else ""
+        row["message"] = f"{type(e).__name__}: {first}" if first else type(e).__name__
+        frames = traceback.extract_tb(e.__traceback__)
+        if frames:
+            row["message"] += f" (at {Path(frames[-1].filename).name}:{frames[-1].lineno})"
+    row["wall_s"] = time.perf_counter() - start
+    for name in metric_columns():
+        row[name] = _scalar(metrics.get(name))
+    return row
+
+
+def row_schema(cell: Cell) -> pa.Schema:
+    """The Arrow schema of a cell's row: the same for every cell of a sweep."""
+    factor_fields = [
+        pa.field(
+            name,
+            pa.string()
+            if isinstance(value, str)
+            else pa.bool_()
+            if isinstance(value, bool)
+            else pa.float64(),
+        )
+        for name, value in cell.factors.items()
+    ]
+    return pa.schema(
+        [
+            pa.field("cell_index", pa.int64()),
+            pa.field("cell_id", pa.string()),
+            pa.field("scenario", pa.string()),
+            pa.field("seed", pa.int64()),
+            *factor_fields,
+            pa.field("status", pa.string()),
+            pa.field("message", pa.string()),
+            pa.field("wall_s", pa.float64()),
+            pa.field("simulated_s", pa.float64()),
+            pa.field("armswing_version", pa.string()),
+            *[pa.field(name, pa.float64()) for name in metric_columns()],
+        ]
+    )
+
+
+def row_table(row: dict[str, Any], schema: pa.Schema) -> pa.Table:
+    """One row as an Arrow table of ``schema`` (factor numbers as floats)."""
+    columns = {}
+    for f in schema:
+        value = row.get(f.name)
+        if pa.types.is_floating(f.type) and value is not None:
+            value = float(value) if math.isfinite(float(value)) else None  # null: not computed
+        columns[f.name] = pa.array([value], type=f.type)
+    return pa.table(columns, schema=schema)
+
+
+__all__ = ["STATUSES", "metric_columns", "row_schema", "row_table", "run_cell"]
