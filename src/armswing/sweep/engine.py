@@ -62,6 +62,8 @@ class SweepSummary:
     reused: int
     statuses: dict[str, int]
     wall_s: float
+    start_s: float = 0.0
+    """Of ``wall_s``, the time to start the cluster (or connect to it) [s]."""
 
 
 def _write_atomic(path: Path, write: Callable[[Path], object]) -> None:
@@ -244,6 +246,7 @@ def run_sweep(
         spec.name, len(spec.cells), len(spec.cells) - len(missing), stream, quiet
     )
     keep = str(runs_dir.resolve()) if runs_dir is not None else None
+    start_s = 0.0
     try:
         if not missing:
             _say(quiet, f"sweep {spec.name}: all {len(spec.cells)} cells are done in {out}")
@@ -253,7 +256,7 @@ def run_sweep(
                 write_cell(out, cell, row)
                 progress.update(row["status"])
         else:
-            _run_on_dask(missing, out, workers, scheduler, keep, quiet, progress)
+            start_s = _run_on_dask(missing, out, workers, scheduler, keep, quiet, progress)
     finally:
         progress.close()
     table = read_dataset(out)
@@ -273,6 +276,7 @@ def run_sweep(
         reused=len(spec.cells) - len(missing),
         statuses=statuses,
         wall_s=time.perf_counter() - start,
+        start_s=start_s,
     )
 
 
@@ -284,9 +288,11 @@ def _run_on_dask(
     keep: str | None,
     quiet: bool,
     progress: SweepProgress,
-) -> None:
+) -> float:
+    """Run ``cells`` on Dask, writing each row as it comes; returns the start-up time [s]."""
     from dask.distributed import Client, LocalCluster, as_completed
 
+    start = time.perf_counter()
     cluster = None
     if scheduler is not None:
         client = Client(scheduler)
@@ -301,7 +307,11 @@ def _run_on_dask(
         )
         client = Client(cluster)
     try:
-        _say(quiet, f"dask dashboard: {client.dashboard_link}")
+        n_workers = len(client.scheduler_info()["workers"])
+        if cluster is not None:
+            client.wait_for_workers(n_workers)
+        start_s = time.perf_counter() - start
+        _say(quiet, f"dask dashboard: {client.dashboard_link} ({n_workers} workers)")
         by_key = {}
         futures = []
         for cell in cells:
@@ -322,6 +332,7 @@ def _run_on_dask(
         client.close()
         if cluster is not None:
             cluster.close()
+    return start_s
 
 
 __all__ = [
