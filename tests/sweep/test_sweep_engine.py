@@ -196,3 +196,19 @@ def test_a_grid_is_every_combination_and_lhs_one_sample_per_stratum() -> None:
     )
     heights = sorted(c.config.height_m for c in lhs.cells)
     assert [int((h - 0.1) / 0.1 * 5) for h in heights] == [0, 1, 2, 3, 4]
+
+
+def test_keep_runs_keeps_each_cells_run_directory(tmp_path: Path) -> None:
+    text = (
+        '[sweep]\nname = "keep"\nscenarios = ["NAS"]\n'
+        + SHORT_BASE
+        + "[factors]\nheight_m = [0.08]\n"
+    )
+    spec = sweep_spec_from_table(__import__("tomllib").loads(text))
+    run_sweep(spec, tmp_path / "keep", workers=0, quiet=True, keep_runs=True)
+    run_dir = tmp_path / "keep" / "runs" / spec.cells[0].cell_id
+    assert (run_dir / "log.parquet").is_file() and (run_dir / "run.json").is_file()
+    row = pq.read_table(tmp_path / "keep" / RESULTS_FILE).to_pylist()[0]
+    meta = __import__("json").loads((run_dir / "run.json").read_text())
+    assert row["status"] == "ok"
+    assert row["reached_height_m"] == pytest.approx(meta["result"]["height_m"], abs=1e-12)
