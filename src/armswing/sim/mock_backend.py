@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pinocchio as pin
 
@@ -14,8 +16,9 @@ class MockBackend(Backend):
     """Integrates the state kinematically at constant velocity; records the commands.
 
     No dynamics: ``q <- integrate(q, v dt)``, ``v`` unchanged (or as set by :meth:`reset`).
-    The foot contacts are whatever :attr:`foot_contacts` says (default both), with zero
-    wrenches. The torque commands go through the actuator model and are kept in
+    The foot contacts are whatever :attr:`foot_contacts` says (default both): a pair, or a
+    function of the time giving the pair (a scripted jump: both feet off the ground between
+    a take-off and a touch-down time), with zero wrenches. The torque commands go through the actuator model and are kept in
     :attr:`commands`.
     """
 
@@ -23,7 +26,7 @@ class MockBackend(Backend):
         self,
         robot: Robot,
         control_dt_s: float = 0.001,
-        foot_contacts: tuple[bool, bool] = (True, True),
+        foot_contacts: tuple[bool, bool] | Callable[[float], tuple[bool, bool]] = (True, True),
     ) -> None:
         self.robot = robot
         self.control_dt_s = control_dt_s
@@ -68,7 +71,10 @@ class MockBackend(Backend):
 
     def observe(self) -> Observation:
         n_c = self.robot.config.corners_in_foot_m.shape[0]
-        contacts = np.repeat(np.asarray(self.foot_contacts, dtype=bool)[:, None], n_c, axis=1)
+        feet = (
+            self.foot_contacts(self._time_s) if callable(self.foot_contacts) else self.foot_contacts
+        )
+        contacts = np.repeat(np.asarray(feet, dtype=bool)[:, None], n_c, axis=1)
         return Observation(
             time_s=self._time_s,
             q=self._q.copy(),
