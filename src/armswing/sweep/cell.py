@@ -49,12 +49,8 @@ def _scalar(value: Any) -> float | None:
     return None
 
 
-def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
-    """Run ``cell``'s jump and return its row (see the module docstring); never raises."""
-    from armswing.evaluation.summary import evaluate_run
-    from armswing.experiment.run import JumpRun, save_outcome
-    from armswing.experiment.run_log import load_run
-
+def error_row(cell: Cell, message: str) -> dict[str, Any]:
+    """A row of ``cell`` with status ``error``, ``message`` and no metric."""
     row: dict[str, Any] = {
         "cell_index": cell.index,
         "cell_id": cell.cell_id,
@@ -62,11 +58,22 @@ def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
         "seed": cell.seed,
         **cell.factors,
         "status": "error",
-        "message": "",
+        "message": message,
         "wall_s": math.nan,
         "simulated_s": math.nan,
         "armswing_version": __version__,
     }
+    row.update(dict.fromkeys(metric_columns()))
+    return row
+
+
+def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
+    """Run ``cell``'s jump and return its row (see the module docstring); never raises."""
+    from armswing.evaluation.summary import evaluate_run
+    from armswing.experiment.run import JumpRun, save_outcome
+    from armswing.experiment.run_log import load_run
+
+    row = error_row(cell, "")
     metrics: dict[str, Any] = {}
     start = time.perf_counter()
     try:
@@ -140,4 +147,4 @@ def row_table(row: dict[str, Any], schema: pa.Schema) -> pa.Table:
     return pa.table(columns, schema=schema)
 
 
-__all__ = ["STATUSES", "metric_columns", "row_schema", "row_table", "run_cell"]
+__all__ = ["STATUSES", "error_row", "metric_columns", "row_schema", "row_table", "run_cell"]

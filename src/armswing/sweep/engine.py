@@ -39,7 +39,7 @@ import pyarrow.parquet as pq
 from armswing import __version__
 from armswing.errors import ConfigError, OutputError
 from armswing.outputs import check_output_dir
-from armswing.sweep.cell import metric_columns, row_schema, row_table, run_cell
+from armswing.sweep.cell import error_row, row_schema, row_table, run_cell
 from armswing.sweep.spec import Cell, SweepSpec
 
 SWEEP_FILE = "sweep.json"
@@ -146,22 +146,6 @@ def read_dataset(out: Path) -> pa.Table:
         raise OutputError(f"'{out}' holds no finished sweep cell ({CELLS_DIR}/*.parquet)")
     table = pa.concat_tables([pq.read_table(f) for f in files])
     return table.sort_by("cell_index")
-
-
-def error_row(cell: Cell, message: str) -> dict[str, Any]:
-    """The row of a cell whose worker never returned one (it died, or Dask gave up)."""
-    row: dict[str, Any] = {
-        "cell_index": cell.index,
-        "cell_id": cell.cell_id,
-        "scenario": cell.scenario,
-        "seed": cell.seed,
-        **cell.factors,
-        "status": "error",
-        "message": message,
-        "armswing_version": __version__,
-    }
-    row.update(dict.fromkeys(metric_columns()))
-    return row
 
 
 class SweepProgress:
