@@ -156,6 +156,9 @@ class PlannerSettings:
         flight_knots: Samples of the (closed-form) flight phase stored in a Plan.
         jump_duration_s: Fixed duration of the jumping phase (crouched rest to take-off).
         landing_duration_s: Fixed duration of the landing phase (touchdown to rest).
+        rebound_knots, rebound_duration_s: Knots and fixed duration of a jump series'
+            stance from a touch-down to the next take-off (docs/paper-notes.md, "Jump
+            series").
         c1: Weight of rdd^2 [1/(m/s^2)^2] in the cost eq. (11).
         c2: Weight of tau^2 [1/(N m)^2] in the cost eq. (11).
         spring_stiffness_n_m: k of eq. (4): the leg's series compliance.
@@ -174,6 +177,8 @@ class PlannerSettings:
     flight_knots: int = 20
     jump_duration_s: float = 0.25
     landing_duration_s: float = 0.6
+    rebound_knots: int = 25
+    rebound_duration_s: float = 0.3
     c1: float = 1.0
     c2: float = 5.0e-4
     spring_stiffness_n_m: float = 1.0e4

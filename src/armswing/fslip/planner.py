@@ -313,27 +313,106 @@ class JumpPlanner:
                 f"target must be a JumpTarget, got {type(target).__name__}"
             )
         self.check_reachable(target)
-        prm = self.params
+        x0 = self.start_state()
+        return self._plan_from(
+            StancePhase.JUMPING,
+            x0,
+            target,
+            arm_swing,
+            self._warm(warm_start, arm_swing),
+            start_com_x_m=float(x0[0]),
+            guess=lambda nlp: self._jump_guess(nlp, target),
+        )
+
+    def plan_rebound(
+        self,
+        touchdown_state: np.ndarray,
+        target: JumpTarget,
+        arm_swing: bool = True,
+        warm_start: Plan | None = None,
+    ) -> Plan:
+        """Plan the next jump of a series from a touch-down state (docs/paper-notes.md,
+        "Jump series"): one stance from the touch-down to the next take-off (the jumping
+        phase's program, eqs. 1-11, with the capture-point landing of eqs. 12-13), its
+        flight, and the landing phase to rest (eqs. 14-16) after it.
+
+        Args:
+            touchdown_state: (6,) ``(x, z, xd, zd, theta, thetad)`` at the touch-down, with
+                x relative to the new stance (the feet's midpoint) and z above the ground.
+            target: The next jump's height (apex above standing) and distance (from this
+                stance's feet to the next landing's).
+            arm_swing: AS or NAS (flywheel locked: theta and thetad are set to 0).
+            warm_start: A previous plan of the series (its rebound, or its jumping phase).
+
+        Raises:
+            InfeasibleJumpError: no stance from this touch-down reaches the target.
+        """
+        if not isinstance(target, JumpTarget):
+            raise InvalidJumpTargetError(
+                f"target must be a JumpTarget, got {type(target).__name__}"
+            )
+        self.check_reachable(target)
+        p = self.params
+        x0 = np.array(touchdown_state, dtype=float)
+        if x0.shape != (NX,) or not np.all(np.isfinite(x0)):
+            raise InvalidJumpTargetError(
+                f"touchdown_state must be {NX} finite numbers (x, z, xd, zd, theta, thetad), "
+                f"got {touchdown_state!r}"
+            )
+        x0[4] = np.clip(x0[4], p.flywheel_angle_lower_rad, p.flywheel_angle_upper_rad)
+        x0[5] = np.clip(x0[5], -p.flywheel_rate_limit_rad_s, p.flywheel_rate_limit_rad_s)
+        if not arm_swing:
+            x0[4:] = 0.0
+        warm = self._warm(warm_start, arm_swing)
+        if "rebound" not in warm and "jumping" in warm:
+            warm = {**warm, "rebound": warm["jumping"]}
+        return self._plan_from(
+            StancePhase.REBOUND,
+            x0,
+            target,
+            arm_swing,
+            warm,
+            start_com_x_m=0.0,
+            guess=lambda nlp: self._rebound_guess(nlp, x0, target),
+        )
+
+    def _warm(self, warm_start: Plan | None, arm_swing: bool) -> dict[str, Any]:
         usable = (
             warm_start is not None
             and warm_start.arm_swing == arm_swing
             and warm_start.settings == self.settings
-            and warm_start.params == prm
+            and warm_start.params == self.params
         )
-        warm = warm_start.warm_start if usable and warm_start is not None else {}
+        return dict(warm_start.warm_start) if usable and warm_start is not None else {}
 
-        # ---- jumping phase
-        jn = self.nlp(StancePhase.JUMPING)
+    def _plan_from(
+        self,
+        phase: StancePhase,
+        x0: np.ndarray,
+        target: JumpTarget,
+        arm_swing: bool,
+        warm: dict[str, Any],
+        start_com_x_m: float,
+        guess: Any,
+    ) -> Plan:
+        """The stance from ``x0`` to take-off (``phase``), the flight, the landing to rest.
+
+        The landing foot is at ``start_com_x_m + d`` (the jump's distance from the start
+        CoM for the jump from rest; from the stance feet for a series' rebound).
+        """
+        prm = self.params
+
+        # ---- jumping phase (or a series' rebound stance)
+        jn = self.nlp(phase)
         lbx, ubx = self._state_box(jn, arm_swing)
-        x0 = self.start_state()
         lbx[:NX], ubx[:NX] = x0, x0
         r_e = prm.leg_length_extended_m
         lbx = np.concatenate([lbx, [-SPEED_BOUND_M_S, 0.0, 0.0, 0.05 * r_e]])
         ubx = np.concatenate([ubx, [SPEED_BOUND_M_S, SPEED_BOUND_M_S, MAX_FLIGHT_S, r_e]])
-        pj = np.array([target.height_m, target.distance_m, x0[0]])
-        jr, jt = self._solve(jn, self._jump_guess(jn, target), lbx, ubx, pj, warm.get("jumping"))
+        pj = np.array([target.height_m, target.distance_m, start_com_x_m])
+        jr, jt = self._solve(jn, guess(jn), lbx, ubx, pj, warm.get(phase.value))
         if jr.max_violation > self.settings.constraint_check_tol:
-            self._fail(StancePhase.JUMPING, target, jr)
+            self._fail(phase, target, jr)
         js, ju, je = jn.split(jr.w)
         vx, vz, t_flight, z_td = (float(v) for v in je)
 
@@ -341,7 +420,7 @@ class JumpPlanner:
         g = prm.gravity_m_s2
         x_cp = float(capture_point_m(vx, z_td, g))  # eq. (13)
         beta_land = landing_leg_angle_rad(x_cp, r_e)  # eq. (12), consistent form
-        landing_foot_x = x0[0] + target.distance_m
+        landing_foot_x = start_com_x_m + target.distance_m
         takeoff = js[-1]
         flight = FlightPhase(
             start_s=jn.duration_s,
@@ -408,8 +487,47 @@ class JumpPlanner:
             cost_jumping=jr.cost,
             cost_landing=lr.cost,
             solver=solver,
-            warm_start={"jumping": jr.raw, "landing": lr.raw},
+            warm_start={phase.value: jr.raw, "landing": lr.raw},
         )
+
+    def _rebound_guess(self, nlp: StanceNlp, x0: np.ndarray, target: JumpTarget) -> np.ndarray:
+        """A rebound from the touch-down state: the CoM follows a cubic from (x0, v0) to the
+        take-off of a ballistic flight to the target (velocity matched at both ends)."""
+        p, T = self.params, nlp.duration_s
+        r_e = p.leg_length_extended_m
+        apex = p.com_height_standing_m + target.height_m
+        x_tf = float(np.clip(-x0[0], -0.3 * r_e, 0.3 * r_e))  # mirror of the touch-down
+        z_tf = math.sqrt(r_e**2 - x_tf**2)
+        fl = solve_flight((x_tf, z_tf), apex, target.distance_m, r_e, p.gravity_m_s2)
+        t = np.linspace(0.0, T, nlp.knots)
+        s = t / T
+        h00, h10, h01, h11 = (
+            2 * s**3 - 3 * s**2 + 1,
+            s**3 - 2 * s**2 + s,
+            -2 * s**3 + 3 * s**2,
+            s**3 - s**2,
+        )
+        d00, d10, d01, d11 = (
+            6 * s**2 - 6 * s,
+            3 * s**2 - 4 * s + 1,
+            -6 * s**2 + 6 * s,
+            3 * s**2 - 2 * s,
+        )
+        a00, a10, a01, a11 = 12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2
+        states = np.zeros((nlp.knots, NX))
+        acc = np.zeros((nlp.knots, 2))
+        for j, (a, va, b, vb) in enumerate(
+            ((x0[0], x0[2], x_tf, fl.vx_m_s), (x0[1], x0[3], z_tf, fl.vz_m_s))
+        ):
+            states[:, j] = h00 * a + h10 * T * va + h01 * b + h11 * T * vb
+            states[:, 2 + j] = (d00 * a + d10 * T * va + d01 * b + d11 * T * vb) / T
+            acc[:, j] = (a00 * a + a10 * T * va + a01 * b + a11 * T * vb) / T**2
+        states[:, 4] = np.clip(
+            x0[4] + x0[5] * t, p.flywheel_angle_lower_rad, p.flywheel_angle_upper_rad
+        )
+        states[:, 5] = x0[5]
+        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m])
+        return nlp.pack(states, self._controls_for(states, acc, 0.0), extras)
 
     def _trajectory(
         self,

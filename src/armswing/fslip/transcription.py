@@ -63,6 +63,13 @@ INF = math.inf
 class StancePhase(Enum):
     JUMPING = "jumping"
     LANDING = "landing"
+    REBOUND = "rebound"
+    """A stance of a jump series: from a touch-down state to the next take-off (the
+    jumping phase's program, started from the touch-down instead of the crouched rest)."""
+
+    @property
+    def ends_in_takeoff(self) -> bool:
+        return self is not StancePhase.LANDING
 
 
 # Jumping phase parameters p = (h, d, x0_world) and extra variables (take-off, flight).
@@ -147,9 +154,12 @@ class StanceNlp:
         self.phase = phase
         self.params = params
         self.settings = settings
-        jumping = phase is StancePhase.JUMPING
-        N = settings.jump_knots if jumping else settings.landing_knots
-        T = settings.jump_duration_s if jumping else settings.landing_duration_s
+        jumping = phase.ends_in_takeoff
+        N, T = {
+            StancePhase.JUMPING: (settings.jump_knots, settings.jump_duration_s),
+            StancePhase.LANDING: (settings.landing_knots, settings.landing_duration_s),
+            StancePhase.REBOUND: (settings.rebound_knots, settings.rebound_duration_s),
+        }[phase]
         self.knots = N
         self.duration_s = T
         self.dt_s = T / (N - 1)
@@ -337,7 +347,7 @@ class StanceNlp:
                 f"flywheel torque tau, thetadd = tau / I (eq. 9) at knot {i}",
                 f"foot (CoP) x within the sole at knot {i}",
             ]
-        if self.phase is StancePhase.JUMPING:
+        if self.phase.ends_in_takeoff:
             labels += list(JUMP_EXTRAS)
         return labels
 
