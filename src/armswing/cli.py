@@ -78,6 +78,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_robot_argument(info)
     info.set_defaults(handler=_robot_info)
+    check = robot_sub.add_parser(
+        "check",
+        help="every problem a jump would hit with a robot config (exit 2 if any)",
+        description="Check a robot config and its model before a jump: meshes, sole frames and "
+        "corners, swing-joint axes, actuator limits, postures. Prints 'CONFIG: ok (N checks)' "
+        "or one line per problem naming the config field; exit code 0 or 2.",
+    )
+    check.add_argument(
+        "config",
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: purple, minibiped",
+    )
+
+    def robot_check(args: argparse.Namespace) -> int:
+        from armswing.robot.check import run_robot_check
+
+        return run_robot_check(args)
+
+    check.set_defaults(handler=robot_check)
     for name, module_name, help_text in SUBCOMMANDS:
         try:
             module = importlib.import_module(module_name)

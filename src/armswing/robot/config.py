@@ -30,7 +30,8 @@ class RobotConfig:
     Attributes:
         name: Robot name.
         source_path: The TOML file this config was read from.
-        model_path: URDF (``.urdf``) or MJCF (``.xml``/``.mjcf``) model file.
+        model_path: URDF (``.urdf``) or MJCF (``.xml``/``.mjcf``) model file: the config's
+            ``model = "file"``, or ``file`` of its ``[model]`` table.
         torso_frame: Frame of the torso (the trunk whose attitude is controlled).
         foot_frames: (left, right) sole frames: origin at the sole centre, z up.
         corners_in_foot_m: (4, 3) sole corners in the foot frame [m].
@@ -43,6 +44,9 @@ class RobotConfig:
         speed_limit_rad_s: No-load speed per joint [rad/s], overriding the model file's.
         torque_speed_knee: Fraction of no-load speed up to which peak torque is available.
         postures: Named postures: joint name -> angle [rad]; unnamed joints are 0.
+        package_dirs: Directories holding the packages of the model's ``package://NAME/...``
+            mesh files (``[model] package_dirs``, relative to the config file); searched
+            before ``ROS_PACKAGE_PATH`` (:mod:`armswing.robot.packages`).
     """
 
     name: str
@@ -60,6 +64,7 @@ class RobotConfig:
     speed_limit_rad_s: dict[str, float]
     torque_speed_knee: float
     postures: dict[str, dict[str, float]]
+    package_dirs: tuple[Path, ...] = ()
 
 
 class _Fields:
@@ -187,11 +192,26 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"robot config '{path}' is not valid TOML: {e}") from None
     top = _Fields(path, raw)
-    model_rel = top.string("model")
+    package_dirs: tuple[Path, ...] = ()
+    if isinstance(raw.get("model"), dict):
+        model_table = top.sub("model")
+        model_field = "model.file"
+        model_rel = model_table.string("file")
+        dirs = model_table.table.get("package_dirs", [])
+        if not isinstance(dirs, list) or not all(isinstance(d, str) and d for d in dirs):
+            raise ConfigError(
+                f"{path}: field 'model.package_dirs' must be a list of directories (relative to "
+                f"the config file), got {dirs!r}"
+            )
+        package_dirs = tuple((path.parent / d).resolve() for d in dirs)
+    else:
+        model_field = "model"
+        model_rel = top.string("model")
     model_path = (path.parent / model_rel).resolve()
     if model_path.suffix.lower() not in MODEL_SUFFIXES:
         raise ConfigError(
-            f"{path}: field 'model' = {model_rel!r} must be a URDF (.urdf) or MJCF (.xml) file"
+            f"{path}: field '{model_field}' = {model_rel!r} must be a URDF (.urdf) or MJCF (.xml) "
+            "file"
         )
     frames = top.sub("frames")
     contact = top.sub("contact")
@@ -239,4 +259,5 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
         speed_limit_rad_s=_joint_table(path, actuators, "max_speed_rad_s"),
         torque_speed_knee=actuators.number("torque_speed_knee", default=1.0, lo=0.0, hi=1.0),
         postures=postures,
+        package_dirs=package_dirs,
     )

@@ -2,7 +2,8 @@
 
 MuJoCo reads the same model file as Pinocchio (MJCF directly, URDF through
 ``mujoco.MjSpec``, which adds the free joint), so the simulated robot is the
-controller's robot. armswing then adds, through the spec:
+controller's robot. ``package://`` mesh files are pointed at their files first
+(:mod:`armswing.robot.packages`). armswing then adds, through the spec:
 
 - the same joint armature as the Pinocchio model, and no joint damping or friction;
 - contact: one small sphere at each sole corner of the config, its lowest point on the
@@ -37,6 +38,12 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from armswing.errors import RobotModelError
+from armswing.robot.packages import (
+    describe_unresolved,
+    package_search_dirs,
+    resolve_package_meshes,
+)
 from armswing.robot.robot import Robot
 
 CORNER_SPHERE_RADIUS_M = 0.005
@@ -83,12 +90,33 @@ def corner_name(foot: int, corner: int) -> str:
     return f"armswing_contact_{'lr'[foot]}{corner}"
 
 
+def foot_body_and_placement(
+    robot: Robot, spec: mujoco.MjSpec, foot: int
+) -> tuple[mujoco.MjsBody, pin.SE3]:
+    """The spec's body carrying foot frame ``foot`` (0 left, 1 right) and the frame's
+    placement in that body's frame."""
+    model_pin = robot.model
+    frame = model_pin.frames[robot.foot_frame_ids[foot]]
+    body = _body_of_joint(spec, model_pin.names[frame.parentJoint])
+    # MuJoCo's body frame is Pinocchio's BODY frame of the same name (which, in MJCF,
+    # may be offset from the joint frame by the joint's pos).
+    body_frame = model_pin.frames[model_pin.getFrameId(body.name, pin.BODY)]
+    return body, body_frame.placement.actInv(frame.placement)
+
+
 def build_mujoco_spec(
     robot: Robot, timestep_s: float = 0.0005, floor: bool = True
 ) -> mujoco.MjSpec:
-    """The MuJoCo spec of ``robot``: its model file plus contact, motors, floor (see module doc)."""
+    """The MuJoCo spec of ``robot``: its model file plus contact, motors, floor (see module doc).
+
+    Raises:
+        RobotModelError: a ``package://`` mesh file is in none of the package directories.
+    """
     cfg = robot.config
     spec = mujoco.MjSpec.from_file(str(cfg.model_path))
+    unresolved = resolve_package_meshes(spec, package_search_dirs(cfg.package_dirs))
+    if unresolved:
+        raise RobotModelError(f"{cfg.source_path}: {describe_unresolved(unresolved[0])}")
     spec.compiler.fusestatic = False
     spec.compiler.discardvisual = False
     spec.option.timestep = timestep_s
@@ -120,14 +148,8 @@ def build_mujoco_spec(
             ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
             ctrlrange=[-limit, limit],
         )
-    for foot, fid in enumerate(robot.foot_frame_ids):
-        frame = model_pin.frames[fid]
-        joint_name = model_pin.names[frame.parentJoint]
-        body = _body_of_joint(spec, joint_name)
-        # MuJoCo's body frame is Pinocchio's BODY frame of the same name (which, in MJCF,
-        # may be offset from the joint frame by the joint's pos).
-        body_frame = model_pin.frames[model_pin.getFrameId(body.name, pin.BODY)]
-        foot_in_body = body_frame.placement.actInv(frame.placement)
+    for foot in range(2):
+        body, foot_in_body = foot_body_and_placement(robot, spec, foot)
         for c, corner in enumerate(cfg.corners_in_foot_m):
             # Sphere centre one radius above the sole plane: its lowest point is the corner.
             pos = foot_in_body.act(corner + np.array([0.0, 0.0, CORNER_SPHERE_RADIUS_M]))

@@ -61,6 +61,26 @@ def _load_pinocchio_model(path: Path) -> pin.Model:
     return model
 
 
+def is_actuator_limit(value: float) -> bool:
+    """A usable peak torque or no-load speed: > 0 and finite (below 1e10)."""
+    return bool(0.0 < value < 1e10)
+
+
+def actuator_limit_values(
+    joint_names: tuple[str, ...], from_model: np.ndarray, override: dict[str, float]
+) -> np.ndarray:
+    """Per joint, the config's value (its name, else ``default`` where the model gives no
+    usable limit) over the model file's; entries failing :func:`is_actuator_limit` are
+    missing."""
+    out = np.array(from_model, dtype=float)
+    for i, name in enumerate(joint_names):
+        if name in override:
+            out[i] = override[name]
+        elif "default" in override and not is_actuator_limit(out[i]):
+            out[i] = override["default"]
+    return out
+
+
 class Robot:
     """A floating-base biped with arms, as Pinocchio sees it.
 
@@ -171,13 +191,9 @@ class Robot:
         }
 
     def _limit(self, from_model: np.ndarray, override: dict[str, float], field: str) -> np.ndarray:
-        out = np.array(from_model, dtype=float)
+        out = actuator_limit_values(self.joint_names, from_model, override)
         for i, name in enumerate(self.joint_names):
-            if name in override:
-                out[i] = override[name]
-            elif "default" in override and not (0.0 < out[i] < 1e10):
-                out[i] = override["default"]
-            if not (0.0 < out[i] < 1e10):
+            if not is_actuator_limit(out[i]):
                 raise RobotModelError(
                     f"{self.config.source_path}: joint '{name}' has no finite {field}: give it in "
                     f"the model file (URDF <limit effort=... velocity=...>) or in 'actuators.{field}'"

@@ -1,0 +1,525 @@
+"""``armswing robot check``: every problem a jump would hit with a robot config, before it runs.
+
+:func:`check_robot_config` loads a robot config and its model and returns a list of
+:class:`Problem` (the config field to fix and what would be right); an empty list means
+the robot is fit to jump. It never raises for a bad config: a config that does not load
+at all (TOML error, missing model file, unknown frame or joint) is one problem.
+
+The checks (:data:`CHECKS`), each a small function of the loaded robot:
+
+1. ``meshes``: every mesh file of the model exists. ``package://NAME/...`` resolves
+   through ``[model] package_dirs``, then ``ROS_PACKAGE_PATH``
+   (:mod:`armswing.robot.packages`); a plain path relative to the model file's directory
+   (and the MJCF ``meshdir``). MuJoCo would fail on any other at ``armswing jump``.
+2. ``mujoco``: MuJoCo compiles the simulated model (model file plus armswing's contact
+   spheres and motors) -- skipped when a mesh is missing, which (1) reports.
+3. ``sole plane``: the sole corners (``contact.corners_in_foot_m``) have z = 0 in the foot
+   frame, i.e. the foot frame lies in the sole plane; and where the foot body has geoms,
+   the foot frame is the lowest point of that geometry (its lowest point at z = 0 in the
+   foot frame within :data:`SOLE_HEIGHT_TOL_M`; with flat soles this is the lowest point in
+   the standing posture). A foot frame whose z axis is tilted by the same rotation in every
+   posture is a frame rotated against its sole (``frames.*_foot``); see (7) for a posture
+   that tilts it.
+4. ``corners in foot``: where the foot body has geoms, every sole corner lies within their
+   footprint (the bounding box in the foot frame's x-y plane, within
+   :data:`FOOTPRINT_TOL_M`), else the robot would stand on points beside its feet.
+5. ``flywheel``: the swing joints' axes point the same way in the standing posture, and
+   turning them together (the F-SLIP flywheel,
+   :func:`armswing.robot.info.swing_pitch_momentum_per_rate_kg_m2`) gives a centroidal
+   pitch momentum of at least :data:`FLYWHEEL_CANCEL_FRACTION` of the sum of the joints'
+   absolute contributions. Mirrored axes (one arm +y, the other -y) cancel: the flywheel
+   inertia is near zero and the arms swing apart. (A single joint's contribution may
+   change sign with the posture, so opposite contributions alone are not a problem.)
+6. ``actuator limits``: every joint has a peak torque and a no-load speed (> 0, finite)
+   from the model file or ``[actuators]`` (``peak_torque_nm``, ``max_speed_rad_s``).
+7. ``postures``: every posture names only joints of the model, keeps every joint (named
+   or, at 0, unnamed) within its limits and keeps both soles flat.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from armswing.errors import ArmswingError, ConfigError
+from armswing.robot.config import RobotConfig, load_robot_config, resolve_robot
+from armswing.robot.info import ANGULAR_PITCH_ROW
+from armswing.robot.mujoco_model import build_mujoco_spec, foot_body_and_placement
+from armswing.robot.packages import MeshFile, describe_unresolved, mesh_files, package_search_dirs
+from armswing.robot.robot import (
+    FLAT_FOOT_TOL_RAD,
+    Robot,
+    _load_pinocchio_model,
+    actuator_limit_values,
+    is_actuator_limit,
+)
+
+SOLE_HEIGHT_TOL_M = 0.005
+FOOTPRINT_TOL_M = 0.01
+CORNER_Z_TOL_M = 1e-6
+FLYWHEEL_CANCEL_FRACTION = 0.05
+SAME_TILT_TOL = 1e-6
+FOOT_FIELDS = ("frames.left_foot", "frames.right_foot")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing a jump would trip over.
+
+    Attributes:
+        field: The robot config field to fix (``frames.left_foot``, ``postures.crouch``,
+            ``model`` for the model file itself, ...).
+        message: What is wrong and what would be right.
+    """
+
+    field: str
+    message: str
+
+    def line(self, config: str) -> str:
+        return f"armswing: {config}: {self.field}: {self.message}"
+
+
+@dataclass(frozen=True)
+class FootGeometry:
+    """The bounding box of a foot body's geoms in the foot frame [m]."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    geoms: int
+
+
+@dataclass
+class _Robot:
+    """What the checks share: the config, the robot and, on demand, its MuJoCo model."""
+
+    config: RobotConfig
+    robot: Robot
+    model_torque_nm: np.ndarray
+    model_speed_rad_s: np.ndarray
+
+    @cached_property
+    def meshes(self) -> list[MeshFile]:
+        try:
+            spec = mujoco.MjSpec.from_file(str(self.config.model_path))
+        except Exception:
+            return []  # the ``mujoco`` check reports an unreadable model
+        return mesh_files(spec, package_search_dirs(self.config.package_dirs))
+
+    @cached_property
+    def simulated(self) -> tuple[mujoco.MjModel | None, list[FootGeometry | None], str]:
+        """The compiled simulation model, each foot's geometry, or why it did not compile."""
+        if any(m.resolved is None for m in self.meshes):
+            return None, [None, None], ""
+        try:
+            spec = build_mujoco_spec(self.robot, floor=False)
+            feet = [foot_body_and_placement(self.robot, spec, f) for f in range(2)]
+            model = spec.compile()
+        except Exception as e:  # MuJoCo raises ValueError; a missing name, None
+            text = str(e).strip().splitlines()
+            return None, [None, None], text[0] if text else type(e).__name__
+        data = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, data)
+        geometry = [
+            _foot_geometry(model, data, model.body(body.name).id, placement)
+            for body, placement in feet
+        ]
+        return model, geometry, ""
+
+    def posture_q(self, name: str) -> np.ndarray:
+        """``q`` of a posture (unknown joints left out), base at the origin, upright."""
+        robot = self.robot
+        q = pin.neutral(robot.model)
+        known = {j: v for j, v in self.config.postures[name].items() if j in robot.joint_names}
+        q[7:] = robot.joint_vector(known)
+        return q
+
+    def sole_z_axes(self, name: str) -> list[np.ndarray]:
+        """World z axis of each foot frame at a posture."""
+        data = self.robot.model.createData()
+        pin.framesForwardKinematics(self.robot.model, data, self.posture_q(name))
+        return [np.array(data.oMf[f].rotation[:, 2]) for f in self.robot.foot_frame_ids]
+
+
+def _tilt_rad(z_axis: np.ndarray) -> float:
+    return float(np.arccos(np.clip(z_axis[2], -1.0, 1.0)))
+
+
+def _foot_geometry(
+    model: mujoco.MjModel, data: mujoco.MjData, foot_body: int, foot_in_body: pin.SE3
+) -> FootGeometry | None:
+    """Bounding box, in the foot frame, of the geoms rigidly on ``foot_body`` (its own and
+    those of jointless bodies below it), armswing's contact spheres left out."""
+    rb = data.xmat[foot_body].reshape(3, 3)
+    pb = data.xpos[foot_body]
+    rf = foot_in_body.rotation
+    pf = foot_in_body.translation
+    lows, highs = [], []
+    for g in range(model.ngeom):
+        if model.geom(g).name.startswith("armswing_"):
+            continue
+        b = int(model.geom_bodyid[g])
+        while b != foot_body and b > 0 and model.body_jntnum[b] == 0:
+            b = int(model.body_parentid[b])
+        if b != foot_body:
+            continue
+        # Geom pose in the foot frame.
+        R = rf.T @ rb.T @ data.geom_xmat[g].reshape(3, 3)
+        p = rf.T @ (rb.T @ (data.geom_xpos[g] - pb) - pf)
+        size = model.geom_size[g]
+        kind = model.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_PLANE:
+            continue
+        if kind == mujoco.mjtGeom.mjGEOM_MESH:
+            adr = model.mesh_vertadr[model.geom_dataid[g]]
+            num = model.mesh_vertnum[model.geom_dataid[g]]
+            points = p + model.mesh_vert[adr : adr + num] @ R.T
+            lows.append(points.min(axis=0))
+            highs.append(points.max(axis=0))
+            continue
+        if kind == mujoco.mjtGeom.mjGEOM_BOX:
+            half = np.abs(R) @ size
+        elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            half = np.full(3, size[0])
+        elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            half = np.abs(R[:, 2]) * size[1] + size[0]
+        elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            a = R[:, 2]
+            half = np.abs(a) * size[1] + size[0] * np.sqrt(np.clip(1.0 - a**2, 0.0, 1.0))
+        elif kind == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+            half = np.sqrt(((R * size) ** 2).sum(axis=1))
+        else:  # MuJoCo's own box of the geom, in the geom frame
+            centre, box = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            p = p + R @ centre
+            half = np.abs(R) @ box
+        lows.append(p - half)
+        highs.append(p + half)
+    if not lows:
+        return None
+    return FootGeometry(np.min(lows, axis=0), np.max(highs, axis=0), len(lows))
+
+
+# ---------------------------------------------------------------------------- the checks
+def check_meshes(r: _Robot) -> list[Problem]:
+    """(1) Every mesh file of the model exists (``package://`` through the package dirs)."""
+    out = []
+    for mesh in r.meshes:
+        if mesh.resolved is None:
+            where = "model.package_dirs" if mesh.is_package else "model"
+            out.append(Problem(where, describe_unresolved(mesh)))
+    return out
+
+
+def check_mujoco_compiles(r: _Robot) -> list[Problem]:
+    """(2) MuJoCo compiles the simulated model (skipped while a mesh is missing)."""
+    _, _, error = r.simulated
+    if error:
+        return [Problem("model", f"MuJoCo cannot build the simulated model from it: {error}")]
+    return []
+
+
+def check_sole_plane(r: _Robot) -> list[Problem]:
+    """(3) Corners at z = 0; the foot frame at the sole (lowest point of the foot's geometry)
+    with its z axis along the sole normal."""
+    cfg = r.config
+    out = []
+    for i, corner in enumerate(cfg.corners_in_foot_m):
+        if abs(corner[2]) > CORNER_Z_TOL_M:
+            out.append(
+                Problem(
+                    "contact.corners_in_foot_m",
+                    f"corner {i} {corner.tolist()} has z = {corner[2]:g} m: the corners must lie "
+                    "in the sole plane z = 0 of the foot frame (the foot frame's origin on the "
+                    "sole); set z = 0, or move the foot frame onto the sole in the model",
+                )
+            )
+    names = sorted(cfg.postures)
+    axes = {name: r.sole_z_axes(name) for name in names}
+    for foot in range(2):
+        standing = axes["standing"][foot]
+        tilt = _tilt_rad(standing)
+        same = all(np.linalg.norm(axes[n][foot] - standing) < SAME_TILT_TOL for n in names)
+        if tilt > FLAT_FOOT_TOL_RAD and same:
+            out.append(
+                Problem(
+                    FOOT_FIELDS[foot],
+                    f"the z axis of foot frame '{cfg.foot_frames[foot]}' is tilted {tilt:.4f} rad "
+                    "from vertical in every posture: the foot frame is rotated against the sole; "
+                    "its z axis must be the sole's normal (fix the frame's rotation in the model)",
+                )
+            )
+    _, geometry, _ = r.simulated
+    for foot, geom in enumerate(geometry):
+        if geom is None:
+            continue
+        z_low = float(geom.lower[2])
+        frame = cfg.foot_frames[foot]
+        if z_low < -SOLE_HEIGHT_TOL_M:
+            out.append(
+                Problem(
+                    FOOT_FIELDS[foot],
+                    f"the foot's geometry reaches {-z_low:.4f} m below foot frame '{frame}': the "
+                    "frame must be on the sole, the lowest point of the foot in the standing "
+                    f"posture (move its origin {-z_low:.4f} m down along its z axis)",
+                )
+            )
+        elif z_low > SOLE_HEIGHT_TOL_M:
+            out.append(
+                Problem(
+                    FOOT_FIELDS[foot],
+                    f"foot frame '{frame}' lies {z_low:.4f} m below the foot's geometry (its "
+                    f"lowest point is at z = {z_low:.4f} m in the foot frame): the robot would "
+                    f"stand on corners below its sole; move the frame's origin {z_low:.4f} m up "
+                    "onto the sole",
+                )
+            )
+    return out
+
+
+def check_corners_in_foot(r: _Robot) -> list[Problem]:
+    """(4) Every corner lies within the foot geometry's footprint (x-y box in the foot frame)."""
+    cfg = r.config
+    _, geometry, _ = r.simulated
+    out = []
+    for i, corner in enumerate(cfg.corners_in_foot_m):
+        worst = None
+        for foot, geom in enumerate(geometry):
+            if geom is None:
+                continue
+            below = geom.lower[:2] - corner[:2]
+            above = corner[:2] - geom.upper[:2]
+            outside = float(np.max(np.maximum(np.maximum(below, above), 0.0)))
+            if outside > FOOTPRINT_TOL_M and (worst is None or outside > worst[0]):
+                worst = (outside, foot, geom)
+        if worst is not None:
+            outside, foot, geom = worst
+            out.append(
+                Problem(
+                    "contact.corners_in_foot_m",
+                    f"corner {i} {corner.tolist()} lies {outside:.4f} m outside the geometry of "
+                    f"foot '{cfg.foot_frames[foot]}' (x in [{geom.lower[0]:.4f}, "
+                    f"{geom.upper[0]:.4f}], y in [{geom.lower[1]:.4f}, {geom.upper[1]:.4f}] m in "
+                    "the foot frame); the corners should be on the sole's outline",
+                )
+            )
+    return out
+
+
+def check_flywheel(r: _Robot) -> list[Problem]:
+    """(5) The swing joints add up to a flywheel: their axes point the same way and their
+    pitch momenta, moving together in the standing posture, do not cancel."""
+    robot = r.robot
+    model = robot.model
+    q = r.posture_q("standing")
+    data = model.createData()
+    A = pin.computeCentroidalMap(model, data, q)
+    pin.computeJointJacobians(model, data, q)
+    idx = np.flatnonzero(robot.swing_mask)
+    names = [robot.joint_names[i] for i in idx]
+    parts = np.array(A[ANGULAR_PITCH_ROW, 6 + idx])
+    axes = [
+        np.array(pin.getJointJacobian(model, data, model.getJointId(n), pin.WORLD)[3:6, 6 + i])
+        for n, i in zip(names, idx, strict=True)
+    ]
+    combined = float(parts.sum())
+    total = float(np.abs(parts).sum())
+    if total < 1e-9:
+        return [
+            Problem(
+                "arms.swing_joints",
+                f"the swing joints {names} give no pitch angular momentum when they turn: the "
+                "F-SLIP flywheel inertia is 0 kg m^2; swing joints must turn about the pitch "
+                "(y) axis",
+            )
+        ]
+    reference = axes[int(np.argmax(np.abs(parts)))]
+    mirrored = [n for n, a in zip(names, axes, strict=True) if float(a @ reference) < -1e-6]
+    cancel = abs(combined) < FLYWHEEL_CANCEL_FRACTION * total
+    if not mirrored and not cancel:
+        return []
+    alone = ", ".join(f"{n} {p:+.4f}" for n, p in zip(names, parts, strict=True))
+    axis_text = ", ".join(
+        f"{n} ({a[0]:+.2g}, {a[1]:+.2g}, {a[2]:+.2g})" for n, a in zip(names, axes, strict=True)
+    )
+    why = (
+        f"their axes point opposite ways ({axis_text} in the standing posture), so at one rate "
+        "the arms swing apart"
+        if mirrored
+        else "their momenta cancel"
+    )
+    return [
+        Problem(
+            "arms.swing_joints",
+            f"turning {names} together at 1 rad/s in the standing posture gives a pitch "
+            f"momentum of {combined:+.4f} kg m^2 ({abs(combined) / total:.0%} of their "
+            f"{total:.4f} kg m^2 alone: {alone}): {why}; check the joint axes in the model "
+            "(mirrored joints, one axis +y and the other -y?): the swing joints must turn the "
+            "same way",
+        )
+    ]
+
+
+def check_actuator_limits(r: _Robot) -> list[Problem]:
+    """(6) Every joint has a peak torque and a no-load speed > 0 and finite."""
+    cfg = r.config
+    names = r.robot.joint_names
+    out = []
+    for key, what, from_model, override, tag in (
+        ("peak_torque_nm", "peak torque", r.model_torque_nm, cfg.torque_limit_nm, "effort"),
+        (
+            "max_speed_rad_s",
+            "no-load speed",
+            r.model_speed_rad_s,
+            cfg.speed_limit_rad_s,
+            "velocity",
+        ),
+    ):
+        values = actuator_limit_values(names, from_model, override)
+        for i, name in enumerate(names):
+            if is_actuator_limit(values[i]):
+                continue
+            given = override.get(name, override.get("default"))
+            config_text = "nothing" if given is None else f"{given:g}"
+            out.append(
+                Problem(
+                    f"actuators.{key}",
+                    f"joint '{name}' has no {what}: the model file gives {from_model[i]:g} and "
+                    f"[actuators] {key} gives {config_text}; give a value > 0 in the model file "
+                    f"(URDF <limit {tag}=...>) or in [actuators] {key} (per joint or 'default')",
+                )
+            )
+    return out
+
+
+def check_postures(r: _Robot) -> list[Problem]:
+    """(7) Postures name known joints, keep every joint within its limits and the soles flat."""
+    cfg = r.config
+    robot = r.robot
+    out = []
+    names = sorted(cfg.postures)
+    axes = {name: r.sole_z_axes(name) for name in names}
+    for name in names:
+        posture = cfg.postures[name]
+        field_name = f"postures.{name}"
+        unknown = [j for j in posture if j not in robot.joint_names]
+        if unknown:
+            out.append(
+                Problem(
+                    field_name,
+                    f"names unknown joint(s) {unknown}; the model "
+                    f"'{cfg.model_path.name}' has {list(robot.joint_names)}",
+                )
+            )
+        values = r.posture_q(name)[7:]
+        for i, joint in enumerate(robot.joint_names):
+            lo, hi = robot.position_lower_rad[i], robot.position_upper_rad[i]
+            if lo - 1e-9 <= values[i] <= hi + 1e-9:
+                continue
+            unnamed = "" if joint in posture else " (not named, so 0)"
+            out.append(
+                Problem(
+                    field_name,
+                    f"joint '{joint}' = {values[i]:g} rad{unnamed} is outside its limits "
+                    f"[{lo:g}, {hi:g}] rad",
+                )
+            )
+    for foot in range(2):
+        standing = axes["standing"][foot]
+        if all(np.linalg.norm(axes[n][foot] - standing) < SAME_TILT_TOL for n in names):
+            continue  # the same tilt everywhere: the frame's, reported by check_sole_plane
+        for name in names:
+            tilt = _tilt_rad(axes[name][foot])
+            if tilt > FLAT_FOOT_TOL_RAD:
+                out.append(
+                    Problem(
+                        f"postures.{name}",
+                        f"tilts sole '{cfg.foot_frames[foot]}' by {tilt:.4f} rad; postures must "
+                        "keep both soles flat (e.g. ankle pitch = -(hip pitch + knee))",
+                    )
+                )
+    return out
+
+
+CHECKS: tuple[tuple[str, Callable[[_Robot], list[Problem]]], ...] = (
+    ("meshes", check_meshes),
+    ("mujoco", check_mujoco_compiles),
+    ("sole plane", check_sole_plane),
+    ("corners in foot", check_corners_in_foot),
+    ("flywheel", check_flywheel),
+    ("actuator limits", check_actuator_limits),
+    ("postures", check_postures),
+)
+
+
+# ------------------------------------------------------------------------------ loading
+def _problem_of_error(error: ArmswingError) -> Problem:
+    """One :class:`Problem` from a load error's message ``PATH: field 'X' ...``."""
+    text = str(error)
+    match = re.search(r"field '([^']+)'\s*", text)
+    if match is not None:
+        rest = text[match.end() :]
+        return Problem(match.group(1), rest[2:] if rest.startswith("= ") else rest)
+    if isinstance(error, ConfigError):
+        return Problem("config", text)
+    return Problem("frames" if "foot frames" in text else "model", text)
+
+
+def _load(path: Path) -> _Robot:
+    """The config and a Robot of it that the checks can look at: built without its
+    postures and with stand-in actuator limits, which the checks look at themselves."""
+    config = load_robot_config(path)
+    model = _load_pinocchio_model(config.model_path)
+
+    def stand_in(override: dict[str, float]) -> dict[str, float]:
+        usable = {k: v for k, v in override.items() if is_actuator_limit(v)}
+        return {"default": 1.0, **usable}
+
+    robot = Robot(
+        dataclasses.replace(
+            config,
+            postures={},
+            torque_limit_nm=stand_in(config.torque_limit_nm),
+            speed_limit_rad_s=stand_in(config.speed_limit_rad_s),
+        )
+    )
+    return _Robot(
+        config=config,
+        robot=robot,
+        model_torque_nm=np.array(model.effortLimit[6:]),
+        model_speed_rad_s=np.array(model.velocityLimit[6:]),
+    )
+
+
+def check_robot_config(path: str | Path) -> list[Problem]:
+    """Every problem of the robot config at ``path`` (a file or a built-in robot's name).
+
+    Returns:
+        The problems, in the order of :data:`CHECKS`; empty when the robot is fit to jump.
+    """
+    try:
+        loaded = _load(resolve_robot(path))
+    except ArmswingError as e:
+        return [_problem_of_error(e)]
+    problems: list[Problem] = []
+    for _, check in CHECKS:
+        problems += check(loaded)
+    return problems
+
+
+def run_robot_check(args: argparse.Namespace) -> int:
+    """``armswing robot check CONFIG``: print each problem, exit 2 if any, else 0."""
+    problems = check_robot_config(args.config)
+    if not problems:
+        print(f"{args.config}: ok ({len(CHECKS)} checks)")
+        return 0
+    for problem in problems:
+        print(problem.line(args.config))
+    return 2
