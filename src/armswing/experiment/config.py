@@ -74,6 +74,14 @@ class JumpConfig:
         perturbation: What the simulated world does that the controller does not model
             (model mismatch, delay, noise, a push; :mod:`armswing.experiment.perturbations`);
             all off by default.
+        jump_count: Jumps in a series (1: one jump from rest to rest); each jump after the
+            first starts from the previous one's touch-down, replanned from the measured
+            state (:mod:`armswing.experiment.series`).
+        series_targets: Per-jump ``(height_m, distance_m)`` of a series (TOML
+            ``[[series.jump]]``); empty: every jump at ``height_m`` and ``distance_m``.
+        replan_mode: ``"deterministic"`` (a replan's wall time is logged against its budget
+            but does not change the run, so runs are bit-identical) or ``"realtime"`` (a
+            replan over its budget is not used: the robot lands on the current plan).
     """
 
     scenario: str = "AS"
@@ -100,8 +108,12 @@ class JumpConfig:
     wbc: dict[str, Any] = field(default_factory=dict)
     arm_mass_scale: float = 1.0
     perturbation: Perturbations = field(default_factory=Perturbations)
+    jump_count: int = 1
+    series_targets: tuple[tuple[float, float], ...] = ()
+    replan_mode: str = "deterministic"
 
     def __post_init__(self) -> None:
+        self._check_series()
         if not isinstance(self.perturbation, Perturbations):
             object.__setattr__(self, "perturbation", Perturbations.from_table(self.perturbation))
         if self.scenario not in SCENARIOS:
@@ -164,6 +176,61 @@ class JumpConfig:
             )
         self.perturbation.delay_in_ticks(self.control_dt_s)
 
+    def _check_series(self) -> None:
+        count = self.jump_count
+        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+            raise ConfigError(
+                f"jump config field 'jump_count' must be an integer >= 1, got {count!r}"
+            )
+        if self.replan_mode not in REPLAN_MODES:
+            raise ConfigError(
+                f"jump config field 'replan_mode' must be one of {list(REPLAN_MODES)}, got "
+                f"{self.replan_mode!r}"
+            )
+        targets = []
+        for k, target in enumerate(self.series_targets):
+            if isinstance(target, dict):
+                unknown = sorted(set(target) - {"height_m", "distance_m"})
+                if unknown or "height_m" not in target:
+                    raise ConfigError(
+                        f"series jump {k + 1} must have height_m (and distance_m), got {target!r}"
+                    )
+                target = (target["height_m"], target.get("distance_m", self.distance_m))
+            if not (isinstance(target, tuple | list) and len(target) == 2):
+                raise ConfigError(
+                    f"series jump {k + 1} must be (height_m, distance_m), got {target!r}"
+                )
+            h, d = target
+            for name, value in (("height_m", h), ("distance_m", d)):
+                if (
+                    isinstance(value, bool)
+                    or not isinstance(value, int | float)
+                    or not math.isfinite(value)
+                ):
+                    raise ConfigError(
+                        f"series jump {k + 1}: {name} must be a finite number, got {value!r}"
+                    )
+            if h <= 0.0:
+                raise ConfigError(f"series jump {k + 1}: height_m must be > 0, got {h}")
+            targets.append((float(h), float(d)))
+        object.__setattr__(self, "series_targets", tuple(targets))
+        if targets and count not in (1, len(targets)):
+            raise ConfigError(
+                f"jump_count = {count} but {len(targets)} series targets are given; give one "
+                "or the other"
+            )
+
+    def targets(self) -> tuple[tuple[float, float], ...]:
+        """Each jump's (height_m, distance_m): the series targets, or the single target
+        ``jump_count`` times."""
+        if self.series_targets:
+            return self.series_targets
+        return ((self.height_m, self.distance_m),) * self.jump_count
+
+    @property
+    def is_series(self) -> bool:
+        return len(self.targets()) > 1
+
     @property
     def arm_swing(self) -> bool:
         return self.scenario == "AS"
@@ -202,6 +269,7 @@ class JumpConfig:
         out = asdict(self)
         out["controller_switches"] = dict(sorted(self.controller_switches.items()))
         out["perturbation"] = self.perturbation.to_dict()
+        out["series_targets"] = [list(t) for t in self.series_targets]
         out["wbc_resolved"] = self.resolved_wbc()
         return out
 
@@ -209,6 +277,8 @@ class JumpConfig:
     def from_dict(cls, data: dict[str, Any]) -> JumpConfig:
         """The config recorded in a run.json (its ``wbc_resolved`` is derived, not read)."""
         kwargs = {k: v for k, v in data.items() if k != "wbc_resolved"}
+        if "series_targets" in kwargs:
+            kwargs["series_targets"] = tuple(tuple(t) for t in kwargs["series_targets"])
         if "perturbation" in kwargs:
             kwargs["perturbation"] = Perturbations.from_table(kwargs["perturbation"], "run.json")
         return cls(**kwargs)
@@ -229,6 +299,8 @@ def jump_config_from_table(table: dict[str, Any], source: str = "<config>") -> J
         kind = known[key].type
         if kind == "float" and (isinstance(value, bool) or not isinstance(value, int | float)):
             raise ConfigError(f"{source}: field 'jump.{key}' must be a number, got {value!r}")
+        if kind == "int" and (isinstance(value, bool) or not isinstance(value, int)):
+            raise ConfigError(f"{source}: field 'jump.{key}' must be an integer, got {value!r}")
         if kind == "bool" and not isinstance(value, bool):
             raise ConfigError(f"{source}: field 'jump.{key}' must be true or false, got {value!r}")
         if kind in ("str", "str | None") and not isinstance(value, str):
@@ -273,10 +345,37 @@ def load_jump_config(path: str | Path) -> JumpConfig:
         raise ConfigError(f"{path}: 'jump.perturbation' is set in its own table [perturbation]")
     if "perturbation" in raw:
         table["perturbation"] = Perturbations.from_table(raw["perturbation"], str(path))
+    table.update(series_table_to_fields(raw.get("series", {}), str(path)))
     return jump_config_from_table(table, str(path))
 
 
-TABLES = ("jump", "wbc", "perturbation")
+TABLES = ("jump", "wbc", "perturbation", "series")
+REPLAN_MODES = ("deterministic", "realtime")
+
+
+def series_table_to_fields(table: dict[str, Any], source: str) -> dict[str, Any]:
+    """The :class:`JumpConfig` fields of a TOML ``[series]`` table: ``count``, ``replan``
+    and the per-jump targets ``[[series.jump]]`` (``height_m``, ``distance_m``)."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        if key == "count":
+            out["jump_count"] = value
+        elif key == "replan":
+            out["replan_mode"] = value
+        elif key == "jump":
+            if not isinstance(value, list):
+                raise ConfigError(
+                    f"{source}: 'series.jump' must be an array of tables [[series.jump]]"
+                )
+            out["series_targets"] = tuple(value)
+        else:
+            raise ConfigError(
+                f"{source}: unknown key 'series.{key}'; known keys are 'count', 'replan' and the "
+                "array of tables [[series.jump]] (height_m, distance_m)"
+            )
+    return out
+
+
 """The tables of a jump config file."""
 
 

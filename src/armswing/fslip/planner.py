@@ -324,6 +324,27 @@ class JumpPlanner:
             guess=lambda nlp: self._jump_guess(nlp, target),
         )
 
+    def plan_series_start(self, target: JumpTarget, arm_swing: bool = True) -> Plan:
+        """The first jump of a series: from the crouched rest like :meth:`plan`, but with
+        the landing foot ``d`` ahead of the stance feet (the distance of a series jump)."""
+        self.check_reachable(target)
+        x0 = self.start_state()
+        return self._plan_from(
+            StancePhase.JUMPING,
+            x0,
+            target,
+            arm_swing,
+            {},
+            start_com_x_m=0.0,
+            guess=lambda nlp: self._jump_guess(nlp, target),
+        )
+
+    def build_rebound(self) -> None:
+        """Build the rebound and landing solvers now, so that no replan pays for it."""
+        for phase in (StancePhase.REBOUND, StancePhase.LANDING):
+            self.nlp(phase).solver(False)
+            self.nlp(phase).solver(True)
+
     def plan_rebound(
         self,
         touchdown_state: np.ndarray,
