@@ -15,7 +15,8 @@ Columns (float64 unless noted; units in the names; see also ``docs/log-format.md
 
 Wall-clock quantities are kept out of the log, so that the same config gives the same log.
 
-The writer preallocates every column, so logging costs one row copy per tick.
+The writer preallocates every column (the float and bool ones as one contiguous row each of
+a matrix), so logging a tick is one copy of a :class:`LogRow` into a column of it.
 """
 
 from __future__ import annotations
@@ -54,47 +55,135 @@ def column_names(joint_names: Sequence[str]) -> list[str]:
     return cols
 
 
+def numeric_column_names(joint_names: Sequence[str]) -> list[str]:
+    """The float and bool columns of a run log (all but the strings), in their stored order:
+    the order of :attr:`LogRow.values`."""
+    return [c for c in column_names(joint_names) if c not in STRING_COLUMNS]
+
+
+JOINT_KINDS = (
+    ("q", "rad"),
+    ("qd", "rad_s"),
+    ("tau_cmd", "nm"),
+    ("tau", "nm"),
+    ("qdd_cmd", "rad_s2"),
+)
+"""Each per-joint column's kind and unit: ``{kind}_{joint}_{unit}``, in their stored order."""
+
+
+class LogRow:
+    """One tick's float and bool values in the order of :func:`numeric_column_names`, with a
+    view of ``values`` for each block of adjacent columns that a tick fills together.
+
+    Attributes:
+        values: The whole row (bools as 0.0 / 1.0).
+        time_s, hg_pitch_n_m_s, hg_pitch_rate_n_m, fallback: Index of each in ``values``.
+        com: (6,) ``com_{x,y,z}_m``, ``com_v{x,y,z}_m_per_s``.
+        base: (8,) ``base_{x,y,z}_m``, ``base_q{x,y,z,w}``, ``torso_pitch_rad``.
+        joints: (nu, 5) per joint ``q, qd, tau_cmd, tau, qdd_cmd`` (:data:`JOINT_KINDS`).
+        feet: (2, 7) per foot (left, right) ``grf_{x,y,z}_n``, ``foot_{x,y,z}_m``, ``contact``.
+        refs: (6,) ``ref_com_x_m``, ``ref_com_z_m``, ``ref_com_vx_m_per_s``,
+            ``ref_com_vz_m_per_s``, ``ref_hg_pitch_n_m_s``, ``ref_flywheel_rad``.
+    """
+
+    def __init__(self, joint_names: Sequence[str]) -> None:
+        self._names = numeric_column_names(joint_names)
+        self._index = {c: k for k, c in enumerate(self._names)}
+        self.values = np.full(len(self._names), np.nan)
+        nu = len(joint_names)
+        self.time_s = self._index["time_s"]
+        self.hg_pitch_n_m_s = self._index["hg_pitch_n_m_s"]
+        self.hg_pitch_rate_n_m = self._index["hg_pitch_rate_n_m"]
+        self.fallback = self._index["fallback"]
+        self.com = self._block([f"com_{a}_m" for a in "xyz"] + [f"com_v{a}_m_per_s" for a in "xyz"])
+        self.base = self._block(
+            [f"base_{a}_m" for a in "xyz"] + [f"base_q{a}" for a in "xyzw"] + ["torso_pitch_rad"]
+        )
+        self.joints = self._block(
+            [f"{kind}_{j}_{unit}" for j in joint_names for kind, unit in JOINT_KINDS]
+        ).reshape(nu, len(JOINT_KINDS))
+        self.feet = self._block(
+            [
+                c
+                for f in FEET
+                for c in [f"grf_{f}_{a}_n" for a in "xyz"]
+                + [f"foot_{f}_{a}_m" for a in "xyz"]
+                + [f"contact_{f}"]
+            ]
+        ).reshape(len(FEET), 7)
+        self.refs = self._block(
+            [
+                "ref_com_x_m",
+                "ref_com_z_m",
+                "ref_com_vx_m_per_s",
+                "ref_com_vz_m_per_s",
+                "ref_hg_pitch_n_m_s",
+                "ref_flywheel_rad",
+            ]
+        )
+
+    def _block(self, names: list[str]) -> np.ndarray:
+        """The view of ``values`` over ``names``, which must be adjacent and in this order."""
+        start = self._index[names[0]]
+        if self._names[start : start + len(names)] != names:
+            raise ValueError(f"log columns {names} are not adjacent in the stored order")
+        return self.values[start : start + len(names)]
+
+
 class LogWriter:
-    """Preallocated per-tick log. ``row()`` gives a dict-like view of the current row."""
+    """Preallocated per-tick log.
+
+    A tick is stored either as a :class:`LogRow` (:meth:`append_row`, one copy: the closed
+    loop's way) or as values by column name (:meth:`append`).
+    """
 
     def __init__(self, joint_names: Sequence[str], capacity: int) -> None:
         self.joint_names = tuple(joint_names)
         self.columns = column_names(self.joint_names)
         self.capacity = capacity
         self.n = 0
-        self._float: dict[str, np.ndarray] = {}
-        self._other: dict[str, list[Any]] = {}
-        for c in self.columns:
-            if c in STRING_COLUMNS:
-                self._other[c] = [""] * capacity
-            elif c in BOOL_COLUMNS:
-                self._float[c] = np.zeros(capacity, dtype=bool)
-            else:
-                self._float[c] = np.full(capacity, np.nan)
-        self._joint_cols = {
-            kind: [f"{kind}_{j}_{unit}" for j in self.joint_names]
-            for kind, unit in (
-                ("q", "rad"),
-                ("qd", "rad_s"),
-                ("tau_cmd", "nm"),
-                ("tau", "nm"),
-                ("qdd_cmd", "rad_s2"),
-            )
+        numeric = numeric_column_names(self.joint_names)
+        self._index = {c: k for k, c in enumerate(numeric)}
+        # (n_numeric, capacity): each column one contiguous row; NaN until written, bools False.
+        self._numeric = np.full((len(numeric), capacity), np.nan)
+        for c in BOOL_COLUMNS:
+            self._numeric[self._index[c]] = 0.0
+        self._other: dict[str, list[Any]] = {c: [""] * capacity for c in STRING_COLUMNS}
+        self._joint_rows = {
+            kind: [self._index[f"{kind}_{j}_{unit}"] for j in self.joint_names]
+            for kind, unit in JOINT_KINDS
         }
+        self.row = LogRow(self.joint_names)
+        """A row of this log's columns to fill and pass to :meth:`append_row`, tick after tick
+        (each tick must write every value it logs: the row keeps the last tick's)."""
 
-    def append(self, values: dict[str, Any], joints: dict[str, np.ndarray]) -> None:
-        """Store one tick: scalar ``values`` by column name and (nu,) joint vectors by kind."""
+    def _next_index(self) -> int:
         if self.n >= self.capacity:
             raise IndexError(f"log capacity {self.capacity} exceeded")
-        i = self.n
+        return self.n
+
+    def append_row(self, row: LogRow, phase: str, qp_status: str) -> None:
+        """Store one tick: every float and bool column from ``row``, and the two strings."""
+        i = self._next_index()
+        self._numeric[:, i] = row.values
+        self._other["phase"][i] = phase
+        self._other["qp_status"][i] = qp_status
+        self.n += 1
+
+    def append(self, values: dict[str, Any], joints: dict[str, np.ndarray]) -> None:
+        """Store one tick: scalar ``values`` by column name and (nu,) joint vectors by kind
+        (columns not given stay NaN, bools False)."""
+        i = self._next_index()
         for key, value in values.items():
             if key in self._other:
                 self._other[key][i] = value
             else:
-                self._float[key][i] = value
+                self._numeric[self._index[key], i] = value
         for kind, vector in joints.items():
-            for col, x in zip(self._joint_cols[kind], vector, strict=True):
-                self._float[col][i] = x
+            rows = self._joint_rows[kind]
+            if len(rows) != len(vector):
+                raise ValueError(f"'{kind}' has {len(vector)} values for {len(rows)} joints")
+            self._numeric[rows, i] = vector
         self.n += 1
 
     def relabel(self, name: str, start: int, stop: int, value: str) -> None:
@@ -105,10 +194,11 @@ class LogWriter:
             self._other[name][i] = value
 
     def column(self, name: str) -> np.ndarray:
-        """A filled column (the first ``n`` rows)."""
+        """A filled column (the first ``n`` rows; bool columns as bool)."""
         if name in self._other:
             return np.array(self._other[name][: self.n])
-        return self._float[name][: self.n]
+        values = self._numeric[self._index[name], : self.n]
+        return values.astype(bool) if name in BOOL_COLUMNS else values
 
     def to_table(self) -> pa.Table:
         arrays = []
@@ -116,9 +206,9 @@ class LogWriter:
             if c in self._other:
                 arrays.append(pa.array(self._other[c][: self.n], type=pa.string()))
             elif c in BOOL_COLUMNS:
-                arrays.append(pa.array(self._float[c][: self.n], type=pa.bool_()))
+                arrays.append(pa.array(self.column(c), type=pa.bool_()))
             else:
-                arrays.append(pa.array(self._float[c][: self.n], type=pa.float64()))
+                arrays.append(pa.array(self.column(c), type=pa.float64()))
         return pa.Table.from_arrays(arrays, names=self.columns)
 
 

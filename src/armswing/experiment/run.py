@@ -29,7 +29,6 @@ import numpy as np
 from armswing import __version__
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.log import (
-    FEET,
     LOG_FILE,
     META_FILE,
     LogWriter,
@@ -87,13 +86,20 @@ def make_plan(robot: Robot, config: JumpConfig) -> Plan:
     return plan_jump(params, config.height_m, config.distance_m, arm_swing=config.arm_swing)
 
 
+def _torso_rotation(state: RobotState) -> np.ndarray:
+    """(3, 3) the torso frame's rotation to world (read from the state's frame placements)."""
+    return state.frame_placement_in_world(state.robot.torso_frame_id).rotation
+
+
 def _torso_tilt_rad(state: RobotState) -> float:
-    z_axis = state.frame_placement_in_world(state.robot.torso_frame_id).rotation[:, 2]
-    return float(np.arccos(np.clip(z_axis[2], -1.0, 1.0)))
+    """Angle between the torso's z axis and the world's vertical [rad]."""
+    cos_tilt = _torso_rotation(state)[2, 2]
+    return float(np.arccos(min(max(cos_tilt, -1.0), 1.0)))
 
 
 def _torso_pitch_rad(state: RobotState) -> float:
-    R = state.frame_placement_in_world(state.robot.torso_frame_id).rotation
+    """Pitch of the torso about the world y axis [rad] (its z axis in the x-z plane)."""
+    R = _torso_rotation(state)
     return float(np.arctan2(R[0, 2], R[2, 2]))
 
 
@@ -366,6 +372,7 @@ class JumpRun:
                 log,
                 phase,
                 obs,
+                contacts,
                 solution.torques_nm,
                 sent_nm,
                 solution.qdd,
@@ -470,6 +477,7 @@ class JumpRun:
         log: LogWriter,
         phase: str,
         obs: Observation,
+        contacts: tuple[bool, bool],
         tau_cmd: np.ndarray,
         tau_sent: np.ndarray,
         qdd_cmd: np.ndarray,
@@ -479,68 +487,42 @@ class JumpRun:
         hg_rate: float,
         status: str,
     ) -> None:
-        state = self.state
-        com, vcom = state.com_position_in_world_m, state.com_velocity_in_world_m_s
-        values: dict[str, Any] = {
-            "time_s": obs.time_s,
-            "phase": phase,
-            "com_x_m": com[0],
-            "com_y_m": com[1],
-            "com_z_m": com[2],
-            "com_vx_m_per_s": vcom[0],
-            "com_vy_m_per_s": vcom[1],
-            "com_vz_m_per_s": vcom[2],
-            "hg_pitch_n_m_s": state.centroidal_momentum[ANGULAR_PITCH_ROW],
-            "hg_pitch_rate_n_m": hg_rate,
-            "base_x_m": obs.q[0],
-            "base_y_m": obs.q[1],
-            "base_z_m": obs.q[2],
-            "base_qx": obs.q[3],
-            "base_qy": obs.q[4],
-            "base_qz": obs.q[5],
-            "base_qw": obs.q[6],
-            "torso_pitch_rad": _torso_pitch_rad(state),
-            "ref_flywheel_rad": theta_ref,
-            "ref_hg_pitch_n_m_s": momentum_ref,
-            "qp_status": "ok" if status == "optimal" else status,
-            "fallback": status not in SOLVED_STATUSES,
-        }
-        if refs.com is not None:
-            values.update(
-                {
-                    "ref_com_x_m": refs.com.position_m[0],
-                    "ref_com_z_m": refs.com.position_m[2],
-                    "ref_com_vx_m_per_s": refs.com.velocity_m_s[0],
-                    "ref_com_vz_m_per_s": refs.com.velocity_m_s[2],
-                }
-            )
-        contacts = obs.foot_contacts
-        for i, foot in enumerate(FEET):
-            sole = state.frame_placement_in_world(self.robot.foot_frame_ids[i]).translation
-            w = obs.foot_wrenches_in_world[i]
-            values.update(
-                {
-                    f"grf_{foot}_x_n": w[0],
-                    f"grf_{foot}_y_n": w[1],
-                    f"grf_{foot}_z_n": w[2],
-                    f"foot_{foot}_x_m": sole[0],
-                    f"foot_{foot}_y_m": sole[1],
-                    f"foot_{foot}_z_m": sole[2],
-                    f"contact_{foot}": contacts[i],
-                }
-            )
-        log.append(
-            values,
-            # The applied torque of this row is what the motors give for this row's command
-            # over the next step (the backend applies the actuator model at these speeds).
-            {
-                "q": obs.q[7:],
-                "qd": obs.v[6:],
-                "tau_cmd": tau_cmd,
-                "tau": self.sim.actuators.apply(tau_sent, obs.v[6:]),
-                "qdd_cmd": qdd_cmd[6:],
-            },
-        )
+        """Write this tick's row: the true state (what :meth:`_update_states` computed), the
+        observation, the command, the references and the solver's status."""
+        state, row = self.state, log.row
+        values = row.values
+        values[row.time_s] = obs.time_s
+        row.com[:3] = state.com_position_in_world_m
+        row.com[3:] = state.com_velocity_in_world_m_s
+        values[row.hg_pitch_n_m_s] = state.centroidal_momentum[ANGULAR_PITCH_ROW]
+        values[row.hg_pitch_rate_n_m] = hg_rate
+        row.base[:7] = obs.q[:7]
+        row.base[7] = _torso_pitch_rad(state)
+        joints = row.joints  # per joint: q, qd, tau_cmd, tau, qdd_cmd
+        joints[:, 0] = obs.q[7:]
+        joints[:, 1] = obs.v[6:]
+        joints[:, 2] = tau_cmd
+        # The applied torque of this row is what the motors give for this row's command
+        # over the next step (the backend applies the actuator model at these speeds).
+        joints[:, 3] = self.sim.actuators.apply(tau_sent, obs.v[6:])
+        joints[:, 4] = qdd_cmd[6:]
+        feet = row.feet  # per foot: grf xyz, sole origin xyz, contact
+        feet[:, :3] = obs.foot_wrenches_in_world[:, :3]
+        for i, frame_id in enumerate(self.robot.foot_frame_ids):
+            feet[i, 3:6] = state.frame_placement_in_world(frame_id).translation
+        feet[:, 6] = contacts
+        com_ref = refs.com
+        if com_ref is not None:
+            row.refs[0] = com_ref.position_m[0]
+            row.refs[1] = com_ref.position_m[2]
+            row.refs[2] = com_ref.velocity_m_s[0]
+            row.refs[3] = com_ref.velocity_m_s[2]
+        else:
+            row.refs[:4] = np.nan
+        row.refs[4] = momentum_ref
+        row.refs[5] = theta_ref
+        values[row.fallback] = status not in SOLVED_STATUSES
+        log.append_row(row, phase, "ok" if status == "optimal" else status)
 
     def _metadata(
         self,

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import mujoco
+import numba
 import numpy as np
 
 from armswing.errors import ConfigError, SimulationError
@@ -95,15 +96,16 @@ class MujocoBackend(Backend):
             if torso_joint > 1
             else int(self.model.jnt_bodyid[self._free_joint_id()])
         )
-        corner_ids = self.imap.corner_geom_ids
-        self._corner_of_geom = {
-            int(g): (f, c) for f in range(2) for c, g in enumerate(corner_ids[f])
-        }
-        self._sole_in_body = [
-            np.array(robot.model.frames[fid].placement.translation) for fid in robot.foot_frame_ids
-        ]
+        self._foot_of_geom, self._corner_of_geom = _sole_corner_lookup(
+            self.model.ngeom, self.imap.corner_geom_ids
+        )
+        self._foot_bodies = np.array(self.imap.foot_body_ids)
+        # (2, 3, 1): each sole frame origin in its MuJoCo body, a column for batched matmul.
+        self._sole_in_body = np.array(
+            [robot.model.frames[fid].placement.translation for fid in robot.foot_frame_ids]
+        )[:, :, None]
         self._applied = np.zeros(robot.nu)
-        self._force6 = np.zeros(6)
+        self._contact_force6 = np.zeros((0, 6))  # grown to the most contacts seen
 
     def _apply_mismatch(self) -> None:
         """The simulated world's differences from the controller's model (SimConfig)."""
@@ -163,7 +165,7 @@ class MujocoBackend(Backend):
     def step(self, torques_nm: np.ndarray) -> Observation:
         d = self.data
         tau = np.asarray(torques_nm, dtype=float)
-        if tau.shape != (self.robot.nu,) or not np.all(np.isfinite(tau)):
+        if tau.shape != (self.robot.nu,) or not _all_finite(tau):
             raise SimulationError(
                 f"torque command must be {self.robot.nu} finite values, got shape {tau.shape}"
             )
@@ -171,43 +173,24 @@ class MujocoBackend(Backend):
         self._applied = self.actuators.apply(tau, speeds)
         d.ctrl[self.imap.actuator_ids] = self._applied
         for _ in range(self.config.substeps):
-            force = np.zeros(3)
-            for push in self.pushes:
-                if push.active(float(d.time)):
-                    force += push.force_in_world_n
-            d.xfrc_applied[self._torso_body, :3] = force
+            d.xfrc_applied[self._torso_body, :3] = self._push_force_n(float(d.time))
             mujoco.mj_step(self.model, d)
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+        if not (_all_finite(d.qpos) and _all_finite(d.qvel)):
             raise SimulationError(f"MuJoCo state diverged at t = {d.time:.4f} s")
         return self.observe()
 
+    def _push_force_n(self, time_s: float) -> np.ndarray:
+        """(3,) the sum of the pushes active at ``time_s`` [N], world axes."""
+        force = np.zeros(3)
+        for push in self.pushes:
+            if push.active(time_s):
+                force += push.force_in_world_n
+        return force
+
     def observe(self) -> Observation:
-        m, d = self.model, self.data
+        d = self.data
         q, v = pin_state_from_mujoco(self.imap, d.qpos, d.qvel)
-        n_c = self.imap.corner_geom_ids.shape[1]
-        contacts = np.zeros((2, n_c), dtype=bool)
-        wrenches = np.zeros((2, 6))
-        soles = [
-            d.xpos[b] + d.xmat[b].reshape(3, 3) @ s
-            for b, s in zip(self.imap.foot_body_ids, self._sole_in_body, strict=True)
-        ]
-        for i in range(d.ncon):
-            con = d.contact[i]
-            g1, g2 = int(con.geom1), int(con.geom2)
-            if g1 in self._corner_of_geom:
-                foot, corner = self._corner_of_geom[g1]
-                sign = -1.0  # the force is on geom2; the foot is geom1
-            elif g2 in self._corner_of_geom:
-                foot, corner = self._corner_of_geom[g2]
-                sign = 1.0
-            else:
-                continue
-            contacts[foot, corner] = True
-            mujoco.mj_contactForce(m, d, i, self._force6)
-            frame = con.frame.reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
-            force = sign * (frame.T @ self._force6[:3])
-            wrenches[foot, :3] += force
-            wrenches[foot, 3:] += np.cross(con.pos - soles[foot], force)
+        contacts, wrenches = self._sole_contacts_and_wrenches()
         return Observation(
             time_s=float(d.time),
             q=q,
@@ -216,3 +199,111 @@ class MujocoBackend(Backend):
             corner_contacts=contacts,
             applied_torques_nm=self._applied.copy(),
         )
+
+    def _sole_contacts_and_wrenches(self) -> tuple[np.ndarray, np.ndarray]:
+        """Corner contacts (2, n_corners) and the ground wrench on each foot (2, 6).
+
+        Each contact of a sole corner gives the force on the foot in world axes (MuJoCo's
+        contact-frame force rotated by the frame's rows: normal, tangent 1, tangent 2) and
+        its torque about the sole frame origin; they are summed per foot in contact order.
+        The rotations are one batched product for all contacts; the rest is one compiled
+        pass (:func:`accumulate_sole_wrenches`).
+        """
+        d = self.data
+        contacts = np.zeros(self.imap.corner_geom_ids.shape, dtype=bool)
+        wrenches = np.zeros((2, 6))
+        n_contacts = d.ncon
+        if n_contacts == 0:
+            return contacts, wrenches
+        con = d.contact
+        accumulate_sole_wrenches(
+            con.geom1,
+            con.geom2,
+            self._contact_forces_in_world(n_contacts, con.frame),
+            con.pos,
+            self._sole_origins_in_world_m(),
+            self._foot_of_geom,
+            self._corner_of_geom,
+            contacts,
+            wrenches,
+        )
+        return contacts, wrenches
+
+    def _contact_forces_in_world(self, n_contacts: int, frames: np.ndarray) -> np.ndarray:
+        """(n, 3) force of each contact on its geom2 in world axes (``frame.T @ f``)."""
+        m, d = self.model, self.data
+        if self._contact_force6.shape[0] < n_contacts:
+            self._contact_force6 = np.zeros((n_contacts, 6))
+        force6 = self._contact_force6
+        for i in range(n_contacts):
+            mujoco.mj_contactForce(m, d, i, force6[i])
+        frames_t = frames.reshape(n_contacts, 3, 3).transpose(0, 2, 1)
+        return np.matmul(frames_t, force6[:n_contacts, :3, None])[:, :, 0]
+
+    def _sole_origins_in_world_m(self) -> np.ndarray:
+        """(2, 3) each sole frame origin in world, from its MuJoCo body's pose."""
+        d, bodies = self.data, self._foot_bodies
+        rotations = d.xmat[bodies].reshape(2, 3, 3)
+        return d.xpos[bodies] + np.matmul(rotations, self._sole_in_body)[:, :, 0]
+
+
+def _sole_corner_lookup(n_geoms: int, corner_geom_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(n_geoms,) foot and (n_geoms,) corner index of each geom: the sole corner spheres
+    of ``corner_geom_ids`` (2, n_corners); -1 for every other geom."""
+    foot = np.full(n_geoms, -1, dtype=np.int64)
+    corner = np.full(n_geoms, -1, dtype=np.int64)
+    for f, geoms in enumerate(corner_geom_ids):
+        for c, g in enumerate(geoms):
+            foot[int(g)], corner[int(g)] = f, c
+    return foot, corner
+
+
+@numba.njit(cache=True, nogil=True)
+def accumulate_sole_wrenches(
+    geom1: np.ndarray,
+    geom2: np.ndarray,
+    force_on_geom2_in_world_n: np.ndarray,
+    contact_pos_in_world_m: np.ndarray,
+    sole_origins_in_world_m: np.ndarray,
+    foot_of_geom: np.ndarray,
+    corner_of_geom: np.ndarray,
+    contacts: np.ndarray,
+    wrenches: np.ndarray,
+) -> None:
+    """Mark each sole-corner contact in ``contacts`` (2, n_corners) and add its wrench on the
+    foot to ``wrenches`` (2, 6) [force; torque about the sole origin], in contact order.
+
+    A corner that is geom1 takes minus the force on geom2 (checked first), one that is geom2
+    the force itself; contacts of no sole corner are skipped. The torque is ``r x f`` with
+    each component one product minus another (the arithmetic of ``numpy.cross``).
+    """
+    for k in range(geom1.shape[0]):
+        foot = foot_of_geom[geom1[k]]
+        if foot >= 0:
+            corner = corner_of_geom[geom1[k]]
+            sign = -1.0
+        else:
+            foot = foot_of_geom[geom2[k]]
+            corner = corner_of_geom[geom2[k]]
+            sign = 1.0
+            if foot < 0:
+                continue
+        contacts[foot, corner] = True
+        fx = sign * force_on_geom2_in_world_n[k, 0]
+        fy = sign * force_on_geom2_in_world_n[k, 1]
+        fz = sign * force_on_geom2_in_world_n[k, 2]
+        rx = contact_pos_in_world_m[k, 0] - sole_origins_in_world_m[foot, 0]
+        ry = contact_pos_in_world_m[k, 1] - sole_origins_in_world_m[foot, 1]
+        rz = contact_pos_in_world_m[k, 2] - sole_origins_in_world_m[foot, 2]
+        wrenches[foot, 0] += fx
+        wrenches[foot, 1] += fy
+        wrenches[foot, 2] += fz
+        wrenches[foot, 3] += ry * fz - rz * fy
+        wrenches[foot, 4] += rz * fx - rx * fz
+        wrenches[foot, 5] += rx * fy - ry * fx
+
+
+@numba.njit(cache=True, nogil=True)
+def _all_finite(values: np.ndarray) -> bool:
+    """Whether every entry of the 1-D ``values`` is finite (no NaN, no inf)."""
+    return bool(np.isfinite(values).all())

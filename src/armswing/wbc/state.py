@@ -169,8 +169,9 @@ class RobotState:
         return self._frame(frame_id)[1]
 
     def frame_placement_in_world(self, frame_id: int) -> pin.SE3:
-        """Placement of the frame in world (``oMf``)."""
-        return self._frame(frame_id)[2]
+        """Placement of the frame in world (``oMf``, from :meth:`update`; no Jacobian is
+        computed for it)."""
+        return self._oMf[frame_id]
 
     def frame_velocity_in_world(self, frame_id: int) -> np.ndarray:
         """Velocity (6,) [linear of the origin; angular] in world axes, ``J v``."""
