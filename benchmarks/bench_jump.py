@@ -5,10 +5,21 @@ Runs the closed loop of one AS jump, then one NAS jump, at the default target
 real-time factor is simulated time over the closed loop's wall time (as the run reports
 it in ``result.real_time_factor``; > 1 is faster than real time).
 
-    python benchmarks/bench_jump.py [--json]
+    python benchmarks/bench_jump.py [--json] [--parts]
+
+The controller's compiled kernels are loaded first (``ensure_compiled``, as ``armswing
+jump`` does before its run), so that the first run's loop does not pay for loading them;
+``kernel_load_s`` is how long that took.
 
 With ``--json`` the last line is one JSON object: pair_wall_s, as_wall_s, nas_wall_s,
-as_real_time_factor, nas_real_time_factor.
+as_real_time_factor, nas_real_time_factor, kernel_load_s. With ``--parts`` each scenario is run once more
+with timers around the parts of the control tick, which adds, per scenario (``as_``,
+``nas_``), the mean wall time per tick [us] of: ``tick_us`` (the whole closed loop),
+``mj_step_us`` (MuJoCo's physics steps), ``step_other_us`` (the rest of the backend's step:
+actuator model, checks), ``observe_us`` (the observation after a step), ``state_us`` (the
+robot state update), ``references_us``, ``controller_us`` (the WBC), ``log_us`` (the log
+row) and ``other_us`` (the rest of the loop). The timers cost a little themselves, so the
+timed runs above are made without them.
 """
 
 from __future__ import annotations
@@ -16,16 +27,88 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import mujoco
 
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.run import run_jump
+from armswing.experiment.run import JumpRun, run_jump
+from armswing.sim.mujoco_backend import MujocoBackend
+from armswing.wbc import PhaseController
+from armswing.wbc.warmup import ensure_compiled
+
+# Part name -> (owner, attribute): the callables timed by --parts.
+TIMED_PARTS: dict[str, tuple[Any, str]] = {
+    "mj_step": (mujoco, "mj_step"),
+    "step": (MujocoBackend, "step"),
+    "observe": (MujocoBackend, "observe"),
+    "state": (JumpRun, "_update_states"),
+    "references": (JumpRun, "_references"),
+    "controller": (PhaseController, "compute"),
+    "log": (JumpRun, "_log_tick"),
+}
+
+
+def _timed(function: Callable[..., Any], totals: dict[str, float], part: str) -> Callable[..., Any]:
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        start = time.perf_counter()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            totals[part] += time.perf_counter() - start
+
+    return wrapper
+
+
+@contextmanager
+def part_timers() -> Iterator[dict[str, float]]:
+    """Wrap each of :data:`TIMED_PARTS` with a timer; yields the total seconds per part."""
+    totals = dict.fromkeys(TIMED_PARTS, 0.0)
+    originals = {part: getattr(owner, name) for part, (owner, name) in TIMED_PARTS.items()}
+    try:
+        for part, (owner, name) in TIMED_PARTS.items():
+            setattr(owner, name, _timed(originals[part], totals, part))
+        yield totals
+    finally:
+        for part, (owner, name) in TIMED_PARTS.items():
+            setattr(owner, name, originals[part])
+
+
+def tick_parts_us(scenario: str) -> dict[str, float]:
+    """Mean wall time per control tick [us] of each part of one run's closed loop."""
+    run = JumpRun(JumpConfig(scenario=scenario))
+    with part_timers() as totals:
+        # The reset's observation and state update come before the loop's clock starts.
+        outcome = run.run()
+        result = outcome.metadata["result"]
+    ticks, wall_s = result["ticks"], result["wall_s"]
+    per_tick = {part: 1e6 * total / ticks for part, total in totals.items()}
+    step_us = per_tick.pop("step")
+    parts = {
+        "tick_us": 1e6 * wall_s / ticks,
+        "mj_step_us": per_tick["mj_step"],
+        "step_other_us": step_us - per_tick["mj_step"] - per_tick["observe"],
+        **{f"{part}_us": per_tick[part] for part in TIMED_PARTS if part not in ("mj_step", "step")},
+    }
+    parts["other_us"] = (
+        parts["tick_us"]
+        - step_us
+        - sum(per_tick[p] for p in ("state", "references", "controller", "log"))
+    )
+    return parts
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
+    parser.add_argument(
+        "--parts", action="store_true", help="also time the parts of the tick (one more run each)"
+    )
     args = parser.parse_args()
     result: dict[str, float | None] = {}
+    kernel_load_s = ensure_compiled()
     pair_start = time.perf_counter()
     for scenario in ("AS", "NAS"):
         start = time.perf_counter()
@@ -34,6 +117,11 @@ def main() -> None:
         result[f"{key}_wall_s"] = time.perf_counter() - start
         result[f"{key}_real_time_factor"] = outcome.metadata["result"]["real_time_factor"]
     result["pair_wall_s"] = time.perf_counter() - pair_start
+    result["kernel_load_s"] = kernel_load_s
+    if args.parts:
+        for scenario in ("AS", "NAS"):
+            key = scenario.lower()
+            result.update({f"{key}_{k}": v for k, v in tick_parts_us(scenario).items()})
     if not args.json:
         for key, value in result.items():
             print(f"{key}: {value:.3f}" if isinstance(value, float) else f"{key}: {value}")

@@ -14,13 +14,14 @@ from dataclasses import dataclass, field
 import mujoco
 import numba
 import numpy as np
+import pinocchio as pin
 
 from armswing.errors import ConfigError, SimulationError
 from armswing.robot.actuator import ActuatorConfig, ActuatorModel
 from armswing.robot.mujoco_model import (
+    IndexMap,
     build_mujoco_model,
     mujoco_state_from_pin,
-    pin_state_from_mujoco,
     scale_body_masses,
 )
 from armswing.robot.robot import Robot
@@ -104,6 +105,7 @@ class MujocoBackend(Backend):
         self._sole_in_body = np.array(
             [robot.model.frames[fid].placement.translation for fid in robot.foot_frame_ids]
         )[:, :, None]
+        self._q_from_qpos, self._v_from_qvel = _pin_state_gathers(self.imap)
         self._applied = np.zeros(robot.nu)
         self._contact_force6 = np.zeros((0, 6))  # grown to the most contacts seen
 
@@ -189,7 +191,7 @@ class MujocoBackend(Backend):
 
     def observe(self) -> Observation:
         d = self.data
-        q, v = pin_state_from_mujoco(self.imap, d.qpos, d.qvel)
+        q, v = self._pin_state()
         contacts, wrenches = self._sole_contacts_and_wrenches()
         return Observation(
             time_s=float(d.time),
@@ -199,6 +201,18 @@ class MujocoBackend(Backend):
             corner_contacts=contacts,
             applied_torques_nm=self._applied.copy(),
         )
+
+    def _pin_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pinocchio ``(q, v)`` of the MuJoCo state: the values of
+        :func:`~armswing.robot.mujoco_model.pin_state_from_mujoco`, bit for bit, with its
+        index maps gathered once (one gather per vector, then the base velocity's rotation
+        into the base frame)."""
+        d = self.data
+        q = d.qpos[self._q_from_qpos]
+        v = d.qvel[self._v_from_qvel]
+        rotation_base_to_world = pin.Quaternion(q[3:7]).normalized().toRotationMatrix()
+        v[0:3] = rotation_base_to_world.T @ v[0:3]
+        return q, v
 
     def _sole_contacts_and_wrenches(self) -> tuple[np.ndarray, np.ndarray]:
         """Corner contacts (2, n_corners) and the ground wrench on each foot (2, 6).
@@ -245,6 +259,19 @@ class MujocoBackend(Backend):
         d, bodies = self.data, self._foot_bodies
         rotations = d.xmat[bodies].reshape(2, 3, 3)
         return d.xpos[bodies] + np.matmul(rotations, self._sole_in_body)[:, :, 0]
+
+
+def _pin_state_gathers(imap: IndexMap) -> tuple[np.ndarray, np.ndarray]:
+    """(nq,) the ``qpos`` index and (nv,) the ``qvel`` index of each Pinocchio ``q`` and ``v``
+    entry (:func:`~armswing.robot.mujoco_model.pin_state_from_mujoco`'s table): ``q = [p,
+    quat x y z w, joints]`` from MuJoCo's ``[p, quat w x y z]``; ``v`` takes the base linear
+    velocity in world axes (the caller rotates it into the base frame)."""
+    a, d = imap.free_qpos_adr, imap.free_dof_adr
+    q_from_qpos = np.concatenate(
+        [[a, a + 1, a + 2, a + 4, a + 5, a + 6, a + 3], imap.joint_qpos_adr]
+    )
+    v_from_qvel = np.concatenate([np.arange(d, d + 6), imap.joint_dof_adr])
+    return q_from_qpos.astype(np.intp), v_from_qvel.astype(np.intp)
 
 
 def _sole_corner_lookup(n_geoms: int, corner_geom_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
