@@ -22,6 +22,11 @@ from armswing.robot.config import add_robot_argument
 SUBCOMMANDS: tuple[tuple[str, str, str], ...] = (
     ("plan", "armswing.fslip.command", "plan a jump with the F-SLIP model (paper sec. III)"),
     ("jump", "armswing.experiment.command", "simulate one jump: plan, track, land"),
+    (
+        "hop",
+        "armswing.experiment.hop_command",
+        "a series of jumps, each replanned from the landing",
+    ),
     ("replay", "armswing.experiment.replay_command", "replay a logged jump in MuJoCo's viewer"),
     ("render", "armswing.experiment.render_command", "video and filmstrip of a logged jump"),
     (

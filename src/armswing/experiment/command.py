@@ -251,6 +251,8 @@ def config_from_args(args: argparse.Namespace) -> JumpConfig:
         "controller": args.controller,
         "arm_mass_scale": getattr(args, "arm_mass_scale", None),
         "perturbation": perturbation_from_args(base.perturbation, args),
+        "jump_count": getattr(args, "count", None),
+        "replan_mode": getattr(args, "replan", None),
     }
     if args.extra:
         overrides["controller_switches"] = {
@@ -297,6 +299,30 @@ def summary_line(metadata: dict[str, Any], out: Path) -> str:
     )
 
 
+def series_lines(metadata: dict[str, Any]) -> list[str]:
+    """One line per jump of a series (empty for a single jump)."""
+    series = metadata.get("series")
+    if not series:
+        return []
+    lines = []
+    for j in series["jumps"]:
+        replan = j.get("replan")
+        plan_text = (
+            f", replan {replan['wall_s'] * 1e3:.0f} ms of {replan['budget_s'] * 1e3:.0f} ms "
+            f"({replan['status']})"
+            if replan
+            else ""
+        )
+        lines.append(
+            f"  jump {j['jump']}: height {j['height_m']:.3f} m (target {j.get('target_height_m', float('nan')):.3f}), "
+            f"distance {j['distance_m']:.3f} m (target {j.get('target_distance_m', float('nan')):.3f}), "
+            f"HDMA {j['hdma_m_per_s']:.3f} m/s{plan_text}"
+        )
+    if series["fallback"]:
+        lines.append("  a replan gave no plan: the robot landed to rest on the current plan")
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
     from armswing.experiment import run as jump_run
     from armswing.experiment.progress import ProgressBar
@@ -309,7 +335,7 @@ def run(args: argparse.Namespace) -> int:
         require_display("--viewer", "use --video for a headless recording instead")
     if not args.quiet:
         ensure_compiled(lambda line: print(line, file=sys.stderr, flush=True))
-    runner = jump_run.JumpRun(config)
+    runner = jump_run.make_run(config)
     bar = ProgressBar(f"jump {config.scenario}", quiet=args.quiet)
     try:
         outcome = _run_with_viewer(runner, bar) if args.viewer else runner.run(bar)
@@ -317,6 +343,8 @@ def run(args: argparse.Namespace) -> int:
         bar.close()
     jump_run.save_outcome(outcome, out, video=args.video)
     print(summary_line(outcome.metadata, out))
+    for line in series_lines(outcome.metadata):
+        print(line)
     failure = failure_line(outcome.metadata)
     if failure is not None:
         print(f"armswing jump: {failure}", file=sys.stderr)

@@ -153,6 +153,7 @@ class LogWriter:
             kind: [self._index[f"{kind}_{j}_{unit}"] for j in self.joint_names]
             for kind, unit in JOINT_KINDS
         }
+        self._derived: dict[str, np.ndarray] = {}
         self.row = LogRow(self.joint_names)
         """A row of this log's columns to fill and pass to :meth:`append_row`, tick after tick
         (each tick must write every value it logs: the row keeps the last tick's)."""
@@ -193,8 +194,20 @@ class LogWriter:
         for i in range(max(start, 0), min(stop, self.n)):
             self._other[name][i] = value
 
+    def add_column(self, name: str, values: np.ndarray) -> None:
+        """Add a column computed after the run (e.g. a series' ``jump_index``), one value
+        per filled row; it is stored after the others, with its own dtype."""
+        values = np.asarray(values)
+        if values.shape != (self.n,):
+            raise ValueError(f"column '{name}' needs {self.n} values, got shape {values.shape}")
+        if name in self.columns or name in self._derived:
+            raise ValueError(f"the log already has a column '{name}'")
+        self._derived[name] = values
+
     def column(self, name: str) -> np.ndarray:
         """A filled column (the first ``n`` rows; bool columns as bool)."""
+        if name in self._derived:
+            return self._derived[name]
         if name in self._other:
             return np.array(self._other[name][: self.n])
         values = self._numeric[self._index[name], : self.n]
@@ -209,7 +222,11 @@ class LogWriter:
                 arrays.append(pa.array(self.column(c), type=pa.bool_()))
             else:
                 arrays.append(pa.array(self.column(c), type=pa.float64()))
-        return pa.Table.from_arrays(arrays, names=self.columns)
+        names = list(self.columns)
+        for name, values in self._derived.items():
+            arrays.append(pa.array(values))
+            names.append(name)
+        return pa.Table.from_arrays(arrays, names=names)
 
 
 def _json_default(obj: Any) -> Any:

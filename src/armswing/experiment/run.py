@@ -248,7 +248,7 @@ class JumpRun:
         cfg, robot, plan, state = self.config, self.robot, self.plan, self.state
         dt = cfg.control_dt_s
         landing_budget = cfg.timeout_after_touchdown_s
-        expected_end = self.t_jump_s + plan.touchdown_s + landing_budget
+        expected_end = self.t_jump_s + plan.touchdown_s + landing_budget + self.extra_time_s()
         after_rest_s = cfg.rest_dwell_s + cfg.record_after_rest_s
         capacity = int(np.ceil((expected_end + cfg.takeoff_guard_s + after_rest_s + 1.0) / dt))
         log = LogWriter(robot.joint_names, capacity)
@@ -287,6 +287,7 @@ class JumpRun:
         if push.enabled and not isinstance(push.at, str):
             self._schedule_push(float(push.at), obs.time_s, events)
         apex_seen = False
+        touched_down = False
         phase = "stand"
         rest_since: float | None = None
         airborne_since: float | None = None
@@ -320,12 +321,14 @@ class JumpRun:
                     # rows of that stretch are the flight's (the robot was airborne).
                     phase = "flight"
                     self._t_takeoff = airborne_since
-                    switches["flight"] = airborne_since
                     log.relabel("phase", airborne_row, log.n, "flight")
-                    if push.enabled and push.at == "takeoff":
-                        self._schedule_push(airborne_since, t, events)
-                    if cfg.landing_step_m != 0.0:
-                        self.sim.set_ground_height(cfg.ground_height_m + cfg.landing_step_m)
+                    if switches["flight"] is None:  # the first take-off (of a series)
+                        switches["flight"] = airborne_since
+                        if push.enabled and push.at == "takeoff":
+                            self._schedule_push(airborne_since, t, events)
+                        if cfg.landing_step_m != 0.0:
+                            self.sim.set_ground_height(cfg.ground_height_m + cfg.landing_step_m)
+                    self.on_takeoff(airborne_since, events)
                 elif t_plan > plan.takeoff_s + cfg.takeoff_guard_s:
                     events.append(
                         {
@@ -343,12 +346,13 @@ class JumpRun:
                 and any(contacts)
                 and t - self._t_takeoff >= cfg.touchdown_min_flight_s
             ):
-                phase = "landing"
-                self._t_touchdown = t
-                self._landing_offset = self._foot_midpoint_xz() - plan.landing_foot_in_world_m
-                switches["landing"] = t
-                if push.enabled and push.at == "touchdown":
+                phase = self.on_touchdown(t, events)
+                plan = self.plan  # a series rebounds into its next jump's plan
+                if phase == "landing":
+                    switches["landing"] = t
+                if push.enabled and push.at == "touchdown" and not touched_down:
                     self._schedule_push(t, t, events)
+                touched_down = True
             if phase == "flight" and not apex_seen and state.com_velocity_in_world_m_s[2] <= 0.0:
                 apex_seen = True
                 if push.enabled and push.at == "apex":
@@ -356,7 +360,7 @@ class JumpRun:
             # ---- control
             references, theta_ref, momentum_ref = self._references(phase, t)
             controller_contacts = self._controller_contacts(phase, t, contacts)
-            solution = self.controllers[phase].compute(
+            solution = self.controller_for(phase).compute(
                 cstate,
                 references,
                 controller_contacts,
@@ -448,6 +452,25 @@ class JumpRun:
         return JumpOutcome(
             log, metadata, plan, np.array(frames), log.column("time_s").copy(), residuals
         )
+
+    # ----------------------------------------------------------- series hooks
+    def extra_time_s(self) -> float:
+        """Simulated time beyond one jump that the run may need (a series' further jumps)."""
+        return 0.0
+
+    def controller_for(self, phase: str) -> PhaseController:
+        """The controller of this tick (a series' rebound stance may have its own)."""
+        return self.controllers[phase]
+
+    def on_takeoff(self, t_s: float, events: list[dict[str, Any]]) -> None:
+        """Called at each take-off (its first airborne tick); a jump series replans here."""
+
+    def on_touchdown(self, t_s: float, events: list[dict[str, Any]]) -> str:
+        """The phase after a touch-down: the landing to rest (a series may rebound into its
+        next jump instead, :mod:`armswing.experiment.series`)."""
+        self._t_touchdown = t_s
+        self._landing_offset = self._foot_midpoint_xz() - self.plan.landing_foot_in_world_m
+        return "landing"
 
     def _update_states(self, obs: Observation) -> None:
         """The true state (log, end conditions) and the controller's view of it (noisy when
@@ -600,9 +623,19 @@ class JumpRun:
         }
 
 
+def make_run(config: JumpConfig, check_residuals: bool = False) -> JumpRun:
+    """The closed loop of ``config``: one jump, or a jump series when it has several
+    targets (:class:`~armswing.experiment.series.SeriesRun`)."""
+    if config.is_series:
+        from armswing.experiment.series import SeriesRun
+
+        return SeriesRun(config, check_residuals=check_residuals)
+    return JumpRun(config, check_residuals=check_residuals)
+
+
 def run_jump(config: JumpConfig, progress: Progress | None = None) -> JumpOutcome:
-    """Plan and simulate one jump."""
-    return JumpRun(config).run(progress)
+    """Plan and simulate one jump (or a jump series, :func:`make_run`)."""
+    return make_run(config).run(progress)
 
 
 def save_outcome(outcome: JumpOutcome, out_dir: Path, video: bool = False) -> Path:
@@ -709,6 +742,7 @@ __all__ = [
     "JumpOutcome",
     "JumpRun",
     "make_plan",
+    "make_run",
     "run_config_to_dir",
     "run_jump",
     "run_jump_to_dir",
