@@ -312,21 +312,18 @@ class JumpPlanner:
             raise InvalidJumpTargetError(
                 f"target must be a JumpTarget, got {type(target).__name__}"
             )
-        self.check_reachable(target)
-        x0 = self.start_state()
-        return self._plan_from(
-            StancePhase.JUMPING,
-            x0,
-            target,
-            arm_swing,
-            self._warm(warm_start, arm_swing),
-            start_com_x_m=float(x0[0]),
-            guess=lambda nlp: self._jump_guess(nlp, target),
-        )
+        return self._from_rest(target, arm_swing, self._warm(warm_start, arm_swing), True)
 
     def plan_series_start(self, target: JumpTarget, arm_swing: bool = True) -> Plan:
         """The first jump of a series: from the crouched rest like :meth:`plan`, but with
         the landing foot ``d`` ahead of the stance feet (the distance of a series jump)."""
+        return self._from_rest(target, arm_swing, {}, False)
+
+    def _from_rest(
+        self, target: JumpTarget, arm_swing: bool, warm: dict[str, Any], from_com: bool
+    ) -> Plan:
+        """A jump from the crouched rest; the landing foot ``d`` ahead of the crouched CoM
+        (``from_com``: the paper's jump, d from rest to rest) or of the stance feet."""
         self.check_reachable(target)
         x0 = self.start_state()
         return self._plan_from(
@@ -334,8 +331,8 @@ class JumpPlanner:
             x0,
             target,
             arm_swing,
-            {},
-            start_com_x_m=0.0,
+            warm,
+            start_com_x_m=float(x0[0]) if from_com else 0.0,
             guess=lambda nlp: self._jump_guess(nlp, target),
         )
 
