@@ -44,7 +44,7 @@ from armswing.fslip.planner import JumpPlanner, JumpTarget
 from armswing.robot.robot import Robot
 from armswing.sim.backend import Backend
 from armswing.wbc import PhaseController
-from armswing.wbc.profiles import PhaseWbc
+from armswing.wbc.profiles import FLYWHEEL_TRACKING_KD_1_S, PhaseWbc
 
 MAX_FLIGHT_PER_JUMP_S = 0.5
 """A bound on one flight's duration for the log's capacity [s] (about 0.3 s at 0.15 m)."""
@@ -115,7 +115,10 @@ def rebound_wbc(config: JumpConfig) -> PhaseWbc:
     landing = config.phase_wbc("landing")
     cfg = replace(jumping.config, torso_level=landing.config.torso_level)
     tasks = tuple(dict.fromkeys((*jumping.tasks, "torso_level")))
-    return replace(jumping, tasks=tasks, config=cfg)
+    tracking = config.arm_swing  # the arms follow the plan's flywheel, braked within range
+    if tracking:
+        cfg = replace(cfg, pitch_momentum=replace(cfg.pitch_momentum, kd=FLYWHEEL_TRACKING_KD_1_S))
+    return replace(jumping, tasks=tasks, config=cfg, track_planned_flywheel=tracking)
 
 
 def jump_index_of_rows(time_s: np.ndarray, stance_starts_s: Sequence[float]) -> np.ndarray:
@@ -315,6 +318,9 @@ class SeriesRun(JumpRun):
             return
         cfg = self.config
         ground = cfg.ground_height_m + cfg.landing_step_m
+        # The arms coast through the flight unless the flight controller brings them back
+        # to their posture (the armswing profile's flight posture task).
+        coasting = cfg.arm_swing and not self.profile.flight_posture
         flywheel = (
             flywheel_state(
                 self.robot,
@@ -323,7 +329,7 @@ class SeriesRun(JumpRun):
                 self.extended_q,
                 self.swing_sign,
             )
-            if cfg.arm_swing
+            if coasting
             else (0.0, 0.0)
         )
         touchdown, budget = predicted_touchdown(
