@@ -155,3 +155,17 @@ def test_series_tables_are_read_and_refused_by_name(tmp_path: Path) -> None:
         path.write_text(text)
         with pytest.raises(ConfigError, match=message):
             load_jump_config(path)
+
+
+def test_the_rebound_controller_per_profile() -> None:
+    from armswing.experiment.series import rebound_wbc
+
+    ours = rebound_wbc(JumpConfig(scenario="AS"))
+    assert ours.tasks == ("com", "pitch_momentum", "posture", "torso_level")
+    assert ours.track_planned_flywheel
+    landing = JumpConfig().phase_wbc("landing").config
+    assert ours.config.torso_level == landing.torso_level
+    assert ours.config.posture == landing.posture
+    assert not rebound_wbc(JumpConfig(scenario="NAS")).track_planned_flywheel
+    paper = rebound_wbc(JumpConfig(scenario="AS", controller="paper"))
+    assert paper == JumpConfig(controller="paper").phase_wbc("jumping")  # as written

@@ -38,6 +38,7 @@ import numpy as np
 
 from armswing.errors import ArmswingError
 from armswing.experiment.config import JumpConfig
+from armswing.experiment.references import arm_reference_rad
 from armswing.experiment.run import JumpOutcome, JumpRun
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import JumpPlanner, JumpTarget
@@ -106,15 +107,17 @@ def predicted_touchdown(
 
 def rebound_wbc(config: JumpConfig) -> PhaseWbc:
     """The controller of a rebound stance: the profile's jumping phase, plus the landing
-    phase's torso-level and posture tasks in the ``armswing`` profile (the stance starts
-    from a flight, the torso tilted and the arms swinging; docs/paper-notes.md, "Jump
-    series")."""
+    phase's torso-level and posture tasks in the ``armswing`` profile, and with AS the
+    plan's flywheel tracked (the stance starts from a flight, the torso tilted and the arms
+    swinging; docs/paper-notes.md, "Jump series")."""
     jumping = config.phase_wbc("jumping")
     if config.controller_profile.name == "paper":
         return jumping
     landing = config.phase_wbc("landing")
     cfg = replace(jumping.config, torso_level=landing.config.torso_level)
     tasks = tuple(dict.fromkeys((*jumping.tasks, "torso_level")))
+    cfg = replace(cfg, posture=landing.config.posture)
+    tasks = tuple(dict.fromkeys((*tasks, "posture")))
     tracking = config.arm_swing  # the arms follow the plan's flywheel, braked within range
     if tracking:
         cfg = replace(cfg, pitch_momentum=replace(cfg.pitch_momentum, kd=FLYWHEEL_TRACKING_KD_1_S))
@@ -289,6 +292,20 @@ class SeriesRun(JumpRun):
         self._jump_offset = self._foot_midpoint_xz() - self.plan.stance_foot_in_world_m
         self._planted = False
         self.stance_starts_s.append(t_s)
+
+    def _references(self, phase: str, t_s: float) -> Any:
+        refs, theta, momentum = super()._references(phase, t_s)
+        if (
+            phase == "jumping"
+            and self.jump_index > 1
+            and self.config.arm_swing
+            and refs.posture_rad is not None
+        ):
+            posture = arm_reference_rad(
+                refs.posture_rad, self.robot.swing_mask, theta, self.swing_sign
+            )
+            refs = replace(refs, posture_rad=posture)
+        return refs, theta, momentum
 
     def controller_for(self, phase: str) -> PhaseController:
         if phase == "jumping" and self.jump_index > 1:
