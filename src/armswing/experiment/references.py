@@ -12,14 +12,18 @@ robot's references are the plan placed where the robot actually is:
   flywheel is tracked.
 
 Pure functions of a plan sample: the phase machine in :mod:`armswing.experiment.run`
-decides which one applies and at what plan time.
+decides which one applies and at what plan time. They run once per control tick, so they
+sample the plan at their one time with the plan's single-time paths
+(:meth:`~armswing.fslip.plan.StanceTrajectory.sample_at`,
+:meth:`~armswing.fslip.flight.FlightPhase.foot_from_com_at`) and work on Python floats: the
+same arithmetic in the same order as the whole-array samples, so the same bits.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from armswing.fslip.plan import Plan, StanceTrajectory
+from armswing.fslip.plan import Plan, StancePoint, StanceTrajectory
 from armswing.wbc import PointReference
 
 FINITE_DIFFERENCE_S = 1e-3
@@ -46,7 +50,7 @@ def blend_reference(
     if duration_s <= 0.0:
         return PointReference(np.array(end_m, dtype=float))
     b, db, ddb = quintic_blend(t_s / duration_s)
-    delta = np.asarray(end_m, dtype=float) - np.asarray(start_m, dtype=float)
+    delta = np.subtract(end_m, start_m, dtype=float)
     return PointReference(
         position_m=start_m + b * delta,
         velocity_m_s=db / duration_s * delta,
@@ -56,9 +60,13 @@ def blend_reference(
 
 def stance_com_reference(
     stance: StanceTrajectory, t_plan_s: float, offset_in_world_m: np.ndarray, y_m: float
-) -> tuple[PointReference, dict[str, np.ndarray]]:
+) -> tuple[PointReference, StancePoint]:
     """CoM reference of a stance phase (jumping or landing) at plan time ``t_plan_s``, and the
     phase's plan sample it came from (leg, flywheel: one sample per tick serves both).
+
+    The sample is a :class:`~armswing.fslip.plan.StancePoint`: its attributes are floats
+    (``point.leg_length_m``), and ``point[name]`` is the array of ``stance.sample`` at the
+    (clipped) time, ``point[name][0]`` its value.
 
     Args:
         stance: The phase; ``t_plan_s`` is clipped to its time span (the reference holds its
@@ -66,23 +74,28 @@ def stance_com_reference(
         offset_in_world_m: (2,) (dx, dz) added to the plan's (x, z).
         y_m: Lateral CoM position to hold.
     """
-    t = float(np.clip(t_plan_s, stance.start_s, stance.end_s))
-    values = stance.sample(np.array([t]))
-    after_end = t_plan_s > stance.end_s
-    acc = np.zeros(2) if after_end else values["com_acceleration_in_world_m_s2"][0]
+    point = stance.sample_at(t_plan_s)
+    dx, dz = offset_in_world_m
+    if t_plan_s > stance.end_s:
+        acc = np.zeros(3)
+    else:
+        acc = np.array([point.com_ax_m_s2, 0.0, point.com_az_m_s2])
     reference = PointReference(
-        position_m=_xz_to_3d(values["com_position_in_world_m"][0] + offset_in_world_m, y_m),
-        velocity_m_s=_xz_to_3d(values["com_velocity_in_world_m_s"][0]),
-        acceleration_m_s2=_xz_to_3d(acc),
+        position_m=np.array([point.com_x_m + dx, y_m, point.com_z_m + dz]),
+        velocity_m_s=np.array([point.com_vx_m_s, 0.0, point.com_vz_m_s]),
+        acceleration_m_s2=acc,
     )
-    return reference, values
+    return reference, point
+
+
+def _flight_foot_from_com(plan: Plan, t_plan_s: float) -> tuple[float, float]:
+    t = min(max(t_plan_s, plan.takeoff_s), plan.touchdown_s)  # np.clip, NaN kept
+    return plan.flight.foot_from_com_at(t)
 
 
 def flight_foot_from_com_m(plan: Plan, t_plan_s: float) -> np.ndarray:
     """(2,) planned foot minus CoM (x, z) in flight at plan time ``t_plan_s`` (clipped)."""
-    t = float(np.clip(t_plan_s, plan.takeoff_s, plan.touchdown_s))
-    values = plan.flight.sample(np.array([t]))
-    return np.asarray(values["foot_position_in_world_m"][0] - values["com_position_in_world_m"][0])
+    return np.array(_flight_foot_from_com(plan, t_plan_s))
 
 
 def flight_feet_references(
@@ -94,13 +107,25 @@ def flight_feet_references(
     vector over ``FINITE_DIFFERENCE_S`` (the flight leg angle is piecewise linear in time).
     """
     h = FINITE_DIFFERENCE_S
-    before = flight_foot_from_com_m(plan, t_plan_s - h)
-    now = flight_foot_from_com_m(plan, t_plan_s)
-    after = flight_foot_from_com_m(plan, t_plan_s + h)
-    vel = (after - before) / (2 * h)
-    acc = (after - 2 * now + before) / (h * h)
-    return tuple(  # type: ignore[return-value]
-        PointReference(_xz_to_3d(now, y), _xz_to_3d(vel), _xz_to_3d(acc)) for y in lateral_offsets_m
+    before_x, before_z = _flight_foot_from_com(plan, t_plan_s - h)
+    now_x, now_z = _flight_foot_from_com(plan, t_plan_s)
+    after_x, after_z = _flight_foot_from_com(plan, t_plan_s + h)
+    vel_x = (after_x - before_x) / (2 * h)
+    vel_z = (after_z - before_z) / (2 * h)
+    acc_x = (after_x - 2 * now_x + before_x) / (h * h)
+    acc_z = (after_z - 2 * now_z + before_z) / (h * h)
+    left_y, right_y = lateral_offsets_m
+    return (
+        PointReference(
+            np.array([now_x, left_y, now_z]),
+            np.array([vel_x, 0.0, vel_z]),
+            np.array([acc_x, 0.0, acc_z]),
+        ),
+        PointReference(
+            np.array([now_x, right_y, now_z]),
+            np.array([vel_x, 0.0, vel_z]),
+            np.array([acc_x, 0.0, acc_z]),
+        ),
     )
 
 

@@ -173,3 +173,29 @@ class FlightPhase:
             "rest_length_m": r.copy(),
             "foot_position_in_world_m": foot,
         }
+
+    def foot_from_com_at(self, t_s: float) -> tuple[float, float]:
+        """Planned foot minus CoM (x, z) [m] at one absolute time ``t_s``, as Python floats.
+
+        The control tick's path: the ``foot_position_in_world_m - com_position_in_world_m``
+        of :meth:`sample` at that time, the same operations in the same order (the foot is
+        taken from the CoM position and the CoM position from it again), so the same bits.
+        """
+        if self.duration_s == 0.0:  # s / 0 is numpy's inf or nan, a Python error
+            values = self.sample(np.array([t_s], dtype=float))
+            dx, dz = (values["foot_position_in_world_m"] - values["com_position_in_world_m"])[0]
+            return float(dx), float(dz)
+        s = float(t_s) - self.start_s
+        g = self.gravity_m_s2
+        x0, z0 = self.takeoff_com_in_world_m
+        vx, vz = self.takeoff_com_velocity_in_world_m_s
+        x = x0 + vx * s
+        z = z0 + vz * s - 0.5 * g * s * s
+        frac = min(max(s / self.duration_s, 0.0), 1.0)  # np.clip, NaN kept
+        beta = self.takeoff_leg_angle_rad + frac * (
+            self.landing_leg_angle_rad - self.takeoff_leg_angle_rad
+        )
+        r = self.leg_length_m
+        foot_x = x - r * float(np.sin(beta))
+        foot_z = z - r * float(np.cos(beta))
+        return foot_x - x, foot_z - z

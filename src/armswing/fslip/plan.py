@@ -9,6 +9,12 @@ force linearly, and each state quadratically from the derivatives at the knots,
 and its derivative is the linear interpolation of ``f``). The flight is closed-form
 (:class:`~armswing.fslip.flight.FlightPhase`).
 
+For the control loop, :meth:`StanceTrajectory.sample_at` samples a stance phase at one time
+with Python floats on knot lists cached per phase (:class:`StancePoint`): the same
+arithmetic, in the same order, as :meth:`StanceTrajectory.sample` (``np.interp`` and the
+quadratic above), so the same bits, without the whole-array machinery. The cache is built
+on first use: the knot arrays of a phase are not to be changed in place after it is sampled.
+
 A plan saves to and loads from one deterministic JSON file (floats written with full
 precision, keys sorted).
 """
@@ -17,7 +23,10 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from bisect import bisect_right
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -62,6 +71,172 @@ def _linear(t: np.ndarray, knots_s: np.ndarray, value: np.ndarray) -> np.ndarray
     if value.ndim == 2:
         return np.stack([np.interp(t, knots_s, value[:, j]) for j in range(value.shape[1])], -1)
     return np.interp(t, knots_s, value)
+
+
+def _quadratic_at(
+    t: float, i: int, knots_s: list[float], value: list[float], rate: list[float]
+) -> float:
+    """:func:`_quadratic` at one time ``t`` in interval ``i`` (the same operations in order)."""
+    h = knots_s[i + 1] - knots_s[i]
+    s = t - knots_s[i]
+    return value[i] + rate[i] * s + (rate[i + 1] - rate[i]) * s * s / (2.0 * h)
+
+
+def _interp_at(t: float, j: int, knots_s: list[float], value: list[float]) -> float:
+    """``np.interp(t, knots_s, value)`` for one ``t`` within the knots, ``j`` its knot
+    interval (``bisect_right(knots_s, t) - 1``): numpy's own steps (``compiled_base.c``)."""
+    if t != t:
+        return t
+    if j == len(knots_s) - 1 or knots_s[j] == t:
+        return value[j]
+    slope = (value[j + 1] - value[j]) / (knots_s[j + 1] - knots_s[j])
+    out = slope * (t - knots_s[j]) + value[j]
+    if out != out:
+        out = slope * (t - knots_s[j + 1]) + value[j + 1]
+        if out != out and value[j] == value[j + 1]:
+            out = value[j]
+    return out
+
+
+class _StanceKnots:
+    """A stance phase's knot arrays as Python float lists, for :meth:`StanceTrajectory.sample_at`."""
+
+    __slots__ = (
+        "com_ax",
+        "com_az",
+        "com_vx",
+        "com_vz",
+        "com_x",
+        "com_z",
+        "cop_x",
+        "cop_z",
+        "end_s",
+        "flywheel_acceleration",
+        "flywheel_angle",
+        "flywheel_rate",
+        "flywheel_torque",
+        "last_interval",
+        "leg_force",
+        "rest_length",
+        "start_s",
+        "time_s",
+    )
+
+    def __init__(self, stance: StanceTrajectory) -> None:
+        self.time_s: list[float] = stance.time_s.tolist()
+        self.start_s = self.time_s[0]
+        self.end_s = self.time_s[-1]
+        self.last_interval = len(self.time_s) - 2
+        self.com_x, self.com_z = stance.com_position_in_world_m.T.tolist()
+        self.com_vx, self.com_vz = stance.com_velocity_in_world_m_s.T.tolist()
+        self.com_ax, self.com_az = stance.com_acceleration_in_world_m_s2.T.tolist()
+        self.flywheel_angle: list[float] = stance.flywheel_angle_rad.tolist()
+        self.flywheel_rate: list[float] = stance.flywheel_rate_rad_s.tolist()
+        # As in StanceTrajectory.sample: the knot rates of thetad, tau / I, elementwise.
+        self.flywheel_acceleration: list[float] = (
+            stance.flywheel_torque_nm / stance.flywheel_inertia_kg_m2
+        ).tolist()
+        self.flywheel_torque: list[float] = stance.flywheel_torque_nm.tolist()
+        self.leg_force: list[float] = stance.leg_force_n.tolist()
+        self.rest_length: list[float] = stance.rest_length_m.tolist()
+        self.cop_x, self.cop_z = stance.cop_in_world_m.T.tolist()
+
+
+# The (x, z) fields of a sample -> the StancePoint attributes of their components.
+_POINT_XZ = {
+    "com_position_in_world_m": ("com_x_m", "com_z_m"),
+    "com_velocity_in_world_m_s": ("com_vx_m_s", "com_vz_m_s"),
+    "com_acceleration_in_world_m_s2": ("com_ax_m_s2", "com_az_m_s2"),
+    "foot_position_in_world_m": ("foot_x_m", "foot_z_m"),
+}
+
+
+class StancePoint(Mapping[str, np.ndarray]):
+    """A stance phase at one time (:meth:`StanceTrajectory.sample_at`), as Python floats.
+
+    The CoM and flywheel quantities are computed on sampling; the foot, leg and leg force
+    when asked for. As a mapping it reads like :meth:`StanceTrajectory.sample` at one time:
+    ``point[name]`` is that sample's array of shape ``(1, *SAMPLE_FIELDS[name])``, equal bit
+    for bit.
+    """
+
+    __slots__ = (
+        "_j",
+        "_knots",
+        "com_ax_m_s2",
+        "com_az_m_s2",
+        "com_vx_m_s",
+        "com_vz_m_s",
+        "com_x_m",
+        "com_z_m",
+        "flywheel_angle_rad",
+        "flywheel_rate_rad_s",
+        "flywheel_torque_nm",
+        "t_s",
+    )
+
+    def __init__(self, knots: _StanceKnots, t_s: float) -> None:
+        t = min(max(t_s, knots.start_s), knots.end_s)  # np.clip, NaN kept
+        ts = knots.time_s
+        j = bisect_right(ts, t) - 1
+        i = min(max(j, 0), knots.last_interval)
+        self.t_s = t
+        self._knots = knots
+        self._j = j
+        self.com_x_m = _quadratic_at(t, i, ts, knots.com_x, knots.com_vx)
+        self.com_z_m = _quadratic_at(t, i, ts, knots.com_z, knots.com_vz)
+        self.com_vx_m_s = _quadratic_at(t, i, ts, knots.com_vx, knots.com_ax)
+        self.com_vz_m_s = _quadratic_at(t, i, ts, knots.com_vz, knots.com_az)
+        self.com_ax_m_s2 = _interp_at(t, j, ts, knots.com_ax)
+        self.com_az_m_s2 = _interp_at(t, j, ts, knots.com_az)
+        self.flywheel_angle_rad = _quadratic_at(t, i, ts, knots.flywheel_angle, knots.flywheel_rate)
+        self.flywheel_rate_rad_s = _quadratic_at(
+            t, i, ts, knots.flywheel_rate, knots.flywheel_acceleration
+        )
+        self.flywheel_torque_nm = _interp_at(t, j, ts, knots.flywheel_torque)
+
+    # ------------------------------------------------- quantities computed when asked for
+    @property
+    def foot_x_m(self) -> float:
+        return _interp_at(self.t_s, self._j, self._knots.time_s, self._knots.cop_x)
+
+    @property
+    def foot_z_m(self) -> float:
+        return _interp_at(self.t_s, self._j, self._knots.time_s, self._knots.cop_z)
+
+    @property
+    def leg_length_m(self) -> float:
+        return float(np.hypot(self.com_x_m - self.foot_x_m, self.com_z_m - self.foot_z_m))
+
+    @property
+    def leg_angle_rad(self) -> float:
+        return float(np.arctan2(self.com_x_m - self.foot_x_m, self.com_z_m - self.foot_z_m))
+
+    @property
+    def leg_force_n(self) -> float:
+        return _interp_at(self.t_s, self._j, self._knots.time_s, self._knots.leg_force)
+
+    @property
+    def rest_length_m(self) -> float:
+        return _interp_at(self.t_s, self._j, self._knots.time_s, self._knots.rest_length)
+
+    # ------------------------------------------------- the mapping of StanceTrajectory.sample
+    def __getitem__(self, name: str) -> np.ndarray:
+        xz = _POINT_XZ.get(name)
+        if xz is not None:
+            return np.array([[getattr(self, xz[0]), getattr(self, xz[1])]])
+        if name in SAMPLE_FIELDS:
+            return np.array([getattr(self, name)])
+        raise KeyError(name)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(SAMPLE_FIELDS)
+
+    def __len__(self) -> int:
+        return len(SAMPLE_FIELDS)
+
+    def __repr__(self) -> str:
+        return f"StancePoint(t_s={self.t_s!r})"
 
 
 @dataclass(frozen=True)
@@ -117,6 +292,16 @@ class StanceTrajectory:
     def end_s(self) -> float:
         return float(self.time_s[-1])
 
+    @cached_property
+    def _knots(self) -> _StanceKnots:
+        return _StanceKnots(self)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The sampling cache is derived from the fields: rebuilt where used, never pickled.
+        state = dict(self.__dict__)
+        state.pop("_knots", None)
+        return state
+
     def leg_at_knots(self) -> tuple[np.ndarray, np.ndarray]:
         """Leg length [m] and angle beta [rad] at the knots."""
         rel = self.com_position_in_world_m - self.cop_in_world_m
@@ -145,6 +330,11 @@ class StanceTrajectory:
             "rest_length_m": _linear(t, ts, self.rest_length_m),
             "foot_position_in_world_m": foot,
         }
+
+    def sample_at(self, t_s: float) -> StancePoint:
+        """The phase at one time ``t_s`` (clipped to its span): :meth:`sample` at one time,
+        the same values bit for bit, for a fraction of its cost (the control tick's path)."""
+        return StancePoint(self._knots, float(t_s))
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {

@@ -1,0 +1,177 @@
+"""The per-tick reference builders equal their whole-array forms bit for bit.
+
+``stance_com_reference``, ``flight_foot_from_com_m``, ``flight_feet_references`` and
+``blend_reference`` sample the plan at one time with Python floats; the ``old_*`` functions
+below are their earlier bodies, on ``StanceTrajectory.sample`` and ``FlightPhase.sample``.
+Both are compared at random plan times, at the phase boundaries and beyond them, with
+``==`` (NaN where NaN), not with a tolerance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from armswing.experiment.config import JumpConfig
+from armswing.experiment.references import (
+    FINITE_DIFFERENCE_S,
+    blend_reference,
+    flight_feet_references,
+    flight_foot_from_com_m,
+    quintic_blend,
+    stance_com_reference,
+)
+from armswing.experiment.run import make_plan
+from armswing.fslip import Plan
+from armswing.fslip.plan import SAMPLE_FIELDS, StanceTrajectory
+from armswing.robot.robot import load_robot
+from armswing.wbc import PointReference
+
+
+def _xz_to_3d(xz: np.ndarray, y: float = 0.0) -> np.ndarray:
+    return np.array([xz[0], y, xz[1]])
+
+
+def old_blend_reference(
+    start_m: np.ndarray, end_m: np.ndarray, t_s: float, duration_s: float
+) -> PointReference:
+    if duration_s <= 0.0:
+        return PointReference(np.array(end_m, dtype=float))
+    b, db, ddb = quintic_blend(t_s / duration_s)
+    delta = np.asarray(end_m, dtype=float) - np.asarray(start_m, dtype=float)
+    return PointReference(
+        position_m=start_m + b * delta,
+        velocity_m_s=db / duration_s * delta,
+        acceleration_m_s2=ddb / duration_s**2 * delta,
+    )
+
+
+def old_stance_com_reference(
+    stance: StanceTrajectory, t_plan_s: float, offset_in_world_m: np.ndarray, y_m: float
+) -> tuple[PointReference, dict[str, np.ndarray]]:
+    t = float(np.clip(t_plan_s, stance.start_s, stance.end_s))
+    values = stance.sample(np.array([t]))
+    after_end = t_plan_s > stance.end_s
+    acc = np.zeros(2) if after_end else values["com_acceleration_in_world_m_s2"][0]
+    reference = PointReference(
+        position_m=_xz_to_3d(values["com_position_in_world_m"][0] + offset_in_world_m, y_m),
+        velocity_m_s=_xz_to_3d(values["com_velocity_in_world_m_s"][0]),
+        acceleration_m_s2=_xz_to_3d(acc),
+    )
+    return reference, values
+
+
+def old_flight_foot_from_com_m(plan: Plan, t_plan_s: float) -> np.ndarray:
+    t = float(np.clip(t_plan_s, plan.takeoff_s, plan.touchdown_s))
+    values = plan.flight.sample(np.array([t]))
+    return np.asarray(values["foot_position_in_world_m"][0] - values["com_position_in_world_m"][0])
+
+
+def old_flight_feet_references(
+    plan: Plan, t_plan_s: float, lateral_offsets_m: tuple[float, float]
+) -> tuple[PointReference, ...]:
+    h = FINITE_DIFFERENCE_S
+    before = old_flight_foot_from_com_m(plan, t_plan_s - h)
+    now = old_flight_foot_from_com_m(plan, t_plan_s)
+    after = old_flight_foot_from_com_m(plan, t_plan_s + h)
+    vel = (after - before) / (2 * h)
+    acc = (after - 2 * now + before) / (h * h)
+    return tuple(
+        PointReference(_xz_to_3d(now, y), _xz_to_3d(vel), _xz_to_3d(acc)) for y in lateral_offsets_m
+    )
+
+
+def assert_same_array(new: np.ndarray, old: np.ndarray) -> None:
+    assert isinstance(new, np.ndarray)
+    assert new.shape == old.shape and new.dtype == old.dtype
+    assert np.array_equal(new, old, equal_nan=True), (new, old)
+
+
+def assert_same_reference(new: PointReference, old: PointReference) -> None:
+    assert_same_array(new.position_m, old.position_m)
+    assert_same_array(new.velocity_m_s, old.velocity_m_s)
+    assert_same_array(new.acceleration_m_s2, old.acceleration_m_s2)
+
+
+def probe_times(start_s: float, end_s: float, seed: int, knots_s: np.ndarray) -> list[float]:
+    rng = np.random.default_rng(seed)
+    span = end_s - start_s
+    h = FINITE_DIFFERENCE_S
+    edges = np.array([start_s, end_s])
+    times = [
+        *knots_s,
+        *np.nextafter(knots_s, np.inf),
+        *np.nextafter(knots_s, -np.inf),
+        *rng.uniform(start_s, end_s, 200),
+        *rng.uniform(start_s - 0.5 * span, end_s + 0.5 * span, 100),
+        *(edges - h),
+        *(edges + h),
+        *(edges - 0.5 * h),
+        *(edges + 0.5 * h),
+        start_s - 1.0,
+        end_s + 1.0,
+    ]
+    return [float(t) for t in times]
+
+
+@pytest.fixture(scope="module", params=["AS", "NAS"])
+def plan(request: pytest.FixtureRequest) -> Plan:
+    config = JumpConfig(scenario=request.param)
+    return make_plan(load_robot(config.robot), config)
+
+
+@pytest.mark.parametrize("phase", ["jumping", "landing"])
+def test_stance_com_reference_equals_old(plan: Plan, phase: str) -> None:
+    stance: StanceTrajectory = getattr(plan, phase)
+    rng = np.random.default_rng(3)
+    times = probe_times(stance.start_s, stance.end_s, seed=4, knots_s=stance.time_s)
+    for t_s in times:
+        offset = rng.normal(size=2) * 0.01
+        y_m = float(rng.normal()) * 0.01
+        new, point = stance_com_reference(stance, t_s, offset, y_m)
+        old, values = old_stance_com_reference(stance, t_s, offset, y_m)
+        assert_same_reference(new, old)
+        for name in SAMPLE_FIELDS:  # the way the tick reads the sample: s[name][0]
+            assert_same_array(point[name], values[name])
+            assert np.array_equal(point[name][0], values[name][0], equal_nan=True)
+        assert point.leg_length_m == float(values["leg_length_m"][0])
+        assert point.flywheel_angle_rad == float(values["flywheel_angle_rad"][0])
+        assert point.flywheel_rate_rad_s == float(values["flywheel_rate_rad_s"][0])
+        assert point.flywheel_torque_nm == float(values["flywheel_torque_nm"][0])
+
+
+def test_flight_references_equal_old(plan: Plan) -> None:
+    times = probe_times(
+        plan.takeoff_s,
+        plan.touchdown_s,
+        seed=5,
+        knots_s=np.linspace(plan.takeoff_s, plan.touchdown_s, 11),
+    )
+    offsets = (0.081, -0.079)
+    for t_s in times:
+        assert_same_array(flight_foot_from_com_m(plan, t_s), old_flight_foot_from_com_m(plan, t_s))
+        new = flight_feet_references(plan, t_s, offsets)
+        old = old_flight_feet_references(plan, t_s, offsets)
+        assert len(new) == len(old) == 2
+        for a, b in zip(new, old, strict=True):
+            assert_same_reference(a, b)
+        assert new[0].velocity_m_s is not new[1].velocity_m_s  # each foot its own arrays
+
+
+def test_blend_reference_equals_old() -> None:
+    rng = np.random.default_rng(6)
+    for _ in range(200):
+        start = rng.normal(size=3)
+        end = rng.normal(size=3)
+        duration = float(rng.uniform(0.1, 2.0))
+        t_s = float(rng.uniform(-0.5, 1.5) * duration)
+        assert_same_reference(
+            blend_reference(start, end, t_s, duration),
+            old_blend_reference(start, end, t_s, duration),
+        )
+    start, end = np.zeros(3), np.array([1, 2, 3])  # integer end
+    for duration in (0.0, -1.0, 0.5):
+        assert_same_reference(
+            blend_reference(start, end, 0.2, duration),
+            old_blend_reference(start, end, 0.2, duration),
+        )
