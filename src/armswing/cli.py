@@ -34,6 +34,11 @@ SUBCOMMANDS: tuple[tuple[str, str, str], ...] = (
         "armswing.evaluation.command",
         "run AS and NAS under both controller profiles and write the report",
     ),
+    (
+        "series-report",
+        "armswing.evaluation.series_command",
+        "AS and NAS jump series side by side, jump by jump",
+    ),
     ("sweep", "armswing.sweep.command", "run a sweep of jumps over factors (Dask, resumable)"),
     (
         "sweep-report",
