@@ -212,3 +212,34 @@ def test_keep_runs_keeps_each_cells_run_directory(tmp_path: Path) -> None:
     meta = __import__("json").loads((run_dir / "run.json").read_text())
     assert row["status"] == "ok"
     assert row["reached_height_m"] == pytest.approx(meta["result"]["height_m"], abs=1e-12)
+
+
+def test_series_count_and_targets_are_factors(tmp_path: Path) -> None:
+    import tomllib
+
+    spec = sweep_spec_from_table(
+        tomllib.loads('[sweep]\nscenarios = ["NAS"]\n[factors]\njump_count = [1, 3]\n')
+    )
+    configs = {c.factors["jump_count"]: c.config for c in spec.cells}
+    assert configs[3].targets() == ((0.15, 0.1),) * 3 and configs[3].is_series
+    assert not configs[1].is_series
+    targets = sweep_spec_from_table(
+        tomllib.loads("[factors]\nseries_targets = [[[5.0, 0.1], [0.1, 0.1]], [[0.1, 0.1]]]\n")
+    )
+    assert {c.config.targets() for c in targets.cells} == {((5.0, 0.1), (0.1, 0.1)), ((0.1, 0.1),)}
+    with pytest.raises(ConfigError, match=r"jump_count = 3 but 2 series targets"):
+        sweep_spec_from_table(
+            tomllib.loads(
+                "[factors]\njump_count = [3]\nseries_targets = [[[0.1, 0.1], [0.1, 0.1]]]\n"
+            )
+        )
+    # A list-valued factor is stored as JSON text; an unreachable first jump is an error row.
+    only = sweep_spec_from_table(
+        tomllib.loads(
+            '[sweep]\nscenarios = ["NAS"]\n[factors]\nseries_targets = [[[5.0, 0.1], [0.1, 0.1]]]\n'
+        )
+    )
+    run_sweep(only, tmp_path / "series", workers=0, quiet=True)
+    (row,) = pq.read_table(tmp_path / "series" / RESULTS_FILE).to_pylist()
+    assert row["series_targets"] == "[[5.0, 0.1], [0.1, 0.1]]"
+    assert row["status"] == "error" and "out of reach" in row["message"]

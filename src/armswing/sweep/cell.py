@@ -10,6 +10,7 @@ not computable), the wall time and the armswing version.
 
 from __future__ import annotations
 
+import json
 import math
 import tempfile
 import time
@@ -56,7 +57,7 @@ def error_row(cell: Cell, message: str) -> dict[str, Any]:
         "cell_id": cell.cell_id,
         "scenario": cell.scenario,
         "seed": cell.seed,
-        **cell.factors,
+        **factor_values(cell),
         "status": "error",
         "message": message,
         "wall_s": math.nan,
@@ -70,14 +71,14 @@ def error_row(cell: Cell, message: str) -> dict[str, Any]:
 def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
     """Run ``cell``'s jump and return its row (see the module docstring); never raises."""
     from armswing.evaluation.summary import evaluate_run
-    from armswing.experiment.run import JumpRun, save_outcome
+    from armswing.experiment.run import make_run, save_outcome
     from armswing.experiment.run_log import load_run
 
     row = error_row(cell, "")
     metrics: dict[str, Any] = {}
     start = time.perf_counter()
     try:
-        outcome = JumpRun(cell.config).run()
+        outcome = make_run(cell.config).run()
         result = outcome.metadata["result"]
         with tempfile.TemporaryDirectory(prefix="armswing-cell-") as tmp:
             run_dir = (
@@ -106,6 +107,14 @@ def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
     return row
 
 
+def factor_values(cell: Cell) -> dict[str, Any]:
+    """The cell's factor values as row values: a list (a series' targets) as JSON text."""
+    return {
+        name: json.dumps(value) if isinstance(value, list | tuple) else value
+        for name, value in cell.factors.items()
+    }
+
+
 def row_schema(cell: Cell) -> pa.Schema:
     """The Arrow schema of a cell's row: the same for every cell of a sweep."""
     factor_fields = [
@@ -117,7 +126,7 @@ def row_schema(cell: Cell) -> pa.Schema:
             if isinstance(value, bool)
             else pa.float64(),
         )
-        for name, value in cell.factors.items()
+        for name, value in factor_values(cell).items()
     ]
     return pa.schema(
         [
