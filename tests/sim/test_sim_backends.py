@@ -38,6 +38,15 @@ def test_actuator_torque_speed_limit(purple: Robot) -> None:
     lower, upper = ActuatorModel(purple.limits, ActuatorConfig(False)).torque_bounds_nm(half_way)
     np.testing.assert_allclose(lower, -0.5 * peak)
     np.testing.assert_allclose(model.apply(2.0 * peak, half_way), 0.5 * peak)
+    # The compiled one-command path gives exactly the clip of the command to the bounds,
+    # both braking rules, at random speeds and at the knee, the no-load speed and 0.
+    rng = np.random.default_rng(3)
+    speeds = [rng.normal(scale=w0) for _ in range(200)] + [knee * w0, -w0, w0, np.zeros(purple.nu)]
+    for braking in (True, False):
+        m = ActuatorModel(purple.limits, ActuatorConfig(braking))
+        for w in speeds:
+            tau = rng.normal(scale=2.0 * peak)
+            np.testing.assert_array_equal(m.apply(tau, w), np.clip(tau, *m.torque_bounds_nm(w)))
 
 
 def test_mock_backend_integrates_kinematically_and_records(purple: Robot) -> None:

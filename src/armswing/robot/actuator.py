@@ -85,9 +85,28 @@ class ActuatorModel:
         return lower.reshape(velocity.shape), upper.reshape(velocity.shape)
 
     def apply(self, torque_nm: np.ndarray, joint_velocity_rad_s: np.ndarray) -> np.ndarray:
-        """The torque the motors give for a command: the command clipped to the bounds, (nu,)."""
-        lower, upper = self.torque_bounds_nm(joint_velocity_rad_s)
-        return np.clip(torque_nm, lower, upper)
+        """The torque the motors give for a command: the command clipped to the bounds, (nu,).
+
+        One compiled pass for a single (nu,) command (every control tick); the same values
+        as ``np.clip(torque, *torque_bounds_nm(velocity))``, which other shapes use.
+        """
+        torque = np.asarray(torque_nm, dtype=float)
+        velocity = np.asarray(joint_velocity_rad_s, dtype=float)
+        nu = self.peak_torque_nm.shape[0]
+        if torque.shape == (nu,) and velocity.shape == (nu,):
+            out = np.empty(nu)
+            apply_kernel(
+                self.peak_torque_nm,
+                self.no_load_speed_rad_s,
+                self.slope_span_rad_s,
+                np.ascontiguousarray(velocity),
+                self.config.braking_full_torque,
+                np.ascontiguousarray(torque),
+                out,
+            )
+            return out
+        lower, upper = self.torque_bounds_nm(velocity)
+        return np.clip(torque, lower, upper)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -111,3 +130,27 @@ def torque_bounds_kernel(
             else:
                 upper[k, i] = available if w > 0.0 else peak[i]
                 lower[k, i] = -available if w < 0.0 else -peak[i]
+
+
+@numba.njit(cache=True, nogil=True)
+def apply_kernel(
+    peak: np.ndarray,
+    no_load: np.ndarray,
+    slope_span: np.ndarray,
+    velocity: np.ndarray,
+    braking_full_torque: bool,
+    torque: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """``ActuatorModel.apply`` for one (nu,) command: the bounds of
+    :func:`torque_bounds_kernel` at ``velocity``, and the command clipped to them."""
+    for i in range(peak.shape[0]):
+        w = velocity[i]
+        fraction = min(max((no_load[i] - abs(w)) / slope_span[i], 0.0), 1.0)
+        available = peak[i] * fraction
+        if not braking_full_torque:
+            lower, upper = -available, available
+        else:
+            upper = available if w > 0.0 else peak[i]
+            lower = -available if w < 0.0 else -peak[i]
+        out[i] = min(max(torque[i], lower), upper)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from armswing.robot.actuator import ActuatorModel
 from armswing.robot.robot import Robot, load_robot
 from armswing.wbc.controllers import (
     FlightController,
@@ -29,6 +30,7 @@ def warm_up(robot: Robot | None = None) -> float:
     start = time.perf_counter()
     robot = robot or load_robot()
     state = RobotState(robot, robot.posture("standing"), np.zeros(robot.nv))
+    ActuatorModel(robot.limits).apply(np.zeros(robot.nu), np.ones(robot.nu))
     for controller in (
         StandingController(robot),
         JumpingController(robot),
