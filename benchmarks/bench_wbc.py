@@ -51,8 +51,24 @@ all rounds and where it was. On a shared host a tick's time includes whatever pr
 it: ``*_best_of_rounds`` give the median, p99 and max over the ticks of each tick's
 shortest time over the rounds (the tick's own cost, with one-off preemptions taken out as
 far as the rounds allow), and ``floor_p99_us`` / ``floor_max_us`` show the host's noise on a
-computation that never varies in its work. placo on the same QP (``same_qp_max_tau_diff_nm``,
-``replay_ratio_median``) is not done: those keys are null, ``same_qp_note`` says why.
+computation that never varies in its work.
+
+placo on the same QP (not with ``--replay-only``): the replay again, through controllers with
+the comparison's constraints (the peak torques as constant limits at any speed, no joint
+limits; the rest as in the run), and placo's DynamicsSolver on the same ticks with the same
+QP: four unilateral point contacts per sole at armswing's corners (fixed links added to a copy
+of the URDF) under the sole's 6-D stance equality (a hard frame task), the same friction
+pyramid (armswing's ``+-f_x +-f_y <= mu f_z`` is placo's square pyramid turned by 45 degrees
+with ``mu / sqrt 2``), the same tasks, gains, weights and references, the arms' hold law as a
+hard joints task (NAS), the armature in placo's mass matrix, and the same regularisations of
+qdd, F and tau. The jumping phase is left out (``same_qp_excluded``: placo has no task on the
+centroidal momentum); the flight's sole-from-CoM tasks are placo position tasks whose targets
+carry the CoM's state and gravity (the same cost there: in flight the CoM accelerates at g
+whatever qdd). ``same_qp_max_tau_diff_nm`` / ``same_qp_max_qdd_diff``: the largest
+difference of the two solutions over the ticks both solved; ``replay_ratio_median``: the
+median armswing tick over the median placo tick (placo's tick: the state set,
+``update_kinematics``, the references written into its tasks and ``solve``;
+``same_qp_placo_solve_median_us``: ``solve`` alone), the median over the rounds.
 
 Usage: ``python benchmarks/bench_wbc.py --json`` prints one JSON object on its last line.
 """
@@ -66,7 +82,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -74,7 +90,8 @@ import pinocchio as pin
 
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.run import JumpRun
-from armswing.robot.robot import Robot, load_robot
+from armswing.robot.actuator import ActuatorModel
+from armswing.robot.robot import ActuatorLimits, Robot, load_robot
 from armswing.sim import MujocoBackend, Push, standing_on_ground
 from armswing.wbc import (
     CONTROLLER_PHASES,
@@ -92,6 +109,7 @@ from armswing.wbc import (
 from armswing.wbc.kernels import expand_with_torques, tick_qp
 from armswing.wbc.qp import WholeBodyQp
 from armswing.wbc.solvers import ACTIVE_SET_HELD, SOLVERS, UNCONSTRAINED, DaqpSolver
+from armswing.wbc.tasks import ComTask, FootTask, OrientationTask, PostureTask
 
 ROOT = Path(__file__).resolve().parent.parent
 PUSHOFF_ACCELERATION_M_S2 = np.array([15.0, 0.0, 40.0])
@@ -225,21 +243,8 @@ def _solver_comparison(
 
 
 def _placo(robot: Robot, recorded: dict, venv: Path) -> dict:
-    python = venv / "bin" / "python"
     try:
-        if not python.exists():
-            subprocess.run(
-                [sys.executable, "-m", "venv", str(venv)],
-                check=True,
-                capture_output=True,
-                text=True,
-            )
-            subprocess.run(
-                [str(python), "-m", "pip", "install", "-q", "placo"],
-                check=True,
-                capture_output=True,
-                text=True,
-            )
+        python = _placo_python(venv)
         with tempfile.TemporaryDirectory() as tmp:
             script = Path(tmp) / "placo_side.py"
             script.write_text(PLACO_SIDE)
@@ -295,13 +300,6 @@ SOLVE_PATHS = (
 holds (no solver call); daqp; daqp failed warm and succeeded cold (the controller's retry);
 the feet released after an infeasible stance QP (the take-off); no solution (the hold
 fallback)."""
-SAME_QP_TODO = (
-    "not done: the jumping phase's pitch-momentum-rate task and the flight's foot-from-CoM "
-    "tasks have no counterpart among placo's dynamics tasks (they would need C++ tasks in "
-    "placo); the rest needs corner point contacts under the 6-D stance equality, placo's own "
-    "regularisations (torque 1e-3 by default) set to armswing's |qdd|^2, |F|^2 and |tau|^2, "
-    "the armature in placo's model, and constant torque limits on the armswing side"
-)
 
 
 @dataclass(frozen=True)
@@ -426,16 +424,34 @@ class _ForcedQp(WholeBodyQp):
         )
 
 
-def _controllers(robot: Robot, config: JumpConfig, forced: bool) -> dict[str, PhaseController]:
+def _controllers(
+    robot: Robot, config: JumpConfig, forced: bool, same_qp: bool = False
+) -> dict[str, PhaseController]:
     """Fresh controllers of a jump's phases, as :class:`JumpRun` makes them (the crouch is
-    the standing controller's); ``forced``: with the shortcuts off (:class:`_ForcedQp`)."""
+    the standing controller's); ``forced``: with the shortcuts off (:class:`_ForcedQp`);
+    ``same_qp``: with the constraints of the placo comparison (constant torque limits, the
+    peak torques at any speed; no joint limits)."""
+    actuators = None
+    if same_qp:
+        limits = robot.limits
+        constant = ActuatorLimits(
+            limits.torque_nm, np.full(robot.nu, 1e9), limits.torque_speed_knee
+        )
+        actuators = ActuatorModel(constant)
     controllers = {
-        phase: PhaseController(robot, config.phase_wbc(phase), arm_swing=config.arm_swing)
+        phase: PhaseController(
+            robot, config.phase_wbc(phase), arm_swing=config.arm_swing, actuators=actuators
+        )
         for phase in CONTROLLER_PHASES
     }
-    if forced:
-        for controller in controllers.values():
+    for controller in controllers.values():
+        if forced:
             controller.qp.__class__ = _ForcedQp
+        if same_qp:  # read when the first tick builds the compiled tick's constants
+            joint_limits = controller.qp.joint_limits
+            joint_limits.lower_rad = np.full(robot.nu, -1e9)
+            joint_limits.upper_rad = np.full(robot.nu, 1e9)
+            joint_limits.config = replace(joint_limits.config, max_acceleration_rad_s2=1e9)
     controllers["crouch"] = controllers["stand"]
     return controllers
 
@@ -513,7 +529,7 @@ def _figures(
     return out
 
 
-def replay_figures(rounds: int) -> dict:
+def replay_figures(rounds: int, placo_venv: Path | None) -> dict:
     """Replay, forced replay and floor of a recorded AS and NAS jump (see the module doc)."""
     jumps = [record_jump(s) for s in REPLAY_SCENARIOS]
     out: dict = {
@@ -609,15 +625,350 @@ def replay_figures(rounds: int) -> dict:
     out["floor_max_us"] = float(np.median([f["max_us"] for f in floors]))
     out["replay_tick_median_over_floor"] = out["replay_tick_median_us"] / out["floor_us"]
     out["forced_tick_median_over_floor"] = out["forced_tick_median_us"] / out["floor_us"]
-    out["same_qp_max_tau_diff_nm"] = None
-    out["replay_ratio_median"] = None
-    out["same_qp_note"] = SAME_QP_TODO
+    if placo_venv is None:
+        out["same_qp_error"] = "skipped (--replay-only)"
+    else:
+        try:
+            out.update(same_qp_figures(jumps, placo_venv, rounds))
+        except Exception as e:  # placo's side is optional: report, do not fail the rest
+            out["same_qp_error"] = f"{type(e).__name__}: {e}"
+    out.setdefault("same_qp_max_tau_diff_nm", None)
+    out.setdefault("replay_ratio_median", None)
+    ratio = out.get("replay_ratio_median")
     out["goals"] = {
-        "replay_ratio_median<=1": None,
+        "replay_ratio_median<=1": None if ratio is None else ratio <= 1.0,
         "replay_tick_max_us<1000": out["replay_tick_max_us"] < 1000.0,
         "replay_tick_median_us<=4*floor_us": out["replay_tick_median_over_floor"] <= 4.0,
     }
     return out
+
+
+# ----------------------------------------------------------------------- same QP
+SAME_QP_UNSUPPORTED = (
+    "jumping: its pitch-momentum-rate task (eqs. 20-21) has no counterpart among placo's "
+    "dynamics tasks (a task on the centroidal momentum needs a C++ task in placo)"
+)
+
+PLACO_SAME_QP = r"""
+import json, sys, time
+import numpy as np
+import placo
+meta_path, out_path = sys.argv[1:3]
+meta = json.load(open(meta_path))
+# Corner frames on the soles (fixed links: no degree of freedom is added).
+urdf, extra, corner_frames = open(meta["urdf"]).read(), "", []
+for foot in meta["foot_frames"]:
+    names = [f"{foot}_corner_{i}" for i in range(len(meta["corners"]))]
+    for name, c in zip(names, meta["corners"]):
+        extra += (f'<link name="{name}"/><joint name="{name}_fixed" type="fixed">'
+                  f'<parent link="{foot}"/><child link="{name}"/>'
+                  f'<origin xyz="{c[0]!r} {c[1]!r} {c[2]!r}" rpy="0 0 0"/></joint>')
+    corner_frames.append(names)
+open(out_path + ".urdf", "w").write(urdf.replace("</robot>", extra + "</robot>"))
+robot = placo.RobotWrapper(out_path + ".urdf", placo.Flags.ignore_collisions)
+joints = meta["joint_names"]
+for name, armature, peak in zip(joints, meta["armature"], meta["peak_torque"]):
+    robot.set_rotor_inertia(name, armature)  # M + armature, as armswing's
+    robot.set_gear_ratio(name, 1.0)
+    robot.set_torque_limit(name, peak)
+# armswing's pyramid +-fx +-fy <= mu fz is placo's |fx'|, |fy'| <= (mu / sqrt 2) fz in axes
+# turned by 45 degrees about z.
+c45 = np.sqrt(0.5)
+R45 = np.array([[c45, -c45, 0.0], [c45, c45, 0.0], [0.0, 0.0, 1.0]])
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+def make(spec, held):
+    s = placo.DynamicsSolver(robot)
+    s.mask_fbase(False)
+    s.enable_torque_limits(True)
+    s.torque_cost = meta["reg_tau"]
+    # placo's regularisation weighs every variable (qdd and forces) alike.
+    s.problem.regularization = meta["reg_qdd"]
+    feet = []
+    for foot, names in zip(meta["foot_frames"], corner_frames):
+        stance = s.add_frame_task(foot, np.eye(4))  # hard when in contact: J qdd + Jdot v = 0
+        stance.configure(foot, "hard", 1.0, 1.0)
+        position, orientation = stance.position(), stance.orientation()
+        position.kp = position.kd = orientation.kp = orientation.kd = 0.0
+        points = []
+        for name in names:
+            corner = s.add_position_task(name, np.zeros(3))  # its Jacobian only (weight 0)
+            corner.configure(name, "soft", 0.0)
+            corner.kp = corner.kd = 0.0
+            contact = s.add_unilateral_point_contact(corner)
+            contact.mu = meta["mu"] * c45
+            contact.R_world_surface = R45
+            contact.weight_forces = meta["reg_f"] - meta["reg_qdd"]
+            points.append(contact)
+        feet.append((stance, points))
+    if held:  # NAS: the arms' hold law, an equality
+        hold = s.add_joints_task()
+        hold.set_joints({n: q for n, q in zip(joints, meta["hold_rad"]) if n in held})
+        hold.configure("hold", "hard", 1.0)
+        hold.kp, hold.kd = meta["hold_kp"], meta["hold_kd"]
+    tasks = []
+    for i, t in enumerate(spec):
+        kind = t["kind"]
+        if kind == "com":
+            task = s.add_com_task(np.zeros(3))
+        elif kind == "orientation":
+            task = s.add_orientation_task(t["frame"], np.eye(3))
+        elif kind == "joints":
+            task = s.add_joints_task()
+        else:  # a sole from the CoM, in flight (see below)
+            task = s.add_position_task(t["frame"], np.zeros(3))
+        task.configure(f"{kind}_{i}", "soft", t["weight"])
+        task.kp, task.kd = t["kp"], t["kd"]
+        tasks.append((kind, task))
+    return s, feet, tasks
+
+out = {}
+for scenario, sc in meta["scenarios"].items():
+    data = np.load(sc["data"])
+    solvers = {phase: make(spec, sc["held"]) for phase, spec in sc["specs"].items()}
+    Q, V, P, CT, PAR = data["q"], data["v"], data["phase"], data["contacts"], data["params"]
+    n, nu = len(Q), len(joints)
+    tau = np.full((n, nu), np.nan)
+    qdd = np.full((n, V.shape[1]), np.nan)
+    ok = np.zeros(n, dtype=bool)
+    times, solve_times = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    clock = time.perf_counter_ns
+    for i in range(n):
+        s, feet, tasks = solvers[str(P[i])]
+        t0 = clock()
+        robot.state.q = Q[i]
+        robot.state.qd = V[i]
+        robot.update_kinematics()
+        for (stance, points), on in zip(feet, CT[i]):
+            stance.configure("stance", "hard" if on else "soft", 1.0 if on else 0.0, 1.0 if on else 0.0)
+            for contact in points:
+                contact.active = bool(on)
+        for (kind, task), p in zip(tasks, PAR[i]):
+            if kind == "com":
+                task.target_world, task.dtarget_world, task.ddtarget_world = p[3:6], p[6:9], p[9:12]
+            elif kind == "orientation":
+                task.R_world_frame = p[3:12].reshape(3, 3)
+                task.omega_world, task.domega_world = p[12:15], p[15:18]
+            elif kind == "joints":
+                task.set_joints(dict(zip(joints, p[3:3 + nu])))
+            else:
+                # armswing's sole-from-CoM task in flight, where the CoM's acceleration is
+                # gravity whatever qdd (the free-floating rows of the dynamics): the same cost
+                # as a world position task whose targets carry the CoM's state and gravity.
+                c, vc = robot.com_world(), robot.com_jacobian() @ V[i]
+                task.target_world, task.dtarget_world = p[3:6] + c, p[6:9] + vc
+                task.ddtarget_world = p[9:12] + GRAVITY
+        t1 = clock()
+        result = s.solve(False)
+        t2 = clock()
+        times[i], solve_times[i] = t2 - t0, t2 - t1
+        ok[i] = result.success
+        if result.success:
+            tau[i], qdd[i] = np.asarray(result.tau)[6:], result.qdd
+    np.savez(out_path + "." + scenario + ".npz", tau=tau, qdd=qdd, ok=ok, times=times,
+             solve_times=solve_times)
+    out[scenario] = out_path + "." + scenario + ".npz"
+json.dump(out, open(out_path, "w"))
+"""
+
+
+def _placo_python(venv: Path) -> Path:
+    """The placo venv's Python, created with ``pip install placo`` if missing (may raise)."""
+    python = venv / "bin" / "python"
+    if not python.exists():
+        subprocess.run(
+            [sys.executable, "-m", "venv", str(venv)], check=True, capture_output=True, text=True
+        )
+        subprocess.run(
+            [str(python), "-m", "pip", "install", "-q", "placo"],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+    return python
+
+
+def _same_qp_spec(robot: Robot, controller: PhaseController) -> list[dict] | None:
+    """The controller's tasks as placo will state them, or None if placo cannot."""
+    spec = []
+    for task in controller.tasks:
+        if isinstance(task, ComTask):
+            kind, frame = "com", None
+        elif isinstance(task, FootTask) and task.relative_to_com:
+            kind, frame = "sole_from_com", robot.model.frames[task.frame_id].name
+        elif isinstance(task, OrientationTask):
+            kind, frame = "orientation", robot.model.frames[task.frame_id].name
+        elif isinstance(task, PostureTask):
+            kind, frame = "joints", None
+        else:  # the pitch momentum task (or a world foot task, not used by the jump)
+            return None
+        gains = task.gains
+        spec.append(
+            {"kind": kind, "frame": frame, "weight": gains.weight, "kp": gains.kp, "kd": gains.kd}
+        )
+    return spec
+
+
+@dataclass
+class _SameQpSide:
+    """armswing's side of the same-QP comparison for one jump."""
+
+    phases: np.ndarray  # per tick: the phase (the crouch's controller is "stand")
+    compared: np.ndarray  # per tick: placo states the same QP (and armswing solved it)
+    contacts: np.ndarray
+    params: np.ndarray
+    tau: np.ndarray
+    qdd: np.ndarray
+    times: np.ndarray  # [ns]
+
+
+def _same_qp_replay(robot: Robot, config: JumpConfig, ticks: list[RecordedTick]) -> _SameQpSide:
+    """The replay through controllers with the comparison's constraints (constant torque
+    limits, no joint limits), timed as :func:`_replay`; records each tick's QP data."""
+    controllers = _controllers(robot, config, forced=False, same_qp=True)
+    specs = {p: _same_qp_spec(robot, c) for p, c in controllers.items()}
+    state = RobotState(robot)
+    n = len(ticks)
+    tasks = [t for c in controllers.values() for t in c.tasks]
+    n_tasks = max(len(c.tasks) for c in controllers.values())
+    width = max(t.parameters.shape[0] for t in tasks)
+    side = _SameQpSide(
+        phases=np.array([t.phase for t in ticks]),
+        compared=np.zeros(n, dtype=bool),
+        contacts=np.zeros((n, 2), dtype=bool),
+        params=np.zeros((n, n_tasks, width)),
+        tau=np.zeros((n, robot.nu)),
+        qdd=np.zeros((n, robot.nv)),
+        times=np.empty(n, dtype=np.int64),
+    )
+    clock = time.perf_counter_ns
+    for i, tick in enumerate(ticks):
+        controller = controllers[tick.phase]
+        t0 = clock()
+        state.update(tick.q, tick.v)
+        solution = controller.compute(state, tick.references, tick.contacts, tick.release)
+        side.times[i] = clock() - t0
+        side.compared[i] = specs[tick.phase] is not None and solution.status in (
+            "optimal",
+            "fallback_cold_start",
+        )
+        side.contacts[i] = solution.contacts
+        side.tau[i], side.qdd[i] = solution.torques_nm, solution.qdd
+        for k, task in enumerate(controller.tasks):
+            side.params[i, k, : task.parameters.shape[0]] = task.parameters
+    return side
+
+
+def same_qp_figures(jumps: list, venv: Path, rounds: int) -> dict:
+    """placo's DynamicsSolver on the replay's QPs (see the module doc)."""
+    try:
+        python = _placo_python(venv)
+    except subprocess.CalledProcessError as e:
+        return {"same_qp_error": f"placo install failed: {(e.stderr or '').strip()[-300:]}"}
+    robot = jumps[0][1]
+    limits = robot.limits
+    out: dict = {}
+    per_round: list[dict[str, float]] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        meta: dict = {
+            "urdf": str(robot.config.model_path),
+            "joint_names": list(robot.joint_names),
+            "foot_frames": list(robot.config.foot_frames),
+            "corners": robot.config.corners_in_foot_m.tolist(),
+            "armature": [float(a) for a in robot.model.armature[6:]],
+            "peak_torque": [float(t) for t in limits.torque_nm],
+            "scenarios": {},
+        }
+        sides: dict[str, _SameQpSide] = {}
+        for r in range(rounds):
+            for scenario, (config, jump_robot, ticks, _) in zip(
+                REPLAY_SCENARIOS, jumps, strict=True
+            ):
+                side = sides[scenario] = _same_qp_replay(jump_robot, config, ticks)
+                if r:
+                    continue
+                controllers = _controllers(jump_robot, config, forced=False, same_qp=True)
+                qp, cfg = controllers["stand"].qp, controllers["stand"].config
+                meta.update(
+                    mu=qp.friction.mu,
+                    reg_qdd=cfg.acceleration_regularisation,
+                    reg_f=cfg.force_regularisation,
+                    reg_tau=cfg.torque_regularisation,
+                    hold_rad=[float(q) for q in qp.joint_hold.reference_rad],
+                    hold_kp=qp.joint_hold.config.kp_1_s2,
+                    hold_kd=qp.joint_hold.config.kd_1_s,
+                )
+                data = Path(tmp) / f"{scenario}.npz"
+                c = side.compared
+                np.savez(
+                    data,
+                    q=np.array([t.q for t in ticks])[c],
+                    v=np.array([t.v for t in ticks])[c],
+                    phase=np.where(side.phases == "crouch", "stand", side.phases)[c],
+                    contacts=side.contacts[c],
+                    params=side.params[c],
+                )
+                held = qp.joint_hold.held_mask
+                meta["scenarios"][scenario] = {
+                    "data": str(data),
+                    "held": [n for n, h in zip(robot.joint_names, held, strict=True) if h],
+                    "specs": {
+                        p: s
+                        for p, ctrl in controllers.items()
+                        if p != "crouch" and (s := _same_qp_spec(jump_robot, ctrl)) is not None
+                    },
+                }
+            (Path(tmp) / "meta.json").write_text(json.dumps(meta))
+            out_path = Path(tmp) / "out.json"
+            run = subprocess.run(
+                [str(python), "-c", PLACO_SAME_QP, str(Path(tmp) / "meta.json"), str(out_path)],
+                capture_output=True,
+                text=True,
+                timeout=600,
+            )
+            if run.returncode != 0:
+                tail = (run.stderr or run.stdout).strip().splitlines()[-3:]
+                return {"same_qp_error": f"placo side exited {run.returncode}: {' | '.join(tail)}"}
+            files = json.loads(out_path.read_text())
+            placo = {s: dict(np.load(files[s])) for s in REPLAY_SCENARIOS}
+            per_round.append(_same_qp_round(sides, placo, out if not r else None))
+    for key in per_round[0]:
+        out[key] = float(np.median([p[key] for p in per_round]))
+    out["replay_ratio_median_per_round"] = [round(p["replay_ratio_median"], 3) for p in per_round]
+    return out
+
+
+def _same_qp_round(sides: dict[str, _SameQpSide], placo: dict, checks: dict | None) -> dict:
+    """One round's timings (and, into ``checks``, the agreement of the two solutions)."""
+    ours = np.concatenate([s.times[s.compared] for s in sides.values()])
+    phases = np.concatenate([s.phases[s.compared] for s in sides.values()])
+    theirs = np.concatenate([placo[k]["times"] for k in sides])
+    solve = np.concatenate([placo[k]["solve_times"] for k in sides])
+    ok = np.concatenate([placo[k]["ok"] for k in sides])
+    if checks is not None:
+        tau = np.concatenate([s.tau[s.compared] for s in sides.values()])
+        qdd = np.concatenate([s.qdd[s.compared] for s in sides.values()])
+        placo_tau = np.concatenate([placo[k]["tau"] for k in sides])
+        placo_qdd = np.concatenate([placo[k]["qdd"] for k in sides])
+        checks["same_qp_phases"] = ["stand", "crouch", "flight", "landing"]
+        checks["same_qp_excluded"] = SAME_QP_UNSUPPORTED
+        checks["same_qp_ticks"] = len(ok)
+        checks["same_qp_placo_failed"] = int((~ok).sum())
+        checks["same_qp_max_tau_diff_nm"] = float(np.max(np.abs(placo_tau[ok] - tau[ok])))
+        checks["same_qp_max_qdd_diff"] = float(np.max(np.abs(placo_qdd[ok] - qdd[ok])))
+    ours, theirs, solve, phases = ours[ok], theirs[ok], solve[ok], phases[ok]
+    result = {
+        "same_qp_armswing_tick_median_us": float(np.median(ours) / 1e3),
+        "same_qp_placo_tick_median_us": float(np.median(theirs) / 1e3),
+        "same_qp_placo_tick_p99_us": float(np.percentile(theirs, 99) / 1e3),
+        "same_qp_placo_tick_max_us": float(np.max(theirs) / 1e3),
+        "same_qp_placo_solve_median_us": float(np.median(solve) / 1e3),
+        "replay_ratio_median": float(np.median(ours) / np.median(theirs)),
+    }
+    for phase in ("stand", "crouch", "flight", "landing"):
+        m = phases == phase
+        result[f"replay_ratio_{phase}_median"] = float(np.median(ours[m]) / np.median(theirs[m]))
+    return result
 
 
 def closed_loop_figures(robot: Robot) -> dict[str, float]:
@@ -701,7 +1052,7 @@ def main(argv: list[str] | None = None) -> None:
         return
     result: dict = {"rounds": args.rounds}
     if args.replay_only:
-        result.update(replay_figures(args.rounds))
+        result.update(replay_figures(args.rounds, None))
         _print(result, args.json)
         return
     recorded = {}
@@ -768,7 +1119,7 @@ def main(argv: list[str] | None = None) -> None:
         result[f"{prefix}placo_success"] = all(rounds[f"{prefix}placo_success"])
         result[f"{prefix}ratio_median"] = float(np.median(rounds[f"{prefix}ratio"]))
         result[f"{prefix}ratio_median_per_round"] = [round(r, 3) for r in rounds[f"{prefix}ratio"]]
-    result.update(replay_figures(args.rounds))
+    result.update(replay_figures(args.rounds, args.placo_venv))
     _print(result, args.json)
 
 
