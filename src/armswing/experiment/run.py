@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -60,6 +60,8 @@ from armswing.wbc import (
     References,
     RobotState,
 )
+from armswing.wbc.profiles import PhaseWbc
+from armswing.wbc.scaling import RobotScale, scale_wbc
 
 FELL_TILT_RAD = 1.0  # torso tilt beyond which the robot has fallen
 FELL_COM_FRACTION = 0.5  # CoM below this fraction of its standing height: fallen
@@ -118,10 +120,12 @@ class JumpRun:
         self.robot = robot = load_robot(config.robot, arm_mass_scale=config.arm_mass_scale)
         self.plan = plan if plan is not None else make_plan(robot, config)
         self.profile = config.controller_profile
+        # The WBC's gains and weights scaled to this robot (armswing.wbc.scaling).
+        self.robot_scale = RobotScale(robot.mass_kg, self.plan.params.leg_length_standing_m)
         self.controllers = {
             phase: PhaseController(
                 robot,
-                config.phase_wbc(phase),
+                self.scaled(config.phase_wbc(phase)),
                 arm_swing=config.arm_swing,
                 check_residuals=check_residuals,
             )
@@ -453,6 +457,10 @@ class JumpRun:
             log, metadata, plan, np.array(frames), log.column("time_s").copy(), residuals
         )
 
+    def scaled(self, phase_wbc: PhaseWbc) -> PhaseWbc:
+        """A phase's controller with its gains and weights scaled to this robot."""
+        return replace(phase_wbc, config=scale_wbc(phase_wbc.config, self.robot_scale))
+
     # ----------------------------------------------------------- series hooks
     def extra_time_s(self) -> float:
         """Simulated time beyond one jump that the run may need (a series' further jumps)."""
@@ -591,6 +599,16 @@ class JumpRun:
                     phase: list(self.controllers[phase].task_names) for phase in CONTROLLER_PHASES
                 },
                 "arm_joints_held": not cfg.arm_swing,
+                "scale": {
+                    "mass_kg": self.robot_scale.mass_kg,
+                    "leg_length_m": self.robot_scale.leg_length_m,
+                    "frequency_ratio": self.robot_scale.frequency_ratio,
+                    "mass_ratio": self.robot_scale.mass_ratio,
+                },
+                "wbc": {
+                    phase: asdict(self.controllers[phase].phase_wbc.config)
+                    for phase in CONTROLLER_PHASES
+                },
             },
             "com_height_standing_m": float(self._standing_com[2] - cfg.ground_height_m),
             "plan": {

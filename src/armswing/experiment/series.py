@@ -217,7 +217,7 @@ class SeriesRun(JumpRun):
         self.planner.build_rebound()
         self.rebound_controller = PhaseController(
             self.robot,
-            rebound_wbc(config),
+            self.scaled(rebound_wbc(config)),
             arm_swing=config.arm_swing,
             check_residuals=check_residuals,
         )
