@@ -107,6 +107,44 @@ def build_parser() -> argparse.ArgumentParser:
         return run_robot_check(args)
 
     check.set_defaults(handler=robot_check)
+    from armswing.robot.show import add_web_arguments
+
+    show = robot_sub.add_parser(
+        "show",
+        help="the robot in its postures, in a browser (3D, no display needed)",
+        description="Serve a 3D view of a robot config in the browser (viser): the model in "
+        "its postures (selectable in the page's panel) with the foot frames, sole corners, "
+        "torso frame, CoM and swing-joint axes. Prints the URL and serves until Ctrl-C; "
+        "with --screenshot, saves a PNG of the page (headless Chromium) and exits.",
+        formatter_class=DefaultsHelpFormatter,
+    )
+    show.add_argument(
+        "config",
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: purple, minibiped",
+    )
+    add_web_arguments(show)
+    show.add_argument(
+        "--posture",
+        default=None,
+        metavar="NAME",
+        help="posture shown first (default: standing)",
+    )
+
+    def robot_show(args: argparse.Namespace) -> int:
+        from armswing.robot.robot import load_robot
+        from armswing.robot.show import show_robot
+
+        show_robot(
+            load_robot(args.config),
+            host=args.host,
+            port=args.port,
+            screenshot=args.screenshot,
+            posture=args.posture,
+        )
+        return 0
+
+    show.set_defaults(handler=robot_show)
     for name, module_name, help_text in SUBCOMMANDS:
         try:
             module = importlib.import_module(module_name)

@@ -1,12 +1,17 @@
 """``armswing replay``: play a logged jump in MuJoCo's viewer, without re-simulating.
 
     armswing replay DIR [--speed 1.0]
+    armswing replay DIR --web [--port 8080] [--screenshot PNG] [--at S]
 
 reads ``DIR/log.parquet`` and ``DIR/run.json`` (written by ``armswing jump``), rebuilds the
 MuJoCo model of the run's robot (its floor at the run's height, raised by the landing step
 at take-off) and shows the logged configurations at ``--speed`` times real time. The log
 stores the configuration in Pinocchio's convention (base position, base quaternion x, y, z, w, joint angles by name);
 :func:`qpos_frames_from_log` maps it to MuJoCo ``qpos``. Needs a display.
+
+With ``--web`` it needs none: the run plays in the browser instead
+(:func:`armswing.robot.show.show_replay`: a time slider, a play button and the robot's
+frames and CoM), served on ``--port`` until Ctrl-C, or saved once as ``--screenshot``.
 """
 
 from __future__ import annotations
@@ -48,6 +53,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=1.0,
         metavar="X",
         help="playback speed, a multiple of real time (default 1.0)",
+    )
+    from armswing.robot.show import add_web_arguments
+
+    web = parser.add_argument_group("in the browser (no display needed)")
+    web.add_argument(
+        "--web",
+        action="store_true",
+        help="play the run in the browser (viser) instead of MuJoCo's viewer: prints the URL "
+        "and serves until Ctrl-C",
+    )
+    add_web_arguments(web)
+    web.add_argument(
+        "--at",
+        type=float,
+        default=None,
+        metavar="S",
+        help="with --web: start at this time of the log [s] (default: its first tick)",
     )
 
 
@@ -108,13 +130,26 @@ def run(args: argparse.Namespace) -> int:
     from armswing.robot.robot import load_robot
 
     check_speed(args.speed)
+    web = bool(getattr(args, "web", False))
+    if not web:
+        given = [
+            option
+            for option, value in (
+                ("--screenshot", getattr(args, "screenshot", None)),
+                ("--at", getattr(args, "at", None)),
+            )
+            if value is not None
+        ]
+        if given:
+            raise ConfigError(f"{' and '.join(given)} need{'s' if len(given) == 1 else ''} --web")
+    if web and args.at is not None and not math.isfinite(args.at):
+        raise ConfigError(f"--at must be a finite time [s], got {args.at}")
     run_log = load_run(Path(args.run_dir))  # one-line errors for a missing or bad DIR
-    require_display("replay", "render a video with 'armswing jump --video' instead")
+    if not web:
+        require_display("replay", "render a video with 'armswing jump --video' instead")
     meta = run_log.metadata
     config = meta.get("config", {})
     robot = load_robot(config.get("robot"))
-    model, imap = build_mujoco_model(robot)
-    frames = qpos_frames_from_log(run_log.columns, robot.joint_names, imap, model.nq, model.nv)
     times_s = np.asarray(run_log.columns["time_s"], dtype=float)
     takeoff_s = meta.get("result", {}).get("phase_switch_times_s", {}).get("flight")
     floor_m = floor_heights_m(
@@ -123,6 +158,29 @@ def run(args: argparse.Namespace) -> int:
         float(config.get("landing_step_m", 0.0)),
         takeoff_s,
     )
+    if web:
+        from armswing.robot.show import ReplayFrames, show_replay
+
+        frames_web = ReplayFrames(
+            q=configurations_from_log(run_log.columns, robot.joint_names),
+            times_s=times_s,
+            floor_m=floor_m,
+            phases=[str(p) for p in run_log.columns.get("phase", [""] * len(times_s))],
+        )
+        title = f"{meta.get('scenario', 'run')} {Path(args.run_dir).name}"
+        show_replay(
+            robot,
+            frames_web,
+            title,
+            speed=args.speed,
+            host=args.host,
+            port=args.port,
+            screenshot=args.screenshot,
+            at_s=args.at,
+        )
+        return 0
+    model, imap = build_mujoco_model(robot)
+    frames = qpos_frames_from_log(run_log.columns, robot.joint_names, imap, model.nq, model.nv)
     data = mujoco.MjData(model)
     _play(model, data, frames, times_s, floor_m, imap.floor_mocap_id, args.speed)
     return 0
