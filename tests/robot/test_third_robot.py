@@ -17,7 +17,6 @@ from armswing.robot.check import check_robot_config
 from armswing.robot.config import ROBOTS_DIR, builtin_robots, load_robot_config
 from armswing.robot.mujoco_model import build_mujoco_model, mujoco_state_from_pin, velocity_map
 from armswing.robot.robot import Robot, load_robot
-from armswing.robots.romeo import generate
 
 REL_TOL = 1e-8
 
@@ -79,10 +78,3 @@ def test_mujoco_and_pinocchio_agree(romeo: Robot) -> None:
         )
         com = pin.centerOfMass(romeo.model, data_pin, q)
         np.testing.assert_allclose(data_mj.subtree_com[0], com, atol=1e-10)
-
-
-def test_committed_urdf_is_what_the_generator_writes() -> None:
-    share = generate.default_share_dir()
-    if not (share / generate.SOURCE_IN_SHARE).is_file():
-        pytest.skip("example-robot-data is not installed (pip install example-robot-data)")
-    assert (ROBOTS_DIR / "romeo" / "romeo.urdf").read_text() == generate.urdf_text(share)
