@@ -153,12 +153,15 @@ def add_robot_argument(parser: argparse.ArgumentParser) -> None:
         "--robot",
         default=None,
         metavar="CONFIG",
-        help="robot config TOML, or a built-in robot by name: purple, minibiped (default: purple)",
+        help="robot config TOML, or a built-in robot by name: "
+        + ", ".join(builtin_robots())
+        + " (default: purple)",
     )
 
 
 def builtin_robots() -> tuple[str, ...]:
-    """The short names of the robots shipped with armswing (``purple``, ``minibiped``)."""
+    """The short names of the robots shipped with armswing (``purple``, ``minibiped``,
+    ``romeo``)."""
     return tuple(
         sorted(p.parent.name for p in ROBOTS_DIR.glob("*/*.toml") if p.stem == p.parent.name)
     )
