@@ -10,7 +10,7 @@ import pytest
 
 from armswing.errors import ConfigError
 from armswing.experiment.config import JumpConfig, jump_config_from_table, load_jump_config
-from armswing.experiment.log import LogWriter, column_names, write_run
+from armswing.experiment.log import LogWriter, column_names, write_log_files
 from armswing.outputs import atomic_directory
 
 JOINTS = ("a", "b")
@@ -35,7 +35,7 @@ def filled_log(n: int = 5) -> LogWriter:
 
 def test_parquet_round_trip(tmp_path: Path) -> None:
     log = filled_log()
-    write_run(tmp_path, log.to_table(), {"scenario": "AS", "x": np.float64(1.5)})
+    write_log_files(tmp_path, log.to_table(), {"scenario": "AS", "x": np.float64(1.5)})
     table = pq.read_table(tmp_path / "log.parquet")
     assert table.column_names == column_names(JOINTS)
     assert table.num_rows == 5
@@ -49,7 +49,7 @@ def test_parquet_round_trip(tmp_path: Path) -> None:
 def test_same_log_same_bytes(tmp_path: Path) -> None:
     for name in ("one", "two"):
         (tmp_path / name).mkdir()
-        write_run(tmp_path / name, filled_log().to_table(), {"k": 1})
+        write_log_files(tmp_path / name, filled_log().to_table(), {"k": 1})
     assert (tmp_path / "one" / "log.parquet").read_bytes() == (
         tmp_path / "two" / "log.parquet"
     ).read_bytes()

@@ -33,7 +33,7 @@ from armswing.experiment.log import (
     META_FILE,
     LogWriter,
     dumps_json,
-    write_run,
+    write_log_files,
 )
 from armswing.experiment.perturbations import DelayLine, NoiseSource
 from armswing.experiment.references import (
@@ -662,7 +662,7 @@ def save_outcome(outcome: JumpOutcome, out_dir: Path, video: bool = False) -> Pa
     with atomic_directory(out_dir) as tmp:
         metadata = dict(outcome.metadata)
         # Wall-clock figures are not part of the reproducible record.
-        write_run(tmp, outcome.log.to_table(), _without_timing(metadata))
+        write_log_files(tmp, outcome.log.to_table(), _without_timing(metadata))
         (tmp / "timing.json").write_text(dumps_json(_timing(metadata)))
         if video:
             _render(outcome, tmp)

@@ -299,5 +299,5 @@ def write_run(run: Run, run_dir: str | Path) -> Path:
             arrays[name] = pa.array(np.asarray(values, dtype=bool))
         else:
             arrays[name] = pa.array(np.asarray(values, dtype=np.float64))
-    log_format.write_run(path, pa.table(arrays), dict(run.metadata))
+    log_format.write_log_files(path, pa.table(arrays), dict(run.metadata))
     return path
