@@ -11,8 +11,7 @@ import pytest
 
 from armswing.errors import ConfigError
 from armswing.fslip import FslipParams, PlannerSettings
-from armswing.fslip.params import swing_joint_sign
-from armswing.robot.info import fslip_quantities
+from armswing.fslip.params import fslip_quantities, swing_joint_sign
 from armswing.robot.robot import Robot
 
 

@@ -8,14 +8,14 @@ import sys
 import numpy as np
 import pinocchio as pin
 
-from armswing.robot.config import DEFAULT_ROBOT
-from armswing.robot.info import (
+from armswing.fslip.params import (
     arms_pitch_inertia_about_com_kg_m2,
     flywheel_inertia_kg_m2,
     fslip_quantities,
     leg_angle_rad,
     leg_length_m,
 )
+from armswing.robot.config import DEFAULT_ROBOT
 from armswing.robot.robot import Robot
 from armswing.robots.purple.generate import box_inertia, urdf_text
 
@@ -89,7 +89,7 @@ def test_robot_info_command() -> None:
 
 def test_swing_acceleration_limit_from_joint_space_dynamics(purple: Robot) -> None:
     """Peak torque at one swing joint, all else held: qdd = tau / M_jj (armature included)."""
-    from armswing.robot.info import swing_acceleration_limit_rad_s2
+    from armswing.fslip.params import swing_acceleration_limit_rad_s2
 
     q = purple.posture("standing")
     data = purple.model.createData()

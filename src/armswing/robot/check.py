@@ -25,7 +25,7 @@ The checks (:data:`CHECKS`), each a small function of the loaded robot:
    :data:`FOOTPRINT_TOL_M`), else the robot would stand on points beside its feet.
 5. ``flywheel``: the swing joints' axes point the same way in the standing posture, and
    turning them together (the F-SLIP flywheel,
-   :func:`armswing.robot.info.swing_pitch_momentum_per_rate_kg_m2`) gives a centroidal
+   :func:`armswing.fslip.params.swing_pitch_momentum_per_rate_kg_m2`) gives a centroidal
    pitch momentum of at least :data:`FLYWHEEL_CANCEL_FRACTION` of the sum of the joints'
    absolute contributions. Mirrored axes (one arm +y, the other -y) cancel: the flywheel
    inertia is near zero and the arms swing apart. (A single joint's contribution may

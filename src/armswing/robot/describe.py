@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from armswing.robot.info import fslip_quantities
+from armswing.fslip.params import fslip_quantities
 from armswing.robot.robot import Robot
 
 
