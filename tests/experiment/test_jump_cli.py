@@ -347,3 +347,42 @@ def test_compile_notice_names_what_it_does_and_how_long(monkeypatch: pytest.Monk
         "armswing: compiling the controller's kernels (once, about 25 s) ...",
         "armswing: compiled the controller's kernels in 24.6 s (cached from now on)",
     ]
+
+
+def test_perturbation_flags_set_the_config_over_the_file(tmp_path: Path) -> None:
+    toml = tmp_path / "jump.toml"
+    toml.write_text(
+        "[perturbation]\nmass_scale = 1.2\nfriction = 0.6\n[perturbation.noise]\nseed = 4\n"
+    )
+    parser = cli.build_parser()
+    argv = [
+        "jump", "--config", str(toml), "--out", "x",
+        "--arm-mass-scale", "2", "--mass-scale", "1.1", "--sim-friction", "0.5",
+        "--delay-ticks", "3", "--noise-q", "0.001", "--noise-seed", "7",
+        "--push-at", "touchdown", "--push-impulse", "5", "--push-duration", "0.04",
+        "--push-direction", "0,1,0", "--push-offset", "0.01",
+    ]  # fmt: skip
+    config = config_from_args(parser.parse_args(argv))
+    p = config.perturbation
+    assert config.arm_mass_scale == 2.0
+    assert (p.model.mass_scale, p.model.friction, p.delay_ticks) == (1.1, 0.5, 3)
+    assert (p.noise.joint_position_rad, p.noise.seed) == (0.001, 7)
+    assert (p.push.at, p.push.impulse_n_s, p.push.duration_s) == ("touchdown", 5.0, 0.04)
+    assert (p.push.direction, p.push.offset_s) == ((0.0, 1.0, 0.0), 0.01)
+    # A time in seconds for --push-at; what the command line leaves alone keeps the file's.
+    args = parser.parse_args(["jump", "--config", str(toml), "--out", "x", "--push-at", "1.5"])
+    config = config_from_args(args)
+    assert config.perturbation.push.at == 1.5
+    assert (config.perturbation.model.mass_scale, config.perturbation.noise.seed) == (1.2, 4)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["jump", "--out", "x", "--push-direction", "1,0"])
+
+
+def test_hop_sets_the_series_and_refuses_a_bad_count(tmp_path: Path, capsys) -> None:
+    parser = cli.build_parser()
+    args = parser.parse_args(["hop", "--count", "4", "--replan", "realtime", "--out", "x"])
+    config = config_from_args(args)
+    assert config.targets() == ((0.15, 0.1),) * 4 and config.replan_mode == "realtime"
+    assert cli.main(["hop", "--count", "0", "--out", str(tmp_path / "never")]) == 2
+    assert "--count must be >= 1, got 0" in capsys.readouterr().err
+    assert not (tmp_path / "never").exists()
