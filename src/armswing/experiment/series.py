@@ -45,7 +45,7 @@ from armswing.fslip.planner import JumpPlanner, JumpTarget
 from armswing.robot.robot import Robot
 from armswing.sim.backend import Backend
 from armswing.wbc import PhaseController
-from armswing.wbc.profiles import FLYWHEEL_TRACKING_KD_1_S, PhaseWbc
+from armswing.wbc.profiles import PhaseWbc, with_phase_settings
 
 MAX_FLIGHT_PER_JUMP_S = 0.5
 """A bound on one flight's duration for the log's capacity [s] (about 0.3 s at 0.15 m)."""
@@ -120,7 +120,7 @@ def rebound_wbc(config: JumpConfig) -> PhaseWbc:
     tasks = tuple(dict.fromkeys((*tasks, "posture")))
     tracking = config.arm_swing  # the arms follow the plan's flywheel, braked within range
     if tracking:
-        cfg = replace(cfg, pitch_momentum=replace(cfg.pitch_momentum, kd=FLYWHEEL_TRACKING_KD_1_S))
+        cfg = with_phase_settings(cfg, "flywheel_tracking")
     return replace(jumping, tasks=tasks, config=cfg, track_planned_flywheel=tracking)
 
 

@@ -28,7 +28,10 @@ CoM + torso level + posture: the paper does not describe that part, and it is no
 
 from __future__ import annotations
 
+import functools
+import tomllib
 from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
 from typing import Any
 
 from armswing.errors import ConfigError
@@ -63,10 +66,23 @@ EXTRA_TASKS: dict[str, str] = {
 
 PROFILES = ("paper", "armswing")
 
-PUSH_OFF_POSTURE_WEIGHT = 1e-3
-PUSH_OFF_JOINT_LIMIT_HORIZON_S = 0.01
-FLIGHT_TORSO_WEIGHT = 10.0
-FLYWHEEL_TRACKING_KD_1_S = 20.0
+PHASE_SETTINGS_FILE = Path(__file__).with_name("phases.toml")
+"""The per-phase settings the profiles apply on top of :class:`WbcConfig` (a TOML file
+shipped with the package; its comments say what each is for)."""
+
+
+@functools.cache
+def phase_settings() -> dict[str, dict[str, Any]]:
+    """The tables of :data:`PHASE_SETTINGS_FILE`: ``jumping``, ``flight``,
+    ``flywheel_tracking``, each a partial :class:`WbcConfig` table."""
+    return tomllib.loads(PHASE_SETTINGS_FILE.read_text())
+
+
+def with_phase_settings(cfg: WbcConfig, table: str) -> WbcConfig:
+    """``cfg`` with the settings of table ``table`` of :data:`PHASE_SETTINGS_FILE`."""
+    from armswing.wbc.overrides import apply_table
+
+    return apply_table(cfg, phase_settings()[table], f"{PHASE_SETTINGS_FILE.name}:{table}")
 
 
 @dataclass(frozen=True)
@@ -145,27 +161,24 @@ class ControllerProfile:
         """The controller of ``phase`` (one of :data:`CONTROLLER_PHASES`) under this profile.
 
         ``base`` gives the weights and gains (default :class:`WbcConfig`); the phase's own
-        settings are applied on top: in the jumping phase the joint-limit horizon is
-        ``PUSH_OFF_JOINT_LIMIT_HORIZON_S`` in both profiles (a constraint, docs/paper-notes.md
-        "Push-off regularisation"), and each switch adds its task with its weight.
+        settings (:data:`PHASE_SETTINGS_FILE`) are applied on top: in the jumping phase the
+        joint-limit horizon and the push-off posture weight in both profiles (the horizon is
+        a constraint, docs/paper-notes.md "Push-off regularisation"), and each switch adds
+        its task with its weight.
         """
         cfg = base or WbcConfig()
         if phase == "stand":
             return PhaseWbc(phase, STANDING_TASKS, cfg)
         if phase == "jumping":
             tasks = PAPER_TASKS["jumping"] + (("posture",) if self.push_off_posture else ())
-            cfg = replace(
-                cfg,
-                posture=replace(cfg.posture, weight=PUSH_OFF_POSTURE_WEIGHT),
-                joint_limits=replace(cfg.joint_limits, horizon_s=PUSH_OFF_JOINT_LIMIT_HORIZON_S),
-            )
+            cfg = with_phase_settings(cfg, "jumping")
             tracking = self.flywheel_tracking_jumping
             return PhaseWbc(phase, tasks, _tracking(cfg, tracking), tracking)
         if phase == "flight":
             tasks = PAPER_TASKS["flight"]
             if self.flight_torso_level:
                 tasks += ("torso_level",)
-                cfg = replace(cfg, torso_level=replace(cfg.torso_level, weight=FLIGHT_TORSO_WEIGHT))
+                cfg = with_phase_settings(cfg, "flight")
             if self.flight_posture:
                 tasks += ("posture",)
             return PhaseWbc(phase, tasks, cfg)
@@ -186,7 +199,7 @@ def _tracking(cfg: WbcConfig, on: bool) -> WbcConfig:
     """With tracking on, the pitch-momentum task also corrects the momentum error (kd)."""
     if not on:
         return cfg
-    return replace(cfg, pitch_momentum=replace(cfg.pitch_momentum, kd=FLYWHEEL_TRACKING_KD_1_S))
+    return with_phase_settings(cfg, "flywheel_tracking")
 
 
 def regularisation_ratio(phase: PhaseWbc) -> float:
