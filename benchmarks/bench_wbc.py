@@ -106,9 +106,8 @@ from armswing.wbc import (
     StandingController,
     WbcSolution,
 )
-from armswing.wbc.kernels import expand_with_torques, tick_qp
 from armswing.wbc.qp import WholeBodyQp
-from armswing.wbc.solvers import ACTIVE_SET_HELD, SOLVERS, UNCONSTRAINED, DaqpSolver
+from armswing.wbc.solvers import ACTIVE_SET_HELD, SOLVERS, UNCONSTRAINED
 from armswing.wbc.tasks import ComTask, FootTask, OrientationTask, PostureTask
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -263,21 +262,11 @@ def _placo(robot: Robot, recorded: dict, venv: Path) -> dict:
                 **recorded,
             )
             out_path = Path(tmp) / "out.json"
-            run = subprocess.run(
-                [
-                    str(python),
-                    str(script),
-                    str(robot.config.model_path),
-                    str(states),
-                    str(out_path),
-                ],
-                capture_output=True,
-                text=True,
-                timeout=600,
+            error = _run_placo_side(
+                [str(python), str(script), str(robot.config.model_path), str(states), str(out_path)]
             )
-            if run.returncode != 0:
-                tail = (run.stderr or run.stdout).strip().splitlines()[-3:]
-                return {"error": f"placo side exited {run.returncode}: {' | '.join(tail)}"}
+            if error is not None:
+                return {"error": error}
             return json.loads(out_path.read_text())
     except subprocess.CalledProcessError as e:
         return {"error": f"{' '.join(map(str, e.cmd))} failed: {(e.stderr or '').strip()[-300:]}"}
@@ -366,62 +355,25 @@ def record_jump(scenario: str) -> tuple[JumpConfig, Robot, list[RecordedTick], d
     return config, run.robot, run.ticks, summary
 
 
+def _run_placo_side(command: list[str]) -> str | None:
+    """Run the placo side (a subprocess in placo's venv); the error line, or None."""
+    run = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    if run.returncode == 0:
+        return None
+    tail = (run.stderr or run.stdout).strip().splitlines()[-3:]
+    return f"placo side exited {run.returncode}: {' | '.join(tail)}"
+
+
 class _ForcedQp(WholeBodyQp):
     """The same QP with the shortcuts off: the solver is reset (no warm start, no kept basis,
     no active-set guess) before every tick, and daqp solves every tick, whatever the compiled
-    tick's KKT checks found (they still run inside :func:`tick_qp`: there is no switch to
-    skip them, so their cost is part of the forced tick)."""
+    tick's KKT checks found (they still run inside the compiled tick, so their cost is part
+    of the forced tick)."""
+
+    kernel_shortcuts = False
 
     def solve_tick(self, state, tasks, contacts, cold=False):
-        if type(contacts) is not tuple:
-            contacts = tuple(contacts)
-        solver = self.solver_for(contacts)
-        solver.reset()
-        table = self.task_table(tasks, contacts)
-        if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities) or table.custom:
-            return self.solve(self.build(state, tasks, contacts, in_place=True), True)
-        state.fill_placements(table.frame_ids, table.placements)
-        if table.python_tasks:
-            rows_x, residual_x, sqrt_w_x, _ = self._fill_cost(
-                self._workspace(contacts), state, table.python_tasks
-            )
-        else:
-            rows_x, residual_x, sqrt_w_x = np.zeros((0, 0)), np.zeros(0), np.zeros(0)
-        M, h = state.mass_matrix, state.nonlinear_effects
-        nn, p, residual, same_basis, _ = tick_qp(  # type: ignore[call-arg]  # star-args
-            M,
-            h,
-            state.com_position_in_world_m,
-            state.q,
-            state.v,
-            table.placements,
-            rows_x,
-            residual_x,
-            sqrt_w_x,
-            solver.basis_valid,
-            *state.kernel_views,
-            *table.constants,
-            solver.active_guess,
-            solver.active_sides,
-        )
-        Hr, gr, rows, upper, lower, basic, nonbasic, W, t = table.reduced_views(nn, p)
-        result = solver.solve_reduced(
-            Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual, same_basis
-        )
-        if result.x is None:
-            return result, None
-        x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, table.corner_jacobian)
-        result.x = x
-        nv = self.robot.nv
-        return result, WbcSolution(
-            qdd=x[:nv],
-            forces_in_world_n=x[nv:].reshape(-1, 3),
-            torques_nm=tau,
-            contacts=contacts,
-            status="optimal",
-            solver_status=result.status,
-            iterations=result.iterations,
-        )
+        return super().solve_tick(state, tasks, contacts, cold=True)
 
 
 def _controllers(
@@ -920,15 +872,11 @@ def same_qp_figures(jumps: list, venv: Path, rounds: int) -> dict:
                 }
             (Path(tmp) / "meta.json").write_text(json.dumps(meta))
             out_path = Path(tmp) / "out.json"
-            run = subprocess.run(
-                [str(python), "-c", PLACO_SAME_QP, str(Path(tmp) / "meta.json"), str(out_path)],
-                capture_output=True,
-                text=True,
-                timeout=600,
+            error = _run_placo_side(
+                [str(python), "-c", PLACO_SAME_QP, str(Path(tmp) / "meta.json"), str(out_path)]
             )
-            if run.returncode != 0:
-                tail = (run.stderr or run.stdout).strip().splitlines()[-3:]
-                return {"same_qp_error": f"placo side exited {run.returncode}: {' | '.join(tail)}"}
+            if error is not None:
+                return {"same_qp_error": error}
             files = json.loads(out_path.read_text())
             placo = {s: dict(np.load(files[s])) for s in REPLAY_SCENARIOS}
             per_round.append(_same_qp_round(sides, placo, out if not r else None))

@@ -11,7 +11,6 @@ uncaught exceptions and failed resource loads, and saves a full-page screenshot.
 from __future__ import annotations
 
 import os
-import shutil
 import tempfile
 import time
 from dataclasses import dataclass
@@ -20,11 +19,10 @@ from pathlib import Path
 from playwright.sync_api import ConsoleMessage, Request, sync_playwright
 from playwright.sync_api import Error as PlaywrightError
 
+from armswing.chromium import ChromiumNotFoundError
+from armswing.chromium import find_chromium as armswing_find_chromium
 from armswing.errors import ArmswingError
 
-#: Executables tried in this order (``ARMSWING_CHROMIUM`` overrides).
-CHROMIUM_NAMES: tuple[str, ...] = ("chromium", "chromium-browser", "google-chrome", "chrome")
-INSTALL_HINT = "install it with: apt-get update && apt-get install -y chromium"
 #: Screenshots stop at this height [px] (Chromium's largest texture is 16384 px).
 MAX_SCREENSHOT_HEIGHT_PX = 16000
 #: Chromium logs a failed load of a resource as a console error starting with this.
@@ -37,17 +35,10 @@ class BrowserError(ArmswingError):
 
 def find_chromium() -> str:
     """Path of the Chromium executable; :class:`BrowserError` naming the fix if none."""
-    override = os.environ.get("ARMSWING_CHROMIUM")
-    if override:
-        found = shutil.which(override)
-        if found is None:
-            raise BrowserError(f"ARMSWING_CHROMIUM={override!r} is not an executable")
-        return found
-    for name in CHROMIUM_NAMES:
-        found = shutil.which(name)
-        if found:
-            return found
-    raise BrowserError(f"no Chromium found (tried {', '.join(CHROMIUM_NAMES)}); {INSTALL_HINT}")
+    try:
+        return armswing_find_chromium()
+    except ChromiumNotFoundError as e:
+        raise BrowserError(str(e)) from None
 
 
 @dataclass(frozen=True)

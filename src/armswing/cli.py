@@ -15,7 +15,7 @@ from pathlib import Path
 from armswing import __version__
 from armswing.errors import ArmswingError
 from armswing.outputs import writable_error
-from armswing.robot.config import add_robot_argument
+from armswing.robot.config import add_robot_argument, add_robot_config_argument
 
 # Subcommands contributed by the package's layers: (name, module). Each module has
 # ``add_arguments(parser)`` and ``run(args) -> int``.
@@ -95,11 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
         "corners, swing-joint axes, actuator limits, postures. Prints 'CONFIG: ok (N checks)' "
         "or one line per problem naming the config field; exit code 0 or 2.",
     )
-    check.add_argument(
-        "config",
-        metavar="CONFIG",
-        help="robot config TOML, or a built-in robot by name: purple, minibiped",
-    )
+    add_robot_config_argument(check)
 
     def robot_check(args: argparse.Namespace) -> int:
         from armswing.robot.check import run_robot_check
@@ -118,11 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
         "with --screenshot, saves a PNG of the page (headless Chromium) and exits.",
         formatter_class=DefaultsHelpFormatter,
     )
-    show.add_argument(
-        "config",
-        metavar="CONFIG",
-        help="robot config TOML, or a built-in robot by name: purple, minibiped",
-    )
+    add_robot_config_argument(show)
     add_web_arguments(show)
     show.add_argument(
         "--posture",

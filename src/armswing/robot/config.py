@@ -159,6 +159,15 @@ def add_robot_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_robot_config_argument(parser: argparse.ArgumentParser) -> None:
+    """The positional ``CONFIG`` of the ``robot`` commands: a config file or a built-in."""
+    parser.add_argument(
+        "config",
+        metavar="CONFIG",
+        help="robot config TOML, or a built-in robot by name: " + ", ".join(builtin_robots()),
+    )
+
+
 def builtin_robots() -> tuple[str, ...]:
     """The short names of the robots shipped with armswing (``purple``, ``minibiped``,
     ``romeo``)."""

@@ -31,7 +31,6 @@ import io
 import math
 import os
 import re
-import shutil
 import tempfile
 import threading
 import time
@@ -62,7 +61,6 @@ SCREENSHOT_SIZE_PX = (1280, 800)
 #: Limit for the whole ``--screenshot`` (start Chromium, load, render, save) [s].
 SCREENSHOT_TIMEOUT_S = 90.0
 #: Chromium executables tried in this order (``ARMSWING_CHROMIUM`` overrides).
-CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "chrome")
 #: Chromium's flags: WebGL on the CPU (SwiftShader), which headless Chromium without a GPU
 #: only allows when asked to.
 CHROMIUM_ARGS = ("--enable-unsafe-swiftshader", "--disable-dev-shm-usage", "--mute-audio")
@@ -556,21 +554,14 @@ def _local_url(server: viser.ViserServer) -> str:
 
 
 def find_chromium() -> str:
-    """Path of a Chromium executable (``ARMSWING_CHROMIUM`` first, then CHROMIUM_NAMES)."""
-    override = os.environ.get("ARMSWING_CHROMIUM")
-    if override:
-        found = shutil.which(override)
-        if found is None:
-            raise ShowError(f"ARMSWING_CHROMIUM={override!r} is not an executable")
-        return found
-    for name in CHROMIUM_NAMES:
-        found = shutil.which(name)
-        if found:
-            return found
-    raise ShowError(
-        f"--screenshot needs Chromium, none found (tried {', '.join(CHROMIUM_NAMES)}); "
-        "install it, e.g. apt-get install -y chromium"
-    )
+    """Path of the system's Chromium (:func:`armswing.chromium.find_chromium`)."""
+    from armswing.chromium import ChromiumNotFoundError
+    from armswing.chromium import find_chromium as find
+
+    try:
+        return find()
+    except ChromiumNotFoundError as e:
+        raise ShowError(f"--screenshot needs Chromium: {e}") from None
 
 
 def _wait_for_client(server: viser.ViserServer, deadline: float) -> Any:

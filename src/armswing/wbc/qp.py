@@ -431,6 +431,10 @@ class WholeBodyQp:
             gradient[idx] -= w * joint_task.commanded_acceleration(state)
         return J_all, r_all, sqrt_w, custom
 
+    kernel_shortcuts: bool = True
+    """Take the compiled tick's solution when its KKT check holds (the last active set, or
+    none); False calls daqp on every tick (the benchmark's forced replay)."""
+
     def solve_tick(
         self,
         state: RobotState,
@@ -483,7 +487,7 @@ class WholeBodyQp:
             solver.active_sides,
         )
         Hr, gr, rows, upper, lower, basic, nonbasic, W, t = table.reduced_views(nn, p)
-        if solved and residual <= INCONSISTENCY_TOLERANCE:
+        if self.kernel_shortcuts and solved and residual <= INCONSISTENCY_TOLERANCE:
             # The KKT conditions hold with the last active set, or with none: the solution.
             result = solver.kernel_solution(table.y[:nn].copy(), basic, same_basis, solved)
         else:
