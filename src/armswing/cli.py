@@ -73,6 +73,24 @@ def _robot_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robot_reach(args: argparse.Namespace) -> int:
+    from armswing.fslip.params import fslip_params_from_robot
+    from armswing.fslip.planner import JumpPlanner, reachable_range
+    from armswing.robot.robot import load_robot
+
+    robot = load_robot(args.robot)
+    planner = JumpPlanner(fslip_params_from_robot(robot))
+    bound = reachable_range(planner.params, planner.settings, 1e-3).height_max_m
+    print(
+        f"robot {robot.config.name}: highest jump the planner plans at distance "
+        f"{args.distance:g} m (CoM apex above standing, to 1 mm); force bound {bound:.3f} m"
+    )
+    for arms in (True, False):
+        height = planner.max_height_m(args.distance, arm_swing=arms)
+        print(f"  {'AS ' if arms else 'NAS'}: {height:.3f} m")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="armswing",
@@ -88,6 +106,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_robot_argument(info)
     info.set_defaults(handler=_robot_info)
+    reach = robot_sub.add_parser(
+        "reach",
+        help="the highest jump the planner plans within the robot's limits (AS and NAS)",
+        description="Bisect the jump height at a distance: the highest CoM apex above standing "
+        "that the planner plans within every limit (leg force, joint speeds and torque-speed "
+        "curves, friction, arm limits), with and without arm swing.",
+    )
+    add_robot_argument(reach)
+    reach.add_argument(
+        "--distance", type=float, default=0.0, metavar="M", help="jump distance d [m]"
+    )
+    reach.set_defaults(handler=_robot_reach)
     check = robot_sub.add_parser(
         "check",
         help="every problem a jump would hit with a robot config (exit 2 if any)",

@@ -33,6 +33,88 @@ def _check_positive(owner: str, name: str, value: float) -> None:
 
 
 @dataclass(frozen=True)
+class LegJointSpeedLimit:
+    """One leg joint's speed and torque-speed limit, seen along the leg's extension path.
+
+    Along the path from the crouch to the extended posture (every joint moving linearly
+    with the path coordinate ``s`` in [0, 1]), the joint turns at ``path_rate_rad * s_dot``
+    and holds ``a(r) F`` of the leg force F (:class:`LegSpeedLimits`).
+
+    Attributes:
+        name: The joint (its left and right copies share one entry).
+        path_rate_rad: ``|q_extended - q_crouch|`` [rad]: joint speed per unit ``s_dot``.
+        no_load_speed_rad_s: Speed at which the joint's available torque falls to zero.
+        peak_torque_nm: Peak torque.
+        torque_speed_knee: Fraction of the no-load speed up to which the peak torque is
+            available (docs/robot.md, "Actuators").
+        torque_per_force_poly: ``a(r)`` [N m / N], the joint torque per unit leg force, as
+            polynomial coefficients in the leg length r (highest power first, numpy order).
+    """
+
+    name: str
+    path_rate_rad: float
+    no_load_speed_rad_s: float
+    peak_torque_nm: float
+    torque_speed_knee: float
+    torque_per_force_poly: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class LegSpeedLimits:
+    """How fast the leg can extend and push (docs/paper-notes.md, "Leg speed limits").
+
+    The leg length r grows along the posture path at ``dr/ds = rho(r)``; a joint with
+    path rate ``c`` turns at ``w = c r_dot / rho(r)``. Its speed limit bounds the leg's
+    extension rate, ``|r_dot| <= w0 rho(r) / c`` (for a two-segment leg of segment length
+    l and knee angle k, ``rho = l sin(k/2) dk/ds``: the ``dr/dt = l sin(k/2) dk/dt`` of
+    docs/robot.md), and its torque-speed curve bounds the leg force at speed,
+    ``a(r) F <= tau_peak (w0 - w) / (w0 (1 - knee))``.
+
+    Attributes:
+        extension_rate_poly: ``rho(r)`` [m], polynomial coefficients in r (numpy order).
+        joints: One :class:`LegJointSpeedLimit` per leg joint that moves along the path.
+        fit_error: Largest relative error of the polynomial fits over the path.
+    """
+
+    extension_rate_poly: tuple[float, ...]
+    joints: tuple[LegJointSpeedLimit, ...]
+    fit_error: float = 0.0
+
+    def extension_rate_m(self, leg_length_m: float | np.ndarray) -> np.ndarray:
+        """``rho(r) = dr/ds`` [m] at leg lengths r."""
+        return np.asarray(np.polyval(self.extension_rate_poly, leg_length_m), dtype=float)
+
+    def max_extension_rate_m_s(
+        self, leg_length_m: float | np.ndarray, speed_fraction: float = 1.0
+    ) -> np.ndarray:
+        """Largest ``|r_dot|`` [m/s] the joints' speed limits allow at leg lengths r (with no
+        load), each no-load speed taken times ``speed_fraction``."""
+        rho = self.extension_rate_m(leg_length_m)
+        rate = min(j.no_load_speed_rad_s / j.path_rate_rad for j in self.joints)
+        return np.asarray(speed_fraction * rate * rho, dtype=float)
+
+    @classmethod
+    def from_json(cls, data: dict[str, object]) -> LegSpeedLimits:
+        joints = data["joints"]
+        assert isinstance(joints, list | tuple)
+        return cls(
+            extension_rate_poly=tuple(float(v) for v in data["extension_rate_poly"]),  # type: ignore[attr-defined]
+            joints=tuple(
+                LegJointSpeedLimit(
+                    name=str(j["name"]),
+                    path_rate_rad=float(j["path_rate_rad"]),
+                    no_load_speed_rad_s=float(j["no_load_speed_rad_s"]),
+                    peak_torque_nm=float(j["peak_torque_nm"]),
+                    torque_speed_knee=float(j["torque_speed_knee"]),
+                    torque_per_force_poly=tuple(float(v) for v in j["torque_per_force_poly"]),
+                )
+                for j in joints
+            ),
+            fit_error=float(data.get("fit_error", 0.0)),  # type: ignore[arg-type]
+        )
+
+
+@dataclass(frozen=True)
 class FslipParams:
     """F-SLIP model parameters and limits from the robot (units in the names).
 
@@ -60,6 +142,8 @@ class FslipParams:
             eq. (4)'s force (docs/paper-notes.md, "Leg force bound").
         friction: mu of eq. (10).
         gravity_m_s2: g.
+        leg_speed: The legs' speed and torque-speed limits along the extension (None: no
+            speed limit, only ``leg_force_limit_n``).
     """
 
     mass_kg: float
@@ -79,6 +163,7 @@ class FslipParams:
     leg_force_limit_n: float
     friction: float
     gravity_m_s2: float = GRAVITY_M_S2
+    leg_speed: LegSpeedLimits | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -171,6 +256,9 @@ class PlannerSettings:
         ipopt_max_iter: IPOPT iteration limit.
         constraint_check_tol: Largest constraint violation accepted when the solution is
             re-evaluated after the solve (units of each constraint: m, m/s, rad, N/(m g)).
+        joint_speed_fraction: The plan keeps every leg joint within this fraction of its
+            torque-speed curve (speeds scaled by it), leaving the controller headroom
+            (docs/paper-notes.md, "Leg speed limits"); in (0, 1].
     """
 
     jump_knots: int = 25
@@ -190,6 +278,7 @@ class PlannerSettings:
     ipopt_constr_viol_tol: float = 1.0e-9
     ipopt_max_iter: int = 300
     constraint_check_tol: float = 1.0e-6
+    joint_speed_fraction: float = 0.7
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -210,6 +299,11 @@ class PlannerSettings:
                     )
             else:
                 _check_positive("PlannerSettings", f.name, value)
+        if self.joint_speed_fraction > 1.0:
+            raise ConfigError(
+                f"PlannerSettings.joint_speed_fraction = {self.joint_speed_fraction} must be "
+                "in (0, 1]"
+            )
         if self.leg_angle_limit_rad >= 0.5 * math.pi:
             raise ConfigError(
                 f"PlannerSettings.leg_angle_limit_rad = {self.leg_angle_limit_rad} must be < pi/2"
@@ -417,6 +511,94 @@ def leg_force_limit_n(robot: Robot, posture: str = "crouch") -> float:
     return 2.0 * min(limits)
 
 
+LEG_SPEED_FIT_DEGREE = 5
+LEG_SPEED_SAMPLES = 41
+
+
+def _foot_torque_per_force(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """``|J_z|^T / 2`` [N m / N] per joint (nu,): the torque that holds a vertical leg force
+    F shared by the two soles (the larger of the two feet's, joint by joint)."""
+    model = robot.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    arms = [
+        np.abs(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[2, 6:])
+        for fid in robot.foot_frame_ids
+    ]
+    return 0.5 * np.maximum(arms[0], arms[1])
+
+
+def leg_speed_limits(robot: Robot) -> LegSpeedLimits:
+    """The legs' speed and torque-speed limits along the crouch-to-extended posture path.
+
+    Samples the path ``q(s) = q_crouch + s (q_extended - q_crouch)``, s in [0, 1]: the leg
+    length ``r(s)`` and its rate ``rho = dr/ds`` (central differences), and per moving
+    joint the torque per unit leg force ``a(s)`` (as :func:`leg_force_limit_n`); fits
+    ``rho`` and each ``a`` as polynomials in r (docs/paper-notes.md, "Leg speed limits").
+
+    Raises:
+        ConfigError: the leg does not lengthen all along the path (the extended posture
+            must be reached from the crouch by extending the legs).
+    """
+    crouch, extended = robot.posture("crouch"), robot.posture("extended")
+    delta = (extended - crouch)[7:]
+    s_grid = np.linspace(0.0, 1.0, LEG_SPEED_SAMPLES)
+    h = 1e-6
+
+    def at(s: float) -> np.ndarray:
+        q = crouch.copy()
+        q[7:] = crouch[7:] + s * delta
+        return q
+
+    lengths = np.array([leg_length_m(robot, at(s)) for s in s_grid])
+    rates = np.array(
+        [
+            (leg_length_m(robot, at(s + h)) - leg_length_m(robot, at(s - h))) / (2 * h)
+            for s in s_grid
+        ]
+    )
+    if np.any(rates <= 0.0):
+        s_bad = float(s_grid[int(np.argmax(rates <= 0.0))])
+        raise ConfigError(
+            f"robot '{robot.config.name}': the leg does not lengthen along the path from the "
+            f"crouch to the extended posture (dr/ds <= 0 at s = {s_bad:.2f}); the extended "
+            "posture must straighten the legs of the crouch, every joint moving one way"
+        )
+    torques = np.array([_foot_torque_per_force(robot, at(s)) for s in s_grid])  # (S, nu)
+    degree = min(LEG_SPEED_FIT_DEGREE, LEG_SPEED_SAMPLES - 1)
+    rho_poly = np.polyfit(lengths, rates, degree)
+    errors = [float(np.max(np.abs(np.polyval(rho_poly, lengths) - rates)) / np.max(rates))]
+    joints: list[LegJointSpeedLimit] = []
+    seen: set[tuple[float, ...]] = set()
+    for j in np.flatnonzero(np.abs(delta) > 1e-9):
+        a_poly = np.polyfit(lengths, torques[:, j], degree)
+        scale = max(float(np.max(torques[:, j])), 1e-12)
+        errors.append(float(np.max(np.abs(np.polyval(a_poly, lengths) - torques[:, j]))) / scale)
+        entry = LegJointSpeedLimit(
+            name=robot.joint_names[j],
+            path_rate_rad=float(abs(delta[j])),
+            no_load_speed_rad_s=float(robot.limits.speed_rad_s[j]),
+            peak_torque_nm=float(robot.limits.torque_nm[j]),
+            torque_speed_knee=float(robot.limits.torque_speed_knee),
+            torque_per_force_poly=tuple(float(c) for c in a_poly),
+        )
+        key = (
+            round(entry.path_rate_rad, 9),
+            entry.no_load_speed_rad_s,
+            entry.peak_torque_nm,
+            *(round(c, 9) for c in entry.torque_per_force_poly),
+        )
+        if key not in seen:  # the mirrored joint of the other leg adds nothing
+            seen.add(key)
+            joints.append(entry)
+    return LegSpeedLimits(
+        extension_rate_poly=tuple(float(c) for c in rho_poly),
+        joints=tuple(joints),
+        fit_error=max(errors),
+    )
+
+
 def sole_x_range_m(robot: Robot, posture: str = "crouch") -> tuple[float, float]:
     """Smallest and largest world x [m] of the sole corners at ``posture`` (feet flat)."""
     q = robot.posture(posture)
@@ -457,4 +639,5 @@ def fslip_params_from_robot(robot: Robot) -> FslipParams:
         sole_x_max_m=sole_max,
         leg_force_limit_n=leg_force_limit_n(robot),
         friction=robot.config.friction,
+        leg_speed=leg_speed_limits(robot),
     )

@@ -34,7 +34,7 @@ import numpy as np
 
 from armswing.errors import ConfigError
 from armswing.fslip.flight import FlightPhase
-from armswing.fslip.params import FslipParams, PlannerSettings
+from armswing.fslip.params import FslipParams, LegSpeedLimits, PlannerSettings
 
 PLAN_FORMAT = "armswing-fslip-plan/1"
 PHASES = ("jumping", "flight", "landing")
@@ -557,7 +557,7 @@ class Plan:
                 jumping=StanceTrajectory.from_json(data["jumping"]),
                 flight=FlightPhase(**flight),
                 landing=StanceTrajectory.from_json(data["landing"]),
-                params=FslipParams(**data["params"]),
+                params=_params_from_json(data["params"]),
                 settings=PlannerSettings(**data["settings"]),
                 cost_jumping=float(data["cost_jumping"]),
                 cost_landing=float(data["cost_landing"]),
@@ -569,3 +569,11 @@ class Plan:
             )
         except (KeyError, TypeError, ValueError) as e:
             raise ConfigError(f"plan file '{path}' is incomplete or malformed: {e!r}") from None
+
+
+def _params_from_json(data: dict[str, Any]) -> FslipParams:
+    """:class:`FslipParams` from its ``dataclasses.asdict`` form (the leg speed limits nested)."""
+    fields = dict(data)
+    if fields.get("leg_speed") is not None:
+        fields["leg_speed"] = LegSpeedLimits.from_json(fields["leg_speed"])
+    return FslipParams(**fields)

@@ -18,6 +18,7 @@ eqs. (6)-(7) is the one that reaches the apex and puts the landing foot at ``x0 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -126,8 +127,8 @@ class JumpPlanner:
         self.params = params
         self.settings = settings if settings is not None else PlannerSettings()
 
-    def nlp(self, phase: StancePhase) -> StanceNlp:
-        return stance_nlp(phase, self.params, self.settings)
+    def nlp(self, phase: StancePhase, speed_limited: bool = False) -> StanceNlp:
+        return stance_nlp(phase, self.params, self.settings, speed_limited)
 
     def build(self) -> None:
         """Build both NLPs and their solvers now (otherwise done on the first plan)."""
@@ -155,8 +156,52 @@ class JumpPlanner:
                 f"[{-reach.distance_max_m:.3f}, {reach.distance_max_m:.3f}] m"
             )
 
-    def _fail(self, phase: StancePhase, target: JumpTarget, result: NlpResult) -> None:
+    def max_height_m(
+        self, distance_m: float = 0.0, arm_swing: bool = True, tol_m: float = 1e-3
+    ) -> float:
+        """The highest jump [m] (apex above standing) the planner finds at a distance, within
+        every limit of the transcription (the legs' speed limits included): bisection on the
+        height between 0 and the necessary bound of :func:`reachable_range`, to ``tol_m``.
+
+        Returns 0.0 if no jump at all (1 mm) is feasible at that distance.
+        """
+        lo = 0.0
+        hi = reachable_range(self.params, self.settings, 1e-3).height_max_m
+        warm: Plan | None = None
+        while hi - lo > tol_m:
+            mid = 0.5 * (lo + hi)
+            try:
+                warm = self.plan(JumpTarget(mid, distance_m), arm_swing, warm_start=warm)
+            except InfeasibleJumpError:
+                hi = mid
+            else:
+                lo = mid
+        return lo
+
+    def _plans_without_speed_limits(self, target: JumpTarget) -> bool:
+        """Whether the target plans once the legs' speed limits are dropped."""
+        free = JumpPlanner(dataclasses.replace(self.params, leg_speed=None), self.settings)
+        try:
+            free.plan(target, arm_swing=True)
+        except InfeasibleJumpError:
+            return False
+        return True
+
+    def _fail(
+        self, phase: StancePhase, target: JumpTarget, result: NlpResult, speed_limited: bool
+    ) -> None:
         reach = reachable_range(self.params, self.settings, target.height_m)
+        limits = self.params.leg_speed
+        if speed_limited and limits is not None and self._plans_without_speed_limits(target):
+            joint = min(limits.joints, key=lambda j: j.no_load_speed_rad_s / j.path_rate_rad)
+            raise InfeasibleJumpError(
+                f"jump height {target.height_m:g} m, distance {target.distance_m:g} m is out of "
+                f"reach of the legs' joint speeds: it plans without them, but no "
+                f"{phase.value}-phase trajectory keeps every leg joint within "
+                f"{self.settings.joint_speed_fraction:g} of its torque-speed curve (fastest "
+                f"needed: {joint.name}, no-load {joint.no_load_speed_rad_s:g} rad/s; "
+                f"{result.worst}); JumpPlanner.max_height_m gives the highest jump it plans"
+            )
         raise InfeasibleJumpError(
             f"no {phase.value}-phase trajectory for height {target.height_m:g} m, distance "
             f"{target.distance_m:g} m within the limits: {result.worst} (IPOPT: "
@@ -250,7 +295,8 @@ class JumpPlanner:
             acc[:, j] = on * 2.0 * (b - a) / push**2
         states[:, 4] = x0[4]
         states[:, 0] += foot
-        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m])
+        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m, r_e])
+        extras = extras[: len(nlp.extra_names)]
         return nlp.pack(states, self._controls_for(states, acc, foot), extras)
 
     def _landing_guess(self, nlp: StanceNlp, start: np.ndarray) -> np.ndarray:
@@ -417,27 +463,62 @@ class JumpPlanner:
 
         The landing foot is at ``start_com_x_m + d`` (the jump's distance from the start
         CoM for the jump from rest; from the stance feet for a series' rebound).
+
+        First planned with the take-off on the extended leg and the legs' speed limits
+        unconstrained; if that plan breaks a speed limit (or has no solution) and the robot
+        has speed limits, planned again with them as constraints and the take-off leg
+        length free (docs/paper-notes.md, "Leg speed limits"). A robot whose speed limits
+        do not bind keeps the plan of the program without them, to the bit.
         """
+        args = (phase, x0, target, arm_swing, warm, start_com_x_m, guess)
+        if self.params.leg_speed is None:
+            return self._plan_stances(*args, speed_limited=False)
+        try:
+            plan = self._plan_stances(*args, speed_limited=False)
+        except InfeasibleJumpError:
+            pass
+        else:
+            if plan.solver["leg_speed_violation"] <= self.settings.constraint_check_tol:
+                return plan
+        return self._plan_stances(*args, speed_limited=True)
+
+    def _plan_stances(
+        self,
+        phase: StancePhase,
+        x0: np.ndarray,
+        target: JumpTarget,
+        arm_swing: bool,
+        warm: dict[str, Any],
+        start_com_x_m: float,
+        guess: Any,
+        speed_limited: bool,
+    ) -> Plan:
+        """:meth:`_plan_from` in one mode: with or without the legs' speed limits."""
         prm = self.params
 
         # ---- jumping phase (or a series' rebound stance)
-        jn = self.nlp(phase)
+        jn = self.nlp(phase, speed_limited)
         lbx, ubx = self._state_box(jn, arm_swing)
         lbx[:NX], ubx[:NX] = x0, x0
-        r_e = prm.leg_length_extended_m
-        lbx = np.concatenate([lbx, [-SPEED_BOUND_M_S, 0.0, 0.0, 0.05 * r_e]])
-        ubx = np.concatenate([ubx, [SPEED_BOUND_M_S, SPEED_BOUND_M_S, MAX_FLIGHT_S, r_e]])
+        r_c, r_e = prm.leg_length_crouch_m, prm.leg_length_extended_m
+        lbx = np.concatenate(
+            [lbx, [-SPEED_BOUND_M_S, 0.0, 0.0, 0.05 * r_e, r_c][: len(jn.extra_names)]]
+        )
+        ubx = np.concatenate(
+            [ubx, [SPEED_BOUND_M_S, SPEED_BOUND_M_S, MAX_FLIGHT_S, r_e, r_e][: len(jn.extra_names)]]
+        )
         pj = np.array([target.height_m, target.distance_m, start_com_x_m])
         jr, jt = self._solve(jn, guess(jn), lbx, ubx, pj, warm.get(phase.value))
         if jr.max_violation > self.settings.constraint_check_tol:
-            self._fail(phase, target, jr)
+            self._fail(phase, target, jr, speed_limited)
         js, ju, je = jn.split(jr.w)
-        vx, vz, t_flight, z_td = (float(v) for v in je)
+        vx, vz, t_flight, z_td = (float(v) for v in je[:4])
+        r_to = float(je[4]) if jn.speed_limited else r_e
 
         # ---- flight phase
         g = prm.gravity_m_s2
         x_cp = float(capture_point_m(vx, z_td, g))  # eq. (13)
-        beta_land = landing_leg_angle_rad(x_cp, r_e)  # eq. (12), consistent form
+        beta_land = landing_leg_angle_rad(x_cp, r_to)  # eq. (12), consistent form
         landing_foot_x = start_com_x_m + target.distance_m
         takeoff = js[-1]
         flight = FlightPhase(
@@ -445,7 +526,7 @@ class JumpPlanner:
             duration_s=t_flight,
             takeoff_com_in_world_m=(float(takeoff[0]), float(takeoff[1])),
             takeoff_com_velocity_in_world_m_s=(float(takeoff[2]), float(takeoff[3])),
-            leg_length_m=r_e,
+            leg_length_m=r_to,
             takeoff_leg_angle_rad=float(math.atan2(takeoff[0] - ju[-1, 2], takeoff[1])),
             landing_leg_angle_rad=beta_land,
             flywheel_angle_rad=float(takeoff[4]),
@@ -454,7 +535,7 @@ class JumpPlanner:
         )
 
         # ---- landing phase
-        ln = self.nlp(StancePhase.LANDING)
+        ln = self.nlp(StancePhase.LANDING, speed_limited)
         touchdown = np.array(
             [-x_cp, z_td, vx, vz - g * t_flight, takeoff[4] + takeoff[5] * t_flight, takeoff[5]]
         )
@@ -473,7 +554,7 @@ class JumpPlanner:
             ln, self._landing_guess(ln, touchdown), lbx, ubx, np.zeros(1), warm.get("landing")
         )
         if lr.max_violation > self.settings.constraint_check_tol:
-            self._fail(StancePhase.LANDING, target, lr)
+            self._fail(StancePhase.LANDING, target, lr, speed_limited)
         ls, lu, _ = ln.split(lr.w)
 
         solver: dict[str, Any] = {
@@ -490,6 +571,10 @@ class JumpPlanner:
                 "max_violation": lr.max_violation,
             },
             "warm_started": bool(warm),
+            "speed_limited": jn.speed_limited,
+            "leg_speed_violation": max(
+                jn.speed_violation(jr.w, pj), ln.speed_violation(lr.w, np.zeros(1))
+            ),
         }
         return Plan(
             height_m=float(target.height_m),
@@ -544,7 +629,8 @@ class JumpPlanner:
             x0[4] + x0[5] * t, p.flywheel_angle_lower_rad, p.flywheel_angle_upper_rad
         )
         states[:, 5] = x0[5]
-        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m])
+        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m, r_e])
+        extras = extras[: len(nlp.extra_names)]
         return nlp.pack(states, self._controls_for(states, acc, 0.0), extras)
 
     def _trajectory(

@@ -11,6 +11,8 @@ duration ``T`` (``dT = T / (N - 1)``):
 - trapezoidal dynamics ``X_{i+1} - X_i = dT/2 (f(X_i, U_i) + f(X_{i+1}, U_{i+1}))`` with
   ``f`` from eqs. (1)-(4);
 - at every knot: leg length in ``[r_crouch, r_extended]``, leg force ``0 <= Fs <= F_max``,
+  in a speed-limited program the legs' joint speed and torque-speed limits
+  (:func:`leg_speed_rows`, after knot 0, and the touch-down's yield),
   unilateral contact ``Fz >= 0``, friction cone eq. (10) ``|Fx| <= mu Fz``, leg angle
   ``|x_rel| <= tan(beta_max) z``; bounds of eq. (8) on ``thetad``, of eq. (9) on
   ``thetadd = tau / I`` (a bound on ``tau``), and the flywheel angle range;
@@ -18,7 +20,8 @@ duration ``T`` (``dT = T / (N - 1)``):
   ``c_cop sum_i ((x_cop,i+1 - x_cop,i) / dT)^2 dT`` (an addition, for a smooth CoP).
 
 Jumping phase (sec. III-A): starts at rest in the crouch; ends at take-off with the leg
-extended, the take-off velocity of eqs. (6)-(7) equal to the NLP's take-off variables,
+extended (in a speed-limited program: at a take-off leg length, a variable within the leg
+range, which is the touch-down leg length too), the take-off velocity of eqs. (6)-(7) equal to the NLP's take-off variables,
 and these tied by the ballistic flight to the target (parameters ``h``, ``d``):
 apex ``z_stand + h``, touchdown with the foot at the capture point (eqs. 12-13) and the
 landing foot at ``x0 + d`` (the final rest is above it, so the CoM travels ``d``); the
@@ -74,7 +77,13 @@ class StancePhase(Enum):
 
 # Jumping phase parameters p = (h, d, x0_world) and extra variables (take-off, flight).
 JUMP_PARAMS = ("height_m", "distance_m", "start_com_x_m")
-JUMP_EXTRAS = ("takeoff_vx_m_s", "takeoff_vz_m_s", "flight_duration_s", "touchdown_height_m")
+JUMP_EXTRAS = (
+    "takeoff_vx_m_s",
+    "takeoff_vz_m_s",
+    "flight_duration_s",
+    "touchdown_height_m",
+    "takeoff_leg_length_m",
+)
 
 
 @dataclass(frozen=True)
@@ -150,11 +159,21 @@ class StanceNlp:
         lbg, ubg: Bounds of g.
     """
 
-    def __init__(self, phase: StancePhase, params: FslipParams, settings: PlannerSettings) -> None:
+    def __init__(
+        self,
+        phase: StancePhase,
+        params: FslipParams,
+        settings: PlannerSettings,
+        speed_limited: bool = False,
+    ) -> None:
         self.phase = phase
         self.params = params
         self.settings = settings
+        self.speed_limited = speed_limited and params.leg_speed is not None
         jumping = phase.ends_in_takeoff
+        self.extra_names = (
+            () if not jumping else JUMP_EXTRAS if self.speed_limited else JUMP_EXTRAS[:-1]
+        )
         N, T = {
             StancePhase.JUMPING: (settings.jump_knots, settings.jump_duration_s),
             StancePhase.LANDING: (settings.landing_knots, settings.landing_duration_s),
@@ -163,7 +182,7 @@ class StanceNlp:
         self.knots = N
         self.duration_s = T
         self.dt_s = T / (N - 1)
-        n_extra = len(JUMP_EXTRAS) if jumping else 0
+        n_extra = len(self.extra_names)
         self.n_w = N * NX + N * NU + n_extra
         w = ca.SX.sym("w", self.n_w)
         p = ca.SX.sym("p", len(JUMP_PARAMS) if jumping else 1)
@@ -185,6 +204,13 @@ class StanceNlp:
             rows.append(ConstraintRow(label, knot))
             lbg.append(lo)
             ubg.append(hi)
+
+        speed_rows: list[Any] = []  # g >= 0; constraints only if speed_limited
+
+        def add_speed(expr: Any, label: str, knot: int | None) -> None:
+            speed_rows.append(expr)
+            if self.speed_limited:
+                add(expr, 0.0, INF, label, knot)
 
         # The torque variable is scaled by its limit (IPOPT converges faster on O(1) variables).
         self.scale = np.ones(self.n_w)
@@ -226,6 +252,9 @@ class StanceNlp:
             add((mu * fz + fx) / mg, 0.0, INF, "friction cone -mu Fz <= Fx (eq. 10)", i)
             add(tan_b * z - x, 0.0, INF, "leg angle beta <= beta_max", i)
             add(tan_b * z + x, 0.0, INF, "leg angle beta >= -beta_max", i)
+            if i > 0:  # knot 0 is the fixed start state
+                for expr, label in leg_speed_rows(params, settings, x, z, xd, zd, fs):
+                    add_speed(expr, label, i)
         for i in range(N - 1):
             for j in range(NX):
                 add(
@@ -236,15 +265,21 @@ class StanceNlp:
                     i,
                 )
         if jumping:
-            vx, vz, Tf, ztd = (w[N * NX + N * NU + j] for j in range(n_extra))
+            vx, vz, Tf, ztd = (w[N * NX + N * NU + j] for j in range(4))
+            # The take-off (and touch-down) leg length: the extended leg, or a variable
+            # within the leg's range where the legs' speed limits are constraints.
+            r_to: Any = (
+                w[N * NX + N * NU + 4] if self.speed_limited else params.leg_length_extended_m
+            )
             h, d, x0 = p[0], p[1], p[2]
             xN, zN, xdN, zdN, thN, thdN = X[-1]
-            r_e = params.leg_length_extended_m
             add(
-                leg_geometry(xN - U[-1][2], zN).length_m - r_e,
+                leg_geometry(xN - U[-1][2], zN).length_m - r_to,
                 0.0,
                 0.0,
-                "take-off with the leg extended",
+                "take-off at the take-off leg length"
+                if self.speed_limited
+                else "take-off with the leg extended",
                 N - 1,
             )
             add(xdN - vx, 0.0, 0.0, "take-off velocity xd = xd^d (eq. (6))", N - 1)
@@ -265,12 +300,17 @@ class StanceNlp:
             )
             add(vz - g0 * Tf, -INF, 0.0, "touchdown after the apex", None)
             add(
-                ztd * ztd + vx * vx * ztd / g0 - r_e * r_e,
+                ztd * ztd + vx * vx * ztd / g0 - r_to * r_to,
                 0.0,
                 0.0,
                 "touchdown leg at the capture point (eqs. 12-13)",
                 None,
             )
+            # The touch-down leg (the take-off length, at the capture point) must be able to
+            # yield at the touch-down speed: the landing starts within the joints' speeds.
+            x_td = -capture_point_m(vx, ztd, g0)
+            for expr, label in leg_speed_rows(params, settings, x_td, ztd, vx, vz - g0 * Tf, None):
+                add_speed(expr, f"{label} at touchdown", None)
             add(
                 xN + vx * Tf + capture_point_m(vx, ztd, g0) - (x0 + d),
                 0.0,
@@ -307,6 +347,7 @@ class StanceNlp:
         self.ubg = np.array(ubg)
         self._nlp = {"x": w, "p": p, "f": cost, "g": ca.vertcat(*g_rows)}
         self._g_fn = ca.Function("g", [w, p], [self._nlp["g"]])  # of the scaled variables
+        self._speed_fn = ca.Function("speed", [w, p], [ca.vertcat(0.0, *speed_rows)])
         self._solvers: dict[bool, Any] = {}
 
     # ---------------------------------------------------------------- layout
@@ -347,9 +388,13 @@ class StanceNlp:
                 f"flywheel torque tau, thetadd = tau / I (eq. 9) at knot {i}",
                 f"foot (CoP) x within the sole at knot {i}",
             ]
-        if self.phase.ends_in_takeoff:
-            labels += list(JUMP_EXTRAS)
-        return labels
+        return labels + list(self.extra_names)
+
+    def speed_violation(self, w: np.ndarray, p: np.ndarray) -> float:
+        """Largest violation of the legs' speed rows (:func:`leg_speed_rows`) at the physical
+        variables ``w``, whether or not they are constraints of this program (0: within)."""
+        rows = np.asarray(self._speed_fn(w / self.scale, p)).ravel()
+        return float(max(0.0, -rows.min()))
 
     # ---------------------------------------------------------------- solve
     def solver(self, warm: bool) -> Any:
@@ -373,7 +418,11 @@ class StanceNlp:
         ``w0``, ``lbx``, ``ubx`` and the result's ``w`` are in physical units; ``warm`` and
         the result's ``raw`` hold the solver's own (scaled) vectors.
         """
-        use_warm = warm is not None and len(warm.get("w", ())) == self.n_w
+        use_warm = (
+            warm is not None
+            and len(warm.get("w", ())) == self.n_w
+            and len(warm.get("lam_g", ())) == len(self.lbg)
+        )
         args: dict[str, Any] = {
             "x0": w0 / self.scale,
             "lbx": lbx / self.scale,
@@ -449,7 +498,73 @@ class StanceNlp:
         return ", ".join(f"{label} at {n} knot{'s' if n > 1 else ''}" for label, n in ranked)
 
 
+def _polyval(coefficients: tuple[float, ...], x: Any) -> Any:
+    """Horner's rule on CasADi or NumPy values (numpy coefficient order)."""
+    out: Any = 0.0
+    for c in coefficients:
+        out = out * x + c
+    return out
+
+
+def leg_speed_rows(
+    params: FslipParams,
+    settings: PlannerSettings,
+    x: Any,
+    z: Any,
+    xd: Any,
+    zd: Any,
+    force_n: Any | None,
+) -> list[tuple[Any, str]]:
+    """Rows ``g >= 0`` of the legs' speed limits at one stance state (docs/paper-notes.md,
+    "Leg speed limits"); none without :attr:`FslipParams.leg_speed`.
+
+    With the leg length r, its rate ``r_dot = (x xd + z zd) / r``, the path rate
+    ``rho(r) = dr/ds`` and, per leg joint, its path rate c, speeds ``w0`` (no load, times
+    ``joint_speed_fraction``) and ``w_k = knee w0``, peak torque ``tau`` and torque per
+    unit leg force ``a(r)`` (joint speed ``w = c r_dot / rho``):
+
+    - extending against the torque-speed curve:
+      ``a(r) F (w0 - w_k) <= tau (w0 - w)``, times ``rho``:
+      ``tau (w0 rho - c r_dot) - a F (w0 - w_k) rho >= 0`` (at ``F = 0``: ``w <= w0``);
+    - yielding (the leg shortening) within the no-load speed: ``w0 rho + c r_dot >= 0``.
+
+    Rows are scaled by ``tau w0 rho(r_crouch)`` to O(1). ``force_n=None`` gives the
+    yielding rows only (a state whose force is not a variable, the touch-down).
+    """
+    limits = params.leg_speed
+    if limits is None:
+        return []
+    r: Any = ca.sqrt(x * x + z * z) if isinstance(x, ca.SX) else np.hypot(x, z)
+    r_dot = (x * xd + z * zd) / r
+    rho = _polyval(limits.extension_rate_poly, r)
+    rho_scale = float(limits.extension_rate_m(params.leg_length_crouch_m))
+    rows: list[tuple[Any, str]] = []
+    f = settings.joint_speed_fraction
+    for joint in limits.joints:
+        w0 = f * joint.no_load_speed_rad_s
+        span = (1.0 - joint.torque_speed_knee) * w0
+        c, tau = joint.path_rate_rad, joint.peak_torque_nm
+        if force_n is not None:
+            a = _polyval(joint.torque_per_force_poly, r)
+            rows.append(
+                (
+                    (tau * (w0 * rho - c * r_dot) - a * force_n * span * rho)
+                    / (tau * w0 * rho_scale),
+                    f"{joint.name} torque-speed limit on the leg's extension",
+                )
+            )
+        rows.append(
+            (
+                (w0 * rho + c * r_dot) / (w0 * rho_scale),
+                f"{joint.name} speed limit on the leg's yield",
+            )
+        )
+    return rows
+
+
 @functools.lru_cache(maxsize=16)
-def stance_nlp(phase: StancePhase, params: FslipParams, settings: PlannerSettings) -> StanceNlp:
-    """The cached :class:`StanceNlp` of a phase for given parameters and settings."""
-    return StanceNlp(phase, params, settings)
+def stance_nlp(
+    phase: StancePhase, params: FslipParams, settings: PlannerSettings, speed_limited: bool = False
+) -> StanceNlp:
+    """The cached :class:`StanceNlp` of a phase for given parameters, settings and mode."""
+    return StanceNlp(phase, params, settings, speed_limited)
