@@ -36,33 +36,25 @@ def _knots(plan: Plan, tr: StanceTrajectory) -> tuple[np.ndarray, np.ndarray, np
     return r, r_dot, tr.leg_force_n
 
 
-def _speed_use(plan: Plan, tr: StanceTrajectory) -> np.ndarray:
-    """Per joint and knot: planned joint speed over ``f w0`` (extension and yield)."""
-    limits = plan.params.leg_speed
-    assert limits is not None
-    r, r_dot, _ = _knots(plan, tr)
-    rho = limits.extension_rate_m(r)
-    f = plan.settings.joint_speed_fraction
-    return np.array(
-        [np.abs(j.path_rate_rad * r_dot / rho) / (f * j.no_load_speed_rad_s) for j in limits.joints]
-    )
-
-
-def _torque_use(plan: Plan, tr: StanceTrajectory) -> np.ndarray:
-    """Per joint and knot: ``a(r) F`` over the torque the (speed-scaled) curve leaves."""
+def _use(plan: Plan, tr: StanceTrajectory) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint and knot: the planned joint speed over ``f w0`` (extension and yield),
+    and ``a(r) F`` over the torque the (speed-scaled) torque-speed curve leaves."""
     limits = plan.params.leg_speed
     assert limits is not None
     r, r_dot, force = _knots(plan, tr)
     rho = limits.extension_rate_m(r)
     f = plan.settings.joint_speed_fraction
-    out = []
+    speed, torque = [], []
     for j in limits.joints:
         w0 = f * j.no_load_speed_rad_s
-        w = np.maximum(j.path_rate_rad * r_dot / rho, 0.0)
+        w = j.path_rate_rad * r_dot / rho
+        speed.append(np.abs(w) / w0)
         span = max((1.0 - j.torque_speed_knee) * w0, 1e-12)
-        fraction = np.clip((w0 - w) / span, 1e-12, 1.0)
-        out.append(np.polyval(j.torque_per_force_poly, r) * force / (j.peak_torque_nm * fraction))
-    return np.array(out)
+        fraction = np.clip((w0 - np.maximum(w, 0.0)) / span, 1e-12, 1.0)
+        torque.append(
+            np.polyval(j.torque_per_force_poly, r) * force / (j.peak_torque_nm * fraction)
+        )
+    return np.array(speed), np.array(torque)
 
 
 @pytest.fixture(scope="module")
@@ -118,9 +110,9 @@ def test_minibiped_plan_keeps_every_leg_joint_within_its_curve(mini_params: Fsli
     joint meets its torque-speed curve (to the solver's tolerance) and none goes beyond."""
     plan = JumpPlanner(mini_params).plan(MINI_TARGET, arm_swing=True)
     for tr in (plan.jumping, plan.landing):
-        assert _speed_use(plan, tr).max() <= 1.0 + 1e-6
-        assert _torque_use(plan, tr).max() <= 1.0 + 1e-6
-    assert _torque_use(plan, plan.jumping).max() == pytest.approx(1.0, abs=1e-5)
+        speed, torque = _use(plan, tr)
+        assert speed.max() <= 1.0 + 1e-6 and torque.max() <= 1.0 + 1e-6
+    assert _use(plan, plan.jumping)[1].max() == pytest.approx(1.0, abs=1e-5)
     # Take-off on a bent leg: the extended leg could not rise at the take-off speed.
     assert plan.flight.leg_length_m < mini_params.leg_length_extended_m - 0.01
 
@@ -141,7 +133,7 @@ def test_a_set_knee_speed_binds_in_purples_plan(params: FslipParams) -> None:
     )
     plan = JumpPlanner(slow).plan(JumpTarget(0.15, 0.10), arm_swing=False)
     knee = next(i for i, j in enumerate(joints) if "knee" in j.name)
-    use = np.concatenate([_speed_use(plan, tr)[knee] for tr in (plan.jumping, plan.landing)])
+    use = np.concatenate([_use(plan, tr)[0][knee] for tr in (plan.jumping, plan.landing)])
     assert use.max() == pytest.approx(1.0, abs=1e-5)
     assert plan.flight.leg_length_m < params.leg_length_extended_m - 0.01
 
