@@ -59,7 +59,7 @@ def test_the_armswing_profile_adds_its_switched_extras(
     nominal: dict[tuple[str, str], JumpOutcome],
 ) -> None:
     tasks = nominal["armswing", "AS"].metadata["controller"]["tasks"]
-    assert tasks["jumping"] == ["com", "pitch_momentum", "posture"]
+    assert tasks["jumping"] == ["com", "pitch_momentum", "posture", "torso_bound"]
     assert tasks["flight"][-2:] == ["torso_level", "posture"]
     assert tasks["landing"] == ["com", "torso_level", "posture"]
     switches = nominal["armswing", "AS"].metadata["controller"]["switches"]

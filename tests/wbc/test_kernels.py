@@ -173,6 +173,8 @@ def test_compiled_tasks_match_their_python_form(purple: Robot) -> None:
             expected_gradient = np.zeros(n)
             for task in table.compiled:
                 w = task.gains.weight
+                if w == 0.0:  # a task that weighs nothing has no rows (the push-off's bound)
+                    continue
                 if task.kernel_kind == task_base.KERNEL_JOINTS:
                     idx = task.velocity_indices  # type: ignore[attr-defined]
                     expected_diagonal[idx] += w

@@ -52,6 +52,7 @@ def test_the_armswing_profile_switches_each_extra_task() -> None:
     assert profile == ControllerProfile() and profile.name == "armswing"
     assert profile.switches() == {
         "push_off_posture": True,
+        "push_off_torso_bound": True,
         "flight_torso_level": True,
         "flight_posture": True,
         "landing_posture": True,
@@ -61,7 +62,7 @@ def test_the_armswing_profile_switches_each_extra_task() -> None:
     }
     assert list(profile.switches()) == list(EXTRA_TASKS)
     jumping = profile.phase("jumping")
-    assert jumping.tasks == ("com", "pitch_momentum", "posture")
+    assert jumping.tasks == ("com", "pitch_momentum", "posture", "torso_bound")
     assert jumping.config.posture.weight == 1e-3
     assert jumping.config.posture.kp == WbcConfig().posture.kp
     flight = profile.phase("flight")
@@ -79,6 +80,7 @@ def test_each_switch_alone_changes_only_its_phase() -> None:
         changed = [ph for ph in CONTROLLER_PHASES if on.phase(ph) != paper.phase(ph)]
         expected = {
             "push_off_posture": ["jumping"],
+            "push_off_torso_bound": ["jumping"],
             "flight_torso_level": ["flight"],
             "flight_posture": ["flight"],
             "landing_posture": ["landing"],

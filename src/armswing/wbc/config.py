@@ -6,6 +6,7 @@ Weights are the diagonal of the paper's weight matrices ``W`` (eqs. 22-23, 30-31
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from armswing.errors import ConfigError
@@ -31,6 +32,27 @@ class TaskGains:
                 f"task gains must be non-negative, got weight={self.weight}, kp={self.kp}, "
                 f"kd={self.kd}"
             )
+
+
+@dataclass(frozen=True)
+class TorsoBoundGains(TaskGains):
+    """The push-off's torso pitch bound (the ``armswing`` profile; not in the paper).
+
+    A torso-level task (eqs. 32-34) with the pitch at the bound as its reference, which
+    weighs ``weight`` while the torso's pitch about the world y axis is beyond
+    ``bound_rad`` either way and nothing within (docs/paper-notes.md, "Torso pitch bound
+    in the push-off").
+
+    Attributes:
+        bound_rad: |pitch| bound [rad], in (0, pi/2).
+    """
+
+    bound_rad: float = 0.35
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not 0.0 < self.bound_rad < 0.5 * math.pi:
+            raise ConfigError(f"torso_bound.bound_rad = {self.bound_rad} must be in (0, pi/2) rad")
 
 
 @dataclass(frozen=True)
@@ -100,6 +122,7 @@ class WbcConfig:
         foot_level: Foot level task, eqs. (27)-(29), cost (31).
         torso_level: Torso level task, eqs. (32)-(34), cost (36).
         posture: Joint posture task (not in the paper; the ``armswing`` profile's extra).
+        torso_bound: The push-off's torso pitch bound (the ``armswing`` profile's extra).
         arm_hold: Hold law of the arm joints when arm swing is off (an equality, not a task).
         force_regularisation: Weight of ``|F|^2`` [1/N^2, relative].
         torque_regularisation: Weight of ``|tau|^2`` [1/(N m)^2, relative].
@@ -116,6 +139,9 @@ class WbcConfig:
         default_factory=lambda: TaskGains(weight=30.0, kp=200.0, kd=30.0)
     )
     posture: TaskGains = field(default_factory=lambda: TaskGains(weight=0.1, kp=50.0, kd=14.0))
+    torso_bound: TorsoBoundGains = field(
+        default_factory=lambda: TorsoBoundGains(weight=30.0, kp=200.0, kd=30.0)
+    )
     arm_hold: JointHoldConfig = field(default_factory=JointHoldConfig)
     force_regularisation: float = 1e-5
     torque_regularisation: float = 1e-5

@@ -55,6 +55,7 @@ from armswing.wbc.tasks import (
     PostureTask,
     Task,
     TorsoLevelTask,
+    TorsoPitchBoundTask,
 )
 
 LOG = logging.getLogger("armswing.wbc")
@@ -155,6 +156,7 @@ class PhaseController:
         self.feet: tuple[FootTask, ...] = ()
         self.foot_levels: tuple[FootLevelTask, ...] = ()
         self.torso: TorsoLevelTask | None = None
+        self.torso_bound: TorsoPitchBoundTask | None = None
         self.posture: PostureTask | None = None
         self.tasks: list[Task] = []
         self.task_names: list[str] = []
@@ -193,6 +195,9 @@ class PhaseController:
         if name == "posture":
             self.posture = PostureTask(cfg.posture, robot.nv)
             return [self.posture]
+        if name == "torso_bound":
+            self.torso_bound = TorsoPitchBoundTask(cfg.torso_bound, robot.torso_frame_id)
+            return [self.torso_bound]
         raise ConfigError(f"unknown task {name!r}: expected one of {TASK_NAMES}")
 
     def reset(self) -> None:
@@ -257,6 +262,8 @@ class PhaseController:
             self.hold_references(state)
             self._initialised = True
         self._apply_references(state, references or References())
+        if self.torso_bound is not None:
+            self.torso_bound.update(state)
         contacts = tuple(map(bool, contacts))
         self._last_tick = (state, contacts)
         result, solution = self.qp.solve_tick(state, self.tasks, contacts)

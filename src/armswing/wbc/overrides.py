@@ -22,6 +22,7 @@ from armswing.wbc.config import (
     JointHoldConfig,
     JointLimitConfig,
     TaskGains,
+    TorsoBoundGains,
     WbcConfig,
 )
 from armswing.wbc.profiles import CONTROLLER_PHASES, PhaseWbc
@@ -30,6 +31,7 @@ T = TypeVar("T")
 
 _NESTED: dict[str, type] = {
     "TaskGains": TaskGains,
+    "TorsoBoundGains": TorsoBoundGains,
     "ContactConfig": ContactConfig,
     "JointLimitConfig": JointLimitConfig,
     "JointHoldConfig": JointHoldConfig,

@@ -40,7 +40,15 @@ from armswing.wbc.config import WbcConfig
 CONTROLLER_PHASES = ("stand", "jumping", "flight", "landing")
 """The phases with a controller of their own (crouch and settle use ``stand``'s)."""
 
-TASK_NAMES = ("com", "pitch_momentum", "feet", "foot_level", "torso_level", "posture")
+TASK_NAMES = (
+    "com",
+    "pitch_momentum",
+    "feet",
+    "foot_level",
+    "torso_level",
+    "posture",
+    "torso_bound",
+)
 """Task names a :class:`PhaseWbc` may list (``feet`` and ``foot_level``: one task per foot)."""
 
 PAPER_TASKS: dict[str, tuple[str, ...]] = {
@@ -55,6 +63,8 @@ STANDING_TASKS = ("com", "torso_level", "posture")
 
 EXTRA_TASKS: dict[str, str] = {
     "push_off_posture": "posture task in the jumping phase (weight 1e-3)",
+    "push_off_torso_bound": "torso pitch bound in the jumping phase (a torso-level task "
+    "beyond |pitch| 0.35 rad)",
     "flight_torso_level": "torso-level task in the flight phase (weight 10)",
     "flight_posture": "posture task in the flight phase",
     "landing_posture": "posture task in the landing phase",
@@ -125,6 +135,7 @@ class ControllerProfile:
 
     name: str = "armswing"
     push_off_posture: bool = True
+    push_off_torso_bound: bool = True
     flight_torso_level: bool = True
     flight_posture: bool = True
     landing_posture: bool = True
@@ -171,6 +182,7 @@ class ControllerProfile:
             return PhaseWbc(phase, STANDING_TASKS, cfg)
         if phase == "jumping":
             tasks = PAPER_TASKS["jumping"] + (("posture",) if self.push_off_posture else ())
+            tasks += ("torso_bound",) if self.push_off_torso_bound else ()
             cfg = with_phase_settings(cfg, "jumping")
             tracking = self.flywheel_tracking_jumping
             return PhaseWbc(phase, tasks, _tracking(cfg, tracking), tracking)
@@ -216,6 +228,7 @@ def regularisation_ratio(phase: PhaseWbc) -> float:
         "foot_level": cfg.foot_level.weight,
         "torso_level": cfg.torso_level.weight,
         "posture": cfg.posture.weight,
+        "torso_bound": cfg.torso_bound.weight,
     }
     lightest = min(weights[t] for t in phase.tasks)
     heaviest_regularisation = max(

@@ -24,8 +24,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TypeVar
 
 from armswing.wbc.config import JointHoldConfig, JointLimitConfig, TaskGains, WbcConfig
+
+G = TypeVar("G", bound=TaskGains)
 
 REFERENCE_MASS_KG = 39.40000000000001
 """Purple's mass, on which the defaults were tuned [kg]."""
@@ -55,7 +58,7 @@ class RobotScale:
         return self.mass_ratio * self.leg_length_m / REFERENCE_LEG_LENGTH_M
 
 
-def _gains(task: TaskGains, scale: RobotScale) -> TaskGains:
+def _gains(task: G, scale: RobotScale) -> G:
     r = scale.frequency_ratio
     return replace(task, weight=task.weight / r**4, kp=task.kp * r * r, kd=task.kd * r)
 
@@ -73,6 +76,7 @@ def scale_wbc(config: WbcConfig, scale: RobotScale) -> WbcConfig:
         foot_level=_gains(config.foot_level, scale),
         torso_level=_gains(config.torso_level, scale),
         posture=_gains(config.posture, scale),
+        torso_bound=_gains(config.torso_bound, scale),
         pitch_momentum=replace(
             pitch, weight=pitch.weight * moment, kp=pitch.kp * r * r, kd=pitch.kd * r
         ),

@@ -2,7 +2,13 @@
 
 from armswing.wbc.tasks.base import Task, TaskKind
 from armswing.wbc.tasks.com import ComTask
-from armswing.wbc.tasks.frame import FootLevelTask, FootTask, OrientationTask, TorsoLevelTask
+from armswing.wbc.tasks.frame import (
+    FootLevelTask,
+    FootTask,
+    OrientationTask,
+    TorsoLevelTask,
+    TorsoPitchBoundTask,
+)
 from armswing.wbc.tasks.momentum import CentroidalPitchMomentumTask
 from armswing.wbc.tasks.posture import JointTask, PostureTask
 
@@ -17,4 +23,5 @@ __all__ = [
     "Task",
     "TaskKind",
     "TorsoLevelTask",
+    "TorsoPitchBoundTask",
 ]

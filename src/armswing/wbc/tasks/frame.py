@@ -1,11 +1,12 @@
-"""Frame tasks: foot trajectory (eqs. 24-26), foot level (27-29) and torso level (32-34)."""
+"""Frame tasks: foot trajectory (eqs. 24-26), foot level (27-29), torso level (32-34) and
+the push-off's torso pitch bound (a torso-level task that acts beyond a pitch bound)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
 
-from armswing.wbc.config import TaskGains
+from armswing.wbc.config import TaskGains, TorsoBoundGains
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KERNEL_FRAME_ORIENTATION, KERNEL_FRAME_POINT, Task
 
@@ -195,3 +196,49 @@ class TorsoLevelTask(OrientationTask):
     """Keep the torso level (eqs. 32-34, cost 36): reference posture and rates 0 (identity)."""
 
     name = "torso_level"
+
+
+class TorsoPitchBoundTask(TorsoLevelTask):
+    """Keep the torso's pitch within a bound (not in the paper; the ``armswing`` profile's
+    push-off): the torso-level task of eqs. (32)-(34), weighted only while the pitch about
+    world y is beyond ``bound_rad``, with the rotation at the bound as reference and zero
+    rate (docs/paper-notes.md, "Torso pitch bound in the push-off").
+
+    Within the bound its weight is 0, so the QP is that of the phase without it (its rows
+    weigh nothing). :meth:`update` sets the weight and reference from the state, once per
+    tick, before the solve.
+
+    Attributes:
+        bound_rad: The |pitch| bound [rad].
+        active: Whether the last :meth:`update` found the pitch beyond the bound.
+        active_ticks: Ticks with the bound active since the task was made.
+    """
+
+    name = "torso_bound"
+
+    def __init__(self, gains: TorsoBoundGains, frame_id: int) -> None:
+        super().__init__(gains, frame_id)
+        self.bound_rad = float(gains.bound_rad)
+        self._on = TaskGains(gains.weight, gains.kp, gains.kd)
+        self._off = TaskGains(0.0, gains.kp, gains.kd)
+        self.gains = self._off
+        self.active = False
+        self.active_ticks = 0
+
+    @staticmethod
+    def pitch_rad(rotation_to_world: np.ndarray) -> float:
+        """Pitch [rad] about world y of a frame: the angle of its z axis in the x-z plane."""
+        return float(np.arctan2(rotation_to_world[0, 2], rotation_to_world[2, 2]))
+
+    def update(self, state: RobotState) -> None:
+        """Weight ``gains.weight`` and reference ``R_y(+-bound)`` beyond the bound, else 0."""
+        pitch = self.pitch_rad(state.frame_placement_in_world(self.frame_id).rotation)
+        self.active = abs(pitch) > self.bound_rad
+        if self.active:
+            self.active_ticks += 1
+            self.gains = self._on
+            bound = float(np.copysign(self.bound_rad, pitch))
+            c, s = np.cos(bound), np.sin(bound)
+            self.set_reference(np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))
+        else:
+            self.gains = self._off
