@@ -15,6 +15,7 @@ import pytest
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.references import (
     FINITE_DIFFERENCE_S,
+    ballistic_com_reference,
     blend_reference,
     flight_feet_references,
     flight_foot_from_com_m,
@@ -175,3 +176,24 @@ def test_blend_reference_equals_old() -> None:
             blend_reference(start, end, 0.2, duration),
             old_blend_reference(start, end, 0.2, duration),
         )
+
+
+def test_past_the_take_off_the_reference_is_the_planned_flight(plan: Plan) -> None:
+    """Past the planned take-off the CoM reference is the flight's ballistic CoM: it starts
+    where the push-off's ends (position and velocity), falls at g, and is the plan's own
+    flight sample at every later time."""
+    offset, y = np.array([0.01, -0.002]), 0.03
+    end, _ = stance_com_reference(plan.jumping, plan.jumping.end_s, offset, y)
+    start = ballistic_com_reference(plan.flight, plan.takeoff_s, offset, y)
+    np.testing.assert_allclose(start.position_m, end.position_m, atol=1e-12)
+    np.testing.assert_allclose(start.velocity_m_s, end.velocity_m_s, atol=1e-12)
+    g = plan.params.gravity_m_s2
+    for s in (0.004, 0.03, 0.1):
+        ref = ballistic_com_reference(plan.flight, plan.takeoff_s + s, offset, y)
+        flight = plan.sample(plan.takeoff_s + s)
+        expected = flight.com_position_in_world_m + offset
+        np.testing.assert_allclose(ref.position_m[[0, 2]], expected, atol=1e-12)
+        np.testing.assert_allclose(ref.velocity_m_s[[0, 2]], flight.com_velocity_in_world_m_s)
+        assert ref.position_m[1] == y and tuple(ref.acceleration_m_s2) == (0.0, 0.0, -g)
+        z_free = end.position_m[2] + end.velocity_m_s[2] * s - 0.5 * g * s * s
+        assert ref.position_m[2] == pytest.approx(z_free, abs=1e-12)

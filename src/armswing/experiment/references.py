@@ -5,7 +5,8 @@ robot's references are the plan placed where the robot actually is:
 
 - CoM (jumping, landing): ``p_com = (x_plan + dx, y_0, z_plan + dz)`` with ``(dx, dz)`` the
   measured foot midpoint minus the plan's foot at the phase's start, so a late or early
-  touch-down, or one on a raised floor, is tracked from where the feet really are.
+  touch-down, or one on a raised floor, is tracked from where the feet really are; past
+  the planned take-off with the feet still down, the planned flight's ballistic CoM.
 - Feet (flight): each sole at ``foot_plan - com_plan`` from the CoM (the leg of length r at
   angle beta, eqs. 12-13), plus its lateral offset at the crouch.
 - Arms: the swing joints at the flywheel angle (``arm_reference_rad``) when the planned
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from armswing.fslip.flight import FlightPhase
 from armswing.fslip.plan import Plan, StancePoint, StanceTrajectory
 from armswing.wbc import PointReference
 
@@ -86,6 +88,30 @@ def stance_com_reference(
         acceleration_m_s2=acc,
     )
     return reference, point
+
+
+def ballistic_com_reference(
+    flight: FlightPhase, t_plan_s: float, offset_in_world_m: np.ndarray, y_m: float
+) -> PointReference:
+    """CoM reference past the planned take-off while the feet are still down: the planned
+    flight's ballistic CoM at plan time ``t_plan_s`` (position, velocity, acceleration -g;
+    docs/paper-notes.md, "Past the planned take-off"), so the push-off stops pushing.
+
+    Args:
+        flight: The plan's flight phase (its take-off state; ``t_plan_s >= flight.start_s``).
+        offset_in_world_m: (2,) (dx, dz) added to the plan's (x, z), the jumping phase's.
+        y_m: Lateral CoM position to hold.
+    """
+    s = t_plan_s - flight.start_s
+    g = flight.gravity_m_s2
+    x0, z0 = flight.takeoff_com_in_world_m
+    vx, vz = flight.takeoff_com_velocity_in_world_m_s
+    dx, dz = offset_in_world_m
+    return PointReference(
+        position_m=np.array([x0 + vx * s + dx, y_m, z0 + vz * s - 0.5 * g * s * s + dz]),
+        velocity_m_s=np.array([vx, 0.0, vz - g * s]),
+        acceleration_m_s2=np.array([0.0, 0.0, -g]),
+    )
 
 
 def _flight_foot_from_com(plan: Plan, t_plan_s: float) -> tuple[float, float]:

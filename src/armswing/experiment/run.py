@@ -38,6 +38,7 @@ from armswing.experiment.log import (
 from armswing.experiment.perturbations import DelayLine, NoiseSource
 from armswing.experiment.references import (
     arm_reference_rad,
+    ballistic_com_reference,
     blend_reference,
     flight_feet_references,
     posture_blend_rad,
@@ -186,6 +187,10 @@ class JumpRun:
         if phase == "jumping":
             t_plan = t_s - self.t_jump_s
             com, s = stance_com_reference(plan.jumping, t_plan, self._jump_offset, self._com_y)
+            # Past the planned take-off (beyond the tick that reaches it) and the feet
+            # still down: the flight's ballistic CoM.
+            if t_plan > plan.jumping.end_s + 0.5 * cfg.control_dt_s and self.ballistic_past_takeoff:
+                com = ballistic_com_reference(plan.flight, t_plan, self._jump_offset, self._com_y)
             r = float(s["leg_length_m"][0])
             p = plan.params
             stroke = (r - p.leg_length_crouch_m) / (p.leg_length_extended_m - p.leg_length_crouch_m)
@@ -466,6 +471,13 @@ class JumpRun:
         """Simulated time beyond one jump that the run may need (a series' further jumps)."""
         return 0.0
 
+    @property
+    def ballistic_past_takeoff(self) -> bool:
+        """Whether the push-off's CoM reference follows the planned flight past the planned
+        take-off (docs/paper-notes.md, "Past the planned take-off"); else it holds the
+        take-off state."""
+        return True
+
     def controller_for(self, phase: str) -> PhaseController:
         """The controller of this tick (a series' rebound stance may have its own)."""
         return self.controllers[phase]
@@ -633,6 +645,11 @@ class JumpRun:
                 "end": end_reason,
                 "phase_switch_times_s": switches,
                 "qp_fallbacks": int(log.column("fallback").sum()),
+                "torso_bound_ticks": sum(
+                    c.torso_bound.active_ticks
+                    for c in {id(c): c for c in self.controllers.values()}.values()
+                    if c.torso_bound is not None
+                ),
                 "ticks": log.n,
                 "simulated_s": float(t[-1]),
                 "wall_s": wall_s,

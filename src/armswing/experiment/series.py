@@ -107,7 +107,8 @@ def predicted_touchdown(
 
 def rebound_wbc(config: JumpConfig) -> PhaseWbc:
     """The controller of a rebound stance: the profile's jumping phase, plus the landing
-    phase's torso-level and posture tasks in the ``armswing`` profile, and with AS the
+    phase's torso-level and posture tasks in the ``armswing`` profile (for its torso pitch
+    bound), and with AS the
     plan's flywheel tracked (the stance starts from a flight, the torso tilted and the arms
     swinging; docs/paper-notes.md, "Jump series")."""
     jumping = config.phase_wbc("jumping")
@@ -115,7 +116,9 @@ def rebound_wbc(config: JumpConfig) -> PhaseWbc:
         return jumping
     landing = config.phase_wbc("landing")
     cfg = replace(jumping.config, torso_level=landing.config.torso_level)
-    tasks = tuple(dict.fromkeys((*jumping.tasks, "torso_level")))
+    # The torso-level task holds the torso at every pitch: the push-off's bound is moot.
+    pushing = tuple(t for t in jumping.tasks if t != "torso_bound")
+    tasks = tuple(dict.fromkeys((*pushing, "torso_level")))
     cfg = replace(cfg, posture=landing.config.posture)
     tasks = tuple(dict.fromkeys((*tasks, "posture")))
     tracking = config.arm_swing  # the arms follow the plan's flywheel, braked within range
@@ -306,6 +309,14 @@ class SeriesRun(JumpRun):
             )
             refs = replace(refs, posture_rad=posture)
         return refs, theta, momentum
+
+    @property
+    def ballistic_past_takeoff(self) -> bool:
+        """Only the first push-off (from rest) follows the planned flight past its planned
+        take-off; a rebound stance holds its take-off state (docs/paper-notes.md, "Past
+        the planned take-off": with the flight, the second jump of a series did not leave
+        the ground)."""
+        return self.jump_index == 1
 
     def controller_for(self, phase: str) -> PhaseController:
         if phase == "jumping" and self.jump_index > 1:
