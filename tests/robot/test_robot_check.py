@@ -86,7 +86,7 @@ def use_model_table(config: Path, model: str, package_dirs: list[str]) -> None:
 
 
 # ----------------------------------------------------------------------- the shipped robots
-@pytest.mark.parametrize("name", ["purple", "minibiped"])
+@pytest.mark.parametrize("name", ["purple", "minibiped", "romeo", "icub"])
 def test_builtin_robots_pass(name: str) -> None:
     assert check_robot_config(name) == []
 
@@ -222,7 +222,7 @@ def test_foot_frame_tilted_against_the_sole(tmp_path: Path) -> None:
     problems = check_robot_config(config)
     tilted = [p for p in only(problems, "frames.left_foot") if "tilted" in p.message]
     assert len(tilted) == 1
-    assert "'left_sole' is tilted 0.1000 rad from vertical in every posture" in tilted[0].message
+    assert "'left_sole' is tilted 0.1 rad from vertical in every posture" in tilted[0].message
     assert not [f for f in fields(problems) if f.startswith("postures.")]
 
 
@@ -332,7 +332,7 @@ def test_tilted_posture(tmp_path: Path) -> None:
     edit(config, "l_knee_p = 1.6\nl_ankle_p = -0.8", "l_knee_p = 1.6\nl_ankle_p = -0.7")
     problems = check_robot_config(config)
     assert fields(problems) == ["postures.crouch"]
-    assert problems[0].message.startswith("tilts sole 'l_foot' by 0.1000 rad")
+    assert problems[0].message.startswith("tilts sole 'l_foot' by 0.1 rad")
 
 
 def test_unknown_joint_in_posture(tmp_path: Path) -> None:
@@ -383,3 +383,46 @@ def test_unreadable_config_is_one_problem(tmp_path: Path, text: str | None) -> N
         config.write_text(text)
     problems = check_robot_config(config)
     assert fields(problems) == ["config"]
+
+
+# ------------------------------------------------------------------------- 8. frame axes
+def test_a_tiny_tilt_prints_its_size(tmp_path: Path) -> None:
+    """A sole tilted 3e-6 rad (rpy written 1.5708 for pi/2) prints 3e-06, not 0.0000."""
+    config, urdf = copy_robot(tmp_path, "purple")
+    block = re.search(r'<joint name="left_sole_fixed".*?</joint>', urdf.read_text(), re.S)
+    assert block is not None
+    edit(urdf, block.group(0), block.group(0).replace('rpy="0 0 0"', 'rpy="0 3e-6 0"'))
+    tilted = [p for p in check_robot_config(config) if "tilted" in p.message]
+    assert "is tilted 3e-06 rad" in tilted[0].message
+
+
+def test_swapped_feet_are_a_model_facing_backwards(tmp_path: Path) -> None:
+    config, _ = copy_robot(tmp_path, "minibiped")
+    edit(
+        config,
+        'left_foot = "l_foot"\nright_foot = "r_foot"',
+        'left_foot = "r_foot"\nright_foot = "l_foot"',
+    )
+    problems = only(check_robot_config(config), "frames.left_foot")
+    assert len(problems) == 1
+    assert "lies 0." in problems[0].message and "to the right (-y)" in problems[0].message
+    assert "turn its root half a turn about z" in problems[0].message
+
+
+def test_a_foot_frame_facing_backwards(tmp_path: Path) -> None:
+    config, urdf = copy_robot(tmp_path, "purple")
+    block = re.search(r'<joint name="right_sole_fixed".*?</joint>', urdf.read_text(), re.S)
+    assert block is not None
+    edit(urdf, block.group(0), block.group(0).replace('rpy="0 0 0"', 'rpy="0 0 3.141592653589793"'))
+    problems = [p for p in check_robot_config(config) if "x axis" in p.message]
+    assert fields(problems) == ["frames.right_foot"]
+    assert "has its x axis along [-1.0, " in problems[0].message
+
+
+def test_a_torso_frame_without_the_world_axes(tmp_path: Path) -> None:
+    """iCub's own chest frame has y up: the torso-level tasks would turn the trunk."""
+    config, _ = copy_robot(tmp_path, "icub")
+    edit(config, 'torso = "chest_level"', 'torso = "chest"')
+    problems = check_robot_config(config)
+    assert fields(problems) == ["frames.torso"]
+    assert problems[0].message.startswith("torso frame 'chest' is turned 1.57 rad from the")

@@ -34,6 +34,11 @@ The checks (:data:`CHECKS`), each a small function of the loaded robot:
    from the model file or ``[actuators]`` (``peak_torque_nm``, ``max_speed_rad_s``).
 7. ``postures``: every posture names only joints of the model, keeps every joint (named
    or, at 0, unnamed) within its limits and keeps both soles flat.
+8. ``frame axes``: in the standing posture (base at the world's axes) the robot faces +x
+   with its left foot at +y (armswing's world: x forward, y left, z up), each foot frame's
+   x axis points forward, and the torso frame has the world's axes within
+   :data:`TORSO_AXES_TOL_RAD` (the torso-level tasks hold it there; a frame with y up, or
+   a model whose root faces backwards, passes every other check).
 """
 
 from __future__ import annotations
@@ -69,6 +74,7 @@ CORNER_Z_TOL_M = 1e-6
 FLYWHEEL_CANCEL_FRACTION = 0.05
 SAME_TILT_TOL = 1e-6
 FOOT_FIELDS = ("frames.left_foot", "frames.right_foot")
+TORSO_AXES_TOL_RAD = 0.1
 
 
 @dataclass(frozen=True)
@@ -251,7 +257,7 @@ def check_sole_plane(r: _Robot) -> list[Problem]:
             out.append(
                 Problem(
                     FOOT_FIELDS[foot],
-                    f"the z axis of foot frame '{cfg.foot_frames[foot]}' is tilted {tilt:.4f} rad "
+                    f"the z axis of foot frame '{cfg.foot_frames[foot]}' is tilted {tilt:.4g} rad "
                     "from vertical in every posture: the foot frame is rotated against the sole; "
                     "its z axis must be the sole's normal (fix the frame's rotation in the model)",
                 )
@@ -441,10 +447,58 @@ def check_postures(r: _Robot) -> list[Problem]:
                 out.append(
                     Problem(
                         f"postures.{name}",
-                        f"tilts sole '{cfg.foot_frames[foot]}' by {tilt:.4f} rad; postures must "
-                        "keep both soles flat (e.g. ankle pitch = -(hip pitch + knee))",
+                        f"tilts sole '{cfg.foot_frames[foot]}' by {tilt:.4g} rad; postures must "
+                        "keep both soles flat (in a pitch chain the ankle pitch undoes the hip "
+                        "pitch and the knee: ankle = -(hip + knee) when their axes point the "
+                        "same way)",
                     )
                 )
+    return out
+
+
+def check_frame_axes(r: _Robot) -> list[Problem]:
+    """(8) The robot faces +x with its left foot at +y; the feet's x axes forward; the torso
+    frame at the world's axes; all in the standing posture."""
+    cfg, robot = r.config, r.robot
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, r.posture_q("standing"))
+    left, right = (data.oMf[f] for f in robot.foot_frame_ids)
+    out = []
+    gap_m = float(left.translation[1] - right.translation[1])
+    if gap_m <= 0.0:
+        out.append(
+            Problem(
+                FOOT_FIELDS[0],
+                f"left foot frame '{cfg.foot_frames[0]}' lies {-gap_m:.3f} m to the right "
+                f"(-y) of right foot frame '{cfg.foot_frames[1]}' in the standing posture: "
+                "armswing stands the model with x forward and y to its left, so the model "
+                "faces -x (turn its root half a turn about z) or the feet are swapped",
+            )
+        )
+    for foot, placement in enumerate((left, right)):
+        forward = placement.rotation[:, 0]
+        if forward[0] <= 0.0:
+            out.append(
+                Problem(
+                    FOOT_FIELDS[foot],
+                    f"foot frame '{cfg.foot_frames[foot]}' has its x axis along "
+                    f"{np.round(forward, 3).tolist()} in the standing posture: it must point "
+                    "forward (+x), the sole corners' x; turn the frame about its z axis",
+                )
+            )
+    torso = data.oMf[robot.torso_frame_id].rotation
+    angle = float(np.linalg.norm(pin.log3(torso)))
+    if angle > TORSO_AXES_TOL_RAD:
+        out.append(
+            Problem(
+                "frames.torso",
+                f"torso frame '{cfg.torso_frame}' is turned {angle:.2f} rad from the world's "
+                f"axes in the standing posture (its z axis along "
+                f"{np.round(torso[:, 2], 3).tolist()}): the torso-level tasks hold it at x "
+                "forward, z up; name a frame with those axes (add a fixed frame on the torso "
+                "link, docs/adding-a-robot.md step 5)",
+            )
+        )
     return out
 
 
@@ -456,6 +510,7 @@ CHECKS: tuple[tuple[str, Callable[[_Robot], list[Problem]]], ...] = (
     ("flywheel", check_flywheel),
     ("actuator limits", check_actuator_limits),
     ("postures", check_postures),
+    ("frame axes", check_frame_axes),
 )
 
 
