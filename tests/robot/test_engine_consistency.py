@@ -41,13 +41,13 @@ def random_state(robot: Robot, rng: np.random.Generator) -> tuple[np.ndarray, np
     return q, v
 
 
-@pytest.fixture(params=["purple", "minibiped", "romeo", "purple-arms-x3"])
+@pytest.fixture(params=["purple", "minibiped", "romeo", "icub", "purple-arms-x3"])
 def engines(request: pytest.FixtureRequest, purple: Robot, minibiped: Robot):
     # purple-arms-x3: the arm mass factor changes both engines' models alike.
     if request.param == "purple-arms-x3":
         robot = load_robot(None, arm_mass_scale=3.0)
-    elif request.param == "romeo":
-        robot = load_robot("romeo")
+    elif request.param in ("romeo", "icub"):
+        robot = load_robot(request.param)
     else:
         robot = {"purple": purple, "minibiped": minibiped}[request.param]
     model, imap = build_mujoco_model(robot, floor=False)

@@ -5,14 +5,16 @@ Romeo (Aldebaran, 1.4 m, 40.5 kg, 31 joints) comes as
 ``LICENSE`` beside this file). MuJoCo cannot read its COLLADA (``.dae``) meshes, and the
 meshes weigh 36 MB, so this script writes a copy of that URDF in which every mesh is
 replaced by a box: the bounding box, in the link frame, of the link's collision mesh
-(read by Pinocchio, whose mesh loader reads COLLADA). Everything else -- links, joints,
-axes, limits, inertias -- is copied unchanged, but for two inertias (below), and two
-frames are added:
+(read by Pinocchio, whose mesh loader reads COLLADA; the steps shared with the other
+generate scripts are in :mod:`armswing.robots.describe_urdf`). Everything else -- links,
+joints, axes, limits, inertias -- is copied unchanged, but for two inertias (below), and
+two frames are added:
 
 - ``l_sole_center`` / ``r_sole_center``: a fixed link on each foot at the centre of the
   sole, z up, the foot frames of ``romeo.toml``: in the plane of the collision mesh's
   lowest point, at the middle of the x-y box of the mesh's vertices less than
-  :data:`SOLE_BAND_M` above it (the flat sole, without the rounded toe and heel).
+  :data:`~armswing.robots.describe_urdf.SOLE_BAND_M` above it (the flat sole, without the
+  rounded toe and heel; :func:`~armswing.robots.describe_urdf.add_sole_centre`).
   Romeo's own ``l_sole``/``r_sole`` lie under the ankle axis, 2 cm behind the middle of
   the sole and 0.9 mm below the mesh.
 
@@ -31,19 +33,14 @@ does not need ``example-robot-data``)::
 
 from __future__ import annotations
 
-import argparse
-import sysconfig
-import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import numpy as np
-import pinocchio as pin
+from armswing.robots import describe_urdf
 
 HERE = Path(__file__).resolve().parent
 SOURCE_IN_SHARE = "example-robot-data/robots/romeo_description/urdf/romeo_small.urdf"
 FEET = {"l_ankle": "l_sole_center", "r_ankle": "r_sole_center"}
-SOLE_BAND_M = 0.002
 INERTIA_FIXES = {
     # link: (attribute, value as given, corrected value): a decimal slip in the source.
     "RShoulderYawLink": ("izz", "0.000664209", "0.00664209"),
@@ -57,51 +54,9 @@ HEADER = (
 )
 
 
-def default_share_dir() -> Path:
-    """Where ``pip install example-robot-data`` puts the package (``cmeel.prefix/share``)."""
-    return Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share"
-
-
-def collision_points(urdf: Path, share: Path) -> dict[str, np.ndarray]:
-    """Per link, the vertices (n, 3) of its collision meshes in the link frame [m]."""
-    model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        geometry = pin.buildGeomFromUrdf(model, str(urdf), pin.COLLISION, [str(share)])
-    out: dict[str, np.ndarray] = {}
-    for obj in geometry.geometryObjects:
-        frame = model.frames[obj.parentFrame]
-        points = np.asarray(obj.geometry.vertices()) * obj.meshScale
-        in_link = frame.placement.actInv(obj.placement)  # geometry frame in the link frame
-        points = points @ in_link.rotation.T + in_link.translation
-        out[frame.name] = np.vstack([out[frame.name], points]) if frame.name in out else points
-    return out
-
-
-def sole_centre(points: np.ndarray) -> np.ndarray:
-    """The sole centre of a foot's mesh vertices: the middle of the x-y box of those within
-    :data:`SOLE_BAND_M` of the lowest, at the lowest z."""
-    z = points[:, 2].min()
-    sole = points[points[:, 2] < z + SOLE_BAND_M]
-    lower, upper = sole.min(axis=0), sole.max(axis=0)
-    return np.array([(lower[0] + upper[0]) / 2.0, (lower[1] + upper[1]) / 2.0, z])
-
-
-def _numbers(values: np.ndarray) -> str:
-    return " ".join(f"{v:.6g}" for v in np.round(values, 6) + 0.0)
-
-
-def urdf_text(share: Path | None = None) -> str:
-    """The text of ``romeo.urdf``, from the example-robot-data package under ``share``."""
-    share = share or default_share_dir()
-    source = share / SOURCE_IN_SHARE
-    if not source.is_file():
-        raise SystemExit(
-            f"{source} does not exist: install example-robot-data (pip install "
-            "example-robot-data) or give --share DIR"
-        )
-    points = collision_points(source, share)
-    root = ET.parse(source).getroot()
+def fix_inertias(root: ET.Element) -> None:
+    """Apply :data:`INERTIA_FIXES` in place: each listed link's inertia entry [kg m^2],
+    checked to be the source's value, set to the corrected one."""
     for link in root.findall("link"):
         name = link.get("name", "")
         if name in INERTIA_FIXES:
@@ -110,46 +65,19 @@ def urdf_text(share: Path | None = None) -> str:
             if inertia is None or inertia.get(key) != given:
                 raise SystemExit(f"link {name}: expected inertia {key}={given} in the source")
             inertia.set(key, corrected)
-        for element in (*link.findall("visual"), *link.findall("collision")):
-            geometry = element.find("geometry")
-            mesh = None if geometry is None else geometry.find("mesh")
-            if geometry is None or mesh is None:
-                continue
-            origin = element.find("origin")
-            if origin is not None and (
-                origin.get("xyz", "0 0 0") != "0 0 0" or origin.get("rpy", "0 0 0") != "0 0 0"
-            ):
-                raise SystemExit(f"link {name}: a mesh with an origin is not handled")
-            lower, upper = points[name].min(axis=0), points[name].max(axis=0)
-            if origin is None:
-                origin = ET.Element("origin")
-                element.insert(0, origin)
-            origin.set("rpy", "0 0 0")
-            origin.set("xyz", _numbers((lower + upper) / 2.0))
-            geometry.remove(mesh)
-            ET.SubElement(geometry, "box", size=_numbers(upper - lower))
-    for foot, sole in FEET.items():
-        centre = sole_centre(points[foot])
-        ET.SubElement(root, "link", name=sole)
-        joint = ET.SubElement(root, "joint", name=f"{sole}_joint", type="fixed")
-        ET.SubElement(joint, "parent", link=foot)
-        ET.SubElement(joint, "child", link=sole)
-        ET.SubElement(joint, "origin", rpy="0 0 0", xyz=_numbers(centre))
-    root.insert(0, ET.Comment(HEADER))
-    ET.indent(root, space="  ")
-    return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def urdf_text(share: Path | None = None) -> str:
+    """The text of ``romeo.urdf``, from the example-robot-data package under ``share``."""
+    root, points = describe_urdf.read_source(share, SOURCE_IN_SHARE)
+    fix_inertias(root)
+    for foot, sole in FEET.items():  # the ankle link frames have z up: the frames keep them
+        describe_urdf.add_sole_centre(root, foot, sole, points[foot])
+    return describe_urdf.urdf_document(root, HEADER)
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--share",
-        type=Path,
-        default=None,
-        help="directory holding example-robot-data/ (default: this Python's cmeel.prefix/share)",
-    )
-    args = parser.parse_args(argv)
-    (HERE / "romeo.urdf").write_text(urdf_text(args.share))
+    describe_urdf.generator_main(argv, __doc__, HERE / "romeo.urdf", urdf_text)
 
 
 if __name__ == "__main__":
