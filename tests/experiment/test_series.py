@@ -27,6 +27,7 @@ from armswing.experiment.series import (
     jump_index_of_rows,
     series_jumps,
 )
+from armswing.wbc.profiles import phase_settings
 
 pytestmark = pytest.mark.xdist_group("series")
 
@@ -67,6 +68,21 @@ def test_the_second_jump_flows_from_the_touchdown_without_rest(two_jumps_as) -> 
     touchdown = series["jumps"][0]["touchdown_s"]
     assert set(index[t < touchdown - 1e-9]) == {1} and set(index[t >= touchdown - 1e-9]) == {2}
     assert run.stance_starts_s == [pytest.approx(touchdown)]
+
+
+@pytest.mark.parametrize("scenario", ["AS", "NAS"])
+def test_three_jumps_reach_their_targets_without_rest_between(scenario: str) -> None:
+    """Issue criterion: 3 jumps of 0.10 m / 0.10 m, each within 0.02 m of its height and
+    distance, the CoM never near rest between the first take-off and the last touch-down,
+    at rest after the last."""
+    outcome = SeriesRun(_config(scenario, 3)).run()
+    series, result = outcome.metadata["series"], outcome.metadata["result"]
+    assert series["jumps_done"] == 3 and not series["fallback"]
+    for jump in series["jumps"]:
+        assert abs(jump["height_m"] - 0.10) <= 0.02, jump
+        assert abs(jump["distance_m"] - 0.10) <= 0.02, jump
+    assert series["min_speed_between_jumps_m_s"] > SERIES_MIN_SPEED_M_S
+    assert result["end"] == "rest" and not result["fell"]
 
 
 def test_a_failed_replan_lands_to_rest_on_the_current_plan(monkeypatch) -> None:
@@ -161,11 +177,19 @@ def test_the_rebound_controller_per_profile() -> None:
     from armswing.experiment.series import rebound_wbc
 
     ours = rebound_wbc(JumpConfig(scenario="AS"))
-    assert ours.tasks == ("com", "pitch_momentum", "posture", "torso_level")
+    assert ours.tasks == ("com", "pitch_momentum", "posture")
     assert ours.track_planned_flywheel
     landing = JumpConfig().phase_wbc("landing").config
-    assert ours.config.torso_level == landing.torso_level
     assert ours.config.posture == landing.posture
+    table = phase_settings()["rebound"]
+    for scenario in ("AS", "NAS"):  # the rebound table's CoM weight and momentum rate
+        cfg = rebound_wbc(JumpConfig(scenario=scenario)).config
+        assert (
+            cfg.com.weight
+            == table["com"]["weight"]
+            == 30 * JumpConfig().phase_wbc("jumping").config.com.weight
+        )
+        assert cfg.pitch_momentum.kd == table["pitch_momentum"]["kd"]
     assert not rebound_wbc(JumpConfig(scenario="NAS")).track_planned_flywheel
     paper = rebound_wbc(JumpConfig(scenario="AS", controller="paper"))
     assert paper == JumpConfig(controller="paper").phase_wbc("jumping")  # as written

@@ -20,4 +20,4 @@ def test_the_phases_use_the_settings_file() -> None:
     tracking = ours.with_switches(flywheel_tracking_jumping=True).phase("jumping")
     assert tracking.config.pitch_momentum.kd == table["flywheel_tracking"]["pitch_momentum"]["kd"]
     assert ours.phase("jumping").config.pitch_momentum.kd == WbcConfig().pitch_momentum.kd
-    assert set(table) == {"jumping", "flight", "flywheel_tracking"}
+    assert set(table) == {"jumping", "flight", "flywheel_tracking", "rebound"}

@@ -106,24 +106,27 @@ def predicted_touchdown(
 
 
 def rebound_wbc(config: JumpConfig) -> PhaseWbc:
-    """The controller of a rebound stance: the profile's jumping phase, plus the landing
-    phase's torso-level and posture tasks in the ``armswing`` profile (for its torso pitch
-    bound), and with AS the
-    plan's flywheel tracked (the stance starts from a flight, the torso tilted and the arms
-    swinging; docs/paper-notes.md, "Jump series")."""
+    """The controller of a rebound stance (docs/paper-notes.md, "Jump series: the
+    controller of a rebound stance"): the profile's jumping phase; in the ``armswing``
+    profile with the landing phase's posture task, the settings of the ``rebound`` table
+    of the package's phases.toml (a CoM task 30 times the push-off's, the pitch momentum
+    corrected at 20 1/s, AS and NAS alike) and, with AS, the plan's flywheel tracked. The
+    stance starts from a flight, the torso tilted, the arms swinging and the body turning:
+    the CoM must follow the plan from there, and the pitch momentum be brought to the plan's.
+    """
     jumping = config.phase_wbc("jumping")
     if config.controller_profile.name == "paper":
         return jumping
     landing = config.phase_wbc("landing")
-    cfg = replace(jumping.config, torso_level=landing.config.torso_level)
-    # The torso-level task holds the torso at every pitch: the push-off's bound is moot.
+    # The torso pitch bound of a push-off from rest is left out: it made NAS rebounds
+    # worse (docs/paper-notes.md).
     pushing = tuple(t for t in jumping.tasks if t != "torso_bound")
-    tasks = tuple(dict.fromkeys((*pushing, "torso_level")))
-    cfg = replace(cfg, posture=landing.config.posture)
-    tasks = tuple(dict.fromkeys((*tasks, "posture")))
+    tasks = tuple(dict.fromkeys((*pushing, "posture")))
+    cfg = replace(jumping.config, posture=landing.config.posture)
     tracking = config.arm_swing  # the arms follow the plan's flywheel, braked within range
     if tracking:
         cfg = with_phase_settings(cfg, "flywheel_tracking")
+    cfg = with_phase_settings(cfg, "rebound")
     return replace(jumping, tasks=tasks, config=cfg, track_planned_flywheel=tracking)
 
 
