@@ -189,7 +189,7 @@ class JumpRun:
             com, s = stance_com_reference(plan.jumping, t_plan, self._jump_offset, self._com_y)
             # Past the planned take-off (beyond the tick that reaches it) and the feet
             # still down: the flight's ballistic CoM.
-            if t_plan > plan.jumping.end_s + 0.5 * cfg.control_dt_s and self.ballistic_past_takeoff:
+            if t_plan > plan.jumping.end_s + 0.5 * cfg.control_dt_s:
                 com = ballistic_com_reference(plan.flight, t_plan, self._jump_offset, self._com_y)
             r = float(s["leg_length_m"][0])
             p = plan.params
@@ -470,13 +470,6 @@ class JumpRun:
     def extra_time_s(self) -> float:
         """Simulated time beyond one jump that the run may need (a series' further jumps)."""
         return 0.0
-
-    @property
-    def ballistic_past_takeoff(self) -> bool:
-        """Whether the push-off's CoM reference follows the planned flight past the planned
-        take-off (docs/paper-notes.md, "Past the planned take-off"); else it holds the
-        take-off state."""
-        return True
 
     def controller_for(self, phase: str) -> PhaseController:
         """The controller of this tick (a series' rebound stance may have its own)."""

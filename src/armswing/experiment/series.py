@@ -313,14 +313,6 @@ class SeriesRun(JumpRun):
             refs = replace(refs, posture_rad=posture)
         return refs, theta, momentum
 
-    @property
-    def ballistic_past_takeoff(self) -> bool:
-        """Only the first push-off (from rest) follows the planned flight past its planned
-        take-off; a rebound stance holds its take-off state (docs/paper-notes.md, "Past
-        the planned take-off": with the flight, the second jump of a series did not leave
-        the ground)."""
-        return self.jump_index == 1
-
     def controller_for(self, phase: str) -> PhaseController:
         if phase == "jumping" and self.jump_index > 1:
             return self.rebound_controller
