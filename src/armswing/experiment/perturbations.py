@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from armswing.errors import ConfigError
+from armswing.robot.info import BASE_ANGULAR_V, BASE_QUATERNION_Q, JOINTS_Q, JOINTS_V
 
 PUSH_EVENTS = ("takeoff", "apex", "touchdown")
 """The jump events a push may be triggered by (or a time in seconds)."""
@@ -145,14 +146,15 @@ class NoiseSource:
         d_rot = rng.standard_normal(3) * n.base_orientation_rad
         d_omega = rng.standard_normal(3) * n.base_angular_velocity_rad_s
         q_out, v_out = np.array(q, dtype=float), np.array(v, dtype=float)
-        q_out[7:] += dq_joint
-        v_out[6:] += dv_joint
-        v_out[3:6] += d_omega
+        q_out[JOINTS_Q] += dq_joint
+        v_out[JOINTS_V] += dv_joint
+        v_out[BASE_ANGULAR_V] += d_omega
         if n.base_orientation_rad > 0.0:
-            quat = pin.Quaternion(q_out[6], q_out[3], q_out[4], q_out[5])
+            x, y, z, w = q_out[BASE_QUATERNION_Q]
+            quat = pin.Quaternion(w, x, y, z)
             rotated = pin.Quaternion(quat.toRotationMatrix() @ pin.exp3(d_rot))
             rotated.normalize()
-            q_out[3:7] = [rotated.x, rotated.y, rotated.z, rotated.w]
+            q_out[BASE_QUATERNION_Q] = [rotated.x, rotated.y, rotated.z, rotated.w]
         return q_out, v_out
 
 

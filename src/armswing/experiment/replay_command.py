@@ -27,6 +27,7 @@ import numpy as np
 
 from armswing.errors import ConfigError
 from armswing.experiment.run_log import add_run_dir_argument
+from armswing.robot.info import BASE_NV
 from armswing.robot.mujoco_model import IndexMap, mujoco_state_from_pin
 
 VIEWER_FRAME_S = 1.0 / 60.0  # wall-clock period of the viewer's redraws [s]
@@ -111,7 +112,7 @@ def qpos_frames_from_log(
         nv_mj: ``model.nv`` of that model.
     """
     q = configurations_from_log(columns, joint_names)
-    v = np.zeros(6 + len(joint_names))
+    v = np.zeros(BASE_NV + len(joint_names))
     frames = np.empty((q.shape[0], nq_mj))
     for i, q_i in enumerate(q):
         frames[i], _ = mujoco_state_from_pin(imap, q_i, v, nq_mj, nv_mj)

@@ -48,7 +48,7 @@ from armswing.fslip.params import fslip_params_from_robot, swing_joint_sign
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import plan_jump
 from armswing.outputs import atomic_directory
-from armswing.robot.info import ANGULAR_PITCH_ROW
+from armswing.robot.info import ANGULAR_PITCH_ROW, BASE_NQ, BASE_Q, JOINTS_Q, JOINTS_V
 from armswing.robot.robot import Robot, load_robot
 from armswing.sim import MujocoBackend, SimConfig, standing_on_ground
 from armswing.sim.backend import Backend, Observation, Push
@@ -175,14 +175,14 @@ class JumpRun:
     def _references(self, phase: str, t_s: float) -> tuple[References, float, float]:
         """References of this tick, and the logged (planned flywheel angle, momentum)."""
         cfg, plan, robot = self.config, self.plan, self.robot
-        standing_joints = self.standing_q[7:]
+        standing_joints = self.standing_q[JOINTS_Q]
         if phase == "stand":
             return References(com=self._hold_com, posture_rad=standing_joints), 0.0, 0.0
         if phase == "crouch":
             t = t_s - cfg.stand_s
             com = blend_reference(self._hold_com.position_m, self._crouch_com, t, cfg.crouch_s)
             fraction = t / cfg.crouch_s if cfg.crouch_s > 0 else 1.0
-            posture = posture_blend_rad(standing_joints, self.crouch_q[7:], fraction)
+            posture = posture_blend_rad(standing_joints, self.crouch_q[JOINTS_Q], fraction)
             return References(com=com, posture_rad=posture), 0.0, 0.0
         if phase == "jumping":
             t_plan = t_s - self.t_jump_s
@@ -194,7 +194,7 @@ class JumpRun:
             r = float(s["leg_length_m"][0])
             p = plan.params
             stroke = (r - p.leg_length_crouch_m) / (p.leg_length_extended_m - p.leg_length_crouch_m)
-            posture = posture_blend_rad(self.crouch_q[7:], self.extended_q[7:], stroke)
+            posture = posture_blend_rad(self.crouch_q[JOINTS_Q], self.extended_q[JOINTS_Q], stroke)
             theta = float(s["flywheel_angle_rad"][0])
             rate = float(s["flywheel_rate_rad_s"][0])
             if self.profile.flywheel_tracking_jumping and cfg.arm_swing:
@@ -209,7 +209,7 @@ class JumpRun:
         if phase == "flight":
             t_plan = plan.takeoff_s + (t_s - self._t_takeoff)
             feet = flight_feet_references(plan, t_plan, self._feet_y_from_com)
-            posture = self.extended_q[7:]
+            posture = self.extended_q[JOINTS_Q]
             return References(feet=feet, posture_rad=posture), 0.0, 0.0
         # landing
         t_plan = plan.touchdown_s + (t_s - self._t_touchdown)
@@ -532,16 +532,16 @@ class JumpRun:
         row.com[3:] = state.com_velocity_in_world_m_s
         values[row.hg_pitch_n_m_s] = state.centroidal_momentum[ANGULAR_PITCH_ROW]
         values[row.hg_pitch_rate_n_m] = hg_rate
-        row.base[:7] = obs.q[:7]
-        row.base[7] = _torso_pitch_rad(state)
+        row.base[BASE_Q] = obs.q[BASE_Q]
+        row.base[BASE_NQ] = _torso_pitch_rad(state)
         joints = row.joints  # per joint: q, qd, tau_cmd, tau, qdd_cmd
-        joints[:, 0] = obs.q[7:]
-        joints[:, 1] = obs.v[6:]
+        joints[:, 0] = obs.q[JOINTS_Q]
+        joints[:, 1] = obs.v[JOINTS_V]
         joints[:, 2] = tau_cmd
         # The applied torque of this row is what the motors give for this row's command
         # over the next step (the backend applies the actuator model at these speeds).
-        joints[:, 3] = self.sim.actuators.apply(tau_sent, obs.v[6:])
-        joints[:, 4] = qdd_cmd[6:]
+        joints[:, 3] = self.sim.actuators.apply(tau_sent, obs.v[JOINTS_V])
+        joints[:, 4] = qdd_cmd[JOINTS_V]
         feet = row.feet  # per foot: grf xyz, sole origin xyz, contact
         feet[:, :3] = obs.foot_wrenches_in_world[:, :3]
         for i, frame_id in enumerate(self.robot.foot_frame_ids):

@@ -42,6 +42,7 @@ from armswing.experiment.references import arm_reference_rad
 from armswing.experiment.run import JumpOutcome, JumpRun
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import JumpPlanner, JumpTarget
+from armswing.robot.info import JOINTS_Q, JOINTS_V
 from armswing.robot.robot import Robot
 from armswing.sim.backend import Backend
 from armswing.wbc import PhaseController
@@ -62,8 +63,8 @@ def flywheel_state(
     """The flywheel angle and rate (eq. 3) of the arms: the mean swing-joint angle from its
     posture, and rate, times the swing sign (inverse of ``arm_reference_rad``)."""
     swing = robot.swing_mask
-    theta = sign * float(np.mean(q[7:][swing] - reference_q[7:][swing]))
-    rate = sign * float(np.mean(v[6:][swing]))
+    theta = sign * float(np.mean(q[JOINTS_Q][swing] - reference_q[JOINTS_Q][swing]))
+    rate = sign * float(np.mean(v[JOINTS_V][swing]))
     return theta, rate
 
 

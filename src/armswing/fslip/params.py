@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from armswing.errors import ConfigError
 from armswing.fslip.model import GRAVITY_M_S2
-from armswing.robot.info import ANGULAR_PITCH_ROW, PITCH
+from armswing.robot.info import ANGULAR_PITCH_ROW, BASE_NV, JOINTS_Q, JOINTS_V, PITCH
 from armswing.robot.robot import Robot
 
 
@@ -381,7 +381,7 @@ def swing_pitch_momentum_per_rate_kg_m2(robot: Robot, q: np.ndarray) -> float:
     """
     data = robot.model.createData()
     A = pin.computeCentroidalMap(robot.model, data, q)  # (6, nv)
-    swing_v = 6 + np.flatnonzero(robot.swing_mask)
+    swing_v = BASE_NV + np.flatnonzero(robot.swing_mask)
     return float(A[ANGULAR_PITCH_ROW, swing_v].sum())
 
 
@@ -403,7 +403,7 @@ def swing_acceleration_limit_rad_s2(robot: Robot, q: np.ndarray) -> float:
     """
     M = pin.crba(robot.model, robot.model.createData(), q)  # (nv, nv)
     swing = np.flatnonzero(robot.swing_mask)
-    diag = np.diag(M)[6 + swing]
+    diag = np.diag(M)[BASE_NV + swing]
     return float(np.min(robot.limits.torque_nm[swing] / diag))
 
 
@@ -468,7 +468,7 @@ def swing_joint_sign(robot: Robot) -> float:
     world +y (positive centroidal pitch momentum), else -1."""
     data = robot.model.createData()
     A = pin.computeCentroidalMap(robot.model, data, robot.posture("standing"))  # (6, nv)
-    swing_v = 6 + np.flatnonzero(robot.swing_mask)
+    swing_v = BASE_NV + np.flatnonzero(robot.swing_mask)
     return 1.0 if float(A[ANGULAR_PITCH_ROW, swing_v].sum()) >= 0.0 else -1.0
 
 
@@ -479,7 +479,7 @@ def flywheel_angle_range_rad(robot: Robot) -> tuple[float, float]:
     the intersection of their joint ranges measured from their standing angles.
     """
     sign = swing_joint_sign(robot)
-    standing = robot.posture("standing")[7:]
+    standing = robot.posture("standing")[JOINTS_Q]
     idx = np.flatnonzero(robot.swing_mask)
     lo = robot.position_lower_rad[idx] - standing[idx]
     hi = robot.position_upper_rad[idx] - standing[idx]
@@ -504,7 +504,7 @@ def leg_force_limit_n(robot: Robot, posture: str = "crouch") -> float:
     pin.framesForwardKinematics(model, data, q)
     limits = []
     for fid in robot.foot_frame_ids:
-        jz = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[2, 6:]  # (nu,)
+        jz = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[2, JOINTS_V]  # (nu,)
         arm = np.abs(jz)
         used = arm > 1e-9
         limits.append(float(np.min(robot.limits.torque_nm[used] / arm[used])))
@@ -523,7 +523,7 @@ def _foot_torque_per_force(robot: Robot, q: np.ndarray) -> np.ndarray:
     pin.computeJointJacobians(model, data, q)
     pin.framesForwardKinematics(model, data, q)
     arms = [
-        np.abs(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[2, 6:])
+        np.abs(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[2, JOINTS_V])
         for fid in robot.foot_frame_ids
     ]
     return 0.5 * np.maximum(arms[0], arms[1])
@@ -542,13 +542,13 @@ def leg_speed_limits(robot: Robot) -> LegSpeedLimits:
             must be reached from the crouch by extending the legs).
     """
     crouch, extended = robot.posture("crouch"), robot.posture("extended")
-    delta = (extended - crouch)[7:]
+    delta = (extended - crouch)[JOINTS_Q]
     s_grid = np.linspace(0.0, 1.0, LEG_SPEED_SAMPLES)
     h = 1e-6
 
     def at(s: float) -> np.ndarray:
         q = crouch.copy()
-        q[7:] = crouch[7:] + s * delta
+        q[JOINTS_Q] = crouch[JOINTS_Q] + s * delta
         return q
 
     lengths = np.array([leg_length_m(robot, at(s)) for s in s_grid])
@@ -618,8 +618,8 @@ def fslip_params_from_robot(robot: Robot) -> FslipParams:
     lower, upper = flywheel_angle_range_rad(robot)
     sign = swing_joint_sign(robot)
     idx = np.flatnonzero(robot.swing_mask)
-    crouch = robot.posture("crouch")[7:]
-    standing = robot.posture("standing")[7:]
+    crouch = robot.posture("crouch")[JOINTS_Q]
+    standing = robot.posture("standing")[JOINTS_Q]
     theta_crouch = float(sign * np.mean(crouch[idx] - standing[idx]))
     sole_min, sole_max = sole_x_range_m(robot)
     return FslipParams(

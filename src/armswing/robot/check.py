@@ -57,7 +57,7 @@ import pinocchio as pin
 
 from armswing.errors import ArmswingError, ConfigError
 from armswing.robot.config import RobotConfig, load_robot_config, resolve_robot
-from armswing.robot.info import ANGULAR_PITCH_ROW
+from armswing.robot.info import ANGULAR_PITCH_ROW, BASE_NV, JOINTS_Q, JOINTS_V
 from armswing.robot.mujoco_model import build_mujoco_spec, foot_body_and_placement
 from armswing.robot.packages import MeshFile, describe_unresolved, mesh_files, package_search_dirs
 from armswing.robot.robot import (
@@ -145,7 +145,7 @@ class _Robot:
         robot = self.robot
         q = pin.neutral(robot.model)
         known = {j: v for j, v in self.config.postures[name].items() if j in robot.joint_names}
-        q[7:] = robot.joint_vector(known)
+        q[JOINTS_Q] = robot.joint_vector(known)
         return q
 
     def sole_z_axes(self, name: str) -> list[np.ndarray]:
@@ -330,9 +330,11 @@ def check_flywheel(r: _Robot) -> list[Problem]:
     pin.computeJointJacobians(model, data, q)
     idx = np.flatnonzero(robot.swing_mask)
     names = [robot.joint_names[i] for i in idx]
-    parts = np.array(A[ANGULAR_PITCH_ROW, 6 + idx])
+    parts = np.array(A[ANGULAR_PITCH_ROW, BASE_NV + idx])
     axes = [
-        np.array(pin.getJointJacobian(model, data, model.getJointId(n), pin.WORLD)[3:6, 6 + i])
+        np.array(
+            pin.getJointJacobian(model, data, model.getJointId(n), pin.WORLD)[3:6, BASE_NV + i]
+        )
         for n, i in zip(names, idx, strict=True)
     ]
     combined = float(parts.sum())
@@ -424,7 +426,7 @@ def check_postures(r: _Robot) -> list[Problem]:
                     f"'{cfg.model_path.name}' has {list(robot.joint_names)}",
                 )
             )
-        values = r.posture_q(name)[7:]
+        values = r.posture_q(name)[JOINTS_Q]
         for i, joint in enumerate(robot.joint_names):
             lo, hi = robot.position_lower_rad[i], robot.position_upper_rad[i]
             if lo - 1e-9 <= values[i] <= hi + 1e-9:
@@ -548,8 +550,8 @@ def _load(path: Path) -> _Robot:
     return _Robot(
         config=config,
         robot=robot,
-        model_torque_nm=np.array(model.effortLimit[6:]),
-        model_speed_rad_s=np.array(model.velocityLimit[6:]),
+        model_torque_nm=np.array(model.effortLimit[JOINTS_V]),
+        model_speed_rad_s=np.array(model.velocityLimit[JOINTS_V]),
     )
 
 

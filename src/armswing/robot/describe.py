@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from armswing.fslip.params import fslip_quantities
+from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 
 
@@ -11,7 +12,7 @@ def describe_robot(robot: Robot) -> str:
     fq = fslip_quantities(robot)
     lines = [
         f"robot: {robot.config.name} ({robot.config.model_path.name})",
-        f"degrees of freedom: {robot.nv} DoF (6 + {robot.nu})",
+        f"degrees of freedom: {robot.nv} DoF ({BASE_NV} + {robot.nu})",
         f"total mass: {robot.mass_kg:.3f} kg",
         f"arm mass: {fq.arm_mass_kg:.3f} kg ({100.0 * fq.arm_mass_kg / robot.mass_kg:.1f} % of total)",
         "",
@@ -23,7 +24,7 @@ def describe_robot(robot: Robot) -> str:
         lines.append(
             f"{name + tag:<24}{robot.position_lower_rad[i]:>12.3f}{robot.position_upper_rad[i]:>12.3f}"
             f"{robot.limits.torque_nm[i]:>14.1f}{robot.limits.speed_rad_s[i]:>15.1f}"
-            f"{robot.model.armature[6 + i]:>18.4f}"
+            f"{robot.model.armature[BASE_NV + i]:>18.4f}"
         )
     lines += [
         f"torque-speed: peak torque up to {robot.limits.torque_speed_knee:.0%} of no-load speed, "

@@ -39,6 +39,16 @@ import numpy as np
 import pinocchio as pin
 
 from armswing.errors import RobotModelError
+from armswing.robot.info import (
+    BASE_ANGULAR_V,
+    BASE_LINEAR_V,
+    BASE_NQ,
+    BASE_NV,
+    BASE_POSITION_Q,
+    BASE_QUATERNION_Q,
+    JOINTS_Q,
+    JOINTS_V,
+)
 from armswing.robot.packages import (
     describe_unresolved,
     package_search_dirs,
@@ -135,7 +145,7 @@ def build_mujoco_spec(
         geom.group = 1
     for i, name in enumerate(robot.joint_names):
         joint = spec.joint(name)
-        joint.armature = float(model_pin.armature[6 + i])
+        joint.armature = float(model_pin.armature[BASE_NV + i])
         joint.damping = [0.0, 0.0, 0.0]
         joint.frictionloss = 0.0
         joint.stiffness = [0.0, 0.0, 0.0]
@@ -281,16 +291,16 @@ def pin_state_from_mujoco(
     """Pinocchio ``(q, v)`` from MuJoCo ``(qpos, qvel)`` (see the module's table)."""
     a, d = imap.free_qpos_adr, imap.free_dof_adr
     nu = len(imap.joint_qpos_adr)
-    q = np.empty(7 + nu)
-    v = np.empty(6 + nu)
-    q[0:3] = qpos[a : a + 3]
+    q = np.empty(BASE_NQ + nu)
+    v = np.empty(BASE_NV + nu)
+    q[BASE_POSITION_Q] = qpos[a : a + 3]
     w, x, y, z = qpos[a + 3 : a + 7]
-    q[3:7] = (x, y, z, w)
+    q[BASE_QUATERNION_Q] = (x, y, z, w)
     rotation_base_to_world = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
-    v[0:3] = rotation_base_to_world.T @ qvel[d : d + 3]
-    v[3:6] = qvel[d + 3 : d + 6]
-    q[7:] = qpos[imap.joint_qpos_adr]
-    v[6:] = qvel[imap.joint_dof_adr]
+    v[BASE_LINEAR_V] = rotation_base_to_world.T @ qvel[d : d + 3]
+    v[BASE_ANGULAR_V] = qvel[d + 3 : d + 6]
+    q[JOINTS_Q] = qpos[imap.joint_qpos_adr]
+    v[JOINTS_V] = qvel[imap.joint_dof_adr]
     return q, v
 
 
@@ -301,25 +311,25 @@ def mujoco_state_from_pin(
     a, d = imap.free_qpos_adr, imap.free_dof_adr
     qpos = np.zeros(nq_mj)
     qvel = np.zeros(nv_mj)
-    qpos[a : a + 3] = q[0:3]
-    x, y, z, w = q[3:7]
+    qpos[a : a + 3] = q[BASE_POSITION_Q]
+    x, y, z, w = q[BASE_QUATERNION_Q]
     qpos[a + 3 : a + 7] = (w, x, y, z)
     rotation_base_to_world = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
-    qvel[d : d + 3] = rotation_base_to_world @ v[0:3]
-    qvel[d + 3 : d + 6] = v[3:6]
-    qpos[imap.joint_qpos_adr] = q[7:]
-    qvel[imap.joint_dof_adr] = v[6:]
+    qvel[d : d + 3] = rotation_base_to_world @ v[BASE_LINEAR_V]
+    qvel[d + 3 : d + 6] = v[BASE_ANGULAR_V]
+    qpos[imap.joint_qpos_adr] = q[JOINTS_Q]
+    qvel[imap.joint_dof_adr] = v[JOINTS_V]
     return qpos, qvel
 
 
 def velocity_map(imap: IndexMap, q: np.ndarray, nv_mj: int) -> np.ndarray:
     """The matrix ``T`` (nv_pin, nv_mj) with ``v_pin = T v_mj`` at configuration ``q``."""
     nu = len(imap.joint_dof_adr)
-    T = np.zeros((6 + nu, nv_mj))
+    T = np.zeros((BASE_NV + nu, nv_mj))
     d = imap.free_dof_adr
-    x, y, z, w = q[3:7]
+    x, y, z, w = q[BASE_QUATERNION_Q]
     rotation_base_to_world = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
-    T[0:3, d : d + 3] = rotation_base_to_world.T
-    T[3:6, d + 3 : d + 6] = np.eye(3)
-    T[6 + np.arange(nu), imap.joint_dof_adr] = 1.0
+    T[BASE_LINEAR_V, d : d + 3] = rotation_base_to_world.T
+    T[BASE_ANGULAR_V, d + 3 : d + 6] = np.eye(3)
+    T[BASE_NV + np.arange(nu), imap.joint_dof_adr] = 1.0
     return T

@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from armswing.errors import RobotModelError
 from armswing.robot.config import RobotConfig, load_robot_config
+from armswing.robot.info import BASE_NV, JOINTS_Q, JOINTS_V
 
 FLAT_FOOT_TOL_RAD = 1e-6
 
@@ -149,16 +150,20 @@ class Robot:
         self._check_biped(model)
 
         for i, name in enumerate(names):
-            model.armature[6 + i] = config.armature_kg_m2.get(name, config.armature_default_kg_m2)
+            model.armature[BASE_NV + i] = config.armature_kg_m2.get(
+                name, config.armature_default_kg_m2
+            )
         self.limits = ActuatorLimits(
-            torque_nm=self._limit(model.effortLimit[6:], config.torque_limit_nm, "peak_torque_nm"),
+            torque_nm=self._limit(
+                model.effortLimit[JOINTS_V], config.torque_limit_nm, "peak_torque_nm"
+            ),
             speed_rad_s=self._limit(
-                model.velocityLimit[6:], config.speed_limit_rad_s, "max_speed_rad_s"
+                model.velocityLimit[JOINTS_V], config.speed_limit_rad_s, "max_speed_rad_s"
             ),
             torque_speed_knee=config.torque_speed_knee,
         )
-        self.position_lower_rad = np.array(model.lowerPositionLimit[7:])
-        self.position_upper_rad = np.array(model.upperPositionLimit[7:])
+        self.position_lower_rad = np.array(model.lowerPositionLimit[JOINTS_Q])
+        self.position_upper_rad = np.array(model.upperPositionLimit[JOINTS_Q])
         self.arm_mask = np.array([n in config.arm_joints for n in names])
         self.arm_mass_scale = float(arm_mass_scale)
         self.joint_mass_scale = arm_mass_redistribution(
@@ -180,8 +185,8 @@ class Robot:
                 speed_rad_s=self.limits.speed_rad_s,
                 torque_speed_knee=self.limits.torque_speed_knee,
             )
-        model.effortLimit[6:] = self.limits.torque_nm
-        model.velocityLimit[6:] = self.limits.speed_rad_s
+        model.effortLimit[JOINTS_V] = self.limits.torque_nm
+        model.velocityLimit[JOINTS_V] = self.limits.speed_rad_s
         self.swing_mask = np.array([n in config.swing_joints for n in names])
         self.model = model
         self.data = model.createData()
@@ -236,7 +241,7 @@ class Robot:
         the lowest sole corner touches z = 0.
         """
         q = pin.neutral(self.model)
-        q[7:] = self.joint_vector(angles_rad)
+        q[JOINTS_Q] = self.joint_vector(angles_rad)
         data = self.model.createData()
         pin.framesForwardKinematics(self.model, data, q)
         for fid, fname in zip(self.foot_frame_ids, self.config.foot_frames, strict=True):

@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from armswing.robot.actuator import ActuatorModel
+from armswing.robot.info import JOINTS_V
 from armswing.robot.robot import Robot
 from armswing.sim.backend import Backend, Observation, Push
 
@@ -52,7 +53,7 @@ class MockBackend(Backend):
         return self.observe()
 
     def step(self, torques_nm: np.ndarray) -> Observation:
-        self._applied = self.actuators.apply(np.asarray(torques_nm), self._v[6:])
+        self._applied = self.actuators.apply(np.asarray(torques_nm), self._v[JOINTS_V])
         self.commands.append(self._applied.copy())
         self._q = pin.integrate(self.robot.model, self._q, self._v * self.control_dt_s)
         self._time_s += self.control_dt_s

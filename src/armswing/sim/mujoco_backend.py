@@ -18,6 +18,7 @@ import pinocchio as pin
 
 from armswing.errors import ConfigError, SimulationError
 from armswing.robot.actuator import ActuatorConfig, ActuatorModel
+from armswing.robot.info import BASE_LINEAR_V, BASE_QUATERNION_Q
 from armswing.robot.mujoco_model import (
     IndexMap,
     build_mujoco_model,
@@ -210,8 +211,10 @@ class MujocoBackend(Backend):
         d = self.data
         q = d.qpos[self._q_from_qpos]
         v = d.qvel[self._v_from_qvel]
-        rotation_base_to_world = pin.Quaternion(q[3:7]).normalized().toRotationMatrix()
-        v[0:3] = rotation_base_to_world.T @ v[0:3]
+        rotation_base_to_world = (
+            pin.Quaternion(q[BASE_QUATERNION_Q]).normalized().toRotationMatrix()
+        )
+        v[BASE_LINEAR_V] = rotation_base_to_world.T @ v[BASE_LINEAR_V]
         return q, v
 
     def _sole_contacts_and_wrenches(self) -> tuple[np.ndarray, np.ndarray]:

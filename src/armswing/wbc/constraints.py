@@ -15,13 +15,14 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.robot.actuator import ActuatorModel
+from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc.config import ContactConfig, JointHoldConfig, JointLimitConfig
 from armswing.wbc.contacts import ContactGeometry
 from armswing.wbc.kernels import joint_acceleration_bounds, joint_hold_bounds
 from armswing.wbc.state import RobotState
 
-BASE_DOF = 6
+BASE_DOF = BASE_NV  # floating-base rows of eq. (5) = free-flyer velocity coordinates
 INFINITY = 1e10  # bound used for "no bound" (finite: both solvers accept it)
 
 

@@ -41,6 +41,7 @@ import numpy as np
 
 from armswing.errors import ConfigError
 from armswing.robot.actuator import ActuatorModel
+from armswing.robot.info import JOINTS_Q
 from armswing.robot.robot import Robot
 from armswing.wbc.config import WbcConfig
 from armswing.wbc.contacts import ContactSet
@@ -149,7 +150,7 @@ class PhaseController:
         self.arm_swing = arm_swing
         held = np.zeros(robot.nu, dtype=bool) if arm_swing else robot.arm_mask
         self.qp = WholeBodyQp(robot, config, solver=solver, actuators=actuators, held_joints=held)
-        self.qp.joint_hold.set_reference(robot.posture("standing")[7:])
+        self.qp.joint_hold.set_reference(robot.posture("standing")[JOINTS_Q])
         self.check_residuals = check_residuals
         self.com: ComTask | None = None
         self.pitch_momentum: CentroidalPitchMomentumTask | None = None
@@ -165,7 +166,7 @@ class PhaseController:
                 self.tasks.append(task)
                 self.task_names.append(name)
         if self.posture is not None:
-            self.posture.set_reference(robot.posture("standing")[7:])
+            self.posture.set_reference(robot.posture("standing")[JOINTS_Q])
         self.events: list[ControllerEvent] = []
         self._last_tick: tuple[RobotState, ContactSet] | None = None
         self.last_solution: WbcSolution | None = None

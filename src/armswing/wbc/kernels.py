@@ -14,6 +14,7 @@ import numba
 import numpy as np
 
 from armswing.robot.actuator import torque_bounds_kernel
+from armswing.robot.info import BASE_NQ, BASE_NV  # module-global ints: numba freezes them
 
 _jit = numba.njit(cache=True, nogil=True)
 
@@ -115,11 +116,11 @@ def assemble_qp(
     nv = M.shape[0]
     nf = corner_jacobian.shape[0]
     n = nv + nf
-    nu = nv - 6
+    nu = nv - BASE_NV
     m_c = foot_jacobian.shape[0]
-    m_eq = 6 + m_c
+    m_eq = BASE_NV + m_c
     # Floating-base rows of eq. (5): M_u qdd - J_u^T F = -h_u.
-    for i in range(6):
+    for i in range(BASE_NV):
         for j in range(nv):
             rows[i, j] = M[i, j]
         for j in range(nf):
@@ -129,20 +130,20 @@ def assemble_qp(
     # Stance contact: J_c qdd = rhs (force columns stay zero).
     for i in range(m_c):
         for j in range(nv):
-            rows[6 + i, j] = foot_jacobian[i, j]
-        upper[n + 6 + i] = contact_rhs[i]
-        lower[n + 6 + i] = contact_rhs[i]
+            rows[BASE_NV + i, j] = foot_jacobian[i, j]
+        upper[n + BASE_NV + i] = contact_rhs[i]
+        lower[n + BASE_NV + i] = contact_rhs[i]
     # Torque rows: tau - h_a = M_a qdd - J_a^T F within the actuator bounds minus h_a.
     for i in range(nu):
         r = m_eq + i
         for j in range(nv):
-            rows[r, j] = M[6 + i, j]
+            rows[r, j] = M[BASE_NV + i, j]
         for j in range(nf):
-            rows[r, nv + j] = -corner_jacobian[j, 6 + i]
-        upper[n + m_eq + i] = tau_upper[i] - h[6 + i]
-        lower[n + m_eq + i] = tau_lower[i] - h[6 + i]
-        upper[6 + i] = qdd_upper[i]
-        lower[6 + i] = qdd_lower[i]
+            rows[r, nv + j] = -corner_jacobian[j, BASE_NV + i]
+        upper[n + m_eq + i] = tau_upper[i] - h[BASE_NV + i]
+        lower[n + m_eq + i] = tau_lower[i] - h[BASE_NV + i]
+        upper[BASE_NV + i] = qdd_upper[i]
+        lower[BASE_NV + i] = qdd_lower[i]
     # Cost: S = [sqrt(w) J, 0; sqrt(w_tau) torque rows], t = [sqrt(w) r; sqrt(w_tau) h_a];
     # H = S^T S + diag, g = S^T t + diagonal_gradient.
     k = cost_rows.shape[0]
@@ -159,7 +160,7 @@ def assemble_qp(
         for i in range(nu):
             for j in range(n):
                 S[k + i, j] = s * rows[m_eq + i, j]
-            t[k + i] = s * h[6 + i]
+            t[k + i] = s * h[BASE_NV + i]
     H[:, :] = S.T @ S
     g[:] = S.T @ t
     for j in range(n):
@@ -553,8 +554,8 @@ def reduced_buffers(nv: int, n_feet: int, n_corners: int) -> ReducedBuffers:
     """Output buffers of :func:`reduced_tick_qp` for a contact set (the largest sizes)."""
     nf = 3 * n_feet * n_corners
     n = nv + nf
-    m_eq = 6 + 6 * n_feet
-    p_max = (nv - 6) + 4 * n_feet * n_corners + m_eq
+    m_eq = BASE_NV + 6 * n_feet
+    p_max = (nv - BASE_NV) + 4 * n_feet * n_corners + m_eq
     return (
         np.zeros(n * n),  # Hr
         np.zeros(n),  # gr
@@ -632,13 +633,13 @@ def reduced_tick_qp(
         out_rank,
     ) = out
     nv = M.shape[0]
-    nu = nv - 6
+    nu = nv - BASE_NV
     n_feet = foot_jacobians.shape[0]
     n_c = corners.shape[0]
     n_forces = n_feet * n_c
     nf = 3 * n_forces
     n = nv + nf
-    m_eq = 6 + 6 * n_feet
+    m_eq = BASE_NV + 6 * n_feet
     # Corner Jacobians J_s and contact data.
     J_s = out_Js
     positions = np.empty((n_forces, 3))
@@ -646,10 +647,10 @@ def reduced_tick_qp(
     # Bounds of x.
     x_lower = np.empty(n)
     x_upper = np.empty(n)
-    for j in range(6):
+    for j in range(BASE_NV):
         x_lower[j], x_upper[j] = -infinity, infinity
     for i in range(nu):
-        x_lower[6 + i], x_upper[6 + i] = qdd_lower[i], qdd_upper[i]
+        x_lower[BASE_NV + i], x_upper[BASE_NV + i] = qdd_lower[i], qdd_upper[i]
     for c in range(n_forces):
         col = nv + 3 * c
         x_lower[col], x_upper[col] = -infinity, infinity
@@ -670,7 +671,7 @@ def reduced_tick_qp(
                 T[row, j] = foot_jacobians[f, r, j]
                 Jv += foot_jacobians[f, r, j] * v[j]
             T[row, n] = -foot_drifts[f, r] - contact_damping * Jv
-    for i in range(6):
+    for i in range(BASE_NV):
         row = m_c + i
         for j in range(nv):
             T[row, j] = M[i, j]
@@ -717,10 +718,10 @@ def reduced_tick_qp(
     for i in range(nu):
         for b in range(rank):
             j = basic[b]
-            C_B[i, b] = M[6 + i, j] if j < nv else -J_s[j - nv, 6 + i]
+            C_B[i, b] = M[BASE_NV + i, j] if j < nv else -J_s[j - nv, BASE_NV + i]
         for jj in range(nn):
             j = nonbasic[jj]
-            CZ[i, jj] = M[6 + i, j] if j < nv else -J_s[j - nv, 6 + i]
+            CZ[i, jj] = M[BASE_NV + i, j] if j < nv else -J_s[j - nv, BASE_NV + i]
     if k > 0:
         SZ[:k] -= S_B @ W
     CZ -= C_B @ W
@@ -735,7 +736,7 @@ def reduced_tick_qp(
     for i in range(nu):
         for jj in range(nn):
             SZ[k + i, jj] = s_tau * CZ[i, jj]
-        offset[k + i] = s_tau * (C_t[i] + h[6 + i])
+        offset[k + i] = s_tau * (C_t[i] + h[BASE_NV + i])
     Hr = out_H[: nn * nn].reshape((nn, nn))
     Hr[:, :] = SZ.T @ SZ
     gr = out_g[:nn]
@@ -778,8 +779,8 @@ def reduced_tick_qp(
     for i in range(nu):
         for jj in range(nn):
             rows[i, jj] = CZ[i, jj]
-        upper[nn + i] = tau_upper[i] - h[6 + i] - C_t[i]
-        lower[nn + i] = tau_lower[i] - h[6 + i] - C_t[i]
+        upper[nn + i] = tau_upper[i] - h[BASE_NV + i] - C_t[i]
+        lower[nn + i] = tau_lower[i] - h[BASE_NV + i] - C_t[i]
     x0 = np.zeros(n)
     for b in range(rank):
         x0[basic[b]] = t[b]
@@ -969,13 +970,13 @@ def expand_with_torques(
     x = expand_solution(y, basic, nonbasic, W, t)
     nv = M.shape[0]
     nf = corner_jacobian.shape[0]
-    tau = np.empty(nv - 6)
-    for i in range(nv - 6):
-        s = h[6 + i]
+    tau = np.empty(nv - BASE_NV)
+    for i in range(nv - BASE_NV):
+        s = h[BASE_NV + i]
         for j in range(nv):
-            s += M[6 + i, j] * x[j]
+            s += M[BASE_NV + i, j] * x[j]
         for j in range(nf):
-            s -= corner_jacobian[j, 6 + i] * x[nv + j]
+            s -= corner_jacobian[j, BASE_NV + i] * x[nv + j]
         tau[i] = s
     return x, tau
 
@@ -1069,7 +1070,7 @@ def evaluate_tasks(
         ``(J (k, nv), r (k,), sqrt_w (k,), diagonal (n,), gradient (n,))``.
     """
     nv = v.shape[0]
-    nu = nv - 6
+    nu = nv - BASE_NV
     n_tasks = meta.shape[0]
     k = 0
     for i in range(n_tasks):
@@ -1100,9 +1101,9 @@ def evaluate_tasks(
         if kind == _JOINTS:
             for j in range(nu):
                 if p[3 + nu + j] != 0.0:
-                    a_c = kp * (p[3 + j] - q[7 + j]) - kd * v[6 + j]
-                    diagonal[6 + j] += w
-                    gradient[6 + j] -= w * a_c
+                    a_c = kp * (p[3 + j] - q[BASE_NQ + j]) - kd * v[BASE_NV + j]
+                    diagonal[BASE_NV + j] += w
+                    gradient[BASE_NV + j] -= w * a_c
             continue
         s = np.sqrt(w)
         if kind == _COM:
@@ -1226,11 +1227,11 @@ def tick_qp(
     the last tick's) or with no constraint active; 0 when daqp is needed.
     """
     nv = v.shape[0]
-    nu = nv - 6
+    nu = nv - BASE_NV
     tau_lower = np.empty((1, nu))
     tau_upper = np.empty((1, nu))
     speeds = np.empty((1, nu))
-    speeds[0] = v[6:]
+    speeds[0] = v[BASE_NV:]
     torque_bounds_kernel(
         peak_torque,
         no_load_speed,
@@ -1246,8 +1247,8 @@ def tick_qp(
     qdd_lower = np.empty(nu)
     qdd_upper = np.empty(nu)
     joint_acceleration_bounds(
-        q[7:],
-        v[6:],
+        q[BASE_NQ:],
+        v[BASE_NV:],
         q_lower,
         q_upper,
         joint_limit_horizon_s,
@@ -1256,7 +1257,14 @@ def tick_qp(
         qdd_upper,
     )
     joint_hold_bounds(
-        q[7:], v[6:], held_joints, hold_reference, hold_kp, hold_kd, qdd_lower, qdd_upper
+        q[BASE_NQ:],
+        v[BASE_NV:],
+        held_joints,
+        hold_reference,
+        hold_kp,
+        hold_kd,
+        qdd_lower,
+        qdd_upper,
     )
     n_feet = contact_slots.shape[0]
     n = nv + 3 * n_feet * corners.shape[0]

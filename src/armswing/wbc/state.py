@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from armswing.errors import SimulationError
+from armswing.robot.info import JOINTS_Q, JOINTS_V
 from armswing.robot.robot import Robot
 from armswing.wbc.kernels import all_finite
 
@@ -184,9 +185,9 @@ class RobotState:
     @property
     def joint_positions_rad(self) -> np.ndarray:
         """Actuated joint angles (nu,)."""
-        return self.q[7:]
+        return self.q[JOINTS_Q]
 
     @property
     def joint_velocities_rad_s(self) -> np.ndarray:
         """Actuated joint rates (nu,)."""
-        return self.v[6:]
+        return self.v[JOINTS_V]

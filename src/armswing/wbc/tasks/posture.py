@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.errors import ConfigError
+from armswing.robot.info import BASE_NV
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KERNEL_JOINTS, Task
-
-BASE_DOF = 6  # free-flyer velocity coordinates before the joint rates
 
 
 class JointTask(Task):
@@ -28,7 +27,7 @@ class JointTask(Task):
 
     def __init__(self, gains: TaskGains, nv: int, joint_mask: np.ndarray) -> None:
         mask = np.asarray(joint_mask, dtype=bool)
-        nu = nv - BASE_DOF
+        nu = nv - BASE_NV
         if mask.shape != (nu,) or not mask.any():
             raise ConfigError(
                 f"joint task mask must be a non-empty boolean (nu,) = ({nu},) array, "
@@ -40,10 +39,10 @@ class JointTask(Task):
         self._parameters[3 + nu :] = mask
         self.joint_mask = mask
         self._joint_idx = np.flatnonzero(mask)
-        self.velocity_indices = BASE_DOF + self._joint_idx  # columns of J in v
+        self.velocity_indices = BASE_NV + self._joint_idx  # columns of J in v
         self.dim = int(mask.sum())
         self._J = np.zeros((self.dim, nv))
-        self._J[np.arange(self.dim), BASE_DOF + self._joint_idx] = 1.0
+        self._J[np.arange(self.dim), BASE_NV + self._joint_idx] = 1.0
         self._drift = np.zeros(self.dim)
 
     @property
@@ -87,4 +86,4 @@ class PostureTask(JointTask):
     name = "posture"
 
     def __init__(self, gains: TaskGains, nv: int) -> None:
-        super().__init__(gains, nv, np.ones(nv - BASE_DOF, dtype=bool))
+        super().__init__(gains, nv, np.ones(nv - BASE_NV, dtype=bool))
