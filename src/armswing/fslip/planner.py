@@ -115,6 +115,21 @@ def reachable_range(
     return ReachableRange(height_max_m=h_max, distance_max_m=d_max)
 
 
+@dataclass(frozen=True)
+class _Stance:
+    """What a stance's plan starts from (:meth:`JumpPlanner._plan_from`): the phase, its
+    start state ``x0`` (``(x, z, xd, zd, theta, thetad)``), the target, AS or NAS, the warm
+    start, the x the jump's distance is measured from [m] and the first-guess builder."""
+
+    phase: StancePhase
+    x0: np.ndarray
+    target: JumpTarget
+    arm_swing: bool
+    warm: dict[str, Any]
+    start_com_x_m: float
+    guess: Any
+
+
 class JumpPlanner:
     """Plans AS and NAS jumps for one robot (its F-SLIP parameters) and planner settings.
 
@@ -373,13 +388,15 @@ class JumpPlanner:
         self.check_reachable(target)
         x0 = self.start_state()
         return self._plan_from(
-            StancePhase.JUMPING,
-            x0,
-            target,
-            arm_swing,
-            warm,
-            start_com_x_m=float(x0[0]) if from_com else 0.0,
-            guess=lambda nlp: self._jump_guess(nlp, target),
+            _Stance(
+                StancePhase.JUMPING,
+                x0,
+                target,
+                arm_swing,
+                warm,
+                start_com_x_m=float(x0[0]) if from_com else 0.0,
+                guess=lambda nlp: self._jump_guess(nlp, target),
+            )
         )
 
     def build_rebound(self) -> None:
@@ -431,13 +448,15 @@ class JumpPlanner:
         if "rebound" not in warm and "jumping" in warm:
             warm = {**warm, "rebound": warm["jumping"]}
         return self._plan_from(
-            StancePhase.REBOUND,
-            x0,
-            target,
-            arm_swing,
-            warm,
-            start_com_x_m=0.0,
-            guess=lambda nlp: self._rebound_guess(nlp, x0, target),
+            _Stance(
+                StancePhase.REBOUND,
+                x0,
+                target,
+                arm_swing,
+                warm,
+                start_com_x_m=0.0,
+                guess=lambda nlp: self._rebound_guess(nlp, x0, target),
+            )
         )
 
     def _warm(self, warm_start: Plan | None, arm_swing: bool) -> dict[str, Any]:
@@ -449,17 +468,8 @@ class JumpPlanner:
         )
         return dict(warm_start.warm_start) if usable and warm_start is not None else {}
 
-    def _plan_from(
-        self,
-        phase: StancePhase,
-        x0: np.ndarray,
-        target: JumpTarget,
-        arm_swing: bool,
-        warm: dict[str, Any],
-        start_com_x_m: float,
-        guess: Any,
-    ) -> Plan:
-        """The stance from ``x0`` to take-off (``phase``), the flight, the landing to rest.
+    def _plan_from(self, stance: _Stance) -> Plan:
+        """The stance from ``stance.x0`` to take-off, the flight, the landing to rest.
 
         The landing foot is at ``start_com_x_m + d`` (the jump's distance from the start
         CoM for the jump from rest; from the stance feet for a series' rebound).
@@ -470,31 +480,22 @@ class JumpPlanner:
         length free (docs/paper-notes.md, "Leg speed limits"). A robot whose speed limits
         do not bind keeps the plan of the program without them, to the bit.
         """
-        args = (phase, x0, target, arm_swing, warm, start_com_x_m, guess)
         if self.params.leg_speed is None:
-            return self._plan_stances(*args, speed_limited=False)
+            return self._plan_stances(stance, speed_limited=False)
         try:
-            plan = self._plan_stances(*args, speed_limited=False)
+            plan = self._plan_stances(stance, speed_limited=False)
         except InfeasibleJumpError:
             pass
         else:
             if plan.solver["leg_speed_violation"] <= self.settings.constraint_check_tol:
                 return plan
-        return self._plan_stances(*args, speed_limited=True)
+        return self._plan_stances(stance, speed_limited=True)
 
-    def _plan_stances(
-        self,
-        phase: StancePhase,
-        x0: np.ndarray,
-        target: JumpTarget,
-        arm_swing: bool,
-        warm: dict[str, Any],
-        start_com_x_m: float,
-        guess: Any,
-        speed_limited: bool,
-    ) -> Plan:
+    def _plan_stances(self, stance: _Stance, speed_limited: bool) -> Plan:
         """:meth:`_plan_from` in one mode: with or without the legs' speed limits."""
         prm = self.params
+        phase, x0, target, arm_swing = stance.phase, stance.x0, stance.target, stance.arm_swing
+        warm, start_com_x_m, guess = stance.warm, stance.start_com_x_m, stance.guess
 
         # ---- jumping phase (or a series' rebound stance)
         jn = self.nlp(phase, speed_limited)
