@@ -1,9 +1,9 @@
 """One jump (paper sec. V): plan, then stand, crouch, push off, fly, land and come to rest.
 
-The phase machine::
+The phase machine (one record per phase, :data:`armswing.experiment.phases.PHASES`)::
 
-    stand --(stand_s)--> crouch --(crouch_s + settle_s)--> jumping
-    jumping --(no foot in contact)--> flight --(first contact)--> landing --(at rest)--> end
+    stand --(stand_s)--> crouch --(crouch_s)--> settle --(settle_s)--> jumping
+    jumping --(no foot in contact)--> flight --(first contact)--> landing --(at rest)--> rest
 
 Phase switches are decided by the simulated contacts; the plan's times only guard them
 (a jump still in contact ``takeoff_guard_s`` after the planned take-off is reported as
@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +36,20 @@ from armswing.experiment.log import (
     write_log_files,
 )
 from armswing.experiment.perturbations import DelayLine, NoiseSource
+from armswing.experiment.phases import (
+    END_STATES,
+    FALL,
+    FIRST_PHASE,
+    PHASES,
+    RECORDED_SWITCHES,
+    TIME_LIMIT,
+    Check,
+    Event,
+    Exit,
+    Phase,
+    PhaseSpec,
+    PhaseSwitch,
+)
 from armswing.experiment.references import (
     arm_reference_rad,
     ballistic_com_reference,
@@ -106,6 +120,35 @@ def _torso_pitch_rad(state: RobotState) -> float:
     return float(np.arctan2(R[0, 2], R[2, 2]))
 
 
+@dataclass
+class _Loop:
+    """What one run's loop carries from tick to tick: the log and its records, and what
+    the phase machine's checks remember (the take-off's debounce, the rest's dwell)."""
+
+    log: LogWriter
+    capacity: int  # rows the log holds: the run stops at the last
+    time_limit_s: float  # the run stops after this simulated time [s]
+    switches: dict[str, float | None]  # run.json's phase_switch_times_s
+    events: list[dict[str, Any]] = field(default_factory=list)
+    frames: list[np.ndarray] = field(default_factory=list)
+    residual_rows: list[dict[str, float] | None] = field(default_factory=list)
+    tick: int = 0
+    phase_label: str = FIRST_PHASE.value  # the log's phase of the latest row
+    airborne_since_s: float | None = None  # the take-off's debounce: first airborne tick
+    airborne_row: int = 0  # and its row
+    rest_since_s: float | None = None  # the rest's dwell: first still tick
+    apex_seen: bool = False
+    touched_down: bool = False
+    fall: dict[str, Any] | None = None
+
+    @property
+    def end_reason(self) -> str:
+        """How the run ended: ``fell``, else ``rest`` once at rest, else ``timeout``."""
+        if self.fall is not None:
+            return "fell"
+        return "rest" if self.switches[Phase.REST] is not None else "timeout"
+
+
 class JumpRun:
     """The closed loop of one jump; :meth:`run` executes it (see the module docstring)."""
 
@@ -132,7 +175,7 @@ class JumpRun:
             )
             for phase in CONTROLLER_PHASES
         }
-        self.controllers["crouch"] = self.controllers["stand"]
+        self.controllers[Phase.CROUCH] = self.controllers[Phase.STAND]
         mismatch = config.perturbation.model
         self.sim: Backend = (
             backend
@@ -162,6 +205,9 @@ class JumpRun:
         self.swing_sign = swing_joint_sign(robot)
         self.flywheel_inertia = self.plan.params.flywheel_inertia_kg_m2
         self.t_jump_s = config.stand_s + config.crouch_s + config.settle_s
+        self.phase_switches: list[PhaseSwitch] = []
+        """The latest run's phase switches, in order (not in run.json: the log's ``phase``
+        column and ``phase_switch_times_s`` keep the switches the outputs show)."""
 
     # ----------------------------------------------------------------- helpers
     def _foot_midpoint_xz(self) -> np.ndarray:
@@ -176,15 +222,15 @@ class JumpRun:
         """References of this tick, and the logged (planned flywheel angle, momentum)."""
         cfg, plan, robot = self.config, self.plan, self.robot
         standing_joints = self.standing_q[JOINTS_Q]
-        if phase == "stand":
+        if phase == Phase.STAND:
             return References(com=self._hold_com, posture_rad=standing_joints), 0.0, 0.0
-        if phase == "crouch":
+        if phase == Phase.CROUCH:
             t = t_s - cfg.stand_s
             com = blend_reference(self._hold_com.position_m, self._crouch_com, t, cfg.crouch_s)
             fraction = t / cfg.crouch_s if cfg.crouch_s > 0 else 1.0
             posture = posture_blend_rad(standing_joints, self.crouch_q[JOINTS_Q], fraction)
             return References(com=com, posture_rad=posture), 0.0, 0.0
-        if phase == "jumping":
+        if phase == Phase.JUMPING:
             t_plan = t_s - self.t_jump_s
             com, s = stance_com_reference(plan.jumping, t_plan, self._jump_offset, self._com_y)
             # Past the planned take-off (beyond the tick that reaches it) and the feet
@@ -206,12 +252,12 @@ class JumpRun:
                 pitch_momentum_nms=self.flywheel_inertia * rate,
             )
             return refs, theta, self.flywheel_inertia * rate
-        if phase == "flight":
+        if phase == Phase.FLIGHT:
             t_plan = plan.takeoff_s + (t_s - self._t_takeoff)
             feet = flight_feet_references(plan, t_plan, self._feet_y_from_com)
             posture = self.extended_q[JOINTS_Q]
             return References(feet=feet, posture_rad=posture), 0.0, 0.0
-        # landing
+        # Phase.LANDING
         t_plan = plan.touchdown_s + (t_s - self._t_touchdown)
         com, s = stance_com_reference(plan.landing, t_plan, self._landing_offset, self._com_y)
         theta = float(s["flywheel_angle_rad"][0])
@@ -237,9 +283,9 @@ class JumpRun:
         tick or two in the push-off is MuJoCo's soft contact, not a lift-off; the take-off
         releases them, :meth:`_may_release`). Flight: none. Landing: the measured contacts.
         """
-        if phase == "flight":
+        if phase == Phase.FLIGHT:
             return (False, False)
-        if phase in ("stand", "crouch", "jumping"):
+        if phase in (Phase.STAND, Phase.CROUCH, Phase.JUMPING):
             return (True, True)
         return (bool(measured[0]), bool(measured[1]))
 
@@ -250,23 +296,76 @@ class JumpRun:
         the feet cannot stay on the ground with non-negative normal forces within the torque
         limits, which is the take-off (docs/paper-notes.md, "Take-off").
         """
-        return phase == "jumping" and t_s - self.t_jump_s > 0.5 * self.plan.takeoff_s
+        return phase == Phase.JUMPING and t_s - self.t_jump_s > 0.5 * self.plan.takeoff_s
 
     # --------------------------------------------------------------------- run
     def run(self, progress: Progress | None = None) -> JumpOutcome:
-        cfg, robot, plan, state = self.config, self.robot, self.plan, self.state
+        """Run the jump through the phases of :data:`~armswing.experiment.phases.PHASES`.
+
+        Each tick: observe; leave the phase if one of its exits' events happened; compute
+        the phase's references and control, and log the row; check the end conditions (a
+        fall, the phase's own end, the time limit) on the same state; step the simulation.
+        """
+        cfg, robot, plan = self.config, self.robot, self.plan
         dt = cfg.control_dt_s
-        landing_budget = cfg.timeout_after_touchdown_s
-        expected_end = self.t_jump_s + plan.touchdown_s + landing_budget + self.extra_time_s()
+        expected_end = (
+            self.t_jump_s + plan.touchdown_s + cfg.timeout_after_touchdown_s + self.extra_time_s()
+        )
         after_rest_s = cfg.rest_dwell_s + cfg.record_after_rest_s
         capacity = int(np.ceil((expected_end + cfg.takeoff_guard_s + after_rest_s + 1.0) / dt))
-        log = LogWriter(robot.joint_names, capacity)
-        frames: list[np.ndarray] = []
-        residual_rows: list[dict[str, float] | None] = []
+        loop = _Loop(
+            log=LogWriter(robot.joint_names, capacity),
+            capacity=capacity,
+            time_limit_s=expected_end + cfg.takeoff_guard_s + after_rest_s,
+            switches={phase.value: None for phase in RECORDED_SWITCHES},
+        )
+        self.phase_switches = []
         obs = self.sim.reset(self.standing_q)
         self._update_states(obs)
-        cstate = self.control_state
-        self._standing_com = state.com_position_in_world_m.copy()
+        self._start_references()
+        push = cfg.perturbation.push
+        if push.enabled and not isinstance(push.at, str):
+            self._schedule_push(float(push.at), obs.time_s, loop.events)
+        phase = FIRST_PHASE
+        wall0 = time.perf_counter()
+        while True:
+            t, contacts = obs.time_s, obs.foot_contacts
+            phase = self._switch_before_control(loop, phase, t, contacts)
+            self._watch_apex(loop, phase, t)
+            sent_nm = self._control_and_log(loop, PHASES[phase], obs, contacts)
+            phase = self._switch_after_log(loop, phase, t, contacts)
+            if phase in END_STATES:
+                break
+            if progress is not None and loop.tick % 50 == 0:
+                progress(t, expected_end, PHASES[phase].log_label.value)
+            obs = self.sim.step(sent_nm)
+            self._update_states(obs)
+            loop.tick += 1
+        wall_s = time.perf_counter() - wall0
+        metadata = self._metadata(
+            loop.log, loop.switches, loop.events, loop.fall, loop.end_reason, wall_s
+        )
+        residuals = None
+        if self.check_residuals:
+            rows = loop.residual_rows
+            keys = next((sorted(r) for r in rows if r is not None), [])
+            residuals = {
+                k: np.array([r[k] if r is not None else np.nan for r in rows]) for k in keys
+            }
+        return JumpOutcome(
+            loop.log,
+            metadata,
+            self.plan,  # a series' last jump's
+            np.array(loop.frames),
+            loop.log.column("time_s").copy(),
+            residuals,
+        )
+
+    def _start_references(self) -> None:
+        """Where the references start, from the state at the reset: the CoM held standing,
+        the plan placed at the feet, the feet's lateral offsets from the CoM."""
+        robot, plan, cstate = self.robot, self.plan, self.control_state
+        self._standing_com = self.state.com_position_in_world_m.copy()
         self._hold_com = PointReference(cstate.com_position_in_world_m.copy())
         self._com_y = float(self._hold_com.position_m[1])
         foot0 = self._foot_midpoint_xz()
@@ -284,183 +383,233 @@ class JumpRun:
         self._t_takeoff = np.nan
         self._t_touchdown = np.nan
         self._landing_offset = np.zeros(2)
-        switches: dict[str, float | None] = {
-            "crouch": None,
-            "jumping": None,
-            "flight": None,
-            "landing": None,
-            "rest": None,
-        }
-        events: list[dict[str, Any]] = []
-        push = cfg.perturbation.push
-        if push.enabled and not isinstance(push.at, str):
-            self._schedule_push(float(push.at), obs.time_s, events)
-        apex_seen = False
-        touched_down = False
-        phase = "stand"
-        rest_since: float | None = None
-        airborne_since: float | None = None
-        airborne_row = 0
-        fall: dict[str, Any] | None = None
-        end_reason = "timeout"
-        wall0 = time.perf_counter()
-        tick = 0
+
+    # ---------------------------------------------------------- phase machine
+    def _switch_before_control(
+        self, loop: _Loop, phase: Phase, t_s: float, contacts: tuple[bool, bool]
+    ) -> Phase:
+        """The phase of this tick's control: the first of the phase's own exits that fires
+        switches (then the next phase's exits wait for the next tick, unless the switch
+        changes nothing the controller or the log sees)."""
         while True:
-            t = obs.time_s
-            contacts = obs.foot_contacts
-            # ---- phase machine (decided by the simulated contacts)
-            half_tick = 0.5 * dt
-            if phase == "stand" and t >= cfg.stand_s - half_tick:
-                phase = "crouch"
-                switches["crouch"] = t
-            elif phase == "crouch" and t >= self.t_jump_s - half_tick:
-                phase = "jumping"
-                self.t_jump_s = t
-                switches["jumping"] = t
-            elif phase == "jumping":
-                t_plan = t - self.t_jump_s
-                lifted = not any(contacts) and t_plan > 0.5 * plan.takeoff_s
-                if not lifted:
-                    airborne_since = None
-                elif airborne_since is None:
-                    airborne_since = t
-                    airborne_row = log.n
-                if airborne_since is not None and t - airborne_since >= cfg.takeoff_debounce_s:
-                    # Take-off: the first tick of the stretch with both feet unloaded; the
-                    # rows of that stretch are the flight's (the robot was airborne).
-                    phase = "flight"
-                    self._t_takeoff = airborne_since
-                    log.relabel("phase", airborne_row, log.n, "flight")
-                    if switches["flight"] is None:  # the first take-off (of a series)
-                        switches["flight"] = airborne_since
-                        if push.enabled and push.at == "takeoff":
-                            self._schedule_push(airborne_since, t, events)
-                        if cfg.landing_step_m != 0.0:
-                            self.sim.set_ground_height(cfg.ground_height_m + cfg.landing_step_m)
-                    self.on_takeoff(airborne_since, events)
-                elif t_plan > plan.takeoff_s + cfg.takeoff_guard_s:
-                    events.append(
-                        {
-                            "time_s": t,
-                            "kind": "no_takeoff",
-                            "message": "still in contact after the planned take-off",
-                        }
-                    )
-                    phase = "landing"
-                    self._t_touchdown = t
-                    self._landing_offset = self._foot_midpoint_xz() - plan.landing_foot_in_world_m
-                    switches["landing"] = t
-            elif (
-                phase == "flight"
-                and any(contacts)
-                and t - self._t_takeoff >= cfg.touchdown_min_flight_s
-            ):
-                phase = self.on_touchdown(t, events)
-                plan = self.plan  # a series rebounds into its next jump's plan
-                if phase == "landing":
-                    switches["landing"] = t
-                if push.enabled and push.at == "touchdown" and not touched_down:
-                    self._schedule_push(t, t, events)
-                touched_down = True
-            if phase == "flight" and not apex_seen and state.com_velocity_in_world_m_s[2] <= 0.0:
-                apex_seen = True
-                if push.enabled and push.at == "apex":
-                    self._schedule_push(t, t, events)
-            # ---- control
-            references, theta_ref, momentum_ref = self._references(phase, t)
-            controller_contacts = self._controller_contacts(phase, t, contacts)
-            solution = self.controller_for(phase).compute(
-                cstate,
-                references,
-                controller_contacts,
-                release_if_infeasible=self._may_release(phase, t),
-            )
-            hg_rate = float(
-                cstate.centroidal_momentum_matrix[ANGULAR_PITCH_ROW] @ solution.qdd
-                + cstate.centroidal_drift[ANGULAR_PITCH_ROW]
-            )
-            # What the motors are sent this tick: the command of `delay` ticks ago.
-            sent_nm = self.delay.push(solution.torques_nm)
-            self._log_tick(
-                log,
-                phase,
-                obs,
-                contacts,
-                solution.torques_nm,
-                sent_nm,
-                solution.qdd,
-                references,
-                theta_ref,
-                momentum_ref,
-                hg_rate,
-                solution.status,
-            )
-            frames.append(self.sim.render_frame())
-            if self.check_residuals:
-                residual_rows.append(
-                    solution.residuals
-                    if solution.residuals is not None and solution.status in SOLVED_STATUSES
-                    else None
-                )
-            if solution.status == RELEASED:
-                events.append({"time_s": t, "kind": "contacts_released", "message": "take-off"})
-            elif solution.status not in SOLVED_STATUSES:
-                events.append({"time_s": t, "kind": "qp_fallback", "message": solution.status})
-            # ---- end conditions
-            tilt = _torso_tilt_rad(state)
-            com_height = state.com_position_in_world_m[2] - cfg.ground_height_m
-            if tilt > FELL_TILT_RAD or com_height < FELL_COM_FRACTION * (
-                self._standing_com[2] - cfg.ground_height_m
-            ):
-                end_reason = "fell"
-                fall = {
-                    "time_s": t,
-                    "phase": phase,
-                    "torso_tilt_rad": tilt,
-                    "com_height_m": float(com_height),
-                    "reason": (
-                        f"torso tilt {tilt:.2f} rad > {FELL_TILT_RAD} rad"
-                        if tilt > FELL_TILT_RAD
-                        else f"CoM height {com_height:.3f} m below {FELL_COM_FRACTION} of standing"
-                    ),
-                }
-                break
-            if phase == "landing":
-                v = state.com_velocity_in_world_m_s
-                hg = state.centroidal_momentum[ANGULAR_PITCH_ROW]
-                still = (
-                    abs(v[0]) < cfg.rest_speed_m_per_s
-                    and abs(v[2]) < cfg.rest_speed_m_per_s
-                    and abs(hg) < cfg.rest_momentum_n_m_s
-                )
-                if switches["rest"] is None:
-                    rest_since = (rest_since if rest_since is not None else t) if still else None
-                    if rest_since is not None and t - rest_since >= cfg.rest_dwell_s:
-                        switches["rest"] = rest_since
-                        end_reason = "rest"
-                elif t - switches["rest"] >= cfg.rest_dwell_s + cfg.record_after_rest_s:
+            spec = PHASES[phase]
+            fired = self._first_exit(loop, spec.exits_checked(Check.BEFORE_CONTROL), t_s, contacts)
+            if fired is None:
+                return phase
+            phase = self._switch(loop, phase, *fired, t_s)
+            if phase in END_STATES or not spec.unseen_switch_to(PHASES[phase]):
+                return phase
+
+    def _switch_after_log(
+        self, loop: _Loop, phase: Phase, t_s: float, contacts: tuple[bool, bool]
+    ) -> Phase:
+        """The end conditions, from the state this tick was logged with: a fall, then the
+        phase's own after-log exits (at most one switch), then the run's time limit."""
+        for exits in ((FALL,), PHASES[phase].exits_checked(Check.AFTER_LOG), (TIME_LIMIT,)):
+            fired = self._first_exit(loop, exits, t_s, contacts)
+            if fired is not None:
+                phase = self._switch(loop, phase, *fired, t_s)
+                if phase in END_STATES:
                     break
-                if switches["rest"] is None and t - self._t_touchdown > landing_budget:
-                    break
-            if t > expected_end + cfg.takeoff_guard_s + after_rest_s or tick + 1 >= capacity:
-                break
-            if progress is not None and tick % 50 == 0:
-                progress(t, expected_end, phase)
-            obs = self.sim.step(sent_nm)
-            self._update_states(obs)
-            tick += 1
-        wall_s = time.perf_counter() - wall0
-        metadata = self._metadata(log, switches, events, fall, end_reason, wall_s)
-        residuals = None
-        if self.check_residuals:
-            keys = next((sorted(r) for r in residual_rows if r is not None), [])
-            residuals = {
-                k: np.array([r[k] if r is not None else np.nan for r in residual_rows])
-                for k in keys
-            }
-        return JumpOutcome(
-            log, metadata, plan, np.array(frames), log.column("time_s").copy(), residuals
+        return phase
+
+    def _first_exit(
+        self, loop: _Loop, exits: tuple[Exit, ...], t_s: float, contacts: tuple[bool, bool]
+    ) -> tuple[Exit, float] | None:
+        """The first of ``exits`` whose event happened, and the event's time [s]."""
+        for exit_ in exits:
+            event_s = self._event_time_s(loop, exit_.event, t_s, contacts)
+            if event_s is not None:
+                return exit_, event_s
+        return None
+
+    def _switch(self, loop: _Loop, phase: Phase, exit_: Exit, event_s: float, t_s: float) -> Phase:
+        """Leave ``phase`` by ``exit_``: the event's actions, the switch kept
+        (:attr:`phase_switches`) and a phase's first entry recorded (run.json's
+        ``phase_switch_times_s``, at the event's time)."""
+        next_phase = exit_.chosen(self._on_event(loop, exit_, event_s, t_s))
+        self.phase_switches.append(PhaseSwitch(event_s, exit_.event, phase, next_phase))
+        if next_phase in loop.switches and loop.switches[next_phase] is None:
+            loop.switches[next_phase] = event_s
+        return next_phase
+
+    def _event_time_s(
+        self, loop: _Loop, event: Event, t_s: float, contacts: tuple[bool, bool]
+    ) -> float | None:
+        """When ``event`` happened, if it has by this tick at ``t_s`` (else None)."""
+        cfg = self.config
+        half_tick = 0.5 * cfg.control_dt_s
+        if event is Event.STAND_DONE:
+            return t_s if t_s >= cfg.stand_s - half_tick else None
+        if event is Event.CROUCH_DONE:
+            return t_s if t_s >= cfg.stand_s + cfg.crouch_s - half_tick else None
+        if event is Event.SETTLE_DONE:
+            return t_s if t_s >= self.t_jump_s - half_tick else None
+        if event is Event.TAKEOFF:
+            return self._takeoff_s(loop, t_s, contacts)
+        if event is Event.NO_TAKEOFF:
+            late = t_s - self.t_jump_s > self.plan.takeoff_s + cfg.takeoff_guard_s
+            return t_s if late else None
+        if event is Event.TOUCHDOWN:
+            landed = any(contacts) and t_s - self._t_takeoff >= cfg.touchdown_min_flight_s
+            return t_s if landed else None
+        if event is Event.AT_REST:
+            return self._rest_since_s(loop, t_s)
+        if event is Event.RECORDED_AFTER_REST:
+            rest = loop.switches[Phase.REST]
+            assert rest is not None  # recorded on entering the rest
+            return t_s if t_s - rest >= cfg.rest_dwell_s + cfg.record_after_rest_s else None
+        if event is Event.LANDING_TIMEOUT:
+            return t_s if t_s - self._t_touchdown > cfg.timeout_after_touchdown_s else None
+        if event is Event.FALL:
+            loop.fall = self._fall(t_s, loop.phase_label)
+            return t_s if loop.fall is not None else None
+        if event is Event.TIME_LIMIT:
+            over = t_s > loop.time_limit_s or loop.tick + 1 >= loop.capacity
+            return t_s if over else None
+        raise AssertionError(f"no check for the event {event!r}")
+
+    def _takeoff_s(self, loop: _Loop, t_s: float, contacts: tuple[bool, bool]) -> float | None:
+        """The take-off (debounced): the first tick of a stretch of ``takeoff_debounce_s``
+        with no foot in contact in the second half of the planned push-off."""
+        lifted = not any(contacts) and t_s - self.t_jump_s > 0.5 * self.plan.takeoff_s
+        if not lifted:
+            loop.airborne_since_s = None
+        elif loop.airborne_since_s is None:
+            loop.airborne_since_s = t_s
+            loop.airborne_row = loop.log.n
+        since = loop.airborne_since_s
+        return (
+            since if since is not None and t_s - since >= self.config.takeoff_debounce_s else None
         )
+
+    def _rest_since_s(self, loop: _Loop, t_s: float) -> float | None:
+        """The start of a rest that has held ``rest_dwell_s``: CoM speed (x, z) and pitch
+        momentum below their thresholds."""
+        cfg, state = self.config, self.state
+        v = state.com_velocity_in_world_m_s
+        hg = state.centroidal_momentum[ANGULAR_PITCH_ROW]
+        still = (
+            abs(v[0]) < cfg.rest_speed_m_per_s
+            and abs(v[2]) < cfg.rest_speed_m_per_s
+            and abs(hg) < cfg.rest_momentum_n_m_s
+        )
+        since = loop.rest_since_s
+        loop.rest_since_s = since = (since if since is not None else t_s) if still else None
+        return since if since is not None and t_s - since >= cfg.rest_dwell_s else None
+
+    def _fall(self, t_s: float, phase_label: str) -> dict[str, Any] | None:
+        """The fall's record (run.json ``result.fall``) if the robot has fallen, else None."""
+        cfg, state = self.config, self.state
+        tilt = _torso_tilt_rad(state)
+        com_height = state.com_position_in_world_m[2] - cfg.ground_height_m
+        if not (
+            tilt > FELL_TILT_RAD
+            or com_height < FELL_COM_FRACTION * (self._standing_com[2] - cfg.ground_height_m)
+        ):
+            return None
+        return {
+            "time_s": t_s,
+            "phase": phase_label,
+            "torso_tilt_rad": tilt,
+            "com_height_m": float(com_height),
+            "reason": (
+                f"torso tilt {tilt:.2f} rad > {FELL_TILT_RAD} rad"
+                if tilt > FELL_TILT_RAD
+                else f"CoM height {com_height:.3f} m below {FELL_COM_FRACTION} of standing"
+            ),
+        }
+
+    def _on_event(self, loop: _Loop, exit_: Exit, event_s: float, t_s: float) -> str:
+        """What happens at an exit's event; the phase that follows (a hook may choose it)."""
+        cfg, events = self.config, loop.events
+        push = cfg.perturbation.push
+        event = exit_.event
+        if event is Event.SETTLE_DONE:
+            self.t_jump_s = t_s  # the push-off's plan starts now
+        elif event is Event.TAKEOFF:
+            # The rows of the airborne stretch are the flight's (the robot was airborne).
+            self._t_takeoff = event_s
+            loop.log.relabel("phase", loop.airborne_row, loop.log.n, Phase.FLIGHT.value)
+            if loop.switches[Phase.FLIGHT] is None:  # the first take-off (of a series)
+                if push.enabled and push.at == "takeoff":
+                    self._schedule_push(event_s, t_s, events)
+                if cfg.landing_step_m != 0.0:
+                    self.sim.set_ground_height(cfg.ground_height_m + cfg.landing_step_m)
+            self.on_takeoff(event_s, events)
+        elif event is Event.NO_TAKEOFF:
+            events.append(
+                {
+                    "time_s": t_s,
+                    "kind": "no_takeoff",
+                    "message": "still in contact after the planned take-off",
+                }
+            )
+            self._begin_landing(t_s)
+        elif event is Event.TOUCHDOWN:
+            after = self.on_touchdown(t_s, events)
+            if push.enabled and push.at == "touchdown" and not loop.touched_down:
+                self._schedule_push(t_s, t_s, events)
+            loop.touched_down = True
+            return after
+        return exit_.next_phase
+
+    def _watch_apex(self, loop: _Loop, phase: Phase, t_s: float) -> None:
+        """The flight's apex (the CoM's vertical velocity turns down): a push may be set there."""
+        falling = self.state.com_velocity_in_world_m_s[2] <= 0.0
+        if phase is Phase.FLIGHT and not loop.apex_seen and falling:
+            loop.apex_seen = True
+            push = self.config.perturbation.push
+            if push.enabled and push.at == "apex":
+                self._schedule_push(t_s, t_s, loop.events)
+
+    def _control_and_log(
+        self, loop: _Loop, spec: PhaseSpec, obs: Observation, contacts: tuple[bool, bool]
+    ) -> np.ndarray:
+        """This tick's references and controller for the phase, its row of the log; returns
+        the torques the motors are sent [N m]."""
+        t, cstate = obs.time_s, self.control_state
+        references, theta_ref, momentum_ref = self._references(spec.references, t)
+        controller_contacts = self._controller_contacts(spec.controller, t, contacts)
+        solution = self.controller_for(spec.controller).compute(
+            cstate,
+            references,
+            controller_contacts,
+            release_if_infeasible=self._may_release(spec.controller, t),
+        )
+        hg_rate = float(
+            cstate.centroidal_momentum_matrix[ANGULAR_PITCH_ROW] @ solution.qdd
+            + cstate.centroidal_drift[ANGULAR_PITCH_ROW]
+        )
+        # What the motors are sent this tick: the command of `delay` ticks ago.
+        sent_nm = self.delay.push(solution.torques_nm)
+        loop.phase_label = spec.log_label.value
+        self._log_tick(
+            loop.log,
+            loop.phase_label,
+            obs,
+            contacts,
+            solution.torques_nm,
+            sent_nm,
+            solution.qdd,
+            references,
+            theta_ref,
+            momentum_ref,
+            hg_rate,
+            solution.status,
+        )
+        loop.frames.append(self.sim.render_frame())
+        if self.check_residuals:
+            loop.residual_rows.append(
+                solution.residuals
+                if solution.residuals is not None and solution.status in SOLVED_STATUSES
+                else None
+            )
+        if solution.status == RELEASED:
+            loop.events.append({"time_s": t, "kind": "contacts_released", "message": "take-off"})
+        elif solution.status not in SOLVED_STATUSES:
+            loop.events.append({"time_s": t, "kind": "qp_fallback", "message": solution.status})
+        return sent_nm
 
     def scaled(self, phase_wbc: PhaseWbc) -> PhaseWbc:
         """A phase's controller with its gains and weights scaled to this robot."""
@@ -481,9 +630,13 @@ class JumpRun:
     def on_touchdown(self, t_s: float, events: list[dict[str, Any]]) -> str:
         """The phase after a touch-down: the landing to rest (a series may rebound into its
         next jump instead, :mod:`armswing.experiment.series`)."""
+        self._begin_landing(t_s)
+        return Phase.LANDING
+
+    def _begin_landing(self, t_s: float) -> None:
+        """The landing's plan starts now, placed where the feet are."""
         self._t_touchdown = t_s
         self._landing_offset = self._foot_midpoint_xz() - self.plan.landing_foot_in_world_m
-        return "landing"
 
     def _update_states(self, obs: Observation) -> None:
         """The true state (log, end conditions) and the controller's view of it (noisy when
@@ -572,10 +725,11 @@ class JumpRun:
         cfg, robot, plan = self.config, self.robot, self.plan
         com_z, com_x = log.column("com_z_m"), log.column("com_x_m")
         t = log.column("time_s")
-        airborne = t >= (switches["flight"] if switches["flight"] is not None else np.inf)
+        flight = switches[Phase.FLIGHT]
+        airborne = t >= (flight if flight is not None else np.inf)
         height = float(com_z[airborne].max() - self._standing_com[2]) if airborne.any() else 0.0
-        touchdown = switches["landing"]
-        rest = switches["rest"]
+        touchdown = switches[Phase.LANDING]
+        rest = switches[Phase.REST]
         at_rest = int(np.searchsorted(t, rest)) if rest is not None else len(t) - 1
         takeoff = plan.takeoff_velocity_in_world_m_s
         return {
@@ -634,7 +788,7 @@ class JumpRun:
                 else None,
                 "fell": fall is not None,
                 "fall": fall,
-                "took_off": switches["flight"] is not None,
+                "took_off": flight is not None,
                 "end": end_reason,
                 "phase_switch_times_s": switches,
                 "qp_fallbacks": int(log.column("fallback").sum()),
