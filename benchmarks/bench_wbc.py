@@ -84,6 +84,7 @@ import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -339,9 +340,17 @@ class _RecordingRun(JumpRun):
     def __init__(self, config: JumpConfig) -> None:
         super().__init__(config)
         self.ticks: list[RecordedTick] = []
+        self.tick_phase = "stand"
+
+    def _references(self, phase: str, t_s: float) -> Any:
+        # The phase whose references the tick tracks names it (crouch and settle: crouch,
+        # the rest: landing), as the log does; its controller is that phase's.
+        self.tick_phase = str(phase)
+        return super()._references(phase, t_s)
 
     def controller_for(self, phase: str) -> PhaseController:
-        recorder = _RecordingController(self.ticks, phase, super().controller_for(phase))
+        controller = super().controller_for(phase)
+        recorder = _RecordingController(self.ticks, self.tick_phase, controller)
         return recorder  # type: ignore[return-value]  # only compute is called
 
 
