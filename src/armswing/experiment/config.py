@@ -14,6 +14,7 @@ from typing import Any
 
 from armswing.errors import ConfigError
 from armswing.experiment.perturbations import Perturbations
+from armswing.fslip.params import PlannerSettings
 from armswing.wbc.config import WbcConfig
 from armswing.wbc.overrides import base_config, phase_with_overrides
 from armswing.wbc.profiles import (
@@ -67,6 +68,9 @@ class JumpConfig:
             table mirroring :class:`~armswing.wbc.config.WbcConfig`
             (``{"com": {"kp": 200.0}, "landing": {"torso_level": {"weight": 50.0}}}``;
             :mod:`armswing.wbc.overrides`).
+        planner: Jump planner settings overriding the defaults, as a table of
+            :class:`~armswing.fslip.params.PlannerSettings` fields (``{"jump_duration_s":
+            0.3, "joint_speed_fraction": 0.6}``; TOML ``[planner]``).
         arm_mass_scale: The arms this many times heavier, the mass taken from the torso
             (total mass unchanged) and the arm joints' torque limits scaled alike; a change
             of the robot, for the planner, the controller and the simulator
@@ -106,6 +110,7 @@ class JumpConfig:
     controller: str = "armswing"
     controller_switches: dict[str, bool] = field(default_factory=dict)
     wbc: dict[str, Any] = field(default_factory=dict)
+    planner: dict[str, Any] = field(default_factory=dict)
     arm_mass_scale: float = 1.0
     perturbation: Perturbations = field(default_factory=Perturbations)
     jump_count: int = 1
@@ -133,6 +138,7 @@ class JumpConfig:
             raise ConfigError(f"jump config field 'wbc' must be a table, got {self.wbc!r}")
         for phase in CONTROLLER_PHASES:  # every WBC override checked now, by name
             self.phase_wbc(phase)
+        _ = self.planner_settings  # every planner setting checked now, by name
         for f in fields(self):
             value = getattr(self, f.name)
             if f.type == "float" and not (isinstance(value, int | float) and math.isfinite(value)):
@@ -265,6 +271,20 @@ class JumpConfig:
     def substeps(self) -> int:
         return round(1.0 / (self.control_rate_hz * self.sim_timestep_s))
 
+    @property
+    def planner_settings(self) -> PlannerSettings:
+        """The planner's settings: the defaults with :attr:`planner`'s values."""
+        if not isinstance(self.planner, dict):
+            raise ConfigError(f"jump config field 'planner' must be a table, got {self.planner!r}")
+        known = [f.name for f in fields(PlannerSettings)]
+        unknown = sorted(set(self.planner) - set(known))
+        if unknown:
+            raise ConfigError(
+                f"unknown planner setting(s) {['planner.' + k for k in unknown]}; known "
+                f"settings are {known}"
+            )
+        return PlannerSettings(**self.planner)
+
     def to_dict(self) -> dict[str, Any]:
         out = asdict(self)
         out["controller_switches"] = dict(sorted(self.controller_switches.items()))
@@ -343,13 +363,17 @@ def load_jump_config(path: str | Path) -> JumpConfig:
     table.update(wbc_table_to_fields(raw.get("wbc", {}), str(path)))
     if "perturbation" in table:
         raise ConfigError(f"{path}: 'jump.perturbation' is set in its own table [perturbation]")
+    if "planner" in table:
+        raise ConfigError(f"{path}: 'jump.planner' is set in its own table [planner]")
+    if "planner" in raw:
+        table["planner"] = dict(raw["planner"])
     if "perturbation" in raw:
         table["perturbation"] = Perturbations.from_table(raw["perturbation"], str(path))
     table.update(series_table_to_fields(raw.get("series", {}), str(path)))
     return jump_config_from_table(table, str(path))
 
 
-TABLES = ("jump", "wbc", "perturbation", "series")
+TABLES = ("jump", "wbc", "perturbation", "series", "planner")
 REPLAN_MODES = ("deterministic", "realtime")
 
 

@@ -100,7 +100,13 @@ class JumpOutcome:
 def make_plan(robot: Robot, config: JumpConfig) -> Plan:
     """The F-SLIP plan of a run (eqs. 1-16): flywheel free for AS, locked for NAS."""
     params = fslip_params_from_robot(robot)
-    return plan_jump(params, config.height_m, config.distance_m, arm_swing=config.arm_swing)
+    return plan_jump(
+        params,
+        config.height_m,
+        config.distance_m,
+        arm_swing=config.arm_swing,
+        settings=config.planner_settings,
+    )
 
 
 def _torso_rotation(state: RobotState) -> np.ndarray:

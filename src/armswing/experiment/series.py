@@ -217,7 +217,7 @@ class SeriesRun(JumpRun):
         self, config: JumpConfig, backend: Backend | None = None, check_residuals: bool = False
     ) -> None:
         self.targets = config.targets()
-        self.planner = JumpPlanner(self._params(config))
+        self.planner = JumpPlanner(self._params(config), config.planner_settings)
         h, d = self.targets[0]
         first = self.planner.plan_series_start(JumpTarget(h, d), arm_swing=config.arm_swing)
         super().__init__(config, plan=first, check_residuals=check_residuals, backend=backend)

@@ -66,10 +66,12 @@ def run(args: argparse.Namespace) -> int:
     from armswing.robot.robot import load_robot
 
     height, distance, robot, arms = args.height, args.distance, args.robot, args.arms
+    settings = None
     if args.config is not None:  # the same file as jump and compare read
         from armswing.experiment.config import load_jump_config
 
         config = load_jump_config(args.config)
+        settings = config.planner_settings
         height = config.height_m if height is None else height
         distance = config.distance_m if distance is None else distance
         robot = config.robot if robot is None else robot
@@ -80,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     )  # refuses nonsense
     out = Path(args.out)
     check_output_dir(out, "plan", PLAN_OUTPUTS, args.force)
-    planner = JumpPlanner(fslip_params_from_robot(load_robot(robot)))
+    planner = JumpPlanner(fslip_params_from_robot(load_robot(robot)), settings)
     plan = planner.plan(target, arm_swing=(arms or "on") == "on")
     with atomic_directory(out) as tmp:
         plan.save(tmp / "plan.json")

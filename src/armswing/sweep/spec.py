@@ -56,12 +56,13 @@ from armswing.experiment.perturbations import (
     Perturbations,
     PushEvent,
 )
+from armswing.fslip.params import PlannerSettings
 from armswing.wbc.profiles import EXTRA_TASKS
 
 DESIGNS = ("grid", "lhs")
 SPEC_FORMAT = "armswing-sweep/1"
 SWEEP_KEYS = ("name", "design", "samples", "sample_seed", "scenarios", "seeds")
-NOT_FACTORS = ("scenario", "wbc", "perturbation", "controller_switches")
+NOT_FACTORS = ("scenario", "wbc", "perturbation", "controller_switches", "planner")
 """Fields of ``[jump]`` that are not factors (the scenario has its own key)."""
 
 
@@ -73,7 +74,8 @@ def known_factors() -> tuple[str, ...]:
     top = ["perturbation.delay_ticks", "perturbation.delay_s"]
     noise = [f"perturbation.noise.{f.name}" for f in fields(MeasurementNoise)]
     push = [f"perturbation.push.{f.name}" for f in fields(PushEvent)]
-    return tuple(jump + switches + model + top + noise + push)
+    planner = [f"planner.{f.name}" for f in fields(PlannerSettings)]
+    return tuple(jump + switches + model + top + noise + push + planner)
 
 
 @dataclass(frozen=True)
@@ -146,7 +148,8 @@ def _factor_from(source: str, name: str, value: Any, design: str) -> Factor:
     if name not in known_factors():
         raise ConfigError(
             f"{source}: unknown factor 'factors.{name}'; factors are the [jump] fields, "
-            f"controller_switches.<switch> and perturbation.<key>: {list(known_factors())}"
+            "controller_switches.<switch>, perturbation.<key> and planner.<setting>: "
+            f"{list(known_factors())}"
         )
     if design == "grid":
         if not isinstance(value, list):
@@ -207,6 +210,7 @@ def _base_tables(base: JumpConfig) -> dict[str, Any]:
     jump = {f.name: getattr(base, f.name) for f in fields(JumpConfig)}
     jump["controller_switches"] = dict(base.controller_switches)
     jump["perturbation"] = base.perturbation.to_dict()
+    jump["planner"] = dict(base.planner)
     return jump
 
 
@@ -223,6 +227,8 @@ def cell_config(
         head, _, rest = name.partition(".")
         if head == "controller_switches":
             table["controller_switches"] = {**table["controller_switches"], rest: value}
+        elif head == "planner":
+            table["planner"] = {**table["planner"], rest: value}
         elif head == "perturbation":
             sub, _, key = rest.partition(".")
             if key:
@@ -410,6 +416,8 @@ def _base_config(table: Any, source: str, base_dir: Path | None) -> JumpConfig:
         fields_table["perturbation"] = Perturbations.from_table(table["perturbation"], source)
     else:
         fields_table["perturbation"] = start.perturbation
+    if "planner" in table:
+        fields_table["planner"] = {**start.planner, **dict(table["planner"])}
     return jump_config_from_table(fields_table, source)
 
 
