@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import pytest
 
-from armswing.experiment.config import JumpConfig
-from armswing.experiment.run import JumpOutcome, JumpRun
+from armswing.experiment.run import JumpOutcome
 from armswing.robot.check import check_robot_config
 from armswing.robot.config import builtin_robots
 from armswing.robot.robot import load_robot
+from robot_jumps import assert_lands_on_both_feet_and_rests, robot_jump
 
 HEIGHT_M, DISTANCE_M = 0.05, 0.033
 
@@ -32,10 +32,7 @@ def test_is_a_builtin_robot_that_passes_every_check() -> None:
 
 @pytest.fixture(scope="module", params=["AS", "NAS"])
 def jump(request: pytest.FixtureRequest) -> JumpOutcome:
-    config = JumpConfig(
-        scenario=request.param, robot="icub", height_m=HEIGHT_M, distance_m=DISTANCE_M
-    )
-    return JumpRun(config).run()
+    return robot_jump("icub", request.param, HEIGHT_M, DISTANCE_M)
 
 
 def test_reaches_its_target(jump: JumpOutcome) -> None:
@@ -45,8 +42,4 @@ def test_reaches_its_target(jump: JumpOutcome) -> None:
 
 
 def test_lands_on_both_feet_and_rests(jump: JumpOutcome) -> None:
-    result = jump.metadata["result"]
-    assert result["took_off"] and result["end"] == "rest" and not result["fell"]
-    landing = jump.log.column("phase") == "landing"
-    both = jump.log.column("contact_left") & jump.log.column("contact_right")
-    assert both[landing].mean() > 0.9 and both[-1]
+    assert_lands_on_both_feet_and_rests(jump)

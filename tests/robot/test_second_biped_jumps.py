@@ -12,19 +12,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from armswing.experiment.config import JumpConfig
-from armswing.experiment.run import JumpOutcome, JumpRun
+from armswing.experiment.run import JumpOutcome
 from armswing.robot.robot import Robot
+from robot_jumps import assert_lands_on_both_feet_and_rests, robot_jump
 
 HEIGHT_M, DISTANCE_M, TOLERANCE_M = 0.08, 0.05, 0.02
 
 
 @pytest.fixture(scope="module", params=["AS", "NAS"])
 def jump(request: pytest.FixtureRequest) -> JumpOutcome:
-    config = JumpConfig(
-        scenario=request.param, robot="minibiped", height_m=HEIGHT_M, distance_m=DISTANCE_M
-    )
-    return JumpRun(config).run()
+    return robot_jump("minibiped", request.param, HEIGHT_M, DISTANCE_M)
 
 
 def test_reaches_its_target(jump: JumpOutcome) -> None:
@@ -36,12 +33,7 @@ def test_reaches_its_target(jump: JumpOutcome) -> None:
 
 
 def test_lands_on_both_feet_and_rests(jump: JumpOutcome) -> None:
-    result = jump.metadata["result"]
-    assert result["took_off"] and result["end"] == "rest" and not result["fell"]
-    landing = jump.log.column("phase") == "landing"
-    both = jump.log.column("contact_left") & jump.log.column("contact_right")
-    assert both[landing].mean() > 0.9
-    assert both[-1]
+    assert_lands_on_both_feet_and_rests(jump)
 
 
 def test_leg_joints_stay_below_their_no_load_speed(jump: JumpOutcome, minibiped: Robot) -> None:
