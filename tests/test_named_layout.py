@@ -6,10 +6,8 @@
 that open an index, a call, an argument or a right-hand side (``M[6 + i, j]``,
 ``np.empty(7 + nu)``, ``J[j, 6 + i]``, ``idx = 6 + np.flatnonzero(mask)``) are flagged. Strings and comments are not code and may keep the numbers.
 
-Not scanned: ``robot/info.py`` (the definitions) and ``wbc/tasks/`` (a task's parameter
-offsets, ``self._parameters[3:6]``, are that class's own layout). In
-:mod:`armswing.wbc.kernels` the task parameter row ``p`` is that same per-task layout
-(``p[6 + a]``: the reference velocity), so an offset into an array named ``p`` is not flagged.
+Not scanned: ``robot/info.py`` (the definitions). A task's parameter row is named too, by
+its module (``p[VELOCITY + a]``), so the tasks are scanned like the rest.
 """
 
 from __future__ import annotations
@@ -20,14 +18,13 @@ import tokenize
 from pathlib import Path
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "armswing"
-EXCLUDED = ("robot/info.py", "wbc/tasks/")
+EXCLUDED = ("robot/info.py",)
 
 # q[7:], v[6:], q[:7], q[3:7], J[2, 6:], x[:, 7:]
 FREE_FLYER_SLICE = re.compile(r"\[(?:[^\[\]]*,\s*)?(?:7:|6:|:7|3:7)\s*\]")
 # M[6 + i, j], q[7 + j], np.empty(7 + nu), np.zeros((6 + nu, n)), J[j, 6 + i],
 # idx = 6 + np.flatnonzero(mask)
 FREE_FLYER_OFFSET = re.compile(r"(?:(?P<name>\w*)\[|[(,=])\s*[67] \+ ")
-TASK_PARAMETER_ROWS = {"p"}  # armswing.wbc.kernels: a task's [weight, kp, kd, references...]
 
 
 def _code_lines(source: str) -> list[str]:
@@ -50,10 +47,7 @@ def free_flyer_literals(source: str) -> list[tuple[int, str]]:
     found = []
     original = source.splitlines()
     for number, line in enumerate(_code_lines(source), start=1):
-        offsets = [
-            m for m in FREE_FLYER_OFFSET.finditer(line) if m["name"] not in TASK_PARAMETER_ROWS
-        ]
-        if FREE_FLYER_SLICE.search(line) or offsets:
+        if FREE_FLYER_SLICE.search(line) or FREE_FLYER_OFFSET.search(line):
             found.append((number, original[number - 1].strip()))
     return found
 
@@ -94,6 +88,7 @@ def test_the_scan_flags_literals_in_code_only() -> None:
         "d = np.zeros((6 + nu, n))",
         "e = J_s[j - nv, 6 + i]",
         "f = 6 + np.flatnonzero(mask)",
+        "g = p[6 + a]",
     ]
     for line in flagged:
         assert free_flyer_literals(line + "\n") == [(1, line)], line
@@ -102,7 +97,6 @@ def test_the_scan_flags_literals_in_code_only() -> None:
         "a = M[BASE_NV + i, j]",
         "x = q[16:]",
         "y = feet[i, 3:6]",
-        "z = p[6 + a]",
         "w = 3 * 6 + k",
         "s = f'{6 + n}'",
         '"""Rows [dynamics (6 + m_c)] of q[7:]."""',

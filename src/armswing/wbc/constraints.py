@@ -19,11 +19,14 @@ from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc.config import ContactConfig, JointHoldConfig, JointLimitConfig
 from armswing.wbc.contacts import ContactGeometry
-from armswing.wbc.kernels import joint_acceleration_bounds, joint_hold_bounds
+from armswing.wbc.solvers.reduced_qp import (
+    INFINITY,
+    joint_acceleration_bounds,
+    joint_hold_bounds,
+)
 from armswing.wbc.state import RobotState
 
 BASE_DOF = BASE_NV  # floating-base rows of eq. (5) = free-flyer velocity coordinates
-INFINITY = 1e10  # bound used for "no bound" (finite: both solvers accept it)
 
 
 class DynamicsConstraint:
@@ -168,7 +171,7 @@ class JointHoldConstraint:
     (its lower and upper bounds on ``qdd_j`` are equal), so no task can use these joints and
     they stay at their posture ``q0`` up to impacts; their torque still follows from eq. (5).
     Written into the joint-acceleration bounds after :class:`JointLimitConstraint`, by the
-    same compiled function the tick calls (:func:`armswing.wbc.kernels.joint_hold_bounds`).
+    same compiled function the tick calls (:func:`armswing.wbc.solvers.reduced_qp.joint_hold_bounds`).
 
     Args:
         held_mask: (nu,) boolean mask of the held joints (may be all False: nothing held).

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.robot.robot import Robot
-from armswing.wbc.kernels import corner_jacobians
+from armswing.wbc.solvers.reduced_qp import corner_jacobians
 from armswing.wbc.state import RobotState
 
 ContactSet = tuple[bool, ...]

@@ -9,7 +9,6 @@ solving, so tests can inspect :class:`QpProblem` and check a :class:`WbcSolution
 
 from __future__ import annotations
 
-import math
 import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -30,7 +29,6 @@ from armswing.wbc.constraints import (
     TorqueLimitConstraint,
 )
 from armswing.wbc.contacts import ContactGeometry, ContactSet
-from armswing.wbc.kernels import assemble_qp, expand_with_torques, reduced_buffers, tick_qp
 from armswing.wbc.solvers import (
     INCONSISTENCY_TOLERANCE,
     PRIMAL_TOLERANCE,
@@ -39,9 +37,15 @@ from armswing.wbc.solvers import (
     SolverResult,
     make_solver,
 )
+from armswing.wbc.solvers.reduced_qp import (
+    assemble_qp,
+    expand_with_torques,
+    reduced_buffers,
+    tick_core,
+)
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KERNEL_PYTHON, Task, kernel_kind_of
-from armswing.wbc.tasks.posture import JointTask
+from armswing.wbc.tasks.base import Task, TaskKinematics
+from armswing.wbc.tasks.compose import evaluator
 
 
 @dataclass
@@ -103,61 +107,112 @@ def _problem(
     )
 
 
-_NO_ROWS = (np.zeros((0, 0)), np.zeros(0), np.zeros(0))
-
-
 class TaskTable:
-    """Tasks and frames of one tick as :func:`armswing.wbc.kernels.tick_qp` reads them.
+    """The tasks and frames of one tick, as the compiled tick reads them.
 
-    The tasks the kernels know (``Task.kernel_kind``) move their parameters into the rows of
-    one array (``Task.bind_parameters``), so that a reference set between ticks is read in
-    place; the others (``python_tasks``) are evaluated in Python each tick. The frames are
-    the feet in contact, then the frames the tasks use: their placements are fetched once
-    per tick into ``placements``, their Jacobians and drifts computed in the kernel from the
-    joint Jacobians (``supports``: the velocity columns each frame depends on).
+    The tasks move their parameters into the rows of one array (``Task.bind_parameters``),
+    so that a reference set between ticks is read in place. The frames are the feet in
+    contact, then the frames the tasks use; their Jacobians, drifts and placements
+    (Pinocchio's) are written each tick into the arrays of :attr:`kinematics`'s frames.
+    :meth:`evaluate` composes the tasks' kernels (:mod:`armswing.wbc.tasks.compose`) into
+    the cost's terms.
     """
 
     def __init__(self, robot: Robot, tasks: Sequence[Task], contacts: ContactSet) -> None:
         self.tasks = list(tasks)
-        kinds = [kernel_kind_of(t) for t in tasks]
-        self.compiled = [t for t, k in zip(tasks, kinds, strict=True) if k != KERNEL_PYTHON]
-        self.python_tasks = [t for t, k in zip(tasks, kinds, strict=True) if k == KERNEL_PYTHON]
-        compiled_kinds = [k for k in kinds if k != KERNEL_PYTHON]
-        _, joints, custom = _split_tasks(self.python_tasks)
-        # Python tasks with their own or a diagonal cost need the full QP (build).
-        self.custom = bool(custom) or bool(joints)
-        width = max((t.parameters.shape[0] for t in self.compiled), default=3)
-        self.parameters = np.zeros((len(self.compiled), width))
-        self._bindings = [
-            (t, t.bind_parameters(self.parameters[i])) for i, t in enumerate(self.compiled)
-        ]
+        nv = robot.nv
+        width = max((t.parameters.shape[0] for t in tasks), default=3)
+        self.parameters = np.zeros((len(tasks), width))
+        self._bindings = [(t, t.bind_parameters(self.parameters[i])) for i, t in enumerate(tasks)]
+        self.prepared = [t for t in tasks if type(t).prepare is not Task.prepare]
         feet = [robot.foot_frame_ids[k] for k, c in enumerate(contacts) if c]
+        self.n_feet = len(feet)
         self.frame_ids: list[int] = list(feet)
-        for task in self.compiled:
-            fid = task.kernel_frame_id()
-            if fid >= 0 and fid not in self.frame_ids:
-                self.frame_ids.append(fid)
+        for task in tasks:
+            if task.frame_id >= 0 and task.frame_id not in self.frame_ids:
+                self.frame_ids.append(task.frame_id)
         slot = {fid: i for i, fid in enumerate(self.frame_ids)}
-        self.contact_slots = np.array([slot[f] for f in feet], dtype=np.int64)
-        self.meta = np.array(
-            [
-                (k, t.dim, slot.get(t.kernel_frame_id(), -1), t.kernel_flag())
-                for t, k in zip(self.compiled, compiled_kinds, strict=True)
-            ],
-            dtype=np.int64,
-        ).reshape(len(self.compiled), 4)
+        self.kernel_index = np.array([type(t).kernel_index for t in tasks], dtype=np.int64)
+        self.frame_slot = np.array([slot.get(t.frame_id, -1) for t in tasks], dtype=np.int64)
+        self.dim = np.array([t.dim for t in tasks], dtype=np.int64)
+        self.diagonal_form = np.array([type(t).diagonal for t in tasks], dtype=np.bool_)
+        self.evaluate_tasks = evaluator()
         n_frames = len(self.frame_ids)
-        self.supports = np.array([robot.frame_support_mask(f) for f in self.frame_ids], dtype=bool)
-        self.supports = self.supports.reshape(n_frames, robot.nv)
-        self.placements = np.zeros((n_frames, 4, 4))
-        self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
+        self.frame_jacobians = np.zeros((n_frames, 6, nv))
+        self.frame_drifts = np.zeros((n_frames, 6))
+        self.frame_placements = np.zeros((n_frames, 4, 4))
+        self.centroidal_momentum = np.zeros(6)
+        self.centroidal_drift = np.zeros(6)
         self.inverse_mass = 1.0 / robot.mass_kg
-        self.constants: tuple = ()  # tick_qp's arguments that do not change (set by the QP)
-        self.out = reduced_buffers(robot.nv, len(feet), self.corners.shape[0])
-        self.y = np.zeros(robot.nv + 3 * len(feet) * self.corners.shape[0])
+        self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
+        n = nv + 3 * len(feet) * self.corners.shape[0]
+        k_max = int(sum(t.dim for t in tasks if not type(t).diagonal))
+        d_max = max((t.dim for t in tasks), default=0)
+        self.rows = np.zeros((k_max, nv))
+        self.residual = np.zeros(k_max)
+        self.sqrt_weight = np.zeros(k_max)
+        self.diagonal = np.zeros(n)
+        self.gradient = np.zeros(n)
+        self._scratch = (np.zeros((d_max, nv)), np.zeros(d_max), np.zeros(d_max))
+        self.constants: tuple = ()  # tick_core's arguments that do not change (set by the QP)
+        self.out = reduced_buffers(nv, len(feet), self.corners.shape[0])
+        self.y = np.zeros(n)
         self.corner_jacobian = self.out[9]
         self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
-        self._nv_nf = (robot.nv, 3 * len(feet) * self.corners.shape[0])
+        self._nv_nf = (nv, n - nv)
+
+    def kinematics(self, state: RobotState) -> TaskKinematics:
+        """This tick's :class:`TaskKinematics`: the table's frames filled from ``state``."""
+        state.fill_frames(
+            self.frame_ids, self.frame_jacobians, self.frame_drifts, self.frame_placements
+        )
+        return TaskKinematics(
+            state.q,
+            state.v,
+            state.com_position_in_world_m,
+            state.centroidal_momentum_matrix,
+            state.centroidal_momentum_matrix_derivative,
+            self.centroidal_momentum,
+            self.centroidal_drift,
+            self.inverse_mass,
+            self.frame_jacobians,
+            self.frame_drifts,
+            self.frame_placements,
+        )
+
+    def evaluate(
+        self,
+        state: RobotState,
+        acceleration_regularisation: float,
+        force_regularisation: float,
+    ) -> tuple[TaskKinematics, int]:
+        """Fill the cost's terms for ``state``: returns the kinematics and the stacked row count.
+
+        ``rows[:k]``, ``residual[:k]`` and ``sqrt_weight[:k]`` are the row tasks' J,
+        ``Jdot v - a_c`` and ``sqrt(w)``; ``diagonal`` and ``gradient`` (n,) the
+        regularisations and the diagonal tasks.
+        """
+        for task in self.prepared:
+            if task.parameters[0] != 0.0:
+                task.prepare(state)
+        kin = self.kinematics(state)
+        k = self.evaluate_tasks(
+            kin,
+            self.kernel_index,
+            self.frame_slot,
+            self.dim,
+            self.diagonal_form,
+            self.parameters,
+            self.rows,
+            self.residual,
+            self.sqrt_weight,
+            self.diagonal,
+            self.gradient,
+            *self._scratch,
+            acceleration_regularisation,
+            force_regularisation,
+        )
+        return kin, int(k)
 
     def reduced_views(self, nn: int, p: int) -> tuple[np.ndarray, ...]:
         """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
@@ -180,7 +235,7 @@ class TaskTable:
         return views
 
     def bound(self) -> bool:
-        """Whether every compiled task still writes into this table (not rebound elsewhere)."""
+        """Whether every task still writes into this table (not rebound elsewhere)."""
         for task, view in self._bindings:  # noqa: SIM110 (a loop: cheaper than all() per tick)
             if task.parameters is not view:
                 return False
@@ -217,11 +272,7 @@ class _QpWorkspace:
         self.upper[n + self.m_eq + nu :] = u_fr
         self.lower[:BASE_DOF], self.upper[:BASE_DOF] = -INFINITY, INFINITY
         self.lower[nv:n], self.upper[nv:n] = qp.friction.bounds(n_forces)
-        # Diagonal cost terms (regularisations, joint tasks) and the stacked task rows.
-        self.diagonal_weight = np.zeros(n)
-        self.diagonal_gradient = np.zeros(n)
         self.contact_rhs = np.zeros(self.m_eq - BASE_DOF)
-        self._cost: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         # The in-place problem: views into these arrays, its state set by every build.
         self.problem = _problem(
             None,
@@ -234,14 +285,6 @@ class _QpWorkspace:
             self.lower,
             self.m_eq,
         )
-
-    def cost_rows(self, n_rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(J, r, sqrt_w)`` buffers for ``n_rows`` stacked task rows, J (n_rows, nv)."""
-        cached = self._cost.get(n_rows)
-        if cached is None:
-            cached = (np.zeros((n_rows, self.nv)), np.zeros(n_rows), np.zeros(n_rows))
-            self._cost[n_rows] = cached
-        return cached
 
 
 @dataclass(slots=True)
@@ -273,28 +316,6 @@ class WbcSolution:
     @property
     def ok(self) -> bool:
         return self.status == "optimal"
-
-
-def _split_tasks(tasks: Sequence[Task]) -> tuple[list[Task], list[JointTask], list[Task]]:
-    """Tasks by how their cost is added: stacked rows, diagonal (joint tasks), their own.
-
-    Tasks that keep :meth:`Task.add_cost` (or :meth:`JointTask.add_cost`) and have weight 0
-    add nothing, as in ``add_cost``; a task that overrides ``add_cost`` is always called.
-    """
-    stacked: list[Task] = []
-    joints: list[JointTask] = []
-    custom: list[Task] = []
-    for task in tasks:
-        add_cost = type(task).add_cost
-        if add_cost is Task.add_cost:
-            if task.gains.weight != 0.0:
-                stacked.append(task)
-        elif add_cost is JointTask.add_cost and isinstance(task, JointTask):
-            if task.gains.weight != 0.0:
-                joints.append(task)
-        else:
-            custom.append(task)
-    return stacked, joints, custom
 
 
 class WholeBodyQp:
@@ -364,18 +385,11 @@ class WholeBodyQp:
             table = TaskTable(self.robot, tasks, contacts)
             cfg, actuators, joint_limits = self.config, self.actuators, self.joint_limits
             table.constants = (
-                table.inverse_mass,
-                table.supports,
-                table.contact_slots,
                 table.corners,
                 self.contact_constraint.config.velocity_damping_1_s,
                 self.friction.mu,
                 self.friction.max_normal_force_n,
-                table.meta,
-                table.parameters,
                 cfg.torque_regularisation,
-                cfg.acceleration_regularisation,
-                cfg.force_regularisation,
                 actuators.peak_torque_nm,
                 actuators.no_load_speed_rad_s,
                 actuators.slope_span_rad_s,
@@ -397,40 +411,6 @@ class WholeBodyQp:
         self._last_table = (tasks, contacts, table, len(tasks))
         return table
 
-    def _fill_cost(
-        self, ws: _QpWorkspace, state: RobotState, tasks: Sequence[Task]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[Task]]:
-        """The cost's stacked task rows ``(J, Jdot v - a_c, sqrt(w))`` and diagonal terms.
-
-        Writes ``ws.diagonal_weight`` / ``ws.diagonal_gradient`` (regularisations and joint
-        tasks, whose Jacobian is a selection) and returns the stacked rows with the tasks
-        that add their cost themselves.
-        """
-        nv = ws.nv
-        cfg = self.config
-        stacked, joints, custom = _split_tasks(tasks)
-        jacobians = [task.jacobian(state) for task in stacked]
-        J_all, r_all, sqrt_w = ws.cost_rows(sum(J.shape[0] for J in jacobians))
-        row = 0
-        for task, J in zip(stacked, jacobians, strict=True):
-            d = J.shape[0]
-            J_all[row : row + d] = J
-            np.subtract(
-                task.drift(state), task.commanded_acceleration(state), out=r_all[row : row + d]
-            )
-            sqrt_w[row : row + d] = math.sqrt(task.gains.weight)
-            row += d
-        diagonal, gradient = ws.diagonal_weight, ws.diagonal_gradient
-        diagonal[:nv] = cfg.acceleration_regularisation
-        diagonal[nv:] = cfg.force_regularisation
-        gradient[:] = 0.0
-        for joint_task in joints:
-            w = joint_task.gains.weight
-            idx = joint_task.velocity_indices
-            diagonal[idx] += w
-            gradient[idx] -= w * joint_task.commanded_acceleration(state)
-        return J_all, r_all, sqrt_w, custom
-
     kernel_shortcuts: bool = True
     """Take the compiled tick's solution when its KKT check holds (the last active set, or
     none); False calls daqp on every tick (the benchmark's forced replay)."""
@@ -445,43 +425,39 @@ class WholeBodyQp:
         """Build and solve this tick's QP; the solution is None when the solver failed.
 
         The same QP as :meth:`build` then :meth:`solve`. With the default solver (daqp on the
-        equality-reduced problem), the reduced problem is built straight from the robot
-        quantities in one compiled call (:func:`armswing.wbc.kernels.tick_qp`), without the
-        full matrices; its KKT conditions are checked with the last tick's active set and
-        with none, and daqp is called when neither holds. Tasks the kernels do not know are
-        evaluated in Python and join as stacked rows; with another solver, or a Python task
-        that adds its own (or a diagonal) cost, this is :meth:`build` (in place) then
-        :meth:`solve`.
+        equality-reduced problem), the tasks' kernels fill the cost terms in one compiled call
+        (:meth:`TaskTable.evaluate`), and the reduced problem is built from them and the robot
+        quantities in another (:func:`armswing.wbc.solvers.reduced_qp.tick_core`), without
+        the full matrices; its KKT conditions are checked with the last tick's active set and
+        with none, and daqp is called when neither holds. With another solver this is
+        :meth:`build` (in place) then :meth:`solve`.
         """
         if type(contacts) is not tuple:
             contacts = tuple(contacts)
         solver = self._solvers.get(contacts) or self.solver_for(contacts)
-        table = self.task_table(tasks, contacts)
-        if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities) or table.custom:
+        if not (isinstance(solver, DaqpSolver) and solver.eliminate_equalities):
             return self.solve(self.build(state, tasks, contacts, in_place=True), cold)
+        table = self.task_table(tasks, contacts)
         if cold:
             solver.reset()
-        state.fill_placements(table.frame_ids, table.placements)
-        if table.python_tasks:
-            ws = self._workspace(contacts)
-            extra_rows, extra_residual, extra_sqrt_w, _ = self._fill_cost(
-                ws, state, table.python_tasks
-            )
-        else:
-            extra_rows, extra_residual, extra_sqrt_w = _NO_ROWS
+        cfg = self.config
+        kin, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
+        n_feet = table.n_feet
         M, h = state.mass_matrix, state.nonlinear_effects
-        nn, p, residual, same_basis, solved = tick_qp(  # type: ignore[call-arg]  # star-args
+        nn, p, residual, same_basis, solved = tick_core(  # type: ignore[call-arg]  # star-args
             M,
             h,
-            state.com_position_in_world_m,
             state.q,
             state.v,
-            table.placements,
-            extra_rows,
-            extra_residual,
-            extra_sqrt_w,
+            kin.frame_jacobians[:n_feet],
+            kin.frame_drifts[:n_feet],
+            kin.frame_placements[:n_feet],
+            table.rows[:k],
+            table.residual[:k],
+            table.sqrt_weight[:k],
+            table.diagonal,
+            table.gradient,
             solver.basis_valid,
-            *state.kernel_views,
             *table.constants,
             solver.active_guess,
             solver.active_sides,
@@ -531,10 +507,10 @@ class WholeBodyQp:
         regularisation's rows ``sqrt(w_tau) [M_a, -J_a^T]``) are stacked into ``S`` and
         ``H = S^T S``, ``g = S^T r`` (``r = Jdot v - a_c`` for a task, ``h_a`` for the torques);
         joint tasks (a selection Jacobian) and the regularisations add to the diagonal. The
-        arithmetic runs in :func:`armswing.wbc.kernels.assemble_qp`.
+        arithmetic runs in :func:`armswing.wbc.solvers.reduced_qp.assemble_qp`; the tasks' terms
+        come from their kernels (:meth:`TaskTable.evaluate`), as in :meth:`solve_tick`.
         """
         contacts = tuple(contacts)
-        nv = self.robot.nv
         ws = self._workspace(contacts)
         contact = (
             ws.contact.update(state) if in_place else ContactGeometry(self.robot, state, contacts)
@@ -547,8 +523,9 @@ class WholeBodyQp:
         tau_lower, tau_upper = self.torque_limits.bounds_nm(state)
         qdd_lower, qdd_upper = self.joint_limits.bounds(state)
         self.joint_hold.apply(state, qdd_lower, qdd_upper)
-        J_all, r_all, sqrt_w, custom = self._fill_cost(ws, state, tasks)
-        diagonal, gradient = ws.diagonal_weight, ws.diagonal_gradient
+        table = self.task_table(tasks, contacts)
+        cfg = self.config
+        _, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
         # Equalities (DynamicsConstraint, ContactConstraint), torque and joint limits
         # (TorqueLimitConstraint, JointLimitConstraint) and the cost, in one compiled pass.
         assemble_qp(
@@ -557,12 +534,12 @@ class WholeBodyQp:
             contact.corner_jacobian,
             contact.foot_jacobian,
             ws.contact_rhs,
-            J_all,
-            r_all,
-            sqrt_w,
+            table.rows[:k],
+            table.residual[:k],
+            table.sqrt_weight[:k],
             self.config.torque_regularisation,
-            diagonal,
-            gradient,
+            table.diagonal,
+            table.gradient,
             tau_lower,
             tau_upper,
             qdd_lower,
@@ -573,9 +550,6 @@ class WholeBodyQp:
             ws.upper,
             ws.lower,
         )
-        H, g = ws.H, ws.g
-        for task in custom:
-            task.add_cost(state, H[:nv, :nv], g[:nv])
         if in_place:
             ws.problem.state = state
             return ws.problem

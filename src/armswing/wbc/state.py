@@ -9,15 +9,21 @@ given here is expressed in the world frame at the point named (Pinocchio's
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pinocchio as pin
 
 from armswing.errors import SimulationError
 from armswing.robot.info import JOINTS_Q, JOINTS_V
 from armswing.robot.robot import Robot
-from armswing.wbc.kernels import all_finite
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@numba.njit(cache=True, nogil=True)
+def all_finite(q: np.ndarray, v: np.ndarray) -> bool:
+    """Whether every entry of q and v is finite (no NaN, no inf)."""
+    return bool(np.isfinite(q).all() and np.isfinite(v).all())
 
 
 class RobotState:
@@ -59,9 +65,6 @@ class RobotState:
         self._oMf = self.data.oMf
         self._J, self._dJ = self.data.J, self.data.dJ
         self._com = self.data.com[0]  # a view, as the others
-        # A_g, Adot_g, the joint Jacobians and their time variation: the views into the data
-        # that the compiled tick reads (armswing.wbc.kernels.tick_qp).
-        self.kernel_views = (self._Ag, self._dAg, self._J, self._dJ)
         if q is not None:
             self.update(q, np.zeros(robot.nv) if v is None else v)
 
@@ -140,11 +143,22 @@ class RobotState:
             self._frames[frame_id] = cached
         return cached
 
-    def fill_placements(self, frame_ids: list[int], placements: np.ndarray) -> None:
-        """Write each frame's placement in world (4, 4) into ``placements`` (n, 4, 4)."""
-        oMf = self._oMf
+    def fill_frames(
+        self,
+        frame_ids: list[int],
+        jacobians: np.ndarray,
+        drifts: np.ndarray,
+        placements: np.ndarray,
+    ) -> None:
+        """Write each frame's Jacobian (6, nv), drift (6,) and placement (4, 4) in world, as
+        :meth:`frame_jacobian_in_world`, :meth:`frame_drift_in_world` and
+        :meth:`frame_placement_in_world` give them, into ``jacobians`` (n, 6, nv),
+        ``drifts`` (n, 6) and ``placements`` (n, 4, 4)."""
         for i, fid in enumerate(frame_ids):
-            placements[i] = oMf[fid].homogeneous
+            jac, drift, placement = self._frame(fid)
+            jacobians[i] = jac
+            drifts[i] = drift
+            placements[i] = placement.homogeneous
 
     @property
     def joint_jacobians_in_world(self) -> np.ndarray:

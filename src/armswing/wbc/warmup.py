@@ -1,6 +1,7 @@
 """Compile the controller's kernels ahead of the first run: ``python -m armswing.wbc.warmup``.
 
-The compiled tick (:mod:`armswing.wbc.kernels`, numba with an on-disk cache) is compiled on
+The compiled tick (the tasks' kernels and :mod:`armswing.wbc.solvers.reduced_qp`, numba
+with an on-disk cache) is compiled on
 its first call, about 20 s in a fresh environment. ``make setup`` runs this once, so that a
 jump or the test suite starts from the cache. One tick of every controller on Purple, in
 every contact set, meets every kernel and every type it is called with.
@@ -49,10 +50,10 @@ COMPILE_NOTICE_S = 3.0  # a warm-up longer than this compiled something: say so
 
 def kernels_cached() -> bool:
     """Whether the compiled tick's on-disk cache exists (it may still be stale)."""
-    from armswing.wbc import kernels
+    from armswing.wbc.solvers import reduced_qp
 
-    cache = Path(kernels.__file__).parent / "__pycache__"
-    return any(cache.glob("kernels.tick_qp-*.nbi"))
+    cache = Path(reduced_qp.__file__).parent / "__pycache__"
+    return any(cache.glob("reduced_qp.tick_core-*.nbi"))
 
 
 def ensure_compiled(say: Callable[[str], None] | None = None) -> float:

@@ -5,7 +5,40 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KERNEL_COM, Task
+from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, task_kernel
+
+# The CoM task's references in its parameter row: p_d, pdot_d, pddot_d (3 each).
+POSITION = REFERENCES
+VELOCITY = POSITION + 3
+ACCELERATION = VELOCITY + 3
+
+
+@task_kernel
+def com_rows(
+    kin: TaskKinematics,
+    p: np.ndarray,
+    frame: int,
+    J: np.ndarray,
+    drift: np.ndarray,
+    command: np.ndarray,
+) -> None:
+    """The CoM task's rows: ``J_p = A_g[lin] / m`` of eq. (17), ``Jdot_p v = Adot_g v [lin] / m``
+    of eq. (18), and the commanded acceleration of eq. (19),
+    ``pddot_c = pddot_d + K_D (pdot_d - pdot) + K_P (p_d - p)`` [m/s^2] (world axes)."""
+    nv = kin.v.shape[0]
+    Ag = kin.centroidal_momentum_matrix
+    m_inv = kin.inverse_mass_1_kg
+    kp, kd = p[KP], p[KD]
+    for a in range(3):
+        for j in range(nv):
+            J[a, j] = Ag[a, j] * m_inv
+        velocity = kin.centroidal_momentum[a] * m_inv
+        drift[a] = kin.centroidal_drift[a] * m_inv
+        command[a] = (
+            p[ACCELERATION + a]
+            + kd * (p[VELOCITY + a] - velocity)
+            + kp * (p[POSITION + a] - kin.com_position_in_world_m[a])
+        )
 
 
 class ComTask(Task):
@@ -21,20 +54,20 @@ class ComTask(Task):
 
     name = "com"
     dim = 3
-    kernel_kind = KERNEL_COM
-    parameter_width = 12  # weight, kp, kd, p_d, pdot_d, pddot_d
+    kernel = com_rows
+    parameter_width = ACCELERATION + 3
 
     @property
     def position_in_world_m(self) -> np.ndarray:
-        return self._parameters[3:6]
+        return self._parameters[POSITION : POSITION + 3]
 
     @property
     def velocity_in_world_m_s(self) -> np.ndarray:
-        return self._parameters[6:9]
+        return self._parameters[VELOCITY : VELOCITY + 3]
 
     @property
     def acceleration_in_world_m_s2(self) -> np.ndarray:
-        return self._parameters[9:12]
+        return self._parameters[ACCELERATION : ACCELERATION + 3]
 
     def set_reference(
         self,
@@ -44,27 +77,11 @@ class ComTask(Task):
     ) -> None:
         """Set p_d [m], pdot_d [m/s], pddot_d [m/s^2] (missing derivatives are zero)."""
         p = self._parameters
-        p[3:6] = position_in_world_m
-        p[6:9] = 0.0 if velocity_in_world_m_s is None else velocity_in_world_m_s
-        p[9:12] = 0.0 if acceleration_in_world_m_s2 is None else acceleration_in_world_m_s2
+        p[POSITION : POSITION + 3] = position_in_world_m
+        p[VELOCITY : VELOCITY + 3] = 0.0 if velocity_in_world_m_s is None else velocity_in_world_m_s
+        p[ACCELERATION : ACCELERATION + 3] = (
+            0.0 if acceleration_in_world_m_s2 is None else acceleration_in_world_m_s2
+        )
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.com_position_in_world_m
-
-    def jacobian(self, state: RobotState) -> np.ndarray:
-        """``J_p`` of eq. (17), ``pdot = J_p qdot`` [m/s]: the CoM Jacobian in world, (3, nv)."""
-        return state.com_jacobian_in_world
-
-    def drift(self, state: RobotState) -> np.ndarray:
-        """``Jdot_p qdot`` of eq. (18), ``pddot = J_p qddot + Jdot_p qdot`` [m/s^2], (3,)."""
-        return state.com_drift_in_world_m_s2
-
-    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        """The commanded ``pddot_c`` of eq. (19): ``pddot_d + K_D (pdot_d - pdot) + K_P (p_d - p)``
-        [m/s^2]."""
-        g = self.gains
-        return (
-            self.acceleration_in_world_m_s2
-            + g.kd * (self.velocity_in_world_m_s - state.com_velocity_in_world_m_s)
-            + g.kp * (self.position_in_world_m - state.com_position_in_world_m)
-        )

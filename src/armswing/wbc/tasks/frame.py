@@ -8,9 +8,85 @@ import pinocchio as pin
 
 from armswing.wbc.config import TaskGains, TorsoBoundGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KERNEL_FRAME_ORIENTATION, KERNEL_FRAME_POINT, Task
+from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, task_kernel
 
 _IDENTITY = np.eye(3).ravel()
+
+# A foot task's parameter row: [weight, kp, kd, p_fd, pdot_fd, pddot_fd, relative to the CoM].
+POSITION = REFERENCES
+VELOCITY = POSITION + 3
+ACCELERATION = VELOCITY + 3
+RELATIVE = ACCELERATION + 3
+
+# An orientation task's: [weight, kp, kd, R_d (row-major), omega_d, omegadot_d, log3(R_d R')].
+ROTATION = REFERENCES
+ANGULAR_VELOCITY = ROTATION + 9
+ANGULAR_ACCELERATION = ANGULAR_VELOCITY + 3
+ERROR = ANGULAR_ACCELERATION + 3
+
+
+@task_kernel
+def foot_rows(
+    kin: TaskKinematics,
+    p: np.ndarray,
+    frame: int,
+    J: np.ndarray,
+    drift: np.ndarray,
+    command: np.ndarray,
+) -> None:
+    """A foot task's rows: ``J_f`` of eq. (24) (``pdot_f = J_f v``), ``Jdot_f v`` of eq. (25) and
+    the commanded ``pddot_fc = pddot_fd + K_D (pdot_fd - pdot_f) + K_P (p_fd - p_f)`` of
+    eq. (26) [m/s^2]; each minus the CoM's (``J_p``, eqs. 17-18) when the foot is taken from
+    the CoM (``p[RELATIVE]``), world axes."""
+    nv = kin.v.shape[0]
+    relative = p[RELATIVE] != 0.0
+    Jf = kin.frame_jacobians[frame]
+    Ag = kin.centroidal_momentum_matrix
+    m_inv = kin.inverse_mass_1_kg
+    kp, kd = p[KP], p[KD]
+    for a in range(3):
+        velocity = 0.0
+        for j in range(nv):
+            J[a, j] = Jf[a, j] - Ag[a, j] * m_inv if relative else Jf[a, j]
+            velocity += Jf[a, j] * kin.v[j]
+        d = kin.frame_drifts[frame, a]
+        value = kin.frame_placements[frame, a, 3]
+        if relative:
+            velocity -= kin.centroidal_momentum[a] * m_inv
+            d -= kin.centroidal_drift[a] * m_inv
+            value -= kin.com_position_in_world_m[a]
+        drift[a] = d
+        command[a] = (
+            p[ACCELERATION + a] + kd * (p[VELOCITY + a] - velocity) + kp * (p[POSITION + a] - value)
+        )
+
+
+@task_kernel
+def orientation_rows(
+    kin: TaskKinematics,
+    p: np.ndarray,
+    frame: int,
+    J: np.ndarray,
+    drift: np.ndarray,
+    command: np.ndarray,
+) -> None:
+    """An orientation task's rows: the frame's angular Jacobian ``J_fw`` of eq. (27) (foot)
+    or ``J_tw`` of eq. (32) (torso), its drift (eq. (28), eq. (33)) and the commanded angular
+    acceleration of eq. (29) (foot) or eq. (34) (torso),
+    ``thetaddot_d + K_D (thetadot_d - thetadot) + K_P log3(R_d R')`` [rad/s^2], with the
+    rotation error ``log3(R_d R')`` that :meth:`OrientationTask.prepare` wrote (Pinocchio's)."""
+    nv = kin.v.shape[0]
+    Jf = kin.frame_jacobians[frame]
+    kp, kd = p[KP], p[KD]
+    for a in range(3):
+        omega = 0.0
+        for j in range(nv):
+            J[a, j] = Jf[3 + a, j]
+            omega += Jf[3 + a, j] * kin.v[j]
+        drift[a] = kin.frame_drifts[frame, 3 + a]
+        command[a] = (
+            p[ANGULAR_ACCELERATION + a] + kd * (p[ANGULAR_VELOCITY + a] - omega) + kp * p[ERROR + a]
+        )
 
 
 class FootTask(Task):
@@ -31,25 +107,29 @@ class FootTask(Task):
 
     name = "foot"
     dim = 3
-    kernel_kind = KERNEL_FRAME_POINT
-    parameter_width = 12  # weight, kp, kd, p_fd, pdot_fd, pddot_fd
+    kernel = foot_rows
+    parameter_width = RELATIVE + 1
 
     def __init__(self, gains: TaskGains, frame_id: int, relative_to_com: bool = True) -> None:
         super().__init__(gains)
         self.frame_id = int(frame_id)
-        self.relative_to_com = relative_to_com
+        self._parameters[RELATIVE] = float(relative_to_com)
+
+    @property
+    def relative_to_com(self) -> bool:
+        return bool(self._parameters[RELATIVE])
 
     @property
     def position_m(self) -> np.ndarray:
-        return self._parameters[3:6]
+        return self._parameters[POSITION : POSITION + 3]
 
     @property
     def velocity_m_s(self) -> np.ndarray:
-        return self._parameters[6:9]
+        return self._parameters[VELOCITY : VELOCITY + 3]
 
     @property
     def acceleration_m_s2(self) -> np.ndarray:
-        return self._parameters[9:12]
+        return self._parameters[ACCELERATION : ACCELERATION + 3]
 
     def set_reference(
         self,
@@ -59,43 +139,13 @@ class FootTask(Task):
     ) -> None:
         """Set p_fd [m], pdot_fd [m/s], pddot_fd [m/s^2] (missing derivatives are zero)."""
         p = self._parameters
-        p[3:6] = position_m
-        p[6:9] = 0.0 if velocity_m_s is None else velocity_m_s
-        p[9:12] = 0.0 if acceleration_m_s2 is None else acceleration_m_s2
-
-    def kernel_frame_id(self) -> int:
-        return self.frame_id
-
-    def kernel_flag(self) -> int:
-        return int(self.relative_to_com)
+        p[POSITION : POSITION + 3] = position_m
+        p[VELOCITY : VELOCITY + 3] = 0.0 if velocity_m_s is None else velocity_m_s
+        p[ACCELERATION : ACCELERATION + 3] = 0.0 if acceleration_m_s2 is None else acceleration_m_s2
 
     def value(self, state: RobotState) -> np.ndarray:
         p = state.frame_placement_in_world(self.frame_id).translation
         return p - state.com_position_in_world_m if self.relative_to_com else np.array(p)
-
-    def jacobian(self, state: RobotState) -> np.ndarray:
-        """``J_f`` of eq. (24), ``pdot_f = J_f qdot`` (minus the CoM's when relative), (3, nv)."""
-        J = state.frame_jacobian_in_world(self.frame_id)[:3]
-        return J - state.com_jacobian_in_world if self.relative_to_com else J
-
-    def drift(self, state: RobotState) -> np.ndarray:
-        """``Jdot_f qdot`` of eq. (25), ``pddot_f = J_f qddot + Jdot_f qdot`` [m/s^2], (3,)."""
-        d = state.frame_drift_in_world(self.frame_id)[:3]
-        return d - state.com_drift_in_world_m_s2 if self.relative_to_com else d
-
-    def velocity(self, state: RobotState) -> np.ndarray:
-        vel = state.frame_velocity_in_world(self.frame_id)[:3]
-        return vel - state.com_velocity_in_world_m_s if self.relative_to_com else vel
-
-    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        """The commanded ``pddot_fc`` of eq. (26): ``pddot_fd + K_D (pdot_fd - pdot_f) +
-        K_P (p_fd - p_f)`` [m/s^2]."""
-        g = self.gains
-        return (
-            self.acceleration_m_s2
-            + g.kd * (self.velocity_m_s - self.velocity(state))
-            + g.kp * (self.position_m - self.value(state))
-        )
 
 
 class OrientationTask(Task):
@@ -114,8 +164,8 @@ class OrientationTask(Task):
 
     dim = 3
     kind = "rotation"
-    kernel_kind = KERNEL_FRAME_ORIENTATION
-    parameter_width = 18  # weight, kp, kd, R_d (row-major), omega_d, omegadot_d
+    kernel = orientation_rows
+    parameter_width = ERROR + 3
 
     def __init__(self, gains: TaskGains, frame_id: int) -> None:
         super().__init__(gains)
@@ -124,15 +174,15 @@ class OrientationTask(Task):
 
     @property
     def rotation_to_world(self) -> np.ndarray:
-        return self._parameters[3:12].reshape(3, 3)
+        return self._parameters[ROTATION : ROTATION + 9].reshape(3, 3)
 
     @property
     def angular_velocity_in_world_rad_s(self) -> np.ndarray:
-        return self._parameters[12:15]
+        return self._parameters[ANGULAR_VELOCITY : ANGULAR_VELOCITY + 3]
 
     @property
     def angular_acceleration_in_world_rad_s2(self) -> np.ndarray:
-        return self._parameters[15:18]
+        return self._parameters[ANGULAR_ACCELERATION : ANGULAR_ACCELERATION + 3]
 
     def set_reference(
         self,
@@ -142,18 +192,21 @@ class OrientationTask(Task):
     ) -> None:
         """Set R_d, omega_d [rad/s], omegadot_d [rad/s^2] (defaults: level and still)."""
         p = self._parameters
-        p[3:12] = _IDENTITY if rotation_to_world is None else np.asarray(rotation_to_world).ravel()
-        p[12:15] = (
+        p[ROTATION : ROTATION + 9] = (
+            _IDENTITY if rotation_to_world is None else np.asarray(rotation_to_world).ravel()
+        )
+        p[ANGULAR_VELOCITY : ANGULAR_VELOCITY + 3] = (
             0.0 if angular_velocity_in_world_rad_s is None else angular_velocity_in_world_rad_s
         )
-        p[15:18] = (
+        p[ANGULAR_ACCELERATION : ANGULAR_ACCELERATION + 3] = (
             0.0
             if angular_acceleration_in_world_rad_s2 is None
             else angular_acceleration_in_world_rad_s2
         )
 
-    def kernel_frame_id(self) -> int:
-        return self.frame_id
+    def prepare(self, state: RobotState) -> None:
+        """Write the rotation error ``log3(R_d R')`` (Pinocchio's) for the kernel."""
+        self._parameters[ERROR : ERROR + 3] = self.error_in_world_rad(state)
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.frame_placement_in_world(self.frame_id).rotation
@@ -162,28 +215,6 @@ class OrientationTask(Task):
         """Rotation vector ``log3(R_d R^T)`` [rad] in world axes, (3,)."""
         R = state.frame_placement_in_world(self.frame_id).rotation
         return np.asarray(pin.log3(self.rotation_to_world @ R.T))
-
-    def jacobian(self, state: RobotState) -> np.ndarray:
-        """``J_fw`` of eq. (27) (foot) or ``J_tw`` of eq. (32) (torso), ``thetadot = J qdot``:
-        the frame's angular Jacobian in world, (3, nv)."""
-        return state.frame_jacobian_in_world(self.frame_id)[3:]
-
-    def drift(self, state: RobotState) -> np.ndarray:
-        """``Jdot qdot`` of eq. (28) (foot) or eq. (33) (torso) [rad/s^2], (3,)."""
-        return state.frame_drift_in_world(self.frame_id)[3:]
-
-    def velocity(self, state: RobotState) -> np.ndarray:
-        return state.frame_velocity_in_world(self.frame_id)[3:]
-
-    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        """The commanded angular acceleration of eq. (29) (foot) or eq. (34) (torso):
-        ``thetaddot_d + K_D (thetadot_d - thetadot) + K_P log3(R_d R^T)`` [rad/s^2]."""
-        g = self.gains
-        return (
-            self.angular_acceleration_in_world_rad_s2
-            + g.kd * (self.angular_velocity_in_world_rad_s - self.velocity(state))
-            + g.kp * self.error_in_world_rad(state)
-        )
 
 
 class FootLevelTask(OrientationTask):

@@ -5,9 +5,32 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KERNEL_CENTROIDAL_ROW, Task
+from armswing.wbc.tasks.base import KD, REFERENCES, Task, TaskKinematics, task_kernel
 
 PITCH_ANGULAR_ROW = 4  # row of the pitch (y) angular momentum in A_g = [linear; angular]
+
+# The references in the parameter row: hdot_d [N m], h_d [N m s].
+RATE = REFERENCES
+MOMENTUM = RATE + 1
+
+
+@task_kernel
+def pitch_momentum_rows(
+    kin: TaskKinematics,
+    p: np.ndarray,
+    frame: int,
+    J: np.ndarray,
+    drift: np.ndarray,
+    command: np.ndarray,
+) -> None:
+    """The attitude rotation task's row: ``A_r`` of eq. (20) (``h_r = A_r v``, the pitch row of
+    A_g), its drift ``Adot_r v`` of eq. (21), and the commanded rate ``hdot_d + kd (h_d - h_r)``
+    [N m] (the paper's eq. (21) drives ``hdot_r`` to 0: ``hdot_d = 0``, ``kd = 0``)."""
+    Ag = kin.centroidal_momentum_matrix
+    for j in range(kin.v.shape[0]):
+        J[0, j] = Ag[PITCH_ANGULAR_ROW, j]
+    drift[0] = kin.centroidal_drift[PITCH_ANGULAR_ROW]
+    command[0] = p[RATE] + p[KD] * (p[MOMENTUM] - kin.centroidal_momentum[PITCH_ANGULAR_ROW])
 
 
 class CentroidalPitchMomentumTask(Task):
@@ -27,35 +50,22 @@ class CentroidalPitchMomentumTask(Task):
     name = "pitch_momentum"
     dim = 1
     kind = "rate"
-    kernel_kind = KERNEL_CENTROIDAL_ROW
-    parameter_width = 5  # weight, kp, kd, hdot_d, h_d
+    kernel = pitch_momentum_rows
+    parameter_width = MOMENTUM + 1
 
     @property
     def rate_nm(self) -> float:
-        return float(self._parameters[3])
+        return float(self._parameters[RATE])
 
     @property
     def momentum_nms(self) -> float:
-        return float(self._parameters[4])
+        return float(self._parameters[MOMENTUM])
 
     def set_reference(self, rate_nm: float = 0.0, momentum_nms: float = 0.0) -> None:
         """Set hdot_d [N m] and h_d [N m s]."""
-        self._parameters[3] = rate_nm
-        self._parameters[4] = momentum_nms
-
-    def kernel_flag(self) -> int:
-        return PITCH_ANGULAR_ROW
+        self._parameters[RATE] = rate_nm
+        self._parameters[MOMENTUM] = momentum_nms
 
     def momentum(self, state: RobotState) -> float:
         """Pitch centroidal angular momentum h_r [N m s] (eq. 20)."""
         return float(state.centroidal_momentum[PITCH_ANGULAR_ROW])
-
-    def jacobian(self, state: RobotState) -> np.ndarray:
-        return state.centroidal_momentum_matrix[PITCH_ANGULAR_ROW : PITCH_ANGULAR_ROW + 1]
-
-    def drift(self, state: RobotState) -> np.ndarray:
-        return state.centroidal_drift[PITCH_ANGULAR_ROW : PITCH_ANGULAR_ROW + 1]
-
-    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        """``hdot_d + kd (h_d - h_r)`` [N m]; the paper's eq. (21) target is hdot_d = 0, kd = 0."""
-        return np.array([self.rate_nm + self.gains.kd * (self.momentum_nms - self.momentum(state))])

@@ -5,10 +5,38 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.errors import ConfigError
-from armswing.robot.info import BASE_NV
+from armswing.robot.info import BASE_NQ, BASE_NV
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KERNEL_JOINTS, Task
+from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, task_kernel
+
+# The parameter row: [weight, kp, kd, q_d (nu), mask (nu)].
+POSITIONS = REFERENCES
+
+
+@task_kernel
+def joint_rows(
+    kin: TaskKinematics,
+    p: np.ndarray,
+    frame: int,
+    J: np.ndarray,
+    drift: np.ndarray,
+    command: np.ndarray,
+) -> None:
+    """A joint task's rows, one per selected joint: ``J`` selects its velocity column, the
+    drift is 0 and ``qddot_c = K_P (q_d - q) + K_D (0 - qdot)`` [rad/s^2]."""
+    nu = kin.v.shape[0] - BASE_NV
+    mask = POSITIONS + nu
+    kp, kd = p[KP], p[KD]
+    row = 0
+    for j in range(nu):
+        if p[mask + j] != 0.0:
+            for c in range(kin.v.shape[0]):
+                J[row, c] = 0.0
+            J[row, BASE_NV + j] = 1.0
+            drift[row] = 0.0
+            command[row] = kp * (p[POSITIONS + j] - kin.q[BASE_NQ + j]) - kd * kin.v[BASE_NV + j]
+            row += 1
 
 
 class JointTask(Task):
@@ -23,7 +51,8 @@ class JointTask(Task):
     """
 
     name = "joints"
-    kernel_kind = KERNEL_JOINTS
+    kernel = joint_rows
+    diagonal = True
 
     def __init__(self, gains: TaskGains, nv: int, joint_mask: np.ndarray) -> None:
         mask = np.asarray(joint_mask, dtype=bool)
@@ -33,51 +62,27 @@ class JointTask(Task):
                 f"joint task mask must be a non-empty boolean (nu,) = ({nu},) array, "
                 f"got shape {mask.shape} with {int(mask.sum())} joints"
             )
-        self.parameter_width = 3 + 2 * nu  # weight, kp, kd, q_d (nu), mask (nu)
+        self.parameter_width = POSITIONS + 2 * nu
         super().__init__(gains)
         self._nu = nu
-        self._parameters[3 + nu :] = mask
+        self._parameters[POSITIONS + nu :] = mask
         self.joint_mask = mask
         self._joint_idx = np.flatnonzero(mask)
         self.velocity_indices = BASE_NV + self._joint_idx  # columns of J in v
         self.dim = int(mask.sum())
-        self._J = np.zeros((self.dim, nv))
-        self._J[np.arange(self.dim), BASE_NV + self._joint_idx] = 1.0
-        self._drift = np.zeros(self.dim)
 
     @property
     def positions_rad(self) -> np.ndarray:
         """Reference angles of the selected joints (n_selected,)."""
-        return self._parameters[3 : 3 + self._nu][self._joint_idx]
+        return self._parameters[POSITIONS : POSITIONS + self._nu][self._joint_idx]
 
     def set_reference(self, joint_positions_rad: np.ndarray) -> None:
         """Set the reference from a full (nu,) vector of joint angles [rad]."""
         q = np.asarray(joint_positions_rad, dtype=float)
-        self._parameters[3 : 3 + self._nu] = np.where(self.joint_mask, q, 0.0)
+        self._parameters[POSITIONS : POSITIONS + self._nu] = np.where(self.joint_mask, q, 0.0)
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.joint_positions_rad[self._joint_idx]
-
-    def jacobian(self, state: RobotState) -> np.ndarray:
-        return self._J
-
-    def drift(self, state: RobotState) -> np.ndarray:
-        return self._drift
-
-    def commanded_acceleration(self, state: RobotState) -> np.ndarray:
-        g = self.gains
-        return (
-            g.kp * (self.positions_rad - self.value(state)) - g.kd * state.v[self.velocity_indices]
-        )
-
-    def add_cost(self, state: RobotState, hessian: np.ndarray, gradient: np.ndarray) -> None:
-        """As :meth:`Task.add_cost`, exploiting that J is a selection matrix."""
-        w = self.gains.weight
-        if w == 0.0:
-            return
-        idx = self.velocity_indices
-        hessian[idx, idx] += w
-        gradient[idx] -= w * self.commanded_acceleration(state)
 
 
 class PostureTask(JointTask):

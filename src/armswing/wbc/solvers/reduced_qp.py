@@ -1,11 +1,15 @@
-"""Compiled kernels of the controller's hot path: QP assembly and equality elimination.
+"""The compiled core of the whole-body QP: its rows, equality elimination, active-set check.
 
-A control tick has a fixed shape of work (a few dense products and loops over ~50
-variables); written with NumPy calls it spends most of its time in call overhead. These
-functions do the same arithmetic in one compiled call each (numba, ``cache=True``; no
-``fastmath``, so results are reproducible bit for bit). They are pure array functions:
-:mod:`armswing.wbc.contacts`, :mod:`armswing.wbc.qp` and :mod:`armswing.wbc.solvers` call
-them and document the equations; tests check them against straightforward NumPy versions.
+The tasks' cost terms come in from :mod:`armswing.wbc.tasks.compose` (each task's math
+lives in its own module); here is only the linear algebra of the QP around them: the
+constraint rows (eq. 5's floating-base and torque rows, the stance contact, the friction
+pyramid, the bounds), the elimination of the equalities by variable reduction, the KKT
+check of a guessed active set, and the expansion of a reduced solution. A control tick has
+a fixed shape of work (a few dense products and loops over ~50 variables); written with
+NumPy calls it would spend most of its time in call overhead, so each function does its
+arithmetic in one compiled call (numba, ``cache=True``; no ``fastmath``, so results are
+reproducible bit for bit). Tests check them against straightforward NumPy versions and
+against daqp on the full QP.
 """
 
 from __future__ import annotations
@@ -17,6 +21,9 @@ from armswing.robot.actuator import torque_bounds_kernel
 from armswing.robot.info import BASE_NQ, BASE_NV  # module-global ints: numba freezes them
 
 _jit = numba.njit(cache=True, nogil=True)
+
+INFINITY = 1e10
+"""The bound used for "no bound" (finite: both solvers accept it)."""
 
 PIVOT_THRESHOLD = 0.1
 """A pivot may be taken on any column whose entry is at least this fraction of the row's largest."""
@@ -981,220 +988,27 @@ def expand_with_torques(
     return x, tau
 
 
-# Task kinds, as in armswing.wbc.tasks.base (kept equal by tests/wbc/test_kernels.py).
-_COM, _CENTROIDAL_ROW, _FRAME_POINT, _FRAME_ORIENTATION, _JOINTS = 0, 1, 2, 3, 4
-
-
 @_jit
-def log3(R: np.ndarray, out: np.ndarray) -> None:
-    """Rotation vector of a rotation matrix (the inverse of Rodrigues' formula), into ``out``.
-
-    ``cos(theta) = (tr R - 1) / 2``, ``sin(theta) = |vee(R - R')| / 2`` and ``w = theta / (2 sin theta) vee(R - R')``, with the
-    series ``theta / sin theta = 1 + theta^2 / 6`` near 0 and, beyond 2 pi / 3, the axis a from the
-    symmetric part ``(R + R') / 2 = cos(theta) I + (1 - cos(theta)) a a'`` (its sign from
-    ``vee(R - R') = 2 sin(theta) a``).
-    """
-    cos_theta = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    cos_theta = min(max(cos_theta, -1.0), 1.0)
-    vx = R[2, 1] - R[1, 2]
-    vy = R[0, 2] - R[2, 0]
-    vz = R[1, 0] - R[0, 1]
-    # theta from atan2(sin, cos): accurate at every angle, where acos is not near 0 and pi.
-    theta = np.arctan2(0.5 * np.sqrt(vx * vx + vy * vy + vz * vz), cos_theta)
-    if theta < 1e-4:
-        s = 0.5 * (1.0 + theta * theta / 6.0)
-        out[0], out[1], out[2] = s * vx, s * vy, s * vz
-    elif cos_theta > -0.5:
-        s = 0.5 * theta / np.sin(theta)
-        out[0], out[1], out[2] = s * vx, s * vy, s * vz
-    else:
-        # theta > 2 pi / 3, where vee(R - R') loses precision: the axis from the symmetric
-        # part, (R + R') / 2 = cos(theta) I + (1 - cos(theta)) a a'.
-        one_minus_cos = 1.0 - cos_theta
-        S = np.empty((3, 3))
-        for i in range(3):
-            for j in range(3):
-                S[i, j] = (
-                    0.5 * (R[i, j] + R[j, i]) - (cos_theta if i == j else 0.0)
-                ) / one_minus_cos
-        k = 0
-        if S[1, 1] > S[k, k]:
-            k = 1
-        if S[2, 2] > S[k, k]:
-            k = 2
-        a = np.empty(3)
-        a[k] = np.sqrt(max(S[k, k], 0.0))
-        for i in range(3):
-            if i != k:
-                a[i] = S[i, k] / a[k]
-        norm = np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-        sign = 1.0 if a[0] * vx + a[1] * vy + a[2] * vz >= 0.0 else -1.0
-        for i in range(3):
-            out[i] = sign * theta * a[i] / norm
-
-
-@_jit
-def evaluate_tasks(
-    meta: np.ndarray,
-    parameters: np.ndarray,
-    frame_jacobians: np.ndarray,
-    frame_drifts: np.ndarray,
-    frame_placements: np.ndarray,
-    Ag: np.ndarray,
-    dAg: np.ndarray,
-    com_position: np.ndarray,
-    inverse_mass: float,
-    q: np.ndarray,
-    v: np.ndarray,
-    n_variables: int,
-    acceleration_regularisation: float,
-    force_regularisation: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The cost of a table of tasks: stacked rows ``(J, Jdot v - a_c, sqrt(w))`` and diagonal.
-
-    Each task is evaluated as its class in :mod:`armswing.wbc.tasks` does (tests check the two
-    agree): CoM (eq. 19), a centroidal momentum row (eq. 21), a frame point (eq. 26, from the
-    CoM or in world), a frame orientation (eqs. 29, 34) and joint tasks (diagonal).
-
-    Args:
-        meta: (n_tasks, 4) ints ``[kind, dim, frame slot, flag]``.
-        parameters: (n_tasks, width) ``[weight, kp, kd, references...]``.
-        frame_jacobians, frame_drifts, frame_placements: (n_frames, 6, nv), (n_frames, 6),
-            (n_frames, 4, 4) of the frames the tasks use, world-aligned at the frame.
-        Ag, dAg: Centroidal momentum matrix and its time variation (6, nv).
-        com_position: CoM (3,) [m]; inverse_mass: 1 / m.
-        q, v: Configuration (nq,) and velocity (nv,).
-        n_variables: n of the QP (diagonal length); the regularisations go on qdd and F.
-
-    Returns:
-        ``(J (k, nv), r (k,), sqrt_w (k,), diagonal (n,), gradient (n,))``.
-    """
-    nv = v.shape[0]
-    nu = nv - BASE_NV
-    n_tasks = meta.shape[0]
-    k = 0
-    for i in range(n_tasks):
-        if meta[i, 0] != _JOINTS and parameters[i, 0] != 0.0:
-            k += meta[i, 1]
-    J = np.zeros((k, nv))
-    r = np.empty(k)
-    sqrt_w = np.empty(k)
-    diagonal = np.empty(n_variables)
-    gradient = np.zeros(n_variables)
-    for j in range(nv):
-        diagonal[j] = acceleration_regularisation
-    for j in range(nv, n_variables):
-        diagonal[j] = force_regularisation
-    h = np.empty(6)  # centroidal momentum
-    _matvec(Ag, v, h)
-    h_drift = np.empty(6)  # Adot_g v
-    _matvec(dAg, v, h_drift)
-    row = 0
-    err = np.empty(3)
-    E = np.empty((3, 3))
-    for i in range(n_tasks):
-        kind = meta[i, 0]
-        p = parameters[i]
-        w, kp, kd = p[0], p[1], p[2]
-        if w == 0.0:
-            continue
-        if kind == _JOINTS:
-            for j in range(nu):
-                if p[3 + nu + j] != 0.0:
-                    a_c = kp * (p[3 + j] - q[BASE_NQ + j]) - kd * v[BASE_NV + j]
-                    diagonal[BASE_NV + j] += w
-                    gradient[BASE_NV + j] -= w * a_c
-            continue
-        s = np.sqrt(w)
-        if kind == _COM:
-            for a in range(3):
-                for j in range(nv):
-                    J[row + a, j] = Ag[a, j] * inverse_mass
-                vel = h[a] * inverse_mass
-                a_c = p[9 + a] + kd * (p[6 + a] - vel) + kp * (p[3 + a] - com_position[a])
-                r[row + a] = h_drift[a] * inverse_mass - a_c
-                sqrt_w[row + a] = s
-            row += 3
-        elif kind == _CENTROIDAL_ROW:
-            m_row = meta[i, 3]
-            for j in range(nv):
-                J[row, j] = Ag[m_row, j]
-            a_c = p[3] + kd * (p[4] - h[m_row])
-            r[row] = h_drift[m_row] - a_c
-            sqrt_w[row] = s
-            row += 1
-        elif kind == _FRAME_POINT:
-            f = meta[i, 2]
-            relative = meta[i, 3] != 0
-            Jf = frame_jacobians[f]
-            for a in range(3):
-                vel = 0.0
-                for j in range(nv):
-                    Jaj = Jf[a, j] - Ag[a, j] * inverse_mass if relative else Jf[a, j]
-                    J[row + a, j] = Jaj
-                    vel += Jf[a, j] * v[j]
-                drift = frame_drifts[f, a]
-                value = frame_placements[f, a, 3]
-                if relative:
-                    vel -= h[a] * inverse_mass
-                    drift -= h_drift[a] * inverse_mass
-                    value -= com_position[a]
-                a_c = p[9 + a] + kd * (p[6 + a] - vel) + kp * (p[3 + a] - value)
-                r[row + a] = drift - a_c
-                sqrt_w[row + a] = s
-            row += 3
-        elif kind == _FRAME_ORIENTATION:
-            f = meta[i, 2]
-            Jf = frame_jacobians[f]
-            for a in range(3):  # E = R_d R', R_d stored row-major in p[3:12]
-                for b in range(3):
-                    e = 0.0
-                    for c in range(3):
-                        e += p[3 + 3 * a + c] * frame_placements[f, b, c]
-                    E[a, b] = e
-            log3(E, err)
-            for a in range(3):
-                omega = 0.0
-                for j in range(nv):
-                    J[row + a, j] = Jf[3 + a, j]
-                    omega += Jf[3 + a, j] * v[j]
-                a_c = p[15 + a] + kd * (p[12 + a] - omega) + kp * err[a]
-                r[row + a] = frame_drifts[f, 3 + a] - a_c
-                sqrt_w[row + a] = s
-            row += 3
-    return J, r, sqrt_w, diagonal, gradient
-
-
-@_jit
-def tick_qp(
+def tick_core(
     M: np.ndarray,
     h: np.ndarray,
-    com_position: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
-    frame_placements: np.ndarray,
-    extra_rows: np.ndarray,
-    extra_residual: np.ndarray,
-    extra_sqrt_weight: np.ndarray,
+    foot_jacobians: np.ndarray,
+    foot_drifts: np.ndarray,
+    foot_placements: np.ndarray,
+    cost_rows: np.ndarray,
+    cost_residual: np.ndarray,
+    cost_sqrt_weight: np.ndarray,
+    diagonal: np.ndarray,
+    gradient: np.ndarray,
     basis_valid: bool,
-    # Views into the state's Pinocchio data (RobotState.kernel_views).
-    Ag: np.ndarray,
-    dAg: np.ndarray,
-    joint_jacobians: np.ndarray,
-    joint_jacobians_derivative: np.ndarray,
-    # The rest is constant for a table of tasks (armswing.wbc.qp passes it as one tuple).
-    inverse_mass: float,
-    frame_supports: np.ndarray,
-    contact_slots: np.ndarray,
+    # The rest is constant for a QP (armswing.wbc.qp passes it as one tuple).
     corners: np.ndarray,
     contact_damping: float,
     mu: float,
     max_normal_force: float,
-    task_meta: np.ndarray,
-    task_parameters: np.ndarray,
     torque_weight: float,
-    acceleration_regularisation: float,
-    force_regularisation: float,
     peak_torque: np.ndarray,
     no_load_speed: np.ndarray,
     torque_slope_span: np.ndarray,
@@ -1214,17 +1028,19 @@ def tick_qp(
     active_guess: np.ndarray,
     active_sides: np.ndarray,
 ) -> tuple[int, int, float, bool, int]:
-    """One control tick's reduced QP: :func:`evaluate_tasks` then :func:`reduced_tick_qp`.
+    """One control tick's reduced QP from its cost terms: :func:`reduced_tick_qp`, then
+    :func:`active_set_solution`.
 
-    The frames' Jacobians and drifts come from :func:`frame_kinematics`; ``contact_slots``
-    are the frame slots of the feet in contact; ``extra_*`` the stacked
-    rows of tasks evaluated in Python (possibly none). The torque bounds are the actuator
-    model's (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
+    The cost terms are the tasks' (:mod:`armswing.wbc.tasks.compose`): stacked rows
+    ``cost_rows`` (k, nv) with ``cost_residual`` and ``cost_sqrt_weight``, and the diagonal
+    and gradient (n,). ``foot_*`` are the Jacobians, drifts and placements of the soles in
+    contact (Pinocchio's). The torque bounds are the actuator model's
+    (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
     :func:`joint_acceleration_bounds`, with the held joints' fixed by :func:`joint_hold_bounds`.
-    Returns as :func:`reduced_tick_qp` (results in ``out``)
-    and :func:`active_set_solution`'s code: 2 or 1 when the solution, written to
-    ``y_solution``, was found from the guessed active set (``active_guess``, ``active_sides``:
-    the last tick's) or with no constraint active; 0 when daqp is needed.
+    Returns as :func:`reduced_tick_qp` (results in ``out``) and :func:`active_set_solution`'s
+    code: 2 or 1 when the solution, written to ``y_solution``, was found from the guessed
+    active set (``active_guess``, ``active_sides``: the last tick's) or with no constraint
+    active; 0 when daqp is needed.
     """
     nv = v.shape[0]
     nu = nv - BASE_NV
@@ -1240,9 +1056,6 @@ def tick_qp(
         braking_full_torque,
         tau_lower,
         tau_upper,
-    )
-    frame_jacobians, frame_drifts = frame_kinematics(
-        joint_jacobians, joint_jacobians_derivative, v, frame_supports, frame_placements
     )
     qdd_lower = np.empty(nu)
     qdd_upper = np.empty(nu)
@@ -1266,47 +1079,12 @@ def tick_qp(
         qdd_lower,
         qdd_upper,
     )
-    n_feet = contact_slots.shape[0]
-    n = nv + 3 * n_feet * corners.shape[0]
-    J, r, sqrt_w, diagonal, gradient = evaluate_tasks(
-        task_meta,
-        task_parameters,
-        frame_jacobians,
-        frame_drifts,
-        frame_placements,
-        Ag,
-        dAg,
-        com_position,
-        inverse_mass,
-        q,
-        v,
-        n,
-        acceleration_regularisation,
-        force_regularisation,
-    )
-    k_extra = extra_rows.shape[0]
-    if k_extra > 0:
-        k = J.shape[0]
-        J_all = np.empty((k + k_extra, nv))
-        r_all = np.empty(k + k_extra)
-        w_all = np.empty(k + k_extra)
-        J_all[:k] = J
-        J_all[k:] = extra_rows
-        r_all[:k] = r
-        r_all[k:] = extra_residual
-        w_all[:k] = sqrt_w
-        w_all[k:] = extra_sqrt_weight
-        J, r, sqrt_w = J_all, r_all, w_all
-    foot_jacobians = np.empty((n_feet, 6, nv))
+    n_feet = foot_jacobians.shape[0]
     foot_rotations = np.empty((n_feet, 3, 3))
     foot_positions = np.empty((n_feet, 3))
-    foot_drifts = np.empty((n_feet, 6))
     for i in range(n_feet):
-        f = contact_slots[i]
-        foot_jacobians[i] = frame_jacobians[f]
-        foot_rotations[i] = frame_placements[f, :3, :3]
-        foot_positions[i] = frame_placements[f, :3, 3]
-        foot_drifts[i] = frame_drifts[f]
+        foot_rotations[i] = foot_placements[i, :3, :3]
+        foot_positions[i] = foot_placements[i, :3, 3]
     nn, p, residual, same_basis = reduced_tick_qp(
         M,
         h,
@@ -1319,9 +1097,9 @@ def tick_qp(
         contact_damping,
         mu,
         max_normal_force,
-        J,
-        r,
-        sqrt_w,
+        cost_rows,
+        cost_residual,
+        cost_sqrt_weight,
         torque_weight,
         diagonal,
         gradient,
@@ -1349,68 +1127,3 @@ def tick_qp(
         y_solution[:nn],
     )
     return nn, p, residual, same_basis, solved
-
-
-@_jit
-def frame_kinematics(
-    joint_jacobians: np.ndarray,
-    joint_jacobians_derivative: np.ndarray,
-    v: np.ndarray,
-    supports: np.ndarray,
-    placements: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Jacobians and drifts of frames, world-aligned at the frame, from the joint Jacobians.
-
-    With ``J`` and ``Jdot`` the joint Jacobians in the world frame and their time variation
-    (Pinocchio's ``data.J``, ``data.dJ`` after ``computeAllTerms``), restricted to the columns
-    supporting a frame at ``p``: ``J_p = [J_lin - [p]x J_ang; J_ang]`` and, with
-    ``(a_o, alpha) = Jdot v``, ``(v_o, w) = J v``, the classical acceleration at zero qdd
-    ``[a_o + alpha x p + w x (v_o + w x p); alpha]`` (Pinocchio's
-    ``getFrameJacobian`` / ``getFrameClassicalAcceleration`` with ``LOCAL_WORLD_ALIGNED``).
-
-    Args:
-        joint_jacobians, joint_jacobians_derivative: (6, nv) each, rows [linear; angular].
-        v: Generalised velocity (nv,).
-        supports: (n_frames, nv) booleans, the velocity columns supporting each frame.
-        placements: (n_frames, 4, 4) frame placements in world.
-
-    Returns:
-        ``(jacobians (n_frames, 6, nv), drifts (n_frames, 6))``.
-    """
-    n_frames = supports.shape[0]
-    nv = v.shape[0]
-    jacobians = np.zeros((n_frames, 6, nv))
-    drifts = np.empty((n_frames, 6))
-    for f in range(n_frames):
-        px, py, pz = placements[f, 0, 3], placements[f, 1, 3], placements[f, 2, 3]
-        V = np.zeros(6)  # (v_o, w) = J v
-        A = np.zeros(6)  # (a_o, alpha) = Jdot v
-        Jf = jacobians[f]
-        for j in range(nv):
-            if not supports[f, j]:
-                continue
-            wx, wy, wz = joint_jacobians[3, j], joint_jacobians[4, j], joint_jacobians[5, j]
-            # linear: J_lin - p x J_ang
-            Jf[0, j] = joint_jacobians[0, j] - (py * wz - pz * wy)
-            Jf[1, j] = joint_jacobians[1, j] - (pz * wx - px * wz)
-            Jf[2, j] = joint_jacobians[2, j] - (px * wy - py * wx)
-            Jf[3, j], Jf[4, j], Jf[5, j] = wx, wy, wz
-            vj = v[j]
-            for a in range(6):
-                V[a] += joint_jacobians[a, j] * vj
-                A[a] += joint_jacobians_derivative[a, j] * vj
-        # Velocity of the point: v_p = v_o + w x p.
-        vpx = V[0] + (V[4] * pz - V[5] * py)
-        vpy = V[1] + (V[5] * px - V[3] * pz)
-        vpz = V[2] + (V[3] * py - V[4] * px)
-        drifts[f, 0] = A[0] + (A[4] * pz - A[5] * py) + (V[4] * vpz - V[5] * vpy)
-        drifts[f, 1] = A[1] + (A[5] * px - A[3] * pz) + (V[5] * vpx - V[3] * vpz)
-        drifts[f, 2] = A[2] + (A[3] * py - A[4] * px) + (V[3] * vpy - V[4] * vpx)
-        drifts[f, 3], drifts[f, 4], drifts[f, 5] = A[3], A[4], A[5]
-    return jacobians, drifts
-
-
-@_jit
-def all_finite(q: np.ndarray, v: np.ndarray) -> bool:
-    """Whether every entry of q and v is finite (no NaN, no inf)."""
-    return bool(np.isfinite(q).all() and np.isfinite(v).all())

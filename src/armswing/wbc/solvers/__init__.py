@@ -15,8 +15,7 @@ import numpy as np
 import proxsuite
 
 from armswing.errors import ConfigError
-from armswing.wbc.constraints import INFINITY
-from armswing.wbc.kernels import eliminate_equalities, expand_solution
+from armswing.wbc.solvers.reduced_qp import INFINITY, eliminate_equalities, expand_solution
 
 DAQP_EQUALITY = 5
 DAQP_ACTIVE = 1
@@ -83,7 +82,7 @@ class DaqpSolver(QpSolver):
     """daqp (dual active set); warm start from the previous active set.
 
     With ``eliminate_equalities`` (the default) the equalities are removed first by variable
-    reduction (:func:`armswing.wbc.kernels.eliminate_equalities`): daqp then solves a
+    reduction (:func:`armswing.wbc.solvers.reduced_qp.eliminate_equalities`): daqp then solves a
     smaller problem with inequalities only (for the standing QP of Purple, 28 variables
     instead of 46 and no equality rows), and ``x`` is expanded back. The solution is the
     same QP's (``tests/wbc/test_solvers.py``); only the arithmetic differs.
@@ -150,7 +149,7 @@ class DaqpSolver(QpSolver):
     ) -> SolverResult:
         """Record a reduced solve that the compiled tick settled without daqp.
 
-        ``how`` is :func:`~armswing.wbc.kernels.active_set_solution`'s code: 2, the last
+        ``how`` is :func:`~armswing.wbc.solvers.reduced_qp.active_set_solution`'s code: 2, the last
         active set still holds (it stays the guess and the warm start); 1, no constraint is
         active (both become empty).
         """
@@ -176,7 +175,7 @@ class DaqpSolver(QpSolver):
         residual: float,
         same_basis: bool,
     ) -> SolverResult:
-        """Solve a reduced problem from :func:`~armswing.wbc.kernels.eliminate_equalities`.
+        """Solve a reduced problem from :func:`~armswing.wbc.solvers.reduced_qp.eliminate_equalities`.
 
         The result's ``x`` is the reduced variable y (expand it with ``basic``, ``W``, ``t``).
         The warm start is kept when the basis is the previous one (the same reduced rows).

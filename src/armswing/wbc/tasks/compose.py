@@ -1,0 +1,113 @@
+"""The compiled tick's cost: the tasks' own kernels, composed into one compiled function.
+
+:func:`evaluator` returns a compiled ``evaluate_tasks`` that calls, for every task of a
+table, the kernel its class names (:data:`armswing.wbc.tasks.base.KERNELS`), and turns the
+rows into the cost's terms: a row task's ``sqrt(w) J`` and ``sqrt(w) (Jdot v - a_c)`` are
+stacked, a diagonal task (J a selection) adds ``w J'J`` to the diagonal and
+``w J'(Jdot v - a_c)`` to the gradient. Numba cannot loop over a list of different
+functions at the speed of a tick, so the call of each kernel is written out, once per set
+of kernels, as a chain of ``if`` on the kernel's index; a task class made later (a test's
+toy task) makes a new set, and a new function is compiled for it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numba
+import numpy as np
+
+from armswing.wbc.tasks import base
+from armswing.wbc.tasks.base import WEIGHT, fill_centroidal_rates
+
+_SOURCE = """
+def evaluate_tasks(
+    kin,
+    kernel_index,
+    frame_slot,
+    dim,
+    diagonal_form,
+    parameters,
+    rows,
+    residual,
+    sqrt_weight,
+    diagonal,
+    gradient,
+    scratch_rows,
+    scratch_drift,
+    scratch_command,
+    acceleration_regularisation,
+    force_regularisation,
+):
+    fill_centroidal_rates(kin)
+    nv = kin.v.shape[0]
+    for j in range(nv):
+        diagonal[j] = acceleration_regularisation
+    for j in range(nv, diagonal.shape[0]):
+        diagonal[j] = force_regularisation
+    for j in range(gradient.shape[0]):
+        gradient[j] = 0.0
+    row = 0
+    for i in range(kernel_index.shape[0]):
+        p = parameters[i]
+        w = p[WEIGHT]
+        if w == 0.0:
+            continue
+        d = dim[i]
+        if diagonal_form[i]:
+            J = scratch_rows[:d]
+        else:
+            J = rows[row : row + d]
+        drift = scratch_drift[:d]
+        command = scratch_command[:d]
+        k = kernel_index[i]
+        f = frame_slot[i]
+{calls}
+        if diagonal_form[i]:
+            for a in range(d):
+                for j in range(nv):
+                    if J[a, j] != 0.0:
+                        diagonal[j] += w * J[a, j] * J[a, j]
+                        gradient[j] += w * J[a, j] * (drift[a] - command[a])
+        else:
+            s = np.sqrt(w)
+            for a in range(d):
+                residual[row + a] = drift[a] - command[a]
+                sqrt_weight[row + a] = s
+            row += d
+    return row
+"""
+
+_compiled: dict[tuple[Callable[..., None], ...], Any] = {}
+
+
+def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
+    """The compiled ``evaluate_tasks`` calling these kernels (default: every task class's).
+
+    ``evaluate_tasks(kin, kernel_index, frame_slot, dim, diagonal_form, parameters, rows,
+    residual, sqrt_weight, diagonal, gradient, scratch_rows, scratch_drift, scratch_command,
+    acceleration_regularisation, force_regularisation) -> k``: fills ``kin``'s centroidal
+    rates, the diagonal (the regularisations on qdd and F, then the diagonal tasks) and the
+    gradient, and the first ``k`` stacked rows ``rows`` (J, unweighted), ``residual``
+    (``Jdot v - a_c``) and ``sqrt_weight`` of the tasks with a non-zero weight.
+    """
+    kernels = tuple(base.KERNELS) if kernels is None else kernels
+    compiled = _compiled.get(kernels)
+    if compiled is None:
+        names = {f"kernel_{i}": kernel for i, kernel in enumerate(kernels)}
+        calls = "\n".join(
+            f"        {'if' if i == 0 else 'elif'} k == {i}:\n"
+            f"            kernel_{i}(kin, p, f, J, drift, command)"
+            for i in range(len(kernels))
+        )
+        namespace: dict[str, Any] = {
+            "np": np,
+            "WEIGHT": WEIGHT,
+            "fill_centroidal_rates": fill_centroidal_rates,
+            **names,
+        }
+        exec(compile(_SOURCE.format(calls=calls), "<armswing evaluate_tasks>", "exec"), namespace)
+        compiled = numba.njit(nogil=True)(namespace["evaluate_tasks"])
+        _compiled[kernels] = compiled
+    return compiled
