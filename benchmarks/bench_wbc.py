@@ -40,7 +40,7 @@ which needs no placo):
 - forced: the same replay with the shortcuts off. The source has no switch for them, so the
   benchmark's ``_ForcedQp`` runs the same compiled tick with the solver reset before every
   tick (no warm start, no kept elimination basis, no active-set guess) and calls daqp on
-  every tick whatever the KKT checks found (they still run, inside ``tick_qp``, and are
+  every tick whatever the KKT checks found (they still run, inside ``tick_core``, and are
   part of the forced time). ``forced_max_tau_diff_vs_replay_nm``: the same QP's solution.
 - floor: ``pin.computeAllTerms`` + ``pin.updateFramePlacements`` alone at every replayed
   state, with the same timer (``floor_us``, the median; ``replay_tick_median_over_floor``).

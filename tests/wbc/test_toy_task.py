@@ -17,26 +17,19 @@ from armswing.wbc import RobotState, StandingController
 from armswing.wbc.config import TaskGains
 from armswing.wbc.solvers import DaqpSolver
 from armswing.wbc.tasks import Task
-from armswing.wbc.tasks.base import KD, KERNELS, KP, REFERENCES, TaskKinematics
+from armswing.wbc.tasks.base import KD, KERNELS, KP, REFERENCES, TaskKinematics, TaskRows
 
 TARGET = REFERENCES  # x_d [m] in the toy task's parameter row
 
 
 @numba.njit(cache=False)
-def com_forward_rows(
-    kin: TaskKinematics,
-    p: np.ndarray,
-    frame: int,
-    J: np.ndarray,
-    drift: np.ndarray,
-    command: np.ndarray,
-) -> None:
+def com_forward_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     m_inv = kin.inverse_mass_1_kg
     for j in range(kin.v.shape[0]):
-        J[0, j] = kin.centroidal_momentum_matrix[0, j] * m_inv
-    drift[0] = kin.centroidal_drift[0] * m_inv
+        out.jacobian[0, j] = kin.centroidal_momentum_matrix[0, j] * m_inv
+    out.drift[0] = kin.centroidal_drift[0] * m_inv
     velocity = kin.centroidal_momentum[0] * m_inv
-    command[0] = p[KP] * (p[TARGET] - kin.com_position_in_world_m[0]) - p[KD] * velocity
+    out.command[0] = p[KP] * (p[TARGET] - kin.com_position_in_world_m[0]) - p[KD] * velocity
 
 
 class ComForwardTask(Task):

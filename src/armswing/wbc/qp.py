@@ -38,14 +38,18 @@ from armswing.wbc.solvers import (
     make_solver,
 )
 from armswing.wbc.solvers.reduced_qp import (
+    Bounds,
+    CostTerms,
+    FootFrames,
+    QpConstants,
     assemble_qp,
     expand_with_torques,
     reduced_buffers,
     tick_core,
 )
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import Task, TaskKinematics
-from armswing.wbc.tasks.compose import evaluator
+from armswing.wbc.tasks.base import WEIGHT, Task, TaskKinematics
+from armswing.wbc.tasks.compose import TaskArrays, evaluator
 
 
 @dataclass
@@ -132,10 +136,14 @@ class TaskTable:
             if task.frame_id >= 0 and task.frame_id not in self.frame_ids:
                 self.frame_ids.append(task.frame_id)
         slot = {fid: i for i, fid in enumerate(self.frame_ids)}
-        self.kernel_index = np.array([type(t).kernel_index for t in tasks], dtype=np.int64)
-        self.frame_slot = np.array([slot.get(t.frame_id, -1) for t in tasks], dtype=np.int64)
-        self.dim = np.array([t.dim for t in tasks], dtype=np.int64)
-        self.diagonal_form = np.array([type(t).diagonal for t in tasks], dtype=np.bool_)
+        # The frames beyond the feet, each with the tasks that read it: a frame is fetched
+        # only in a tick where one of them weighs something.
+        self._feet_slots = list(range(self.n_feet))
+        self._task_frames = [
+            (i, [t for t in tasks if t.frame_id == fid])
+            for i, fid in enumerate(self.frame_ids)
+            if i >= self.n_feet
+        ]
         self.evaluate_tasks = evaluator()
         n_frames = len(self.frame_ids)
         self.frame_jacobians = np.zeros((n_frames, 6, nv))
@@ -153,18 +161,47 @@ class TaskTable:
         self.sqrt_weight = np.zeros(k_max)
         self.diagonal = np.zeros(n)
         self.gradient = np.zeros(n)
-        self._scratch = (np.zeros((d_max, nv)), np.zeros(d_max), np.zeros(d_max))
-        self.constants: tuple = ()  # tick_core's arguments that do not change (set by the QP)
+        self.arrays = TaskArrays(
+            kernel_index=np.array([type(t).kernel_index for t in tasks], dtype=np.int64),
+            frame_slot=np.array([slot.get(t.frame_id, -1) for t in tasks], dtype=np.int64),
+            dim=np.array([t.dim for t in tasks], dtype=np.int64),
+            diagonal_form=np.array([type(t).diagonal for t in tasks], dtype=np.bool_),
+            parameters=self.parameters,
+            scratch_rows=np.zeros((d_max, nv)),
+            scratch_drift=np.zeros(d_max),
+            scratch_command=np.zeros(d_max),
+        )
+        self.cost = CostTerms(
+            self.rows, self.residual, self.sqrt_weight, self.diagonal, self.gradient
+        )
+        feet_slots = slice(0, self.n_feet)
+        self.feet = FootFrames(
+            self.frame_jacobians[feet_slots],
+            self.frame_drifts[feet_slots],
+            self.frame_placements[feet_slots],
+        )
+        # Set by the QP that made the table (WholeBodyQp.task_table), before any tick.
+        self.constants: QpConstants = None  # type: ignore[assignment]
         self.out = reduced_buffers(nv, len(feet), self.corners.shape[0])
         self.y = np.zeros(n)
         self.corner_jacobian = self.out[9]
         self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
         self._nv_nf = (nv, n - nv)
 
+    def prepare(self, state: RobotState) -> None:
+        """Run the tasks' :meth:`Task.prepare` (those that have one and weigh something)."""
+        for task in self.prepared:
+            if task.parameters[WEIGHT] != 0.0:
+                task.prepare(state)
+
     def kinematics(self, state: RobotState) -> TaskKinematics:
-        """This tick's :class:`TaskKinematics`: the table's frames filled from ``state``."""
+        """This tick's :class:`TaskKinematics`: the table's frames filled from ``state`` (a
+        frame that only weightless tasks read keeps its last values: no kernel reads it)."""
+        slots = self._feet_slots + [
+            i for i, users in self._task_frames if any(t.parameters[WEIGHT] != 0.0 for t in users)
+        ]
         state.fill_frames(
-            self.frame_ids, self.frame_jacobians, self.frame_drifts, self.frame_placements
+            self.frame_ids, self.frame_jacobians, self.frame_drifts, self.frame_placements, slots
         )
         return TaskKinematics(
             state.q,
@@ -192,25 +229,10 @@ class TaskTable:
         ``Jdot v - a_c`` and ``sqrt(w)``; ``diagonal`` and ``gradient`` (n,) the
         regularisations and the diagonal tasks.
         """
-        for task in self.prepared:
-            if task.parameters[0] != 0.0:
-                task.prepare(state)
+        self.prepare(state)
         kin = self.kinematics(state)
         k = self.evaluate_tasks(
-            kin,
-            self.kernel_index,
-            self.frame_slot,
-            self.dim,
-            self.diagonal_form,
-            self.parameters,
-            self.rows,
-            self.residual,
-            self.sqrt_weight,
-            self.diagonal,
-            self.gradient,
-            *self._scratch,
-            acceleration_regularisation,
-            force_regularisation,
+            kin, self.arrays, self.cost, acceleration_regularisation, force_regularisation
         )
         return kin, int(k)
 
@@ -384,28 +406,26 @@ class WholeBodyQp:
         if table is None or not table.bound():
             table = TaskTable(self.robot, tasks, contacts)
             cfg, actuators, joint_limits = self.config, self.actuators, self.joint_limits
-            table.constants = (
-                table.corners,
-                self.contact_constraint.config.velocity_damping_1_s,
-                self.friction.mu,
-                self.friction.max_normal_force_n,
-                cfg.torque_regularisation,
-                actuators.peak_torque_nm,
-                actuators.no_load_speed_rad_s,
-                actuators.slope_span_rad_s,
-                actuators.config.braking_full_torque,
-                joint_limits.lower_rad,
-                joint_limits.upper_rad,
-                joint_limits.config.horizon_s,
-                joint_limits.config.max_acceleration_rad_s2,
-                self.joint_hold.held_mask,
-                self.joint_hold.reference_rad,
-                self.joint_hold.config.kp_1_s2,
-                self.joint_hold.config.kd_1_s,
-                INFINITY,
-                self.solver_primal_tolerance,
-                table.out,
-                table.y,
+            table.constants = QpConstants(
+                corners_in_foot_m=table.corners,
+                contact_damping_1_s=self.contact_constraint.config.velocity_damping_1_s,
+                mu=self.friction.mu,
+                max_normal_force_n=self.friction.max_normal_force_n,
+                torque_weight=cfg.torque_regularisation,
+                peak_torque_nm=actuators.peak_torque_nm,
+                no_load_speed_rad_s=actuators.no_load_speed_rad_s,
+                torque_slope_span_rad_s=actuators.slope_span_rad_s,
+                braking_full_torque=actuators.config.braking_full_torque,
+                q_lower_rad=joint_limits.lower_rad,
+                q_upper_rad=joint_limits.upper_rad,
+                joint_limit_horizon_s=joint_limits.config.horizon_s,
+                max_acceleration_rad_s2=joint_limits.config.max_acceleration_rad_s2,
+                held_joints=self.joint_hold.held_mask,
+                hold_reference_rad=self.joint_hold.reference_rad,
+                hold_kp_1_s2=self.joint_hold.config.kp_1_s2,
+                hold_kd_1_s=self.joint_hold.config.kd_1_s,
+                infinity=INFINITY,
+                primal_tolerance=self.solver_primal_tolerance,
             )
             self._tables[key] = table
         self._last_table = (tasks, contacts, table, len(tasks))
@@ -441,24 +461,19 @@ class WholeBodyQp:
         if cold:
             solver.reset()
         cfg = self.config
-        kin, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
-        n_feet = table.n_feet
-        M, h = state.mass_matrix, state.nonlinear_effects
-        nn, p, residual, same_basis, solved = tick_core(  # type: ignore[call-arg]  # star-args
-            M,
-            h,
+        _, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
+        nn, p, residual, same_basis, solved = tick_core(
+            state.mass_matrix,
+            state.nonlinear_effects,
             state.q,
             state.v,
-            kin.frame_jacobians[:n_feet],
-            kin.frame_drifts[:n_feet],
-            kin.frame_placements[:n_feet],
-            table.rows[:k],
-            table.residual[:k],
-            table.sqrt_weight[:k],
-            table.diagonal,
-            table.gradient,
+            table.feet,
+            table.cost,
+            k,
             solver.basis_valid,
-            *table.constants,
+            table.constants,
+            table.out,
+            table.y,
             solver.active_guess,
             solver.active_sides,
         )
@@ -472,6 +487,7 @@ class WholeBodyQp:
             )
         if result.x is None:
             return result, None
+        M, h = state.mass_matrix, state.nonlinear_effects
         x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, table.corner_jacobian)
         result.x = x
         nv = self.robot.nv
@@ -534,16 +550,10 @@ class WholeBodyQp:
             contact.corner_jacobian,
             contact.foot_jacobian,
             ws.contact_rhs,
-            table.rows[:k],
-            table.residual[:k],
-            table.sqrt_weight[:k],
+            table.cost,
+            k,
             self.config.torque_regularisation,
-            table.diagonal,
-            table.gradient,
-            tau_lower,
-            tau_upper,
-            qdd_lower,
-            qdd_upper,
+            Bounds(tau_lower, tau_upper, qdd_lower, qdd_upper),
             ws.H,
             ws.g,
             ws.rows,

@@ -149,16 +149,19 @@ class RobotState:
         jacobians: np.ndarray,
         drifts: np.ndarray,
         placements: np.ndarray,
+        slots: list[int] | None = None,
     ) -> None:
-        """Write each frame's Jacobian (6, nv), drift (6,) and placement (4, 4) in world, as
+        """Write frames' Jacobian (6, nv), drift (6,) and placement (4, 4) in world, as
         :meth:`frame_jacobian_in_world`, :meth:`frame_drift_in_world` and
-        :meth:`frame_placement_in_world` give them, into ``jacobians`` (n, 6, nv),
-        ``drifts`` (n, 6) and ``placements`` (n, 4, 4)."""
-        for i, fid in enumerate(frame_ids):
-            jac, drift, placement = self._frame(fid)
-            jacobians[i] = jac
-            drifts[i] = drift
-            placements[i] = placement.homogeneous
+        :meth:`frame_placement_in_world` give them (Pinocchio's), into ``jacobians``
+        (n, 6, nv), ``drifts`` (n, 6) and ``placements`` (n, 4, 4): each frame of
+        ``frame_ids`` at its index, or only those at the indices ``slots``."""
+        model, data, oMf = self.model, self.data, self._oMf
+        for i in range(len(frame_ids)) if slots is None else slots:
+            fid = frame_ids[i]
+            jacobians[i] = pin.getFrameJacobian(model, data, fid, _LWA)
+            drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
+            placements[i] = oMf[fid].homogeneous
 
     @property
     def joint_jacobians_in_world(self) -> np.ndarray:

@@ -14,6 +14,8 @@ against daqp on the full QP.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -33,6 +35,88 @@ RANK_TOLERANCE = 1e-12
 
 DUAL_TOLERANCE = 1e-10
 """A multiplier of a guessed active constraint may have the wrong sign by this much."""
+
+
+class CostTerms(NamedTuple):
+    """The tasks' cost ``0.5 sum_i w_i |J_i qdd + Jdot_i v - a_i|^2 + 0.5 x'Dx + d'x``, as
+    :mod:`armswing.wbc.tasks.compose` fills it (buffers: the first ``k`` rows are this tick's).
+
+    Attributes:
+        rows: Stacked task Jacobians J (k_max, nv), unweighted.
+        residual: ``Jdot v - a_c`` of each row (k_max,).
+        sqrt_weight: ``sqrt(w)`` of each row (k_max,).
+        diagonal: D (n,): the regularisations of qdd and F and the diagonal (joint) tasks.
+        gradient: d (n,).
+    """
+
+    rows: np.ndarray
+    residual: np.ndarray
+    sqrt_weight: np.ndarray
+    diagonal: np.ndarray
+    gradient: np.ndarray
+
+
+class FootFrames(NamedTuple):
+    """The soles in contact (Pinocchio's, world axes at the sole).
+
+    Attributes:
+        jacobians: (n_feet, 6, nv), rows [linear; angular].
+        drifts: (n_feet, 6), classical acceleration at qdd = 0.
+        placements: (n_feet, 4, 4) in world.
+    """
+
+    jacobians: np.ndarray
+    drifts: np.ndarray
+    placements: np.ndarray
+
+
+class Bounds(NamedTuple):
+    """This tick's box bounds: actuator torques [N m] and joint accelerations [rad/s^2] (nu,)."""
+
+    tau_lower_nm: np.ndarray
+    tau_upper_nm: np.ndarray
+    qdd_lower_rad_s2: np.ndarray
+    qdd_upper_rad_s2: np.ndarray
+
+
+class QpConstants(NamedTuple):
+    """What stays the same from tick to tick in a whole-body QP (its constraints' numbers).
+
+    Attributes:
+        corners_in_foot_m: (n_c, 3) sole corners, the contact points.
+        contact_damping_1_s: k of the stance rows ``J_c qdd = -Jdot_c v - k J_c v``.
+        mu: Friction coefficient of the pyramid inscribed in the cone.
+        max_normal_force_n: Upper bound of each corner's normal force.
+        torque_weight: Weight of ``|tau|^2``.
+        peak_torque_nm, no_load_speed_rad_s, torque_slope_span_rad_s, braking_full_torque:
+            The actuator model (:class:`~armswing.robot.actuator.ActuatorModel`).
+        q_lower_rad, q_upper_rad, joint_limit_horizon_s, max_acceleration_rad_s2: The joint
+            limits (:func:`joint_acceleration_bounds`).
+        held_joints, hold_reference_rad, hold_kp_1_s2, hold_kd_1_s: The held joints
+            (:func:`joint_hold_bounds`).
+        infinity: The bound meaning "no bound".
+        primal_tolerance: Feasibility tolerance of the active-set check.
+    """
+
+    corners_in_foot_m: np.ndarray
+    contact_damping_1_s: float
+    mu: float
+    max_normal_force_n: float
+    torque_weight: float
+    peak_torque_nm: np.ndarray
+    no_load_speed_rad_s: np.ndarray
+    torque_slope_span_rad_s: np.ndarray
+    braking_full_torque: bool
+    q_lower_rad: np.ndarray
+    q_upper_rad: np.ndarray
+    joint_limit_horizon_s: float
+    max_acceleration_rad_s2: float
+    held_joints: np.ndarray
+    hold_reference_rad: np.ndarray
+    hold_kp_1_s2: float
+    hold_kd_1_s: float
+    infinity: float
+    primal_tolerance: float
 
 
 @_jit
@@ -84,16 +168,10 @@ def assemble_qp(
     corner_jacobian: np.ndarray,
     foot_jacobian: np.ndarray,
     contact_rhs: np.ndarray,
-    cost_rows: np.ndarray,
-    cost_residual: np.ndarray,
-    cost_sqrt_weight: np.ndarray,
+    cost: CostTerms,
+    k: int,
     torque_weight: float,
-    diagonal_weight: np.ndarray,
-    diagonal_gradient: np.ndarray,
-    tau_lower: np.ndarray,
-    tau_upper: np.ndarray,
-    qdd_lower: np.ndarray,
-    qdd_upper: np.ndarray,
+    bounds: Bounds,
     H: np.ndarray,
     g: np.ndarray,
     rows: np.ndarray,
@@ -111,15 +189,16 @@ def assemble_qp(
         corner_jacobian: J_s (nf, nv).
         foot_jacobian: J_c (m_c, nv) of the feet in contact.
         contact_rhs: Right-hand side of ``J_c qdd = -Jdot_c v - k J_c v``, (m_c,).
-        cost_rows: Task Jacobians stacked (k, nv); cost_residual: ``Jdot v - a_c`` (k,);
-            cost_sqrt_weight: square roots of their weights (k,).
+        cost: The tasks' cost terms, of which the first ``k`` stacked rows are this tick's.
         torque_weight: Weight of ``|tau|^2`` (tau = torque rows x + h_a).
-        diagonal_weight, diagonal_gradient: Joint tasks and regularisations: added to
-            diag(H) (n,) and to g (n,).
-        tau_lower, tau_upper: Actuator torque bounds (nu,) [N m].
-        qdd_lower, qdd_upper: Joint acceleration bounds (nu,) [rad/s^2].
+        bounds: Actuator torque and joint acceleration bounds.
         H, g, rows, upper, lower: The workspace arrays, written.
     """
+    cost_rows, cost_residual = cost.rows[:k], cost.residual[:k]
+    cost_sqrt_weight = cost.sqrt_weight[:k]
+    diagonal_weight, diagonal_gradient = cost.diagonal, cost.gradient
+    tau_lower, tau_upper = bounds.tau_lower_nm, bounds.tau_upper_nm
+    qdd_lower, qdd_upper = bounds.qdd_lower_rad_s2, bounds.qdd_upper_rad_s2
     nv = M.shape[0]
     nf = corner_jacobian.shape[0]
     n = nv + nf
@@ -291,6 +370,38 @@ def _split_basis(
 
 
 @_jit
+def _bounded_basic_rows(
+    basic: np.ndarray,
+    free: np.ndarray,
+    W: np.ndarray,
+    t: np.ndarray,
+    x_lower: np.ndarray,
+    x_upper: np.ndarray,
+    first: int,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+) -> None:
+    """The bounds of the basic variables ``x_B = t - W y`` that have bounds, as rows of y.
+
+    From row ``first`` on: ``x_lower_j - t_b <= -W_b y <= x_upper_j - t_b`` for each basic
+    ``j = basic[b]`` that is not free; ``upper``/``lower`` are stacked as daqp reads them
+    (the nn bounds of y first).
+    """
+    nn = W.shape[1]
+    r = first
+    for b in range(basic.shape[0]):
+        j = basic[b]
+        if free[j]:
+            continue
+        for jj in range(nn):
+            rows[r, jj] = -W[b, jj]
+        upper[nn + r] = x_upper[j] - t[b]
+        lower[nn + r] = x_lower[j] - t[b]
+        r += 1
+
+
+@_jit
 def eliminate_equalities(
     H: np.ndarray,
     g: np.ndarray,
@@ -419,16 +530,9 @@ def eliminate_equalities(
                     reduced_rows[i, jj] -= a * W[b, jj]
         reduced_upper[nn + i] = upper[n + src] - shift
         reduced_lower[nn + i] = lower[n + src] - shift
-    r = m_in
-    for b in range(rank):
-        j = basic[b]
-        if free[j]:
-            continue
-        for jj in range(nn):
-            reduced_rows[r, jj] = -W[b, jj]
-        reduced_upper[nn + r] = upper[j] - t[b]
-        reduced_lower[nn + r] = lower[j] - t[b]
-        r += 1
+    _bounded_basic_rows(
+        basic, free, W, t, lower, upper, m_in, reduced_rows, reduced_upper, reduced_lower
+    )
     return (
         Hr,
         gr,
@@ -587,21 +691,10 @@ def reduced_tick_qp(
     foot_rotations: np.ndarray,
     foot_positions: np.ndarray,
     foot_drifts: np.ndarray,
-    corners: np.ndarray,
-    contact_damping: float,
-    mu: float,
-    max_normal_force: float,
-    cost_rows: np.ndarray,
-    cost_residual: np.ndarray,
-    cost_sqrt_weight: np.ndarray,
-    torque_weight: float,
-    diagonal_weight: np.ndarray,
-    diagonal_gradient: np.ndarray,
-    tau_lower: np.ndarray,
-    tau_upper: np.ndarray,
-    qdd_lower: np.ndarray,
-    qdd_upper: np.ndarray,
-    infinity: float,
+    cost: CostTerms,
+    k: int,
+    bounds: Bounds,
+    qp: QpConstants,
     out: ReducedBuffers,
     basis_valid: bool,
 ) -> tuple[int, int, float, bool]:
@@ -626,6 +719,13 @@ def reduced_tick_qp(
     Returns:
         ``(nn, p, residual, same_basis)``, as in :func:`eliminate_equalities`.
     """
+    cost_rows, cost_residual = cost.rows[:k], cost.residual[:k]
+    cost_sqrt_weight = cost.sqrt_weight[:k]
+    diagonal_weight, diagonal_gradient = cost.diagonal, cost.gradient
+    tau_lower, tau_upper = bounds.tau_lower_nm, bounds.tau_upper_nm
+    qdd_lower, qdd_upper = bounds.qdd_lower_rad_s2, bounds.qdd_upper_rad_s2
+    corners, contact_damping, mu = qp.corners_in_foot_m, qp.contact_damping_1_s, qp.mu
+    max_normal_force, torque_weight, infinity = qp.max_normal_force_n, qp.torque_weight, qp.infinity
     (
         out_H,
         out_g,
@@ -803,15 +903,7 @@ def reduced_tick_qp(
                 upper[nn + r] = -(sx * x0[col] + sy * x0[col + 1] - mu * x0[col + 2])
                 lower[nn + r] = -infinity
                 r += 1
-    for b in range(rank):
-        j = basic[b]
-        if free[j]:
-            continue
-        for jj in range(nn):
-            rows[r, jj] = -W[b, jj]
-        upper[nn + r] = x_upper[j] - t[b]
-        lower[nn + r] = x_lower[j] - t[b]
-        r += 1
+    _bounded_basic_rows(basic, free, W, t, x_lower, x_upper, r, rows, upper, lower)
     return nn, p, residual / b_scale, same_basis
 
 
@@ -830,6 +922,27 @@ def _feasible(
             s += rows[i, j] * y[j]
         if s > upper[n + i] + tolerance or s < lower[n + i] - tolerance:
             return False
+    return True
+
+
+@_jit
+def _cholesky(A: np.ndarray, L: np.ndarray, relative_floor: float) -> bool:
+    """The lower Cholesky factor of A (n, n) into L; False when a pivot is not above
+    ``relative_floor (1 + A_jj)`` (A not positive definite to that margin)."""
+    n = A.shape[0]
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > relative_floor * (1.0 + A[j, j]):
+            return False
+        d = np.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / d
     return True
 
 
@@ -862,25 +975,10 @@ def active_set_solution(
     """
     n = H.shape[0]
     L = np.empty((n, n))
-    for j in range(n):
-        s = H[j, j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        if not s > 0.0:
-            return 0
-        d = np.sqrt(s)
-        L[j, j] = d
-        for i in range(j + 1, n):
-            s = H[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / d
+    if not _cholesky(H, L, 0.0):
+        return 0
     z = np.empty(n)  # L z = g
-    for i in range(n):
-        s = g[i]
-        for k in range(i):
-            s -= L[i, k] * z[k]
-        z[i] = s / L[i, i]
+    _forward_substitute(L, g, z)
     m = active.shape[0]
     if m > 0:
         # Y = L^-1 A' (column c: the active constraint's row), b: its bound.
@@ -908,28 +1006,10 @@ def active_set_solution(
             rhs[c] = -s
         # Cholesky of S (positive definite when the active rows are independent).
         Ls = np.empty((m, m))
-        ok = True
-        for j in range(m):
-            s = S[j, j]
-            for k in range(j):
-                s -= Ls[j, k] * Ls[j, k]
-            if not s > 1e-14 * (1.0 + S[j, j]):
-                ok = False
-                break
-            d = np.sqrt(s)
-            Ls[j, j] = d
-            for i in range(j + 1, m):
-                s = S[i, j]
-                for k in range(j):
-                    s -= Ls[i, k] * Ls[j, k]
-                Ls[i, j] = s / d
-        if ok:
+        if _cholesky(S, Ls, 1e-14):
+            ok = True
             lam = np.empty(m)
-            for i in range(m):
-                s = rhs[i]
-                for k in range(i):
-                    s -= Ls[i, k] * lam[k]
-                lam[i] = s / Ls[i, i]
+            _forward_substitute(Ls, rhs, lam)
             for i in range(m - 1, -1, -1):
                 s = lam[i]
                 for k in range(i + 1, m):
@@ -947,6 +1027,16 @@ def active_set_solution(
     if _feasible(y, rows, upper, lower, tolerance):
         return 1
     return 0
+
+
+@_jit
+def _forward_substitute(L: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
+    """``x = L^-1 b`` (L lower triangular)."""
+    for i in range(L.shape[0]):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
 
 
 @_jit
@@ -994,35 +1084,11 @@ def tick_core(
     h: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
-    foot_jacobians: np.ndarray,
-    foot_drifts: np.ndarray,
-    foot_placements: np.ndarray,
-    cost_rows: np.ndarray,
-    cost_residual: np.ndarray,
-    cost_sqrt_weight: np.ndarray,
-    diagonal: np.ndarray,
-    gradient: np.ndarray,
+    feet: FootFrames,
+    cost: CostTerms,
+    k: int,
     basis_valid: bool,
-    # The rest is constant for a QP (armswing.wbc.qp passes it as one tuple).
-    corners: np.ndarray,
-    contact_damping: float,
-    mu: float,
-    max_normal_force: float,
-    torque_weight: float,
-    peak_torque: np.ndarray,
-    no_load_speed: np.ndarray,
-    torque_slope_span: np.ndarray,
-    braking_full_torque: bool,
-    q_lower: np.ndarray,
-    q_upper: np.ndarray,
-    joint_limit_horizon_s: float,
-    max_acceleration: float,
-    held_joints: np.ndarray,
-    hold_reference: np.ndarray,
-    hold_kp: float,
-    hold_kd: float,
-    infinity: float,
-    primal_tolerance: float,
+    qp: QpConstants,
     out: ReducedBuffers,
     y_solution: np.ndarray,
     active_guess: np.ndarray,
@@ -1031,10 +1097,8 @@ def tick_core(
     """One control tick's reduced QP from its cost terms: :func:`reduced_tick_qp`, then
     :func:`active_set_solution`.
 
-    The cost terms are the tasks' (:mod:`armswing.wbc.tasks.compose`): stacked rows
-    ``cost_rows`` (k, nv) with ``cost_residual`` and ``cost_sqrt_weight``, and the diagonal
-    and gradient (n,). ``foot_*`` are the Jacobians, drifts and placements of the soles in
-    contact (Pinocchio's). The torque bounds are the actuator model's
+    The cost terms are the tasks' (:mod:`armswing.wbc.tasks.compose`; the first ``k``
+    stacked rows), ``feet`` the soles in contact. The torque bounds are the actuator model's
     (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
     :func:`joint_acceleration_bounds`, with the held joints' fixed by :func:`joint_hold_bounds`.
     Returns as :func:`reduced_tick_qp` (results in ``out``) and :func:`active_set_solution`'s
@@ -1049,11 +1113,11 @@ def tick_core(
     speeds = np.empty((1, nu))
     speeds[0] = v[BASE_NV:]
     torque_bounds_kernel(
-        peak_torque,
-        no_load_speed,
-        torque_slope_span,
+        qp.peak_torque_nm,
+        qp.no_load_speed_rad_s,
+        qp.torque_slope_span_rad_s,
         speeds,
-        braking_full_torque,
+        qp.braking_full_torque,
         tau_lower,
         tau_upper,
     )
@@ -1062,52 +1126,42 @@ def tick_core(
     joint_acceleration_bounds(
         q[BASE_NQ:],
         v[BASE_NV:],
-        q_lower,
-        q_upper,
-        joint_limit_horizon_s,
-        max_acceleration,
+        qp.q_lower_rad,
+        qp.q_upper_rad,
+        qp.joint_limit_horizon_s,
+        qp.max_acceleration_rad_s2,
         qdd_lower,
         qdd_upper,
     )
     joint_hold_bounds(
         q[BASE_NQ:],
         v[BASE_NV:],
-        held_joints,
-        hold_reference,
-        hold_kp,
-        hold_kd,
+        qp.held_joints,
+        qp.hold_reference_rad,
+        qp.hold_kp_1_s2,
+        qp.hold_kd_1_s,
         qdd_lower,
         qdd_upper,
     )
-    n_feet = foot_jacobians.shape[0]
+    n_feet = feet.jacobians.shape[0]
     foot_rotations = np.empty((n_feet, 3, 3))
     foot_positions = np.empty((n_feet, 3))
     for i in range(n_feet):
-        foot_rotations[i] = foot_placements[i, :3, :3]
-        foot_positions[i] = foot_placements[i, :3, 3]
+        foot_rotations[i] = feet.placements[i, :3, :3]
+        foot_positions[i] = feet.placements[i, :3, 3]
+    bounds = Bounds(tau_lower[0], tau_upper[0], qdd_lower, qdd_upper)
     nn, p, residual, same_basis = reduced_tick_qp(
         M,
         h,
         v,
-        foot_jacobians,
+        feet.jacobians,
         foot_rotations,
         foot_positions,
-        foot_drifts,
-        corners,
-        contact_damping,
-        mu,
-        max_normal_force,
-        cost_rows,
-        cost_residual,
-        cost_sqrt_weight,
-        torque_weight,
-        diagonal,
-        gradient,
-        tau_lower[0],
-        tau_upper[0],
-        qdd_lower,
-        qdd_upper,
-        infinity,
+        feet.drifts,
+        cost,
+        k,
+        bounds,
+        qp,
         out,
         basis_valid,
     )
@@ -1121,7 +1175,7 @@ def tick_core(
         rows,
         out[3][: nn + p],
         out[4][: nn + p],
-        primal_tolerance,
+        qp.primal_tolerance,
         active_guess,
         active_sides,
         y_solution[:nn],

@@ -69,6 +69,20 @@ class TaskKinematics(NamedTuple):
     frame_placements: np.ndarray
 
 
+class TaskRows(NamedTuple):
+    """What a task kernel writes: its rows, unweighted, each (dim, ...).
+
+    Attributes:
+        jacobian: J (dim, nv), every entry written.
+        drift: ``Jdot v`` (dim,).
+        command: The commanded task acceleration ``a_c`` of the task's PD law (dim,).
+    """
+
+    jacobian: np.ndarray
+    drift: np.ndarray
+    command: np.ndarray
+
+
 @task_kernel
 def fill_centroidal_rates(kin: TaskKinematics) -> None:
     """``h_g = A_g v`` and ``Adot_g v`` into ``kin`` (eq. 20's momentum, eq. 21's drift)."""
@@ -108,7 +122,7 @@ def state_kinematics(state: RobotState, frame_ids: list[int]) -> TaskKinematics:
 
 
 KernelFunction = Callable[..., None]
-"""``kernel(kin, p, frame, J, drift, command)``: writes the task's rows (see :class:`Task`)."""
+"""``kernel(kin, p, frame, out)``: writes the task's rows into ``out`` (see :class:`Task`)."""
 
 KERNELS: list[KernelFunction] = []
 """Every task kernel, in the order the task classes defining them were made (the compiled
@@ -119,10 +133,9 @@ class Task(ABC):
     """One task of the whole-body controller.
 
     A subclass names its compiled ``kernel``, with the signature
-    ``kernel(kin, p, frame, J, drift, command)``: from ``kin`` (:class:`TaskKinematics`),
-    its parameter row ``p`` (:attr:`parameters`) and its frame's slot ``frame`` in ``kin``
-    (-1: none), it writes every entry of ``J`` (dim, nv), ``drift`` (``Jdot v``, dim) and
-    ``command`` (``a_c``, dim). Work the kernel cannot do compiled (Pinocchio's ``log3``)
+    ``kernel(kin, p, frame, out)``: from ``kin`` (:class:`TaskKinematics`), its parameter
+    row ``p`` (:attr:`parameters`) and its frame's slot ``frame`` in ``kin`` (-1: none), it
+    writes every entry of ``out`` (:class:`TaskRows`: J, ``Jdot v`` and ``a_c``). Work the kernel cannot do compiled (Pinocchio's ``log3``)
     goes in :meth:`prepare`, which writes into ``p``.
 
     Attributes:
@@ -208,11 +221,9 @@ class Task(ABC):
         self.prepare(state)
         frames = [self.frame_id] if self.frame_id >= 0 else []
         kin = state_kinematics(state, frames)
-        J = np.zeros((self.dim, state.robot.nv))
-        drift = np.empty(self.dim)
-        command = np.empty(self.dim)
-        type(self).kernel(kin, self._parameters, 0 if frames else -1, J, drift, command)
-        return J, drift, command
+        out = TaskRows(np.zeros((self.dim, state.robot.nv)), np.empty(self.dim), np.empty(self.dim))
+        type(self).kernel(kin, self._parameters, 0 if frames else -1, out)
+        return out.jacobian, out.drift, out.command
 
     def jacobian(self, state: RobotState) -> np.ndarray:
         """Task Jacobian J, shape (dim, nv)."""

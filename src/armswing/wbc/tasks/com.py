@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, task_kernel
+from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
 
 # The CoM task's references in its parameter row: p_d, pdot_d, pddot_d (3 each).
 POSITION = REFERENCES
@@ -14,14 +14,7 @@ ACCELERATION = VELOCITY + 3
 
 
 @task_kernel
-def com_rows(
-    kin: TaskKinematics,
-    p: np.ndarray,
-    frame: int,
-    J: np.ndarray,
-    drift: np.ndarray,
-    command: np.ndarray,
-) -> None:
+def com_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     """The CoM task's rows: ``J_p = A_g[lin] / m`` of eq. (17), ``Jdot_p v = Adot_g v [lin] / m``
     of eq. (18), and the commanded acceleration of eq. (19),
     ``pddot_c = pddot_d + K_D (pdot_d - pdot) + K_P (p_d - p)`` [m/s^2] (world axes)."""
@@ -31,10 +24,10 @@ def com_rows(
     kp, kd = p[KP], p[KD]
     for a in range(3):
         for j in range(nv):
-            J[a, j] = Ag[a, j] * m_inv
+            out.jacobian[a, j] = Ag[a, j] * m_inv
         velocity = kin.centroidal_momentum[a] * m_inv
-        drift[a] = kin.centroidal_drift[a] * m_inv
-        command[a] = (
+        out.drift[a] = kin.centroidal_drift[a] * m_inv
+        out.command[a] = (
             p[ACCELERATION + a]
             + kd * (p[VELOCITY + a] - velocity)
             + kp * (p[POSITION + a] - kin.com_position_in_world_m[a])

@@ -13,33 +13,48 @@ toy task) makes a new set, and a new function is compiled for it.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 
 from armswing.wbc.tasks import base
-from armswing.wbc.tasks.base import WEIGHT, fill_centroidal_rates
+from armswing.wbc.tasks.base import WEIGHT, TaskRows, fill_centroidal_rates
+
+
+class TaskArrays(NamedTuple):
+    """A table of tasks as the composed function reads it, one entry per task.
+
+    Attributes:
+        kernel_index: (n,) position of the task's kernel in the composed set.
+        frame_slot: (n,) the slot of the task's frame in :class:`TaskKinematics` (-1: none).
+        dim: (n,) rows of the task.
+        diagonal_form: (n,) whether the task's cost goes on the diagonal (J a selection).
+        parameters: (n, width) the tasks' parameter rows (bound: the tasks write there).
+        scratch_rows, scratch_drift, scratch_command: work rows of the largest task.
+    """
+
+    kernel_index: np.ndarray
+    frame_slot: np.ndarray
+    dim: np.ndarray
+    diagonal_form: np.ndarray
+    parameters: np.ndarray
+    scratch_rows: np.ndarray
+    scratch_drift: np.ndarray
+    scratch_command: np.ndarray
+
 
 _SOURCE = """
-def evaluate_tasks(
-    kin,
-    kernel_index,
-    frame_slot,
-    dim,
-    diagonal_form,
-    parameters,
-    rows,
-    residual,
-    sqrt_weight,
-    diagonal,
-    gradient,
-    scratch_rows,
-    scratch_drift,
-    scratch_command,
-    acceleration_regularisation,
-    force_regularisation,
-):
+def evaluate_tasks(kin, tasks, cost, acceleration_regularisation, force_regularisation):
+    kernel_index, frame_slot, dim, diagonal_form = (
+        tasks.kernel_index, tasks.frame_slot, tasks.dim, tasks.diagonal_form
+    )
+    parameters = tasks.parameters
+    scratch_rows, scratch_drift, scratch_command = (
+        tasks.scratch_rows, tasks.scratch_drift, tasks.scratch_command
+    )
+    rows, residual, sqrt_weight = cost.rows, cost.residual, cost.sqrt_weight
+    diagonal, gradient = cost.diagonal, cost.gradient
     fill_centroidal_rates(kin)
     nv = kin.v.shape[0]
     for j in range(nv):
@@ -77,7 +92,9 @@ def evaluate_tasks(
                 sqrt_weight[row + a] = s
             row += d
     return row
+
 """
+
 
 _compiled: dict[tuple[Callable[..., None], ...], Any] = {}
 
@@ -85,12 +102,14 @@ _compiled: dict[tuple[Callable[..., None], ...], Any] = {}
 def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
     """The compiled ``evaluate_tasks`` calling these kernels (default: every task class's).
 
-    ``evaluate_tasks(kin, kernel_index, frame_slot, dim, diagonal_form, parameters, rows,
-    residual, sqrt_weight, diagonal, gradient, scratch_rows, scratch_drift, scratch_command,
-    acceleration_regularisation, force_regularisation) -> k``: fills ``kin``'s centroidal
-    rates, the diagonal (the regularisations on qdd and F, then the diagonal tasks) and the
-    gradient, and the first ``k`` stacked rows ``rows`` (J, unweighted), ``residual``
-    (``Jdot v - a_c``) and ``sqrt_weight`` of the tasks with a non-zero weight.
+    ``evaluate_tasks(kin, tasks, cost, acceleration_regularisation, force_regularisation)
+    -> k`` fills ``kin``'s centroidal rates and ``cost``
+    (:class:`~armswing.wbc.solvers.reduced_qp.CostTerms`): the diagonal (the
+    regularisations of qdd and F, then the diagonal tasks), the gradient, and the first
+    ``k`` stacked rows (J unweighted, ``Jdot v - a_c``, ``sqrt(w)``) of the tasks of
+    ``tasks`` (:class:`TaskArrays`) with a non-zero weight. (Composing
+    :func:`~armswing.wbc.solvers.reduced_qp.tick_core` into the same compiled call saves
+    about 1 us a tick and costs 6 s of compilation in every process: it is called apart.)
     """
     kernels = tuple(base.KERNELS) if kernels is None else kernels
     compiled = _compiled.get(kernels)
@@ -98,13 +117,14 @@ def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
         names = {f"kernel_{i}": kernel for i, kernel in enumerate(kernels)}
         calls = "\n".join(
             f"        {'if' if i == 0 else 'elif'} k == {i}:\n"
-            f"            kernel_{i}(kin, p, f, J, drift, command)"
+            f"            kernel_{i}(kin, p, f, TaskRows(J, drift, command))"
             for i in range(len(kernels))
         )
         namespace: dict[str, Any] = {
             "np": np,
             "WEIGHT": WEIGHT,
             "fill_centroidal_rates": fill_centroidal_rates,
+            "TaskRows": TaskRows,
             **names,
         }
         exec(compile(_SOURCE.format(calls=calls), "<armswing evaluate_tasks>", "exec"), namespace)

@@ -8,7 +8,7 @@ import pinocchio as pin
 
 from armswing.wbc.config import TaskGains, TorsoBoundGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, task_kernel
+from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
 
 _IDENTITY = np.eye(3).ravel()
 
@@ -26,14 +26,7 @@ ERROR = ANGULAR_ACCELERATION + 3
 
 
 @task_kernel
-def foot_rows(
-    kin: TaskKinematics,
-    p: np.ndarray,
-    frame: int,
-    J: np.ndarray,
-    drift: np.ndarray,
-    command: np.ndarray,
-) -> None:
+def foot_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     """A foot task's rows: ``J_f`` of eq. (24) (``pdot_f = J_f v``), ``Jdot_f v`` of eq. (25) and
     the commanded ``pddot_fc = pddot_fd + K_D (pdot_fd - pdot_f) + K_P (p_fd - p_f)`` of
     eq. (26) [m/s^2]; each minus the CoM's (``J_p``, eqs. 17-18) when the foot is taken from
@@ -47,7 +40,7 @@ def foot_rows(
     for a in range(3):
         velocity = 0.0
         for j in range(nv):
-            J[a, j] = Jf[a, j] - Ag[a, j] * m_inv if relative else Jf[a, j]
+            out.jacobian[a, j] = Jf[a, j] - Ag[a, j] * m_inv if relative else Jf[a, j]
             velocity += Jf[a, j] * kin.v[j]
         d = kin.frame_drifts[frame, a]
         value = kin.frame_placements[frame, a, 3]
@@ -55,21 +48,14 @@ def foot_rows(
             velocity -= kin.centroidal_momentum[a] * m_inv
             d -= kin.centroidal_drift[a] * m_inv
             value -= kin.com_position_in_world_m[a]
-        drift[a] = d
-        command[a] = (
+        out.drift[a] = d
+        out.command[a] = (
             p[ACCELERATION + a] + kd * (p[VELOCITY + a] - velocity) + kp * (p[POSITION + a] - value)
         )
 
 
 @task_kernel
-def orientation_rows(
-    kin: TaskKinematics,
-    p: np.ndarray,
-    frame: int,
-    J: np.ndarray,
-    drift: np.ndarray,
-    command: np.ndarray,
-) -> None:
+def orientation_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     """An orientation task's rows: the frame's angular Jacobian ``J_fw`` of eq. (27) (foot)
     or ``J_tw`` of eq. (32) (torso), its drift (eq. (28), eq. (33)) and the commanded angular
     acceleration of eq. (29) (foot) or eq. (34) (torso),
@@ -81,10 +67,10 @@ def orientation_rows(
     for a in range(3):
         omega = 0.0
         for j in range(nv):
-            J[a, j] = Jf[3 + a, j]
+            out.jacobian[a, j] = Jf[3 + a, j]
             omega += Jf[3 + a, j] * kin.v[j]
-        drift[a] = kin.frame_drifts[frame, 3 + a]
-        command[a] = (
+        out.drift[a] = kin.frame_drifts[frame, 3 + a]
+        out.command[a] = (
             p[ANGULAR_ACCELERATION + a] + kd * (p[ANGULAR_VELOCITY + a] - omega) + kp * p[ERROR + a]
         )
 
@@ -206,7 +192,8 @@ class OrientationTask(Task):
 
     def prepare(self, state: RobotState) -> None:
         """Write the rotation error ``log3(R_d R')`` (Pinocchio's) for the kernel."""
-        self._parameters[ERROR : ERROR + 3] = self.error_in_world_rad(state)
+        R = state.frame_placement_in_world(self.frame_id).rotation
+        self._parameters[ERROR : ERROR + 3] = pin.log3(self.rotation_to_world @ R.T)
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.frame_placement_in_world(self.frame_id).rotation

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KD, REFERENCES, Task, TaskKinematics, task_kernel
+from armswing.wbc.tasks.base import KD, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
 
 PITCH_ANGULAR_ROW = 4  # row of the pitch (y) angular momentum in A_g = [linear; angular]
 
@@ -15,22 +15,15 @@ MOMENTUM = RATE + 1
 
 
 @task_kernel
-def pitch_momentum_rows(
-    kin: TaskKinematics,
-    p: np.ndarray,
-    frame: int,
-    J: np.ndarray,
-    drift: np.ndarray,
-    command: np.ndarray,
-) -> None:
+def pitch_momentum_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     """The attitude rotation task's row: ``A_r`` of eq. (20) (``h_r = A_r v``, the pitch row of
     A_g), its drift ``Adot_r v`` of eq. (21), and the commanded rate ``hdot_d + kd (h_d - h_r)``
     [N m] (the paper's eq. (21) drives ``hdot_r`` to 0: ``hdot_d = 0``, ``kd = 0``)."""
     Ag = kin.centroidal_momentum_matrix
     for j in range(kin.v.shape[0]):
-        J[0, j] = Ag[PITCH_ANGULAR_ROW, j]
-    drift[0] = kin.centroidal_drift[PITCH_ANGULAR_ROW]
-    command[0] = p[RATE] + p[KD] * (p[MOMENTUM] - kin.centroidal_momentum[PITCH_ANGULAR_ROW])
+        out.jacobian[0, j] = Ag[PITCH_ANGULAR_ROW, j]
+    out.drift[0] = kin.centroidal_drift[PITCH_ANGULAR_ROW]
+    out.command[0] = p[RATE] + p[KD] * (p[MOMENTUM] - kin.centroidal_momentum[PITCH_ANGULAR_ROW])
 
 
 class CentroidalPitchMomentumTask(Task):

@@ -8,21 +8,14 @@ from armswing.errors import ConfigError
 from armswing.robot.info import BASE_NQ, BASE_NV
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, task_kernel
+from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
 
 # The parameter row: [weight, kp, kd, q_d (nu), mask (nu)].
 POSITIONS = REFERENCES
 
 
 @task_kernel
-def joint_rows(
-    kin: TaskKinematics,
-    p: np.ndarray,
-    frame: int,
-    J: np.ndarray,
-    drift: np.ndarray,
-    command: np.ndarray,
-) -> None:
+def joint_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     """A joint task's rows, one per selected joint: ``J`` selects its velocity column, the
     drift is 0 and ``qddot_c = K_P (q_d - q) + K_D (0 - qdot)`` [rad/s^2]."""
     nu = kin.v.shape[0] - BASE_NV
@@ -32,10 +25,12 @@ def joint_rows(
     for j in range(nu):
         if p[mask + j] != 0.0:
             for c in range(kin.v.shape[0]):
-                J[row, c] = 0.0
-            J[row, BASE_NV + j] = 1.0
-            drift[row] = 0.0
-            command[row] = kp * (p[POSITIONS + j] - kin.q[BASE_NQ + j]) - kd * kin.v[BASE_NV + j]
+                out.jacobian[row, c] = 0.0
+            out.jacobian[row, BASE_NV + j] = 1.0
+            out.drift[row] = 0.0
+            out.command[row] = (
+                kp * (p[POSITIONS + j] - kin.q[BASE_NQ + j]) - kd * kin.v[BASE_NV + j]
+            )
             row += 1
 
 
