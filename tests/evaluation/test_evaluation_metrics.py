@@ -10,8 +10,9 @@ from scipy.optimize import brentq
 
 from armswing.errors import ArmswingError
 from armswing.evaluation import metrics as m
+from armswing.fslip.model import GRAVITY_M_S2
 
-G = m.GRAVITY_M_PER_S2
+G = GRAVITY_M_S2
 DT = 0.001
 
 

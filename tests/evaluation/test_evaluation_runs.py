@@ -21,8 +21,8 @@ from armswing.evaluation import (
     write_run,
     write_synthetic_run,
 )
-from armswing.evaluation.metrics import GRAVITY_M_PER_S2
 from armswing.experiment.run_log import Run, required_columns
+from armswing.fslip.model import GRAVITY_M_S2
 
 
 def test_a_synthetic_run_round_trips_through_its_directory(tmp_path: Path) -> None:
@@ -106,7 +106,7 @@ def test_metrics_of_a_synthetic_jump_match_its_closed_form() -> None:
     assert v["flight_duration_s"] == pytest.approx(p.flight_s, abs=1e-9)
     assert v["apogee_duration_s"] == pytest.approx(p.flight_s / 2, abs=1e-3)
     assert v["reached_height_m"] == pytest.approx(p.apex_height_m, abs=1e-4)
-    assert v["takeoff_vz_m_per_s"] == pytest.approx(GRAVITY_M_PER_S2 * p.flight_s / 2)
+    assert v["takeoff_vz_m_per_s"] == pytest.approx(GRAVITY_M_S2 * p.flight_s / 2)
     # at rest: the envelope exp(-sigma t) of vz (the largest signal) reaches the band
     cfg = EvaluationConfig()
     t_rest_bound = math.log(p.takeoff_vz_m_per_s / cfg.rest_vz_m_per_s) / p.decay_per_s
@@ -274,5 +274,5 @@ def test_landing_knee_angle_and_peak_force_in_closed_form() -> None:
     s, w, vz0 = p.decay_per_s, p.omega_rad_s, p.takeoff_vz_m_per_s
     tl = np.linspace(0.0, rest - touchdown, 200_001)
     az = vz0 * np.exp(-s * tl) * (s * np.cos(w * tl) + w * np.sin(w * tl))
-    expected = 1.0 + az.max() / GRAVITY_M_PER_S2
+    expected = 1.0 + az.max() / GRAVITY_M_S2
     assert v["peak_grf_landing_per_weight"] == pytest.approx(expected, rel=1e-2)

@@ -15,6 +15,7 @@ import pytest
 from random_states import random_state
 
 from armswing.robot.actuator import ActuatorModel
+from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc import (
     FlightController,
@@ -24,7 +25,7 @@ from armswing.wbc import (
     StandingController,
 )
 from armswing.wbc.config import JointHoldConfig
-from armswing.wbc.constraints import BASE_DOF, INFINITY
+from armswing.wbc.constraints import INFINITY
 from armswing.wbc.contacts import ContactGeometry, ContactSet
 from armswing.wbc.qp import WholeBodyQp
 from armswing.wbc.solvers import DaqpSolver
@@ -72,8 +73,8 @@ def _reference_qp(
     H[:nv, :nv] += cfg.acceleration_regularisation * np.eye(nv)
     H[nv:, nv:] += cfg.force_regularisation * np.eye(nf)
     M, h = state.mass_matrix, state.nonlinear_effects
-    A_dyn = np.hstack((M[:BASE_DOF], -J_s[:, :BASE_DOF].T))
-    b_dyn = -h[:BASE_DOF]
+    A_dyn = np.hstack((M[:BASE_NV], -J_s[:, :BASE_NV].T))
+    b_dyn = -h[:BASE_NV]
     feet = [k for k, c in enumerate(contacts) if c]
     J_feet = [state.frame_jacobian_in_world(robot.foot_frame_ids[k]) for k in feet]
     A_con = np.hstack((np.vstack(J_feet), np.zeros((6 * len(feet), nf)))) if feet else None
@@ -81,10 +82,10 @@ def _reference_qp(
     vel = [state.frame_velocity_in_world(robot.foot_frame_ids[k]) for k in feet]
     k_damp = cfg.contact.velocity_damping_1_s
     b_con = -np.concatenate(drift) - k_damp * np.concatenate(vel) if feet else np.zeros(0)
-    C_tau = np.hstack((M[BASE_DOF:], -J_s[:, BASE_DOF:].T))
+    C_tau = np.hstack((M[BASE_NV:], -J_s[:, BASE_NV:].T))
     tau_lo, tau_hi = ActuatorModel(robot.limits).torque_bounds_nm(state.joint_velocities_rad_s)
     H += cfg.torque_regularisation * (C_tau.T @ C_tau)
-    g += cfg.torque_regularisation * (C_tau.T @ h[BASE_DOF:])
+    g += cfg.torque_regularisation * (C_tau.T @ h[BASE_NV:])
     # friction (eq. 10) from the robot config: +-f_x +- f_y <= mu f_z per corner
     mu = robot.config.friction
     C_fr = np.zeros((4 * (nf // 3), n))
@@ -112,10 +113,10 @@ def _reference_qp(
         "A": np.vstack((A_dyn, A_con)) if A_con is not None else A_dyn,
         "b": np.concatenate((b_dyn, b_con)),
         "C": np.vstack((C_tau, C_fr)),
-        "lower": np.concatenate((tau_lo - h[BASE_DOF:], l_fr)),
-        "upper": np.concatenate((tau_hi - h[BASE_DOF:], u_fr)),
-        "x_lower": np.concatenate((np.full(BASE_DOF, -INFINITY), np.minimum(qdd_lo, qdd_hi), f_lo)),
-        "x_upper": np.concatenate((np.full(BASE_DOF, INFINITY), qdd_hi, f_hi)),
+        "lower": np.concatenate((tau_lo - h[BASE_NV:], l_fr)),
+        "upper": np.concatenate((tau_hi - h[BASE_NV:], u_fr)),
+        "x_lower": np.concatenate((np.full(BASE_NV, -INFINITY), np.minimum(qdd_lo, qdd_hi), f_lo)),
+        "x_upper": np.concatenate((np.full(BASE_NV, INFINITY), qdd_hi, f_hi)),
     }
 
 
@@ -166,9 +167,9 @@ def test_in_place_qp_matches_reference_assembly(purple: Robot, contacts: Contact
                 solution.forces_in_world_n.ravel(), expected.x[nv:], rtol=0, atol=1e-6
             )
             tau = (
-                state.mass_matrix[BASE_DOF:] @ expected.x[:nv]
-                + state.nonlinear_effects[BASE_DOF:]
-                - problem.contact.corner_jacobian[:, BASE_DOF:].T @ expected.x[nv:]
+                state.mass_matrix[BASE_NV:] @ expected.x[:nv]
+                + state.nonlinear_effects[BASE_NV:]
+                - problem.contact.corner_jacobian[:, BASE_NV:].T @ expected.x[nv:]
             )
             np.testing.assert_allclose(solution.torques_nm, tau, rtol=0, atol=1e-6)
 

@@ -16,6 +16,7 @@ import pinocchio as pin
 import pytest
 from random_states import random_state
 
+from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc import (
     ControllerProfile,
@@ -28,7 +29,7 @@ from armswing.wbc import (
     StandingController,
 )
 from armswing.wbc.config import TaskGains, WbcConfig
-from armswing.wbc.constraints import BASE_DOF, INFINITY
+from armswing.wbc.constraints import INFINITY
 from armswing.wbc.contacts import ContactSet
 from armswing.wbc.qp import TaskTable
 from armswing.wbc.solvers import ACTIVE_SET_HELD, UNCONSTRAINED, DaqpSolver
@@ -149,7 +150,7 @@ def test_compiled_tick_solves_the_full_qp(purple: Robot, contacts: ContactSet) -
             np.testing.assert_allclose(
                 solution.forces_in_world_n.ravel(), full.x[nv:], rtol=0, atol=1e-6 * scale
             )
-            tau = p.C[: purple.nu] @ full.x + state.nonlinear_effects[BASE_DOF:]
+            tau = p.C[: purple.nu] @ full.x + state.nonlinear_effects[BASE_NV:]
             np.testing.assert_allclose(solution.torques_nm, tau, rtol=0, atol=1e-6 * scale)
             residuals = controller.qp.residuals(p, solution)
             assert max(residuals.values()) < 1e-6, residuals

@@ -24,9 +24,6 @@ import numpy as np
 
 from armswing.errors import ArmswingError
 
-#: Standard gravity [m/s^2].
-GRAVITY_M_PER_S2 = 9.81
-
 
 def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)

@@ -20,6 +20,7 @@ import numpy as np
 from armswing import __version__
 from armswing.evaluation import metrics as m
 from armswing.experiment.run_log import FEET, Run
+from armswing.fslip.model import GRAVITY_M_S2
 
 MetricValue = float | int | bool | dict[str, float]
 
@@ -365,7 +366,7 @@ def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMe
     values["peak_torque_nm"] = m.peak_abs(tau)
     tau_cmd = run.joint_matrix("tau_cmd_", "_nm", joints)
     values["peak_torque_cmd_minus_applied_nm"] = m.peak_abs(tau_cmd - tau)
-    weight_n = run.mass_kg * m.GRAVITY_M_PER_S2
+    weight_n = run.mass_kg * GRAVITY_M_S2
     fz_total = np.zeros(len(t))
     peak_ratio = 0.0
     slip_stance, slip_landing = 0.0, 0.0

@@ -25,8 +25,8 @@ import numpy as np
 
 from armswing import __version__
 from armswing.errors import ArmswingError
-from armswing.evaluation.metrics import GRAVITY_M_PER_S2
-from armswing.experiment.run_log import FEET, SCENARIOS, Run, write_run
+from armswing.experiment.run_log import FEET, PHASES, SCENARIOS, Run, write_run
+from armswing.fslip.model import GRAVITY_M_S2
 
 #: Joints of the synthetic sagittal biped: (legs and trunk, arms, swing joints).
 SYNTHETIC_LEG_JOINTS: tuple[str, ...] = (
@@ -138,13 +138,13 @@ class SyntheticJump:
     @property
     def takeoff_vz_m_per_s(self) -> float:
         """vz at take-off that gives ``flight_s`` of ballistic flight back to take-off height."""
-        return GRAVITY_M_PER_S2 * self.flight_s / 2.0
+        return GRAVITY_M_S2 * self.flight_s / 2.0
 
     @property
     def apex_height_m(self) -> float:
         """CoM apex above the standing CoM height [m]."""
         vz = self.takeoff_vz_m_per_s
-        return vz * self.stance_s / 2.0 - self.crouch_depth_m + vz * vz / (2.0 * GRAVITY_M_PER_S2)
+        return vz * self.stance_s / 2.0 - self.crouch_depth_m + vz * vz / (2.0 * GRAVITY_M_S2)
 
     @property
     def start_to_touchdown_x_m(self) -> float:
@@ -169,14 +169,13 @@ def make_synthetic_run(jump: SyntheticJump | None = None) -> Run:
         raise ArmswingError(f"synthetic run: scenario {p.scenario!r}; expected one of {SCENARIOS}")
     if not set(p.swing_joints) <= set(p.arm_joints):
         raise ArmswingError("synthetic run: swing_joints must be a subset of arm_joints")
-    g = GRAVITY_M_PER_S2
+    g = GRAVITY_M_S2
     dt = p.dt_s
     counts = [p._samples(d) for d in (p.stand_s, p.crouch_s, p.stance_s, p.flight_s, p.landing_s)]
     n_stand, n_crouch, n_stance, n_flight, n_landing = counts
     n = sum(counts)
     time = np.arange(n) * dt
-    labels = ("stand", "crouch", "jumping", "flight", "landing")
-    phase = np.repeat(np.asarray(labels, dtype=object), counts)
+    phase = np.repeat(np.asarray(PHASES, dtype=object), counts)
     b_crouch = n_stand
     b_jump = b_crouch + n_crouch
     b_flight = b_jump + n_stance
@@ -251,8 +250,8 @@ def make_synthetic_run(jump: SyntheticJump | None = None) -> Run:
     # joints: constant |tau| and |qd|, the speed switching sign at joint_switch_hz
     sign = np.where(np.sin(2.0 * math.pi * p.joint_switch_hz * time + 0.5) >= 0.0, 1.0, -1.0)
     for scale in (p.leg_phase_scale, p.arm_phase_scale):
-        if len(scale) != len(labels):
-            raise ArmswingError(f"synthetic run: a phase scale needs {len(labels)} factors")
+        if len(scale) != len(PHASES):
+            raise ArmswingError(f"synthetic run: a phase scale needs {len(PHASES)} factors")
     leg_scale = np.repeat(np.asarray(p.leg_phase_scale, dtype=float), counts)
     arm_scale = np.repeat(np.asarray(p.arm_phase_scale, dtype=float), counts)
     for joint in (*p.leg_joints, *p.arm_joints):

@@ -263,6 +263,10 @@ class PhaseSwitch:
 
 
 RECORDED_SWITCHES = tuple(spec.phase for spec in PHASES.values() if spec.records_switch)
+
+LOG_PHASES: tuple[str, ...] = tuple(dict.fromkeys(str(spec.log_label) for spec in PHASES.values()))
+"""The values of a log's ``phase`` column, in the order a jump meets them (the machine's
+phases under their log labels: stand, crouch, jumping, flight, landing)."""
 """The phases whose first entry run.json records (``phase_switch_times_s``), in order."""
 
 

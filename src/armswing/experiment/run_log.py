@@ -31,12 +31,13 @@ import pyarrow.parquet as pq
 from armswing.errors import ArmswingError
 from armswing.experiment import log as log_format
 from armswing.experiment.config import SCENARIOS as CONFIG_SCENARIOS
+from armswing.experiment.phases import LOG_PHASES
 
 LOG_FILE = log_format.LOG_FILE
 META_FILE = log_format.META_FILE
 
-#: The phases of a jump run, in the order they occur.
-PHASES: tuple[str, ...] = ("stand", "crouch", "jumping", "flight", "landing")
+#: The phases of a jump run, in the order they occur (the phase machine's log labels).
+PHASES: tuple[str, ...] = LOG_PHASES
 #: The two scenarios of the paper (sec. V): with arm swing and without.
 SCENARIOS: tuple[str, ...] = CONFIG_SCENARIOS
 FEET: tuple[str, ...] = log_format.FEET

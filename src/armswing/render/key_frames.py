@@ -18,8 +18,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from armswing.errors import SimulationError
+from armswing.experiment.phases import LOG_PHASES as PHASES
 
-PHASES = ("stand", "crouch", "jumping", "flight", "landing")
 KEY_FRAMES = ("crouch", "take-off", "apex", "touch-down", "rest")
 
 

@@ -26,8 +26,6 @@ from armswing.wbc.solvers.reduced_qp import (
 )
 from armswing.wbc.state import RobotState
 
-BASE_DOF = BASE_NV  # floating-base rows of eq. (5) = free-flyer velocity coordinates
-
 
 class DynamicsConstraint:
     """Floating-base rows of eq. (5): ``M_u qdd + h_u = J_u^T F`` (no actuation there)."""
@@ -42,7 +40,7 @@ class DynamicsConstraint:
     ) -> np.ndarray:
         """Full eq. (5) residual ``M qdd + h - S^T tau - J_s^T F``, (nv,)."""
         r = state.mass_matrix @ qdd + state.nonlinear_effects - contact.corner_jacobian.T @ forces
-        r[BASE_DOF:] -= torques_nm
+        r[BASE_NV:] -= torques_nm
         return r
 
 

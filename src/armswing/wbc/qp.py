@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from armswing.robot.actuator import ActuatorModel
+from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc.config import WbcConfig
 from armswing.wbc.constraints import (
-    BASE_DOF,
     INFINITY,
     ContactConstraint,
     DynamicsConstraint,
@@ -180,13 +180,27 @@ class TaskTable:
             self.frame_drifts[feet_slots],
             self.frame_placements[feet_slots],
         )
-        # Set by the QP that made the table (WholeBodyQp.task_table), before any tick.
-        self.constants: QpConstants = None  # type: ignore[assignment]
         self.out = reduced_buffers(nv, len(feet), self.corners.shape[0])
+        # The structures as plain tuples, as the compiled functions take them.
+        self.fields = (tuple(self.arrays), tuple(self.cost), tuple(self.feet), tuple(self.out))
+        self._constants: QpConstants | None = None
+        self._constant_fields: tuple = ()
         self.y = np.zeros(n)
-        self.corner_jacobian = self.out[9]
+        self.corner_jacobian = self.out.corner_jacobian
         self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
         self._nv_nf = (nv, n - nv)
+
+    @property
+    def constants(self) -> QpConstants:
+        """The QP's constants (set by the :class:`WholeBodyQp` that made the table)."""
+        if self._constants is None:
+            raise RuntimeError("the table has no QP constants: make it with WholeBodyQp.task_table")
+        return self._constants
+
+    @constants.setter
+    def constants(self, constants: QpConstants) -> None:
+        self._constants = constants
+        self._constant_fields = tuple(constants)
 
     def prepare(self, state: RobotState) -> None:
         """Run the tasks' :meth:`Task.prepare` (those that have one and weigh something)."""
@@ -203,7 +217,7 @@ class TaskTable:
         state.fill_frames(
             self.frame_ids, self.frame_jacobians, self.frame_drifts, self.frame_placements, slots
         )
-        return TaskKinematics(
+        return TaskKinematics(  # a plain tuple is what the compiled function takes
             state.q,
             state.v,
             state.com_position_in_world_m,
@@ -231,8 +245,9 @@ class TaskTable:
         """
         self.prepare(state)
         kin = self.kinematics(state)
+        task_fields, cost_fields, _, _ = self.fields
         k = self.evaluate_tasks(
-            kin, self.arrays, self.cost, acceleration_regularisation, force_regularisation
+            tuple(kin), task_fields, cost_fields, acceleration_regularisation, force_regularisation
         )
         return kin, int(k)
 
@@ -240,7 +255,9 @@ class TaskTable:
         """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
         views = self._views.get((nn, p))
         if views is None:
-            H, g, rows, upper, lower, basic, nonbasic, W, t = self.out[:9]
+            out = self.out
+            H, g, rows, upper, lower = out.H, out.g, out.rows, out.upper, out.lower
+            basic, nonbasic, W, t = out.basic, out.nonbasic, out.W, out.t
             rank = sum(self._nv_nf) - nn
             views = (
                 H[: nn * nn].reshape(nn, nn),
@@ -280,7 +297,7 @@ class _QpWorkspace:
         n_forces, n_feet = self.contact.n_forces, len(self.contact.feet)
         n = nv + 3 * n_forces
         self.n, self.nv, self.nu = n, nv, nu
-        self.m_eq = BASE_DOF + 6 * n_feet
+        self.m_eq = BASE_NV + 6 * n_feet
         m = self.m_eq + nu + 4 * n_forces
         self.H = np.zeros((n, n))
         self.g = np.zeros(n)
@@ -292,9 +309,9 @@ class _QpWorkspace:
         self.rows[self.m_eq + nu :] = C_fr
         self.lower[n + self.m_eq + nu :] = l_fr
         self.upper[n + self.m_eq + nu :] = u_fr
-        self.lower[:BASE_DOF], self.upper[:BASE_DOF] = -INFINITY, INFINITY
+        self.lower[:BASE_NV], self.upper[:BASE_NV] = -INFINITY, INFINITY
         self.lower[nv:n], self.upper[nv:n] = qp.friction.bounds(n_forces)
-        self.contact_rhs = np.zeros(self.m_eq - BASE_DOF)
+        self.contact_rhs = np.zeros(self.m_eq - BASE_NV)
         # The in-place problem: views into these arrays, its state set by every build.
         self.problem = _problem(
             None,
@@ -462,17 +479,18 @@ class WholeBodyQp:
             solver.reset()
         cfg = self.config
         _, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
+        _, cost_fields, feet_fields, out_fields = table.fields
         nn, p, residual, same_basis, solved = tick_core(
             state.mass_matrix,
             state.nonlinear_effects,
             state.q,
             state.v,
-            table.feet,
-            table.cost,
+            feet_fields,
+            cost_fields,
             k,
             solver.basis_valid,
-            table.constants,
-            table.out,
+            table._constant_fields,
+            out_fields,
             table.y,
             solver.active_guess,
             solver.active_sides,
@@ -602,7 +620,7 @@ class WholeBodyQp:
         qdd = x[:nv].copy()
         forces = x[nv:].copy()
         torques = problem.C[:nu] @ x
-        torques += problem.state.nonlinear_effects[BASE_DOF:]
+        torques += problem.state.nonlinear_effects[BASE_NV:]
         return WbcSolution(
             qdd=qdd,
             forces_in_world_n=forces.reshape(-1, 3),
@@ -633,7 +651,7 @@ class WholeBodyQp:
         if self.joint_hold.active:
             held = self.joint_hold.held_mask
             law = self.joint_hold.hold_acceleration_rad_s2(problem.state)
-            hold = float(np.max(np.abs(solution.qdd[BASE_DOF:][held] - law)))
+            hold = float(np.max(np.abs(solution.qdd[BASE_NV:][held] - law)))
         return {
             "dynamics": float(np.max(np.abs(dyn))),
             "contact": float(np.max(np.abs(con))) if con.size else 0.0,

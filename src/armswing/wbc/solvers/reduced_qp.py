@@ -646,19 +646,32 @@ def _matvec_t(A: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
             out[j] += A[i, j] * xi
 
 
-ReducedBuffers = tuple[
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-    np.ndarray,
-]
+class ReducedBuffers(NamedTuple):
+    """Output buffers of :func:`reduced_tick_qp` for a contact set (flat, the largest sizes:
+    each result is at the start of its buffer)."""
+
+    H: np.ndarray
+    """Reduced Hessian Hr (nn, nn), flat."""
+    g: np.ndarray
+    """Reduced gradient gr (nn,)."""
+    rows: np.ndarray
+    """Reduced constraint rows (p, nn), flat."""
+    upper: np.ndarray
+    """Upper bounds (nn + p,), as daqp reads them."""
+    lower: np.ndarray
+    """Lower bounds (nn + p,)."""
+    basic: np.ndarray
+    """Basic columns (rank,); on entry the previous call's."""
+    nonbasic: np.ndarray
+    """Nonbasic columns (nn,)."""
+    W: np.ndarray
+    """x_B = t - W y, W (rank, nn), flat."""
+    t: np.ndarray
+    """(rank,)."""
+    corner_jacobian: np.ndarray
+    """Corner Jacobian J_s (nf, nv)."""
+    rank: np.ndarray
+    """(1,) rank of the last call."""
 
 
 def reduced_buffers(nv: int, n_feet: int, n_corners: int) -> ReducedBuffers:
@@ -667,18 +680,18 @@ def reduced_buffers(nv: int, n_feet: int, n_corners: int) -> ReducedBuffers:
     n = nv + nf
     m_eq = BASE_NV + 6 * n_feet
     p_max = (nv - BASE_NV) + 4 * n_feet * n_corners + m_eq
-    return (
-        np.zeros(n * n),  # Hr
-        np.zeros(n),  # gr
-        np.zeros(p_max * n),  # rows
-        np.zeros(n + p_max),  # upper
-        np.zeros(n + p_max),  # lower
-        np.zeros(m_eq, np.int64),  # basic
-        np.zeros(n, np.int64),  # nonbasic
-        np.zeros(m_eq * n),  # W
-        np.zeros(m_eq),  # t
-        np.zeros((nf, nv)),  # corner Jacobian
-        np.zeros(1, np.int64),  # rank of the last call
+    return ReducedBuffers(
+        H=np.zeros(n * n),
+        g=np.zeros(n),
+        rows=np.zeros(p_max * n),
+        upper=np.zeros(n + p_max),
+        lower=np.zeros(n + p_max),
+        basic=np.zeros(m_eq, np.int64),
+        nonbasic=np.zeros(n, np.int64),
+        W=np.zeros(m_eq * n),
+        t=np.zeros(m_eq),
+        corner_jacobian=np.zeros((nf, nv)),
+        rank=np.zeros(1, np.int64),
     )
 
 
@@ -726,19 +739,9 @@ def reduced_tick_qp(
     qdd_lower, qdd_upper = bounds.qdd_lower_rad_s2, bounds.qdd_upper_rad_s2
     corners, contact_damping, mu = qp.corners_in_foot_m, qp.contact_damping_1_s, qp.mu
     max_normal_force, torque_weight, infinity = qp.max_normal_force_n, qp.torque_weight, qp.infinity
-    (
-        out_H,
-        out_g,
-        out_rows,
-        out_upper,
-        out_lower,
-        out_basic,
-        out_nonbasic,
-        out_W,
-        out_t,
-        out_Js,
-        out_rank,
-    ) = out
+    out_H, out_g, out_rows, out_upper, out_lower = out.H, out.g, out.rows, out.upper, out.lower
+    out_basic, out_nonbasic, out_W, out_t = out.basic, out.nonbasic, out.W, out.t
+    out_Js, out_rank = out.corner_jacobian, out.rank
     nv = M.shape[0]
     nu = nv - BASE_NV
     n_feet = foot_jacobians.shape[0]
@@ -1084,12 +1087,12 @@ def tick_core(
     h: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
-    feet: FootFrames,
-    cost: CostTerms,
+    feet_fields: tuple,
+    cost_fields: tuple,
     k: int,
     basis_valid: bool,
-    qp: QpConstants,
-    out: ReducedBuffers,
+    qp_fields: tuple,
+    out_fields: tuple,
     y_solution: np.ndarray,
     active_guess: np.ndarray,
     active_sides: np.ndarray,
@@ -1097,8 +1100,12 @@ def tick_core(
     """One control tick's reduced QP from its cost terms: :func:`reduced_tick_qp`, then
     :func:`active_set_solution`.
 
-    The cost terms are the tasks' (:mod:`armswing.wbc.tasks.compose`; the first ``k``
-    stacked rows), ``feet`` the soles in contact. The torque bounds are the actuator model's
+    ``feet_fields``, ``cost_fields``, ``qp_fields`` and ``out_fields`` are the fields of a
+    :class:`FootFrames` (the soles in contact), :class:`CostTerms` (the tasks', of which
+    the first ``k`` stacked rows are this tick's; :mod:`armswing.wbc.tasks.compose`),
+    :class:`QpConstants` and :class:`ReducedBuffers`, as plain tuples (``tuple(x)``): numba
+    types a plain tuple in a third of a named tuple's time, and the structures are made
+    again here, by name. The torque bounds are the actuator model's
     (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
     :func:`joint_acceleration_bounds`, with the held joints' fixed by :func:`joint_hold_bounds`.
     Returns as :func:`reduced_tick_qp` (results in ``out``) and :func:`active_set_solution`'s
@@ -1106,6 +1113,10 @@ def tick_core(
     active set (``active_guess``, ``active_sides``: the last tick's) or with no constraint
     active; 0 when daqp is needed.
     """
+    feet = FootFrames(*feet_fields)
+    cost = CostTerms(*cost_fields)
+    qp = QpConstants(*qp_fields)
+    out = ReducedBuffers(*out_fields)
     nv = v.shape[0]
     nu = nv - BASE_NV
     tau_lower = np.empty((1, nu))
@@ -1165,16 +1176,16 @@ def tick_core(
         out,
         basis_valid,
     )
-    Hr = out[0][: nn * nn].reshape((nn, nn))
-    rows = out[2][: p * nn].reshape((p, nn))
+    Hr = out.H[: nn * nn].reshape((nn, nn))
+    rows = out.rows[: p * nn].reshape((p, nn))
     if not same_basis:
         active_guess = active_guess[:0]  # the guess refers to another basis's rows
     solved = active_set_solution(
         Hr,
-        out[1][:nn],
+        out.g[:nn],
         rows,
-        out[3][: nn + p],
-        out[4][: nn + p],
+        out.upper[: nn + p],
+        out.lower[: nn + p],
         qp.primal_tolerance,
         active_guess,
         active_sides,

@@ -18,8 +18,9 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
+from armswing.wbc.solvers.reduced_qp import CostTerms
 from armswing.wbc.tasks import base
-from armswing.wbc.tasks.base import WEIGHT, TaskRows, fill_centroidal_rates
+from armswing.wbc.tasks.base import WEIGHT, TaskKinematics, TaskRows, fill_centroidal_rates
 
 
 class TaskArrays(NamedTuple):
@@ -45,7 +46,12 @@ class TaskArrays(NamedTuple):
 
 
 _SOURCE = """
-def evaluate_tasks(kin, tasks, cost, acceleration_regularisation, force_regularisation):
+def evaluate_tasks(
+    kin_fields, task_fields, cost_fields, acceleration_regularisation, force_regularisation
+):
+    kin = TaskKinematics(*kin_fields)
+    tasks = TaskArrays(*task_fields)
+    cost = CostTerms(*cost_fields)
     kernel_index, frame_slot, dim, diagonal_form = (
         tasks.kernel_index, tasks.frame_slot, tasks.dim, tasks.diagonal_form
     )
@@ -103,7 +109,8 @@ def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
     """The compiled ``evaluate_tasks`` calling these kernels (default: every task class's).
 
     ``evaluate_tasks(kin, tasks, cost, acceleration_regularisation, force_regularisation)
-    -> k`` fills ``kin``'s centroidal rates and ``cost``
+    -> k`` (the structures' fields as plain tuples, ``tuple(x)``: numba types a plain tuple
+    in a third of a named tuple's time) fills ``kin``'s centroidal rates and ``cost``
     (:class:`~armswing.wbc.solvers.reduced_qp.CostTerms`): the diagonal (the
     regularisations of qdd and F, then the diagonal tasks), the gradient, and the first
     ``k`` stacked rows (J unweighted, ``Jdot v - a_c``, ``sqrt(w)``) of the tasks of
@@ -125,6 +132,9 @@ def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
             "WEIGHT": WEIGHT,
             "fill_centroidal_rates": fill_centroidal_rates,
             "TaskRows": TaskRows,
+            "TaskKinematics": TaskKinematics,
+            "TaskArrays": TaskArrays,
+            "CostTerms": CostTerms,
             **names,
         }
         exec(compile(_SOURCE.format(calls=calls), "<armswing evaluate_tasks>", "exec"), namespace)

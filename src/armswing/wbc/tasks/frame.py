@@ -156,6 +156,7 @@ class OrientationTask(Task):
     def __init__(self, gains: TaskGains, frame_id: int) -> None:
         super().__init__(gains)
         self.frame_id = int(frame_id)
+        self._views()
         self.set_reference()
 
     @property
@@ -190,10 +191,20 @@ class OrientationTask(Task):
             else angular_acceleration_in_world_rad_s2
         )
 
+    def bind_parameters(self, row: np.ndarray) -> np.ndarray:
+        view = super().bind_parameters(row)
+        self._views()
+        return view
+
+    def _views(self) -> None:
+        """R_d (3, 3) and the error (3,) as views into the parameters (prepare's, per tick)."""
+        self._reference = self._parameters[ROTATION : ROTATION + 9].reshape(3, 3)
+        self._error = self._parameters[ERROR : ERROR + 3]
+
     def prepare(self, state: RobotState) -> None:
         """Write the rotation error ``log3(R_d R')`` (Pinocchio's) for the kernel."""
-        R = state.frame_placement_in_world(self.frame_id).rotation
-        self._parameters[ERROR : ERROR + 3] = pin.log3(self.rotation_to_world @ R.T)
+        R = state.data.oMf[self.frame_id].rotation
+        self._error[:] = pin.log3(np.dot(self._reference, R.T))
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.frame_placement_in_world(self.frame_id).rotation

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from armswing.robot.info import ANGULAR_PITCH_ROW
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KD, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
-
-PITCH_ANGULAR_ROW = 4  # row of the pitch (y) angular momentum in A_g = [linear; angular]
 
 # The references in the parameter row: hdot_d [N m], h_d [N m s].
 RATE = REFERENCES
@@ -21,9 +20,9 @@ def pitch_momentum_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: Tas
     [N m] (the paper's eq. (21) drives ``hdot_r`` to 0: ``hdot_d = 0``, ``kd = 0``)."""
     Ag = kin.centroidal_momentum_matrix
     for j in range(kin.v.shape[0]):
-        out.jacobian[0, j] = Ag[PITCH_ANGULAR_ROW, j]
-    out.drift[0] = kin.centroidal_drift[PITCH_ANGULAR_ROW]
-    out.command[0] = p[RATE] + p[KD] * (p[MOMENTUM] - kin.centroidal_momentum[PITCH_ANGULAR_ROW])
+        out.jacobian[0, j] = Ag[ANGULAR_PITCH_ROW, j]
+    out.drift[0] = kin.centroidal_drift[ANGULAR_PITCH_ROW]
+    out.command[0] = p[RATE] + p[KD] * (p[MOMENTUM] - kin.centroidal_momentum[ANGULAR_PITCH_ROW])
 
 
 class CentroidalPitchMomentumTask(Task):
@@ -61,4 +60,4 @@ class CentroidalPitchMomentumTask(Task):
 
     def momentum(self, state: RobotState) -> float:
         """Pitch centroidal angular momentum h_r [N m s] (eq. 20)."""
-        return float(state.centroidal_momentum[PITCH_ANGULAR_ROW])
+        return float(state.centroidal_momentum[ANGULAR_PITCH_ROW])
