@@ -18,6 +18,12 @@ from armswing.errors import (
 
 __version__ = "0.1.0"
 
+# Before any compiled function is loaded from numba's cache: drop it if a file it depends
+# on changed (numba checks a function's own file only).
+from armswing.numba_cache import clear_if_sources_changed
+
+clear_if_sources_changed()
+
 # A library does not print: events (e.g. QP fallbacks) go to the run log; an application
 # that wants them on the console configures the "armswing" logger.
 logging.getLogger("armswing").addHandler(logging.NullHandler())

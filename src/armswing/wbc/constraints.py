@@ -6,12 +6,20 @@ which leaves the underactuated (floating-base) rows as the dynamics equality. Th
 same problem as keeping tau as a variable (tau is an affine function of the other
 variables), with 16 fewer variables and 16 fewer equalities.
 
-Each constraint returns ``(A, b)`` for ``A x = b``, ``(C, l, u)`` for ``l <= C x <= u``, or
-bounds ``(lower, upper)`` on a block of ``x``.
+Each constraint's rows are written once, here, in a compiled function that both QPs call:
+the full one of :meth:`~armswing.wbc.qp.WholeBodyQp.build` and the equality-reduced one of
+the tick (:mod:`armswing.wbc.solvers.reduced_qp`, which keeps only the linear algebra):
+:func:`floating_base_rows` and :func:`torque_rows` (eq. 5), :func:`stance_rows`, the
+friction pyramid (:meth:`FrictionConstraint.inequality`, reduced by
+:func:`friction_reduced_rows`), :func:`joint_acceleration_bounds` and
+:func:`joint_hold_bounds`. The classes give the same rows to Python, ``(A, b)`` for
+``A x = b``, ``(C, l, u)`` for ``l <= C x <= u`` or bounds ``(lower, upper)`` on a block of
+``x``, and the residuals of a solution.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from armswing.robot.actuator import ActuatorModel
@@ -19,12 +27,159 @@ from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc.config import ContactConfig, JointHoldConfig, JointLimitConfig
 from armswing.wbc.contacts import ContactGeometry
-from armswing.wbc.solvers.reduced_qp import (
-    INFINITY,
-    joint_acceleration_bounds,
-    joint_hold_bounds,
-)
 from armswing.wbc.state import RobotState
+
+_jit = numba.njit(cache=True, nogil=True)
+
+INFINITY = 1e10
+"""The bound used for "no bound" (finite: both solvers accept it)."""
+
+
+@_jit
+def floating_base_rows(
+    M: np.ndarray, h: np.ndarray, corner_jacobian: np.ndarray, rows: np.ndarray, rhs: np.ndarray
+) -> None:
+    """The floating-base rows of eq. (5) on ``x = [qdd, F]``: ``M_u qdd - J_u^T F = -h_u``.
+
+    Writes ``rows`` (BASE_NV, nv + nf) and ``rhs`` (BASE_NV,); ``corner_jacobian`` is J_s
+    (nf, nv) of the corner forces.
+    """
+    nv = M.shape[0]
+    for i in range(BASE_NV):
+        for j in range(nv):
+            rows[i, j] = M[i, j]
+        for j in range(corner_jacobian.shape[0]):
+            rows[i, nv + j] = -corner_jacobian[j, i]
+        rhs[i] = -h[i]
+
+
+@_jit
+def torque_rows(
+    M: np.ndarray, h: np.ndarray, corner_jacobian: np.ndarray, rows: np.ndarray, offset: np.ndarray
+) -> None:
+    """The actuated rows of eq. (5): ``tau = M_a qdd - J_a^T F + h_a``, as ``rows`` (nu, nv + nf)
+    ``[M_a, -J_a^T]`` and ``offset`` (nu,) ``h_a``."""
+    nv = M.shape[0]
+    for i in range(nv - BASE_NV):
+        for j in range(nv):
+            rows[i, j] = M[BASE_NV + i, j]
+        for j in range(corner_jacobian.shape[0]):
+            rows[i, nv + j] = -corner_jacobian[j, BASE_NV + i]
+        offset[i] = h[BASE_NV + i]
+
+
+@_jit
+def stance_rows(
+    foot_jacobian: np.ndarray,
+    foot_drift: np.ndarray,
+    v: np.ndarray,
+    damping_1_s: float,
+    rows: np.ndarray,
+    rhs: np.ndarray,
+) -> None:
+    """The stance rows of eq. (5), second line, on qdd: ``J_c qdd = -Jdot_c v - k J_c v``.
+
+    ``foot_jacobian`` (m_c, nv) and ``foot_drift`` (m_c,) are the soles' in contact, stacked;
+    writes the qdd columns of ``rows`` (m_c, ...) and ``rhs`` (m_c,).
+    """
+    nv = v.shape[0]
+    for i in range(foot_jacobian.shape[0]):
+        Jv = 0.0
+        for j in range(nv):
+            rows[i, j] = foot_jacobian[i, j]
+            Jv += foot_jacobian[i, j] * v[j]
+        rhs[i] = -foot_drift[i] - damping_1_s * Jv
+
+
+@_jit
+def friction_reduced_rows(
+    columns: np.ndarray,
+    coefficients: np.ndarray,
+    row_lower: np.ndarray,
+    row_upper: np.ndarray,
+    position: np.ndarray,
+    is_basic: np.ndarray,
+    W: np.ndarray,
+    x0: np.ndarray,
+    infinity: float,
+    first: int,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+) -> int:
+    """The friction pyramid's rows (:meth:`FrictionConstraint.inequality`, given by their
+    non-zero ``columns`` and ``coefficients``, (m, k) each) in the reduced variables y of
+    ``x = x0 + Z y``: ``l - C x0 <= C Z y <= u - C x0``, from row ``first`` on (``upper``,
+    ``lower`` stacked as daqp reads them, the nn bounds of y first). Returns the next row.
+    ``Z``'s row j is ``-W[position[j]]`` for a basic j, the unit row ``position[j]`` else.
+    """
+    nn = W.shape[1]
+    r = first
+    for i in range(columns.shape[0]):
+        s = 0.0
+        for c in range(columns.shape[1]):
+            j = columns[i, c]
+            a = coefficients[i, c]
+            if is_basic[j]:
+                b = position[j]
+                for jj in range(nn):
+                    rows[r, jj] -= a * W[b, jj]
+            else:
+                rows[r, position[j]] += a
+            s += a * x0[j]
+        upper[nn + r] = -(s - row_upper[i])
+        lower[nn + r] = -infinity if row_lower[i] <= -infinity else row_lower[i] - s
+        r += 1
+    return r
+
+
+@_jit
+def joint_acceleration_bounds(
+    q: np.ndarray,
+    v: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    horizon_s: float,
+    max_acceleration: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> None:
+    """``2 (q_lim - q - v h) / h^2`` capped to ``+-max_acceleration``, lower <= upper.
+
+    See :class:`~armswing.wbc.constraints.JointLimitConstraint`; written into ``lower`` and
+    ``upper`` (nu,).
+    """
+    hh = horizon_s * horizon_s
+    for i in range(q.shape[0]):
+        vh = v[i] * horizon_s
+        hi = min(max(2.0 * (q_upper[i] - q[i] - vh) / hh, -max_acceleration), max_acceleration)
+        lo = min(max(2.0 * (q_lower[i] - q[i] - vh) / hh, -max_acceleration), max_acceleration)
+        lower[i] = min(lo, hi)
+        upper[i] = hi
+
+
+@_jit
+def joint_hold_bounds(
+    q: np.ndarray,
+    v: np.ndarray,
+    held: np.ndarray,
+    reference: np.ndarray,
+    kp: float,
+    kd: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> None:
+    """Fix the held joints' accelerations to ``K_P (q_0 - q) - K_D qd`` (both bounds equal).
+
+    See :class:`~armswing.wbc.constraints.JointHoldConstraint`: the joints of ``held`` (nu,)
+    get ``lower = upper`` = the hold law, an equality on their ``qdd`` that no task can move;
+    the others keep ``lower`` and ``upper`` as they are.
+    """
+    for i in range(q.shape[0]):
+        if held[i]:
+            a = kp * (reference[i] - q[i]) - kd * v[i]
+            lower[i] = a
+            upper[i] = a
 
 
 class DynamicsConstraint:
@@ -60,8 +215,15 @@ class ContactConstraint:
         """``(A, b)``, A (6 n_feet, nv + 3 n_forces)."""
         nv = state.robot.nv
         A = np.zeros((contact.foot_jacobian.shape[0], nv + 3 * contact.n_forces))
-        A[:, :nv] = contact.foot_jacobian
-        b = -contact.foot_drift - self.config.velocity_damping_1_s * contact.foot_velocity
+        b = np.empty(A.shape[0])
+        stance_rows(
+            contact.foot_jacobian,
+            contact.foot_drift,
+            state.v,
+            self.config.velocity_damping_1_s,
+            A,
+            b,
+        )
         return A, b
 
     def residual(self, state: RobotState, contact: ContactGeometry, qdd: np.ndarray) -> np.ndarray:
@@ -97,6 +259,25 @@ class FrictionConstraint:
                 C[4 * i + j, col + 1] = sy
                 C[4 * i + j, col + 2] = -self.mu
         return C, np.full(4 * n_forces, -INFINITY), np.zeros(4 * n_forces)
+
+    def sparse_rows(self, nv: int, n_forces: int) -> dict[str, np.ndarray]:
+        """:meth:`inequality`'s rows by their non-zero entries, as the reduced QP reads them
+        (:func:`friction_reduced_rows`): ``friction_columns``, ``friction_coefficients``
+        (4 n_forces, 3) each, ``friction_lower``, ``friction_upper`` (4 n_forces,)."""
+        C, lower, upper = self.inequality(nv, n_forces)
+        width = 3
+        columns = np.zeros((C.shape[0], width), dtype=np.int64)
+        coefficients = np.zeros((C.shape[0], width))
+        for i, row in enumerate(C):
+            (nonzero,) = np.nonzero(row)
+            columns[i, : nonzero.size] = nonzero
+            coefficients[i, : nonzero.size] = row[nonzero]
+        return {
+            "friction_columns": columns,
+            "friction_coefficients": coefficients,
+            "friction_lower": lower,
+            "friction_upper": upper,
+        }
 
     def bounds(self, n_forces: int) -> tuple[np.ndarray, np.ndarray]:
         """Bounds on F (3 n_forces,): tangential free, normal in [0, f_max]."""

@@ -9,14 +9,56 @@ The contact condition uses each foot's 6D sole Jacobian (a rigid foot: 6 indepen
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from armswing.robot.robot import Robot
-from armswing.wbc.solvers.reduced_qp import corner_jacobians
 from armswing.wbc.state import RobotState
 
 ContactSet = tuple[bool, ...]
 """Which feet touch the ground, in the order of ``robot.foot_frame_ids`` (left, right)."""
+
+
+@numba.njit(cache=True, nogil=True)
+def corner_jacobians(
+    foot_jacobians: np.ndarray,
+    foot_rotations: np.ndarray,
+    foot_positions: np.ndarray,
+    corners: np.ndarray,
+    out_jacobian: np.ndarray,
+    out_positions: np.ndarray,
+) -> None:
+    """Point Jacobians of the sole corners: ``J_i = J_lin - [R c_i]x J_ang`` (world axes).
+
+    Args:
+        foot_jacobians: (n_feet, 6, nv) sole Jacobians, rows [linear; angular].
+        foot_rotations: (n_feet, 3, 3) sole rotations to world.
+        foot_positions: (n_feet, 3) sole origins in world [m].
+        corners: (n_c, 3) corners in the sole frame [m].
+        out_jacobian: (3 n_feet n_c, nv), written.
+        out_positions: (n_feet n_c, 3) corners in world [m], written.
+    """
+    n_feet = foot_jacobians.shape[0]
+    n_c = corners.shape[0]
+    nv = foot_jacobians.shape[2]
+    for f in range(n_feet):
+        R = foot_rotations[f]
+        J = foot_jacobians[f]
+        for c in range(n_c):
+            k = f * n_c + c
+            r0 = R[0, 0] * corners[c, 0] + R[0, 1] * corners[c, 1] + R[0, 2] * corners[c, 2]
+            r1 = R[1, 0] * corners[c, 0] + R[1, 1] * corners[c, 1] + R[1, 2] * corners[c, 2]
+            r2 = R[2, 0] * corners[c, 0] + R[2, 1] * corners[c, 1] + R[2, 2] * corners[c, 2]
+            out_positions[k, 0] = foot_positions[f, 0] + r0
+            out_positions[k, 1] = foot_positions[f, 1] + r1
+            out_positions[k, 2] = foot_positions[f, 2] + r2
+            row = 3 * k
+            for j in range(nv):
+                wx, wy, wz = J[3, j], J[4, j], J[5, j]
+                # v + w x r = v - r x w
+                out_jacobian[row, j] = J[0, j] - (r1 * wz - r2 * wy)
+                out_jacobian[row + 1, j] = J[1, j] - (r2 * wx - r0 * wz)
+                out_jacobian[row + 2, j] = J[2, j] - (r0 * wy - r1 * wx)
 
 
 class ContactGeometry:

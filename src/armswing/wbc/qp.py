@@ -153,7 +153,8 @@ class TaskTable:
         self.centroidal_drift = np.zeros(6)
         self.inverse_mass = 1.0 / robot.mass_kg
         self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
-        n = nv + 3 * len(feet) * self.corners.shape[0]
+        self.n_forces = len(feet) * self.corners.shape[0]
+        n = nv + 3 * self.n_forces
         k_max = int(sum(t.dim for t in tasks if not type(t).diagonal))
         d_max = max((t.dim for t in tasks), default=0)
         self.rows = np.zeros((k_max, nv))
@@ -311,7 +312,6 @@ class _QpWorkspace:
         self.upper[n + self.m_eq + nu :] = u_fr
         self.lower[:BASE_NV], self.upper[:BASE_NV] = -INFINITY, INFINITY
         self.lower[nv:n], self.upper[nv:n] = qp.friction.bounds(n_forces)
-        self.contact_rhs = np.zeros(self.m_eq - BASE_NV)
         # The in-place problem: views into these arrays, its state set by every build.
         self.problem = _problem(
             None,
@@ -426,7 +426,6 @@ class WholeBodyQp:
             table.constants = QpConstants(
                 corners_in_foot_m=table.corners,
                 contact_damping_1_s=self.contact_constraint.config.velocity_damping_1_s,
-                mu=self.friction.mu,
                 max_normal_force_n=self.friction.max_normal_force_n,
                 torque_weight=cfg.torque_regularisation,
                 peak_torque_nm=actuators.peak_torque_nm,
@@ -443,6 +442,7 @@ class WholeBodyQp:
                 hold_kd_1_s=self.joint_hold.config.kd_1_s,
                 infinity=INFINITY,
                 primal_tolerance=self.solver_primal_tolerance,
+                **self.friction.sparse_rows(self.robot.nv, table.n_forces),
             )
             self._tables[key] = table
         self._last_table = (tasks, contacts, table, len(tasks))
@@ -549,11 +549,6 @@ class WholeBodyQp:
         contact = (
             ws.contact.update(state) if in_place else ContactGeometry(self.robot, state, contacts)
         )
-        # Stance contact right-hand side: -Jdot_c v - k J_c v (ContactConstraint).
-        np.negative(contact.foot_drift, out=ws.contact_rhs)
-        damping = self.contact_constraint.config.velocity_damping_1_s
-        if damping != 0.0:
-            ws.contact_rhs -= damping * contact.foot_velocity
         tau_lower, tau_upper = self.torque_limits.bounds_nm(state)
         qdd_lower, qdd_upper = self.joint_limits.bounds(state)
         self.joint_hold.apply(state, qdd_lower, qdd_upper)
@@ -565,9 +560,11 @@ class WholeBodyQp:
         assemble_qp(
             state.mass_matrix,
             state.nonlinear_effects,
+            state.v,
             contact.corner_jacobian,
             contact.foot_jacobian,
-            ws.contact_rhs,
+            contact.foot_drift,
+            self.contact_constraint.config.velocity_damping_1_s,
             table.cost,
             k,
             self.config.torque_regularisation,

@@ -15,7 +15,8 @@ import numpy as np
 import proxsuite
 
 from armswing.errors import ConfigError
-from armswing.wbc.solvers.reduced_qp import INFINITY, eliminate_equalities, expand_solution
+from armswing.wbc.constraints import INFINITY
+from armswing.wbc.solvers.reduced_qp import eliminate_equalities, expand_solution
 
 DAQP_EQUALITY = 5
 DAQP_ACTIVE = 1

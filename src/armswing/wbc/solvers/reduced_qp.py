@@ -21,11 +21,17 @@ import numpy as np
 
 from armswing.robot.actuator import torque_bounds_kernel
 from armswing.robot.info import BASE_NQ, BASE_NV  # module-global ints: numba freezes them
+from armswing.wbc.constraints import (
+    floating_base_rows,
+    friction_reduced_rows,
+    joint_acceleration_bounds,
+    joint_hold_bounds,
+    stance_rows,
+    torque_rows,
+)
+from armswing.wbc.contacts import corner_jacobians
 
 _jit = numba.njit(cache=True, nogil=True)
-
-INFINITY = 1e10
-"""The bound used for "no bound" (finite: both solvers accept it)."""
 
 PIVOT_THRESHOLD = 0.1
 """A pivot may be taken on any column whose entry is at least this fraction of the row's largest."""
@@ -85,7 +91,6 @@ class QpConstants(NamedTuple):
     Attributes:
         corners_in_foot_m: (n_c, 3) sole corners, the contact points.
         contact_damping_1_s: k of the stance rows ``J_c qdd = -Jdot_c v - k J_c v``.
-        mu: Friction coefficient of the pyramid inscribed in the cone.
         max_normal_force_n: Upper bound of each corner's normal force.
         torque_weight: Weight of ``|tau|^2``.
         peak_torque_nm, no_load_speed_rad_s, torque_slope_span_rad_s, braking_full_torque:
@@ -96,11 +101,13 @@ class QpConstants(NamedTuple):
             (:func:`joint_hold_bounds`).
         infinity: The bound meaning "no bound".
         primal_tolerance: Feasibility tolerance of the active-set check.
+        friction_columns, friction_coefficients, friction_lower, friction_upper: The
+            friction pyramid's rows (:meth:`~armswing.wbc.constraints.FrictionConstraint.
+            inequality`) by their non-zero entries (m, k) each, and their bounds (m,).
     """
 
     corners_in_foot_m: np.ndarray
     contact_damping_1_s: float
-    mu: float
     max_normal_force_n: float
     torque_weight: float
     peak_torque_nm: np.ndarray
@@ -117,57 +124,21 @@ class QpConstants(NamedTuple):
     hold_kd_1_s: float
     infinity: float
     primal_tolerance: float
-
-
-@_jit
-def corner_jacobians(
-    foot_jacobians: np.ndarray,
-    foot_rotations: np.ndarray,
-    foot_positions: np.ndarray,
-    corners: np.ndarray,
-    out_jacobian: np.ndarray,
-    out_positions: np.ndarray,
-) -> None:
-    """Point Jacobians of the sole corners: ``J_i = J_lin - [R c_i]x J_ang`` (world axes).
-
-    Args:
-        foot_jacobians: (n_feet, 6, nv) sole Jacobians, rows [linear; angular].
-        foot_rotations: (n_feet, 3, 3) sole rotations to world.
-        foot_positions: (n_feet, 3) sole origins in world [m].
-        corners: (n_c, 3) corners in the sole frame [m].
-        out_jacobian: (3 n_feet n_c, nv), written.
-        out_positions: (n_feet n_c, 3) corners in world [m], written.
-    """
-    n_feet = foot_jacobians.shape[0]
-    n_c = corners.shape[0]
-    nv = foot_jacobians.shape[2]
-    for f in range(n_feet):
-        R = foot_rotations[f]
-        J = foot_jacobians[f]
-        for c in range(n_c):
-            k = f * n_c + c
-            r0 = R[0, 0] * corners[c, 0] + R[0, 1] * corners[c, 1] + R[0, 2] * corners[c, 2]
-            r1 = R[1, 0] * corners[c, 0] + R[1, 1] * corners[c, 1] + R[1, 2] * corners[c, 2]
-            r2 = R[2, 0] * corners[c, 0] + R[2, 1] * corners[c, 1] + R[2, 2] * corners[c, 2]
-            out_positions[k, 0] = foot_positions[f, 0] + r0
-            out_positions[k, 1] = foot_positions[f, 1] + r1
-            out_positions[k, 2] = foot_positions[f, 2] + r2
-            row = 3 * k
-            for j in range(nv):
-                wx, wy, wz = J[3, j], J[4, j], J[5, j]
-                # v + w x r = v - r x w
-                out_jacobian[row, j] = J[0, j] - (r1 * wz - r2 * wy)
-                out_jacobian[row + 1, j] = J[1, j] - (r2 * wx - r0 * wz)
-                out_jacobian[row + 2, j] = J[2, j] - (r0 * wy - r1 * wx)
+    friction_columns: np.ndarray
+    friction_coefficients: np.ndarray
+    friction_lower: np.ndarray
+    friction_upper: np.ndarray
 
 
 @_jit
 def assemble_qp(
     M: np.ndarray,
     h: np.ndarray,
+    v: np.ndarray,
     corner_jacobian: np.ndarray,
     foot_jacobian: np.ndarray,
-    contact_rhs: np.ndarray,
+    foot_drift: np.ndarray,
+    contact_damping_1_s: float,
     cost: CostTerms,
     k: int,
     torque_weight: float,
@@ -182,13 +153,14 @@ def assemble_qp(
 
     ``x = [qdd (nv), F (nf)]``. Rows ``[dynamics (6); contact (m_c); torque (nu); ...]``
     (the friction rows after them are constant and left as they are); ``upper``/``lower``
-    are ``[x bounds (n); b (6 + m_c); torque bounds (nu); ...]``.
+    are ``[x bounds (n); b (6 + m_c); torque bounds (nu); ...]``. The rows are the
+    constraints' own (:mod:`armswing.wbc.constraints`).
 
     Args:
-        M, h: Mass matrix (nv, nv) and nonlinear effects (nv,) of eq. (5).
+        M, h, v: Mass matrix (nv, nv), nonlinear effects (nv,) of eq. (5), velocity (nv,).
         corner_jacobian: J_s (nf, nv).
-        foot_jacobian: J_c (m_c, nv) of the feet in contact.
-        contact_rhs: Right-hand side of ``J_c qdd = -Jdot_c v - k J_c v``, (m_c,).
+        foot_jacobian, foot_drift: J_c (m_c, nv) and ``Jdot_c v`` (m_c,) of the feet in
+            contact; contact_damping_1_s: k of ``J_c qdd = -Jdot_c v - k J_c v``.
         cost: The tasks' cost terms, of which the first ``k`` stacked rows are this tick's.
         torque_weight: Weight of ``|tau|^2`` (tau = torque rows x + h_a).
         bounds: Actuator torque and joint acceleration bounds.
@@ -205,29 +177,19 @@ def assemble_qp(
     nu = nv - BASE_NV
     m_c = foot_jacobian.shape[0]
     m_eq = BASE_NV + m_c
-    # Floating-base rows of eq. (5): M_u qdd - J_u^T F = -h_u.
-    for i in range(BASE_NV):
-        for j in range(nv):
-            rows[i, j] = M[i, j]
-        for j in range(nf):
-            rows[i, nv + j] = -corner_jacobian[j, i]
-        upper[n + i] = -h[i]
-        lower[n + i] = -h[i]
-    # Stance contact: J_c qdd = rhs (force columns stay zero).
-    for i in range(m_c):
-        for j in range(nv):
-            rows[BASE_NV + i, j] = foot_jacobian[i, j]
-        upper[n + BASE_NV + i] = contact_rhs[i]
-        lower[n + BASE_NV + i] = contact_rhs[i]
-    # Torque rows: tau - h_a = M_a qdd - J_a^T F within the actuator bounds minus h_a.
+    rhs = np.empty(m_eq)
+    floating_base_rows(M, h, corner_jacobian, rows[:BASE_NV], rhs[:BASE_NV])
+    stance_rows(
+        foot_jacobian, foot_drift, v, contact_damping_1_s, rows[BASE_NV:m_eq], rhs[BASE_NV:]
+    )
+    tau_offset = np.empty(nu)
+    torque_rows(M, h, corner_jacobian, rows[m_eq : m_eq + nu], tau_offset)
+    for i in range(m_eq):
+        upper[n + i] = rhs[i]
+        lower[n + i] = rhs[i]
     for i in range(nu):
-        r = m_eq + i
-        for j in range(nv):
-            rows[r, j] = M[BASE_NV + i, j]
-        for j in range(nf):
-            rows[r, nv + j] = -corner_jacobian[j, BASE_NV + i]
-        upper[n + m_eq + i] = tau_upper[i] - h[BASE_NV + i]
-        lower[n + m_eq + i] = tau_lower[i] - h[BASE_NV + i]
+        upper[n + m_eq + i] = tau_upper[i] - tau_offset[i]
+        lower[n + m_eq + i] = tau_lower[i] - tau_offset[i]
         upper[BASE_NV + i] = qdd_upper[i]
         lower[BASE_NV + i] = qdd_lower[i]
     # Cost: S = [sqrt(w) J, 0; sqrt(w_tau) torque rows], t = [sqrt(w) r; sqrt(w_tau) h_a];
@@ -246,7 +208,7 @@ def assemble_qp(
         for i in range(nu):
             for j in range(n):
                 S[k + i, j] = s * rows[m_eq + i, j]
-            t[k + i] = s * h[BASE_NV + i]
+            t[k + i] = s * tau_offset[i]
     H[:, :] = S.T @ S
     g[:] = S.T @ t
     for j in range(n):
@@ -564,68 +526,6 @@ def expand_solution(
 
 
 @_jit
-def joint_acceleration_bounds(
-    q: np.ndarray,
-    v: np.ndarray,
-    q_lower: np.ndarray,
-    q_upper: np.ndarray,
-    horizon_s: float,
-    max_acceleration: float,
-    lower: np.ndarray,
-    upper: np.ndarray,
-) -> None:
-    """``2 (q_lim - q - v h) / h^2`` capped to ``+-max_acceleration``, lower <= upper.
-
-    See :class:`~armswing.wbc.constraints.JointLimitConstraint`; written into ``lower`` and
-    ``upper`` (nu,).
-    """
-    hh = horizon_s * horizon_s
-    for i in range(q.shape[0]):
-        vh = v[i] * horizon_s
-        hi = min(max(2.0 * (q_upper[i] - q[i] - vh) / hh, -max_acceleration), max_acceleration)
-        lo = min(max(2.0 * (q_lower[i] - q[i] - vh) / hh, -max_acceleration), max_acceleration)
-        lower[i] = min(lo, hi)
-        upper[i] = hi
-
-
-@_jit
-def joint_hold_bounds(
-    q: np.ndarray,
-    v: np.ndarray,
-    held: np.ndarray,
-    reference: np.ndarray,
-    kp: float,
-    kd: float,
-    lower: np.ndarray,
-    upper: np.ndarray,
-) -> None:
-    """Fix the held joints' accelerations to ``K_P (q_0 - q) - K_D qd`` (both bounds equal).
-
-    See :class:`~armswing.wbc.constraints.JointHoldConstraint`: the joints of ``held`` (nu,)
-    get ``lower = upper`` = the hold law, an equality on their ``qdd`` that no task can move;
-    the others keep ``lower`` and ``upper`` as they are.
-    """
-    for i in range(q.shape[0]):
-        if held[i]:
-            a = kp * (reference[i] - q[i]) - kd * v[i]
-            lower[i] = a
-            upper[i] = a
-
-
-@_jit
-def _row_of_z(
-    j: int, position: np.ndarray, is_basic: np.ndarray, W: np.ndarray, out: np.ndarray, scale: float
-) -> None:
-    """``out += scale * Z[j]``: row j of ``Z = P[-W; I]`` (a unit row for a nonbasic j)."""
-    if is_basic[j]:
-        b = position[j]
-        for jj in range(out.shape[0]):
-            out[jj] -= scale * W[b, jj]
-    else:
-        out[position[j]] += scale
-
-
-@_jit
 def _matvec(A: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
     """``out = A x`` for the small products of a tick (a loop: cheaper than a BLAS call)."""
     for i in range(A.shape[0]):
@@ -737,7 +637,7 @@ def reduced_tick_qp(
     diagonal_weight, diagonal_gradient = cost.diagonal, cost.gradient
     tau_lower, tau_upper = bounds.tau_lower_nm, bounds.tau_upper_nm
     qdd_lower, qdd_upper = bounds.qdd_lower_rad_s2, bounds.qdd_upper_rad_s2
-    corners, contact_damping, mu = qp.corners_in_foot_m, qp.contact_damping_1_s, qp.mu
+    corners, contact_damping = qp.corners_in_foot_m, qp.contact_damping_1_s
     max_normal_force, torque_weight, infinity = qp.max_normal_force_n, qp.torque_weight, qp.infinity
     out_H, out_g, out_rows, out_upper, out_lower = out.H, out.g, out.rows, out.upper, out.lower
     out_basic, out_nonbasic, out_W, out_t = out.basic, out.nonbasic, out.W, out.t
@@ -773,21 +673,15 @@ def reduced_tick_qp(
     # elimination sparse), then the floating-base rows of eq. (5).
     T = np.zeros((m_eq, n + 1))
     m_c = 6 * n_feet
-    for f in range(n_feet):
-        for r in range(6):
-            row = 6 * f + r
-            Jv = 0.0
-            for j in range(nv):
-                T[row, j] = foot_jacobians[f, r, j]
-                Jv += foot_jacobians[f, r, j] * v[j]
-            T[row, n] = -foot_drifts[f, r] - contact_damping * Jv
-    for i in range(BASE_NV):
-        row = m_c + i
-        for j in range(nv):
-            T[row, j] = M[i, j]
-        for j in range(nf):
-            T[row, nv + j] = -J_s[j, i]
-        T[row, n] = -h[i]
+    stance_rows(
+        foot_jacobians.reshape((m_c, nv)),
+        foot_drifts.reshape(m_c),
+        v,
+        contact_damping,
+        T[:m_c, :n],
+        T[:m_c, n],
+    )
+    floating_base_rows(M, h, J_s, T[m_c:, :n], T[m_c:, n])
     b_scale = 1.0
     for i in range(m_eq):
         b_scale = max(b_scale, abs(T[i, n]))
@@ -823,15 +717,16 @@ def reduced_tick_qp(
             j = nonbasic[jj]
             if j < nv:
                 SZ[i, jj] = s * cost_rows[i, j]
+    C_tau = np.empty((nu, n))  # the torque rows [M_a, -J_a^T] (TorqueLimitConstraint)
+    h_a = np.empty(nu)
+    torque_rows(M, h, J_s, C_tau, h_a)
     C_B = np.empty((nu, rank))
     CZ = np.empty((nu, nn))
     for i in range(nu):
         for b in range(rank):
-            j = basic[b]
-            C_B[i, b] = M[BASE_NV + i, j] if j < nv else -J_s[j - nv, BASE_NV + i]
+            C_B[i, b] = C_tau[i, basic[b]]
         for jj in range(nn):
-            j = nonbasic[jj]
-            CZ[i, jj] = M[BASE_NV + i, j] if j < nv else -J_s[j - nv, BASE_NV + i]
+            CZ[i, jj] = C_tau[i, nonbasic[jj]]
     if k > 0:
         SZ[:k] -= S_B @ W
     CZ -= C_B @ W
@@ -846,7 +741,7 @@ def reduced_tick_qp(
     for i in range(nu):
         for jj in range(nn):
             SZ[k + i, jj] = s_tau * CZ[i, jj]
-        offset[k + i] = s_tau * (C_t[i] + h[BASE_NV + i])
+        offset[k + i] = s_tau * (C_t[i] + h_a[i])
     Hr = out_H[: nn * nn].reshape((nn, nn))
     Hr[:, :] = SZ.T @ SZ
     gr = out_g[:nn]
@@ -889,23 +784,26 @@ def reduced_tick_qp(
     for i in range(nu):
         for jj in range(nn):
             rows[i, jj] = CZ[i, jj]
-        upper[nn + i] = tau_upper[i] - h[BASE_NV + i] - C_t[i]
-        lower[nn + i] = tau_lower[i] - h[BASE_NV + i] - C_t[i]
+        upper[nn + i] = tau_upper[i] - h_a[i] - C_t[i]
+        lower[nn + i] = tau_lower[i] - h_a[i] - C_t[i]
     x0 = np.zeros(n)
     for b in range(rank):
         x0[basic[b]] = t[b]
-    r = nu
-    for cf in range(n_forces):
-        col = nv + 3 * cf
-        for sx in (1.0, -1.0):
-            for sy in (1.0, -1.0):
-                # sx f_x + sy f_y - mu f_z <= 0 (FrictionConstraint: inscribed in the cone)
-                _row_of_z(col, position, is_basic, W, rows[r], sx)
-                _row_of_z(col + 1, position, is_basic, W, rows[r], sy)
-                _row_of_z(col + 2, position, is_basic, W, rows[r], -mu)
-                upper[nn + r] = -(sx * x0[col] + sy * x0[col + 1] - mu * x0[col + 2])
-                lower[nn + r] = -infinity
-                r += 1
+    r = friction_reduced_rows(
+        qp.friction_columns,
+        qp.friction_coefficients,
+        qp.friction_lower,
+        qp.friction_upper,
+        position,
+        is_basic,
+        W,
+        x0,
+        infinity,
+        nu,
+        rows,
+        upper,
+        lower,
+    )
     _bounded_basic_rows(basic, free, W, t, x_lower, x_upper, r, rows, upper, lower)
     return nn, p, residual / b_scale, same_basis
 

@@ -1,0 +1,55 @@
+"""The numba cache is dropped when a source its compiled functions depend on changes.
+
+numba checks a cached function against its own file only; a change in a file it calls
+into (a constraint's rows, called by the QP core) must still reach the next run.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from armswing import numba_cache
+
+
+@pytest.fixture
+def package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    (tmp_path / "wbc" / "__pycache__").mkdir(parents=True)
+    (tmp_path / "robot" / "__pycache__").mkdir(parents=True)
+    (tmp_path / "wbc" / "core.py").write_text("def core(): return rows()\n")
+    (tmp_path / "wbc" / "rows.py").write_text("def rows(): return 1\n")
+    (tmp_path / "robot" / "info.py").write_text("BASE_NV = 6\n")
+    monkeypatch.setattr(numba_cache, "PACKAGE", tmp_path)
+    monkeypatch.setattr(numba_cache, "SOURCES", ("wbc", "robot/info.py"))
+    monkeypatch.setattr(numba_cache, "STAMP", tmp_path / "wbc" / "__pycache__" / "stamp")
+    return tmp_path
+
+
+def _cache(package: Path) -> list[Path]:
+    files = [package / "wbc" / "__pycache__" / f"core.core-1.py311.{ext}" for ext in ("nbi", "nbc")]
+    for f in files:
+        f.write_bytes(b"compiled")
+    return files
+
+
+def test_a_change_in_a_called_file_drops_the_callers_cache(package: Path) -> None:
+    assert numba_cache.clear_if_sources_changed()  # no stamp yet: cleared, stamped
+    cached = _cache(package)
+    assert not numba_cache.clear_if_sources_changed()  # nothing changed: the cache stays
+    assert all(f.exists() for f in cached)
+    (package / "wbc" / "rows.py").write_text("def rows(): return 2\n")  # only the callee
+    assert numba_cache.clear_if_sources_changed()
+    assert not any(f.exists() for f in cached)
+    cached = _cache(package)
+    (package / "robot" / "info.py").write_text("BASE_NV = 7\n")  # a constant they read
+    assert numba_cache.clear_if_sources_changed()
+    assert not any(f.exists() for f in cached)
+
+
+def test_the_real_sources_cover_every_cached_function() -> None:
+    """Every module with a numba ``cache=True`` function is among the hashed sources."""
+    hashed = {p.resolve() for p in numba_cache._source_files()}
+    for path in numba_cache.PACKAGE.rglob("*.py"):
+        if "cache=True" in path.read_text(encoding="utf-8") and path.name != "numba_cache.py":
+            assert path.resolve() in hashed, path
