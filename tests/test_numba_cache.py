@@ -49,7 +49,7 @@ def test_a_change_in_a_called_file_drops_the_callers_cache(package: Path) -> Non
 
 def test_the_real_sources_cover_every_cached_function() -> None:
     """Every module with a numba ``cache=True`` function is among the hashed sources."""
-    hashed = {p.resolve() for p in numba_cache._source_files()}
+    hashed = {p.resolve() for p in numba_cache.source_files()}
     for path in numba_cache.PACKAGE.rglob("*.py"):
         if "cache=True" in path.read_text(encoding="utf-8") and path.name != "numba_cache.py":
             assert path.resolve() in hashed, path

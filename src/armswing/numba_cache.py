@@ -19,7 +19,8 @@ SOURCES: tuple[str, ...] = ("wbc", "robot/actuator.py", "robot/info.py", "sim/mu
 STAMP = PACKAGE / "wbc" / "__pycache__" / "numba-sources.sha256"
 
 
-def _source_files() -> list[Path]:
+def source_files() -> list[Path]:
+    """The source files :func:`sources_hash` covers."""
     files: list[Path] = []
     for name in SOURCES:
         path = PACKAGE / name
@@ -30,7 +31,7 @@ def _source_files() -> list[Path]:
 def sources_hash() -> str:
     """SHA-256 over the names and contents of the cached functions' sources."""
     digest = hashlib.sha256()
-    for path in _source_files():
+    for path in source_files():
         digest.update(str(path.relative_to(PACKAGE)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
@@ -46,7 +47,7 @@ def clear_if_sources_changed() -> bool:
         current = sources_hash()
         if STAMP.exists() and STAMP.read_text(encoding="utf-8") == current:
             return False
-        for path in _source_files():
+        for path in source_files():
             cache = path.parent / "__pycache__"
             for stale in (*cache.glob(f"{path.stem}.*.nbi"), *cache.glob(f"{path.stem}.*.nbc")):
                 stale.unlink(missing_ok=True)

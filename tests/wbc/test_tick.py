@@ -85,7 +85,7 @@ def test_the_composed_cost_is_each_tasks_rows_weighted(purple: Robot) -> None:
                     p = task.parameters
                     p[REFERENCES:] += rng.normal(scale=0.1, size=p.shape[0] - REFERENCES)
             cfg = controller.config
-            _, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
+            k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
             n = purple.nv + 3 * purple.config.corners_in_foot_m.shape[0] * sum(contacts)
             row = 0
             expected_diagonal = np.full(n, cfg.force_regularisation)

@@ -48,7 +48,7 @@ from armswing.wbc.solvers.reduced_qp import (
     tick_core,
 )
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import WEIGHT, Task, TaskKinematics
+from armswing.wbc.tasks.base import WEIGHT, Task
 from armswing.wbc.tasks.compose import TaskArrays, evaluator
 
 
@@ -139,10 +139,12 @@ class TaskTable:
         # The frames beyond the feet, each with the tasks that read it: a frame is fetched
         # only in a tick where one of them weighs something.
         self._feet_slots = list(range(self.n_feet))
+        weight = self.parameters[:, WEIGHT]  # a view: the tasks write their weights there
+        task_rows = {id(t): i for i, t in enumerate(tasks)}
         self._task_frames = [
-            (i, [t for t in tasks if t.frame_id == fid])
-            for i, fid in enumerate(self.frame_ids)
-            if i >= self.n_feet
+            (slot, weight, [task_rows[id(t)] for t in tasks if t.frame_id == fid])
+            for slot, fid in enumerate(self.frame_ids)
+            if slot >= self.n_feet
         ]
         self.evaluate_tasks = evaluator()
         n_frames = len(self.frame_ids)
@@ -209,16 +211,20 @@ class TaskTable:
             if task.parameters[WEIGHT] != 0.0:
                 task.prepare(state)
 
-    def kinematics(self, state: RobotState) -> TaskKinematics:
-        """This tick's :class:`TaskKinematics`: the table's frames filled from ``state`` (a
-        frame that only weightless tasks read keeps its last values: no kernel reads it)."""
-        slots = self._feet_slots + [
-            i for i, users in self._task_frames if any(t.parameters[WEIGHT] != 0.0 for t in users)
-        ]
+    def kinematics(self, state: RobotState) -> tuple:
+        """This tick's :class:`TaskKinematics`, as the plain tuple of its fields that the
+        compiled function takes: the table's frames filled from ``state`` (a frame that only
+        weightless tasks read keeps its last values: no kernel reads it)."""
+        slots = list(self._feet_slots)
+        for slot, weight, rows in self._task_frames:
+            for row in rows:
+                if weight[row] != 0.0:
+                    slots.append(slot)
+                    break
         state.fill_frames(
             self.frame_ids, self.frame_jacobians, self.frame_drifts, self.frame_placements, slots
         )
-        return TaskKinematics(  # a plain tuple is what the compiled function takes
+        return (  # TaskKinematics' fields, in order
             state.q,
             state.v,
             state.com_position_in_world_m,
@@ -237,20 +243,24 @@ class TaskTable:
         state: RobotState,
         acceleration_regularisation: float,
         force_regularisation: float,
-    ) -> tuple[TaskKinematics, int]:
-        """Fill the cost's terms for ``state``: returns the kinematics and the stacked row count.
+    ) -> int:
+        """Fill the cost's terms for ``state``; returns the stacked row count k.
 
         ``rows[:k]``, ``residual[:k]`` and ``sqrt_weight[:k]`` are the row tasks' J,
         ``Jdot v - a_c`` and ``sqrt(w)``; ``diagonal`` and ``gradient`` (n,) the
         regularisations and the diagonal tasks.
         """
         self.prepare(state)
-        kin = self.kinematics(state)
         task_fields, cost_fields, _, _ = self.fields
-        k = self.evaluate_tasks(
-            tuple(kin), task_fields, cost_fields, acceleration_regularisation, force_regularisation
+        return int(
+            self.evaluate_tasks(
+                self.kinematics(state),
+                task_fields,
+                cost_fields,
+                acceleration_regularisation,
+                force_regularisation,
+            )
         )
-        return kin, int(k)
 
     def reduced_views(self, nn: int, p: int) -> tuple[np.ndarray, ...]:
         """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
@@ -478,7 +488,7 @@ class WholeBodyQp:
         if cold:
             solver.reset()
         cfg = self.config
-        _, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
+        k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
         _, cost_fields, feet_fields, out_fields = table.fields
         nn, p, residual, same_basis, solved = tick_core(
             state.mass_matrix,
@@ -554,7 +564,7 @@ class WholeBodyQp:
         self.joint_hold.apply(state, qdd_lower, qdd_upper)
         table = self.task_table(tasks, contacts)
         cfg = self.config
-        _, k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
+        k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
         # Equalities (DynamicsConstraint, ContactConstraint), torque and joint limits
         # (TorqueLimitConstraint, JointLimitConstraint) and the cost, in one compiled pass.
         assemble_qp(

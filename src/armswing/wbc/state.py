@@ -63,6 +63,7 @@ class RobotState:
         self._Ag, self._dAg = self.data.Ag, self.data.dAg
         self._M, self._nle = self.data.M, self.data.nle
         self._oMf = self.data.oMf
+        self._placements: dict[int, pin.SE3] = {}  # references into oMf, kept
         self._J, self._dJ = self.data.J, self.data.dJ
         self._com = self.data.com[0]  # a view, as the others
         if q is not None:
@@ -156,12 +157,12 @@ class RobotState:
         :meth:`frame_placement_in_world` give them (Pinocchio's), into ``jacobians``
         (n, 6, nv), ``drifts`` (n, 6) and ``placements`` (n, 4, 4): each frame of
         ``frame_ids`` at its index, or only those at the indices ``slots``."""
-        model, data, oMf = self.model, self.data, self._oMf
+        model, data = self.model, self.data
         for i in range(len(frame_ids)) if slots is None else slots:
             fid = frame_ids[i]
             jacobians[i] = pin.getFrameJacobian(model, data, fid, _LWA)
             drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
-            placements[i] = oMf[fid].homogeneous
+            placements[i] = self.frame_placement_in_world(fid).homogeneous
 
     @property
     def joint_jacobians_in_world(self) -> np.ndarray:
@@ -188,8 +189,11 @@ class RobotState:
 
     def frame_placement_in_world(self, frame_id: int) -> pin.SE3:
         """Placement of the frame in world (``oMf``, from :meth:`update`; no Jacobian is
-        computed for it)."""
-        return self._oMf[frame_id]
+        computed for it). A reference into the state's data: it follows the next update."""
+        placement = self._placements.get(frame_id)
+        if placement is None:
+            placement = self._placements[frame_id] = self._oMf[frame_id]
+        return placement
 
     def frame_velocity_in_world(self, frame_id: int) -> np.ndarray:
         """Velocity (6,) [linear of the origin; angular] in world axes, ``J v``."""

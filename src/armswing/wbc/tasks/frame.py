@@ -203,7 +203,7 @@ class OrientationTask(Task):
 
     def prepare(self, state: RobotState) -> None:
         """Write the rotation error ``log3(R_d R')`` (Pinocchio's) for the kernel."""
-        R = state.data.oMf[self.frame_id].rotation
+        R = state.frame_placement_in_world(self.frame_id).rotation
         self._error[:] = pin.log3(np.dot(self._reference, R.T))
 
     def value(self, state: RobotState) -> np.ndarray:
