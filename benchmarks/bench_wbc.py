@@ -42,6 +42,8 @@ which needs no placo):
   tick (no warm start, no kept elimination basis, no active-set guess) and calls daqp on
   every tick whatever the KKT checks found (they still run, inside ``tick_core``, and are
   part of the forced time). ``forced_max_tau_diff_vs_replay_nm``: the same QP's solution.
+- parts: one more replay with ``WholeBodyQp.part_times_ns`` on, the median time of each
+  part of a tick (``replay_parts_median_us``, and per phase; the parts: :data:`PARTS`).
 - floor: ``pin.computeAllTerms`` + ``pin.updateFramePlacements`` alone at every replayed
   state, with the same timer (``floor_us``, the median; ``replay_tick_median_over_floor``).
 
@@ -454,6 +456,59 @@ def _replay(
     return times, paths, torques
 
 
+PARTS = ("update", "prepare", "frames", "task_kernels", "reduced_qp", "solve", "torques", "other")
+"""The parts of a replayed tick (``replay_parts_median_us``): the state update (Pinocchio's
+``computeAllTerms`` and the state's copies), the tasks' ``prepare`` (Pinocchio's ``log3``),
+the frames' Jacobians, drifts and placements (Pinocchio's), the tasks' composed kernels, the
+reduced QP and its KKT checks (``tick_core``), the solve (a shortcut's copy or daqp), the
+torques and the solution, and the rest of ``compute`` (references, bookkeeping)."""
+
+
+def _parts(robot: Robot, config: JumpConfig, ticks: list[RecordedTick]) -> dict[str, np.ndarray]:
+    """One more replay, with ``WholeBodyQp.part_times_ns`` on: per tick the time [ns] of each
+    of :data:`PARTS` (ticks that solved more than once, a cold retry or a release, are
+    left out)."""
+    controllers = _controllers(robot, config, forced=False)
+    for controller in controllers.values():
+        controller.qp.part_times_ns = []
+    state = RobotState(robot)
+    clock = time.perf_counter_ns
+    rows: dict[str, list[list[float]]] = {}
+    for tick in ticks:
+        controller = controllers[tick.phase]
+        stamps = controller.qp.part_times_ns
+        assert stamps is not None
+        before = len(stamps)
+        t0 = clock()
+        state.update(tick.q, tick.v)
+        t1 = clock()
+        controller.compute(state, tick.references, tick.contacts, tick.release)
+        t2 = clock()
+        if len(stamps) != before + 1:
+            continue
+        s = np.diff(np.array(stamps[-1], dtype=np.int64))
+        rows.setdefault(tick.phase, []).append([t1 - t0, *s, (t2 - t1) - s.sum()])
+    return {phase: np.array(r) for phase, r in rows.items()}
+
+
+def parts_figures(jumps: list) -> dict:
+    """``replay_parts_median_us``: the median of each part over the ticks of both jumps, and
+    per phase (``replay_parts_<phase>_median_us``)."""
+    per_phase: dict[str, list[np.ndarray]] = {}
+    for config, robot, ticks, _ in jumps:
+        for phase, rows in _parts(robot, config, ticks).items():
+            per_phase.setdefault(phase, []).append(rows)
+    every = np.concatenate([r for rows in per_phase.values() for r in rows])
+
+    def medians(rows: np.ndarray) -> dict[str, float]:
+        return {name: round(float(np.median(rows[:, i])) / 1e3, 3) for i, name in enumerate(PARTS)}
+
+    out: dict = {"replay_parts_median_us": medians(every)}
+    for phase, rows in per_phase.items():
+        out[f"replay_parts_{phase}_median_us"] = medians(np.concatenate(rows))
+    return out
+
+
 def _floor(robot: Robot, ticks: list[RecordedTick]) -> np.ndarray:
     """Per tick the time [ns] of ``computeAllTerms`` + ``updateFramePlacements`` alone."""
     model, data = robot.model, robot.model.createData()
@@ -542,6 +597,7 @@ def replay_figures(rounds: int, placo_venv: Path | None) -> dict:
             if all_times[i] / 1e3 > worst.get(kind, {}).get("us", -1.0):
                 worst[kind] = where(all_times, i, kind_paths)
         floors.append(_stats(np.concatenate([_floor(r, ticks) for _, r, ticks, _ in jumps])))
+    out.update(parts_figures(jumps))
     for kind in ("replay", "forced"):
         for key in per_round[kind][0]:
             out[key] = float(np.median([r[key] for r in per_round[kind]]))

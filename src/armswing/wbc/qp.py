@@ -10,6 +10,7 @@ solving, so tests can inspect :class:`QpProblem` and check a :class:`WbcSolution
 from __future__ import annotations
 
 import operator
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -187,7 +188,7 @@ class TaskTable:
         # The structures as plain tuples, as the compiled functions take them.
         self.fields = (tuple(self.arrays), tuple(self.cost), tuple(self.feet), tuple(self.out))
         self._constants: QpConstants | None = None
-        self._constant_fields: tuple = ()
+        self.constant_fields: tuple = ()
         self.y = np.zeros(n)
         self.corner_jacobian = self.out.corner_jacobian
         self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
@@ -203,7 +204,7 @@ class TaskTable:
     @constants.setter
     def constants(self, constants: QpConstants) -> None:
         self._constants = constants
-        self._constant_fields = tuple(constants)
+        self.constant_fields = tuple(constants)
 
     def prepare(self, state: RobotState) -> None:
         """Run the tasks' :meth:`Task.prepare` (those that have one and weigh something)."""
@@ -243,24 +244,28 @@ class TaskTable:
         state: RobotState,
         acceleration_regularisation: float,
         force_regularisation: float,
+        stamps: list[int] | None = None,
     ) -> int:
-        """Fill the cost's terms for ``state``; returns the stacked row count k.
+        """Fill the cost's terms for ``state``; returns the stacked row count k (``stamps``:
+        the clock [ns] is appended after the tasks' prepare, the frames and the kernels).
 
         ``rows[:k]``, ``residual[:k]`` and ``sqrt_weight[:k]`` are the row tasks' J,
         ``Jdot v - a_c`` and ``sqrt(w)``; ``diagonal`` and ``gradient`` (n,) the
         regularisations and the diagonal tasks.
         """
         self.prepare(state)
+        if stamps is not None:
+            stamps.append(time.perf_counter_ns())
+        kin = self.kinematics(state)
+        if stamps is not None:
+            stamps.append(time.perf_counter_ns())
         task_fields, cost_fields, _, _ = self.fields
-        return int(
-            self.evaluate_tasks(
-                self.kinematics(state),
-                task_fields,
-                cost_fields,
-                acceleration_regularisation,
-                force_regularisation,
-            )
+        k = self.evaluate_tasks(
+            kin, task_fields, cost_fields, acceleration_regularisation, force_regularisation
         )
+        if stamps is not None:
+            stamps.append(time.perf_counter_ns())
+        return int(k)
 
     def reduced_views(self, nn: int, p: int) -> tuple[np.ndarray, ...]:
         """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
@@ -458,6 +463,11 @@ class WholeBodyQp:
         self._last_table = (tasks, contacts, table, len(tasks))
         return table
 
+    part_times_ns: list[tuple[int, ...]] | None = None
+    """When a list, each compiled :meth:`solve_tick` appends its clock readings [ns] (the
+    benchmark's breakdown): start, tasks prepared, frames fetched, tasks' kernels run,
+    reduced QP built and checked, solved (shortcut or daqp), end (torques and solution)."""
+
     kernel_shortcuts: bool = True
     """Take the compiled tick's solution when its KKT check holds (the last active set, or
     none); False calls daqp on every tick (the benchmark's forced replay)."""
@@ -487,8 +497,11 @@ class WholeBodyQp:
         table = self.task_table(tasks, contacts)
         if cold:
             solver.reset()
+        stamps = None
+        if self.part_times_ns is not None:
+            stamps = [time.perf_counter_ns()]
         cfg = self.config
-        k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
+        k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation, stamps)
         _, cost_fields, feet_fields, out_fields = table.fields
         nn, p, residual, same_basis, solved = tick_core(
             state.mass_matrix,
@@ -499,12 +512,14 @@ class WholeBodyQp:
             cost_fields,
             k,
             solver.basis_valid,
-            table._constant_fields,
+            table.constant_fields,
             out_fields,
             table.y,
             solver.active_guess,
             solver.active_sides,
         )
+        if stamps is not None:
+            stamps.append(time.perf_counter_ns())
         Hr, gr, rows, upper, lower, basic, nonbasic, W, t = table.reduced_views(nn, p)
         if self.kernel_shortcuts and solved and residual <= INCONSISTENCY_TOLERANCE:
             # The KKT conditions hold with the last active set, or with none: the solution.
@@ -513,6 +528,8 @@ class WholeBodyQp:
             result = solver.solve_reduced(
                 Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual, same_basis
             )
+        if stamps is not None:
+            stamps.append(time.perf_counter_ns())
         if result.x is None:
             return result, None
         M, h = state.mass_matrix, state.nonlinear_effects
@@ -528,6 +545,9 @@ class WholeBodyQp:
             solver_status=result.status,
             iterations=result.iterations,
         )
+        if stamps is not None:
+            stamps.append(time.perf_counter_ns())
+            self.part_times_ns.append(tuple(stamps))  # type: ignore[union-attr]
         return result, solution
 
     def build(
