@@ -3,6 +3,8 @@ the push-off's torso pitch bound (a torso-level task that acts beyond a pitch bo
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -257,7 +259,7 @@ class TorsoPitchBoundTask(TorsoLevelTask):
     @staticmethod
     def pitch_rad(rotation_to_world: np.ndarray) -> float:
         """Pitch [rad] about world y of a frame: the angle of its z axis in the x-z plane."""
-        return float(np.arctan2(rotation_to_world[0, 2], rotation_to_world[2, 2]))
+        return math.atan2(float(rotation_to_world[0, 2]), float(rotation_to_world[2, 2]))
 
     def update(self, state: RobotState) -> None:
         """Weight ``gains.weight`` and reference ``R_y(+-bound)`` beyond the bound, else 0."""
@@ -269,5 +271,5 @@ class TorsoPitchBoundTask(TorsoLevelTask):
             bound = float(np.copysign(self.bound_rad, pitch))
             c, s = np.cos(bound), np.sin(bound)
             self.set_reference(np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))
-        else:
+        elif self.gains is not self._off:
             self.gains = self._off

@@ -62,6 +62,7 @@ class JointTask(Task):
         self._nu = nu
         self._parameters[POSITIONS + nu :] = mask
         self.joint_mask = mask
+        self._all_joints = bool(mask.all())
         self._joint_idx = np.flatnonzero(mask)
         self.velocity_indices = BASE_NV + self._joint_idx  # columns of J in v
         self.dim = int(mask.sum())
@@ -74,7 +75,10 @@ class JointTask(Task):
     def set_reference(self, joint_positions_rad: np.ndarray) -> None:
         """Set the reference from a full (nu,) vector of joint angles [rad]."""
         q = np.asarray(joint_positions_rad, dtype=float)
-        self._parameters[POSITIONS : POSITIONS + self._nu] = np.where(self.joint_mask, q, 0.0)
+        if self._all_joints:
+            self._parameters[POSITIONS : POSITIONS + self._nu] = q
+        else:
+            self._parameters[POSITIONS : POSITIONS + self._nu] = np.where(self.joint_mask, q, 0.0)
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.joint_positions_rad[self._joint_idx]
