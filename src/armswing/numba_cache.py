@@ -14,8 +14,19 @@ import hashlib
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
-SOURCES: tuple[str, ...] = ("wbc", "robot/actuator.py", "robot/info.py", "sim/mujoco_backend.py")
-"""The sources of the cached functions and of what they call or read, relative to the package."""
+SOURCES: tuple[str, ...] = (
+    "wbc/tasks",
+    "wbc/solvers",
+    "wbc/constraints.py",
+    "wbc/contacts.py",
+    "wbc/state.py",
+    "robot/actuator.py",
+    "robot/info.py",
+    "sim/mujoco_backend.py",
+)
+"""The sources of the cached functions and of what they call or read (the task kernels read
+``wbc/tasks/base.py``'s and ``robot/info.py``'s constants), relative to the package; a
+module that adds a cached function joins this list (a test checks it)."""
 STAMP = PACKAGE / "wbc" / "__pycache__" / "numba-sources.sha256"
 
 

@@ -34,7 +34,7 @@ from armswing.wbc.contacts import ContactSet
 from armswing.wbc.qp import TaskTable
 from armswing.wbc.solvers import ACTIVE_SET_HELD, UNCONSTRAINED, DaqpSolver
 from armswing.wbc.solvers.reduced_qp import active_set_solution
-from armswing.wbc.tasks import FootTask, Task
+from armswing.wbc.tasks import ComTask, FootTask, Task
 from armswing.wbc.tasks.base import REFERENCES
 from armswing.wbc.tasks.frame import POSITION, OrientationTask
 from armswing.wbc.tasks.posture import JointTask
@@ -182,14 +182,20 @@ def test_elimination_of_redundant_and_inconsistent_equalities() -> None:
     assert bad.x is None and "inconsistent" in bad.status
 
 
-def test_a_task_bound_into_a_new_table_leaves_the_old_one_invalid(purple: Robot) -> None:
+def test_tables_of_the_same_tasks_share_parameters_and_another_list_rebinds(
+    purple: Robot,
+) -> None:
     task: Task = FootTask(TaskGains(weight=1.0, kp=10.0, kd=1.0), purple.foot_frame_ids[0])
     first = TaskTable(purple, [task], (False, False))
-    assert first.bound()
-    second = TaskTable(purple, [task], (True, False))
-    assert second.bound() and not first.bound()
+    second = TaskTable(purple, [task], (True, False))  # the same tasks, another contact set
+    assert first.bound() and second.bound() and second.parameters is first.parameters
     task.set_reference(np.array([0.1, 0.2, -0.7]))
-    np.testing.assert_array_equal(second.parameters[0, POSITION : POSITION + 3], [0.1, 0.2, -0.7])
+    np.testing.assert_array_equal(first.parameters[0, POSITION : POSITION + 3], [0.1, 0.2, -0.7])
+    com = ComTask(TaskGains(weight=1.0, kp=10.0, kd=1.0))
+    third = TaskTable(purple, [com, task], (True, False))  # another list: the task moves
+    assert third.bound() and not first.bound() and not second.bound()
+    task.set_reference(np.array([0.3, 0.2, -0.7]))
+    assert third.parameters[1, POSITION] == 0.3 and first.parameters[0, POSITION] == 0.1
 
 
 def test_active_set_guess_is_taken_only_when_the_kkt_conditions_hold() -> None:

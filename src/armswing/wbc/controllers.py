@@ -268,7 +268,10 @@ class PhaseController:
         contacts = tuple(map(bool, contacts))
         self._last_tick = (state, contacts)
         result, solution = self.qp.solve_tick(state, self.tasks, contacts)
-        if solution is None:
+        # An infeasible stance stays infeasible from a cold start: when the feet may be
+        # released, they are at once.
+        releasing = release_if_infeasible and any(contacts) and result.infeasible
+        if solution is None and not releasing:
             self._event("qp_failed", f"{result.status}; retrying without warm start")
             result, solution = self.qp.solve_tick(state, self.tasks, contacts, cold=True)
             if solution is not None:

@@ -112,11 +112,29 @@ def _problem(
     )
 
 
+def _bound_rows(tasks: Sequence[Task]) -> np.ndarray | None:
+    """The array whose rows the tasks' parameters are, in order (bound by a table of the same
+    tasks, for another contact set), or None."""
+    if not tasks:
+        return None
+    base = tasks[0].parameters.base
+    if not isinstance(base, np.ndarray) or base.ndim != 2 or base.shape[0] != len(tasks):
+        return None
+    start = base.__array_interface__["data"][0]
+    for i, task in enumerate(tasks):
+        p = task.parameters
+        if p.base is not base or p.__array_interface__["data"][0] != start + i * base.strides[0]:
+            return None
+    return base
+
+
 class TaskTable:
     """The tasks and frames of one tick, as the compiled tick reads them.
 
     The tasks move their parameters into the rows of one array (``Task.bind_parameters``),
-    so that a reference set between ticks is read in place. The frames are the feet in
+    so that a reference set between ticks is read in place; the tables of the same tasks in
+    other contact sets share that array (a push-off's released tick switches sets and back
+    without binding anew). The frames are the feet in
     contact, then the frames the tasks use; their Jacobians, drifts and placements
     (Pinocchio's) are written each tick into the arrays of :attr:`kinematics`'s frames.
     :meth:`evaluate` composes the tasks' kernels (:mod:`armswing.wbc.tasks.compose`) into
@@ -126,9 +144,16 @@ class TaskTable:
     def __init__(self, robot: Robot, tasks: Sequence[Task], contacts: ContactSet) -> None:
         self.tasks = list(tasks)
         nv = robot.nv
-        width = max((t.parameters.shape[0] for t in tasks), default=3)
-        self.parameters = np.zeros((len(tasks), width))
-        self._bindings = [(t, t.bind_parameters(self.parameters[i])) for i, t in enumerate(tasks)]
+        shared = _bound_rows(tasks)
+        if shared is None:
+            width = max((t.parameters.shape[0] for t in tasks), default=3)
+            self.parameters = np.zeros((len(tasks), width))
+            self._bindings = [
+                (t, t.bind_parameters(self.parameters[i])) for i, t in enumerate(tasks)
+            ]
+        else:  # the same tasks' table of another contact set: share its parameters
+            self.parameters = shared
+            self._bindings = [(t, t.parameters) for t in tasks]
         self.prepared = [t for t in tasks if type(t).prepare is not Task.prepare]
         feet = [robot.foot_frame_ids[k] for k, c in enumerate(contacts) if c]
         self.n_feet = len(feet)

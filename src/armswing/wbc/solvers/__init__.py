@@ -21,6 +21,8 @@ from armswing.wbc.solvers.reduced_qp import eliminate_equalities, expand_solutio
 DAQP_EQUALITY = 5
 DAQP_ACTIVE = 1
 DAQP_OPTIMAL = 1
+DAQP_INFEASIBLE = -1
+"""daqp's exit flag for a primal infeasible problem (a certificate, whatever the start)."""
 _NO_BASIS = np.zeros(0, dtype=np.int64)
 UNCONSTRAINED = "optimal: unconstrained minimizer feasible"
 """Status of a reduced solve that needed no solver call: no constraint is active."""
@@ -46,6 +48,8 @@ class SolverResult:
     success: bool
     status: str
     iterations: int = 0
+    infeasible: bool = False
+    """The solver proved the problem infeasible (no start would solve it)."""
 
 
 class QpSolver(ABC):
@@ -207,7 +211,11 @@ class DaqpSolver(QpSolver):
         if flag != DAQP_OPTIMAL or not math.isfinite(x.sum()):  # NaN/inf anywhere
             self.reset()
             return SolverResult(
-                None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))
+                None,
+                False,
+                f"daqp exitflag {flag}",
+                int(info.get("iterations", 0)),
+                infeasible=flag == DAQP_INFEASIBLE,
             )
         # Warm start of the next solve: the constraints active at this solution (sense 1),
         # and the compiled tick's guess of the next active set (sides: +1 upper, -1 lower).
@@ -249,7 +257,11 @@ class DaqpSolver(QpSolver):
         if flag != DAQP_OPTIMAL or not math.isfinite(x.sum()):  # NaN/inf anywhere
             self._active = None
             return SolverResult(
-                None, False, f"daqp exitflag {flag}", int(info.get("iterations", 0))
+                None,
+                False,
+                f"daqp exitflag {flag}",
+                int(info.get("iterations", 0)),
+                infeasible=flag == DAQP_INFEASIBLE,
             )
         active = np.flatnonzero(info["lam"])
         self._active = active[(active < n) | (active >= n + m_eq)] if m_eq else active

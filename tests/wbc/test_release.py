@@ -1,0 +1,37 @@
+"""The end of a push-off: a stance QP daqp proves infeasible is released at once.
+
+No start solves an infeasible problem, so when the feet may be released the controller
+does not retry the stance cold; any other failure is still retried without warm start.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from armswing.robot.robot import Robot
+from armswing.wbc import NO_FEET, JumpingController, RobotState
+from armswing.wbc.controllers import RELEASED
+from armswing.wbc.solvers import SolverResult
+
+
+@pytest.mark.parametrize("infeasible", [True, False])
+def test_an_infeasible_stance_is_released_without_a_cold_retry(
+    purple: Robot, infeasible: bool
+) -> None:
+    controller = JumpingController(purple)
+    state = RobotState(purple, purple.posture("standing"), np.zeros(purple.nv))
+    real = controller.qp.solve_tick
+    calls: list[tuple[tuple[bool, ...], bool]] = []
+
+    def solve_tick(state, tasks, contacts, cold=False):  # type: ignore[no-untyped-def]
+        calls.append((tuple(contacts), cold))
+        if any(contacts):  # the stance fails: proven infeasible, or another failure
+            return SolverResult(None, False, "daqp exitflag", infeasible=infeasible), None
+        return real(state, tasks, contacts, cold)
+
+    controller.qp.solve_tick = solve_tick  # type: ignore[method-assign]
+    solution = controller.compute(state, contacts=(True, True), release_if_infeasible=True)
+    assert solution.status == RELEASED and solution.contacts == NO_FEET
+    expected = [((True, True), False)] + ([] if infeasible else [((True, True), True)])
+    assert calls == [*expected, (NO_FEET, False)]
