@@ -52,6 +52,17 @@ class SolverResult:
     """The solver proved the problem infeasible (no start would solve it)."""
 
 
+def _daqp_failure(flag: int, info: dict) -> SolverResult:
+    """The result of a daqp solve that ended without a solution (``flag``: its exit flag)."""
+    return SolverResult(
+        None,
+        False,
+        f"daqp exitflag {flag}",
+        int(info.get("iterations", 0)),
+        infeasible=flag == DAQP_INFEASIBLE,
+    )
+
+
 class QpSolver(ABC):
     """A dense QP solver that warm-starts from its previous solve of the same shape."""
 
@@ -210,13 +221,7 @@ class DaqpSolver(QpSolver):
             return SolverResult(None, False, f"daqp raised {type(e).__name__}: {e}")
         if flag != DAQP_OPTIMAL or not math.isfinite(x.sum()):  # NaN/inf anywhere
             self.reset()
-            return SolverResult(
-                None,
-                False,
-                f"daqp exitflag {flag}",
-                int(info.get("iterations", 0)),
-                infeasible=flag == DAQP_INFEASIBLE,
-            )
+            return _daqp_failure(flag, info)
         # Warm start of the next solve: the constraints active at this solution (sense 1),
         # and the compiled tick's guess of the next active set (sides: +1 upper, -1 lower).
         lam = info["lam"]
@@ -256,13 +261,7 @@ class DaqpSolver(QpSolver):
             return SolverResult(None, False, f"daqp raised {type(e).__name__}: {e}")
         if flag != DAQP_OPTIMAL or not math.isfinite(x.sum()):  # NaN/inf anywhere
             self._active = None
-            return SolverResult(
-                None,
-                False,
-                f"daqp exitflag {flag}",
-                int(info.get("iterations", 0)),
-                infeasible=flag == DAQP_INFEASIBLE,
-            )
+            return _daqp_failure(flag, info)
         active = np.flatnonzero(info["lam"])
         self._active = active[(active < n) | (active >= n + m_eq)] if m_eq else active
         return SolverResult(x, True, "optimal", int(info["iterations"]))
