@@ -911,11 +911,7 @@ def active_set_solution(
             ok = True
             lam = np.empty(m)
             _forward_substitute(Ls, rhs, lam)
-            for i in range(m - 1, -1, -1):
-                s = lam[i]
-                for k in range(i + 1, m):
-                    s -= Ls[k, i] * lam[k]
-                lam[i] = s / Ls[i, i]
+            _transpose_substitute(Ls, lam, lam)
             for c in range(m):
                 if sides[c] * lam[c] < -DUAL_TOLERANCE:
                     ok = False
@@ -941,15 +937,21 @@ def _forward_substitute(L: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
 
 
 @_jit
-def _back_substitute(L: np.ndarray, w: np.ndarray, y: np.ndarray) -> None:
-    """``y = -L^-T w`` (L lower triangular)."""
+def _transpose_substitute(L: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
+    """``x = L^-T b`` (L lower triangular; ``x`` may be ``b``)."""
     n = L.shape[0]
     for i in range(n - 1, -1, -1):
-        s = w[i]
+        s = b[i]
         for k in range(i + 1, n):
-            s -= L[k, i] * y[k]
-        y[i] = s / L[i, i]
-    for i in range(n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+
+
+@_jit
+def _back_substitute(L: np.ndarray, w: np.ndarray, y: np.ndarray) -> None:
+    """``y = -L^-T w`` (L lower triangular)."""
+    _transpose_substitute(L, w, y)
+    for i in range(L.shape[0]):
         y[i] = -y[i]
 
 
