@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import armswing.wbc.qp as qp_module
 from armswing.robot.robot import Robot
 from armswing.wbc import NO_FEET, JumpingController, RobotState
-from armswing.wbc.controllers import RELEASED
+from armswing.wbc.controllers import CONTACT_SETS, RELEASED
 from armswing.wbc.solvers import SolverResult
 
 
@@ -35,3 +36,24 @@ def test_an_infeasible_stance_is_released_without_a_cold_retry(
     assert solution.status == RELEASED and solution.contacts == NO_FEET
     expected = [((True, True), False)] + ([] if infeasible else [((True, True), True)])
     assert calls == [*expected, (NO_FEET, False)]
+
+
+def test_the_first_tick_builds_every_contact_sets_table(
+    purple: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A released tick switches contact sets: its table (about 0.2 ms to build) exists by then."""
+    built: list[tuple[bool, ...]] = []
+    real_init = qp_module.TaskTable.__init__
+
+    def counting_init(self, robot, tasks, contacts):  # type: ignore[no-untyped-def]
+        built.append(tuple(contacts))
+        real_init(self, robot, tasks, contacts)
+
+    monkeypatch.setattr(qp_module.TaskTable, "__init__", counting_init)
+    controller = JumpingController(purple)
+    state = RobotState(purple, purple.posture("standing"), np.zeros(purple.nv))
+    controller.compute(state, contacts=(True, True))
+    assert sorted(built) == sorted(CONTACT_SETS)
+    for contacts in CONTACT_SETS:
+        controller.compute(state, contacts=contacts)
+    assert len(built) == len(CONTACT_SETS)

@@ -63,6 +63,9 @@ LOG = logging.getLogger("armswing.wbc")
 HOLD_DAMPING_NM_S = 2.0  # joint damping [N m s/rad] of the hold fallback
 BOTH_FEET: ContactSet = (True, True)
 NO_FEET: ContactSet = (False, False)
+CONTACT_SETS: tuple[ContactSet, ...] = (BOTH_FEET, (True, False), (False, True), NO_FEET)
+"""Every contact set of a biped: the first tick builds a compiled table for each, so that a
+later tick switching sets (a take-off's release, a one-foot landing) builds none."""
 RELEASED = "released"
 """Status of a solution whose feet were released because none kept them planted."""
 SOLVED_STATUSES = ("optimal", RELEASED)
@@ -261,6 +264,8 @@ class PhaseController:
         """
         if not self._initialised:
             self.hold_references(state)
+            for contact_set in CONTACT_SETS:
+                self.qp.task_table(self.tasks, contact_set)
             self._initialised = True
         self._apply_references(state, references or References())
         if self.torso_bound is not None:
@@ -277,7 +282,11 @@ class PhaseController:
             if solution is not None:
                 solution.status = "fallback_cold_start"
         if solution is None and release_if_infeasible and any(contacts):
-            self._event("contacts_released", f"{result.status} with {contacts}; feet released")
+            self._event(
+                "contacts_released",
+                f"{result.status} with {contacts}; feet released",
+                logging.INFO,  # the take-off itself, not a fault
+            )
             result, solution = self.qp.solve_tick(state, self.tasks, NO_FEET)
             if solution is not None:
                 solution.status = RELEASED
@@ -328,10 +337,10 @@ class PhaseController:
             solver_status=status,
         )
 
-    def _event(self, kind: str, message: str) -> None:
+    def _event(self, kind: str, message: str, level: int = logging.WARNING) -> None:
         event = ControllerEvent(self._tick, self.phase, kind, message)
         self.events.append(event)
-        LOG.warning("wbc %s tick %d: %s: %s", self.phase, self._tick, kind, message)
+        LOG.log(level, "wbc %s tick %d: %s: %s", self.phase, self._tick, kind, message)
 
 
 class _ProfileController(PhaseController):
