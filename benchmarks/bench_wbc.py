@@ -410,11 +410,13 @@ def _controllers(
     for controller in controllers.values():
         if forced:
             controller.qp.__class__ = _ForcedQp
-        if same_qp:  # read when the first tick builds the compiled tick's constants
+        if same_qp:  # held by the compiled tick's tables: built again after the change
             joint_limits = controller.qp.joint_limits
             joint_limits.lower_rad = np.full(robot.nu, -1e9)
             joint_limits.upper_rad = np.full(robot.nu, 1e9)
             joint_limits.config = replace(joint_limits.config, max_acceleration_rad_s2=1e9)
+            controller.qp.clear_tables()
+            controller.build_tables()
     controllers["crouch"] = controllers["stand"]
     return controllers
 

@@ -20,6 +20,7 @@ SOURCES: tuple[str, ...] = (
     "wbc/constraints.py",
     "wbc/contacts.py",
     "wbc/state.py",
+    "numba_struct.py",
     "robot/actuator.py",
     "robot/info.py",
     "sim/mujoco_backend.py",

@@ -38,10 +38,10 @@ def test_an_infeasible_stance_is_released_without_a_cold_retry(
     assert calls == [*expected, (NO_FEET, False)]
 
 
-def test_the_first_tick_builds_every_contact_sets_table(
+def test_a_controller_builds_every_contact_sets_table_before_its_first_tick(
     purple: Robot, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """A released tick switches contact sets: its table (about 0.2 ms to build) exists by then."""
+    """A released tick switches contact sets: its table (about 0.3 ms to build) exists by then."""
     built: list[tuple[bool, ...]] = []
     real_init = qp_module.TaskTable.__init__
 
@@ -51,9 +51,11 @@ def test_the_first_tick_builds_every_contact_sets_table(
 
     monkeypatch.setattr(qp_module.TaskTable, "__init__", counting_init)
     controller = JumpingController(purple)
-    state = RobotState(purple, purple.posture("standing"), np.zeros(purple.nv))
-    controller.compute(state, contacts=(True, True))
     assert sorted(built) == sorted(CONTACT_SETS)
+    state = RobotState(purple, purple.posture("standing"), np.zeros(purple.nv))
     for contacts in CONTACT_SETS:
         controller.compute(state, contacts=contacts)
     assert len(built) == len(CONTACT_SETS)
+    controller.qp.clear_tables()  # after a change of the constraints' numbers
+    controller.compute(state, contacts=(True, True))
+    assert len(built) == len(CONTACT_SETS) + 1

@@ -64,8 +64,8 @@ HOLD_DAMPING_NM_S = 2.0  # joint damping [N m s/rad] of the hold fallback
 BOTH_FEET: ContactSet = (True, True)
 NO_FEET: ContactSet = (False, False)
 CONTACT_SETS: tuple[ContactSet, ...] = (BOTH_FEET, (True, False), (False, True), NO_FEET)
-"""Every contact set of a biped: the first tick builds a compiled table for each, so that a
-later tick switching sets (a take-off's release, a one-foot landing) builds none."""
+"""Every contact set of a biped: a controller builds a compiled table for each when it is made,
+so that no tick builds one (a take-off's release, a one-foot landing switch sets)."""
 RELEASED = "released"
 """Status of a solution whose feet were released because none kept them planted."""
 SOLVED_STATUSES = ("optimal", RELEASED)
@@ -175,6 +175,15 @@ class PhaseController:
         self.last_solution: WbcSolution | None = None
         self._tick = 0
         self._initialised = False
+        self.build_tables()
+
+    def build_tables(self) -> None:
+        """Build the compiled tick's table of every contact set (:data:`CONTACT_SETS`) now,
+        before any tick (about 0.3 ms each): made at the first tick of a phase, a table
+        would delay that tick. The constructor calls it; call it again after
+        :meth:`WholeBodyQp.clear_tables`."""
+        for contacts in CONTACT_SETS:
+            self.qp.task_table(self.tasks, contacts)
 
     def _make_task(self, name: str) -> list[Task]:
         """The task(s) of one name of :data:`~armswing.wbc.profiles.TASK_NAMES`."""
@@ -264,8 +273,6 @@ class PhaseController:
         """
         if not self._initialised:
             self.hold_references(state)
-            for contact_set in CONTACT_SETS:
-                self.qp.task_table(self.tasks, contact_set)
             self._initialised = True
         self._apply_references(state, references or References())
         if self.torso_bound is not None:

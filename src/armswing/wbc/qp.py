@@ -13,6 +13,7 @@ import operator
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -45,12 +46,14 @@ from armswing.wbc.solvers.reduced_qp import (
     QpConstants,
     assemble_qp,
     expand_with_torques,
+    make_cost_terms,
     reduced_buffers,
     tick_core,
+    tick_table_struct,
 )
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import WEIGHT, Task
-from armswing.wbc.tasks.compose import TaskArrays, evaluator
+from armswing.wbc.tasks.compose import TaskArrays, TaskTableArrays, evaluator, task_table_struct
 
 
 @dataclass
@@ -210,11 +213,23 @@ class TaskTable:
             self.frame_placements[feet_slots],
         )
         self.out = reduced_buffers(nv, len(feet), self.corners.shape[0])
-        # The structures as plain tuples, as the compiled functions take them.
-        self.fields = (tuple(self.arrays), tuple(self.cost), tuple(self.feet), tuple(self.out))
-        self._constants: QpConstants | None = None
-        self.constant_fields: tuple = ()
         self.y = np.zeros(n)
+        # The structures as the compiled functions take them: one StructRef per call.
+        self._cost_struct = make_cost_terms(*self.cost)
+        self.task_struct = task_table_struct(
+            TaskTableArrays(
+                self.arrays,
+                self._cost_struct,  # its StructRef: the same arrays
+                self.centroidal_momentum,
+                self.centroidal_drift,
+                self.inverse_mass,
+                self.frame_jacobians,
+                self.frame_drifts,
+                self.frame_placements,
+            )
+        )
+        self._constants: QpConstants | None = None
+        self.tick_struct: Any = None
         self.corner_jacobian = self.out.corner_jacobian
         self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
         self._nv_nf = (nv, n - nv)
@@ -229,7 +244,9 @@ class TaskTable:
     @constants.setter
     def constants(self, constants: QpConstants) -> None:
         self._constants = constants
-        self.constant_fields = tuple(constants)
+        self.tick_struct = tick_table_struct(
+            self.feet, self._cost_struct, constants, self.out, self.y
+        )
 
     def prepare(self, state: RobotState) -> None:
         """Run the tasks' :meth:`Task.prepare` (those that have one and weigh something)."""
@@ -237,10 +254,10 @@ class TaskTable:
             if task.parameters[WEIGHT] != 0.0:
                 task.prepare(state)
 
-    def kinematics(self, state: RobotState) -> tuple:
-        """This tick's :class:`TaskKinematics`, as the plain tuple of its fields that the
-        compiled function takes: the table's frames filled from ``state`` (a frame that only
-        weightless tasks read keeps its last values: no kernel reads it)."""
+    def fill_frames(self, state: RobotState) -> None:
+        """Fill the table's frames from ``state`` (Pinocchio's Jacobians, drifts and
+        placements); a frame that only weightless tasks read keeps its last values: no
+        kernel reads it."""
         slots = list(self._feet_slots)
         for slot, weight, rows in self._task_frames:
             for row in rows:
@@ -249,19 +266,6 @@ class TaskTable:
                     break
         state.fill_frames(
             self.frame_ids, self.frame_jacobians, self.frame_drifts, self.frame_placements, slots
-        )
-        return (  # TaskKinematics' fields, in order
-            state.q,
-            state.v,
-            state.com_position_in_world_m,
-            state.centroidal_momentum_matrix,
-            state.centroidal_momentum_matrix_derivative,
-            self.centroidal_momentum,
-            self.centroidal_drift,
-            self.inverse_mass,
-            self.frame_jacobians,
-            self.frame_drifts,
-            self.frame_placements,
         )
 
     def evaluate(
@@ -281,12 +285,18 @@ class TaskTable:
         self.prepare(state)
         if stamps is not None:
             stamps.append(time.perf_counter_ns())
-        kin = self.kinematics(state)
+        self.fill_frames(state)
         if stamps is not None:
             stamps.append(time.perf_counter_ns())
-        task_fields, cost_fields, _, _ = self.fields
         k = self.evaluate_tasks(
-            kin, task_fields, cost_fields, acceleration_regularisation, force_regularisation
+            state.q,
+            state.v,
+            state.com_position_in_world_m,
+            state.centroidal_momentum_matrix,
+            state.centroidal_momentum_matrix_derivative,
+            self.task_struct,
+            acceleration_regularisation,
+            force_regularisation,
         )
         if stamps is not None:
             stamps.append(time.perf_counter_ns())
@@ -488,6 +498,13 @@ class WholeBodyQp:
         self._last_table = (tasks, contacts, table, len(tasks))
         return table
 
+    def clear_tables(self) -> None:
+        """Forget the compiled tick's tables. A table holds the constraints' numbers (torque
+        and joint limits, the hold gains, the friction pyramid) as they were when it was
+        built: clear the tables after changing them, and the next tick builds new ones."""
+        self._tables.clear()
+        self._last_table = None
+
     part_times_ns: list[tuple[int, ...]] | None = None
     """When a list, each compiled :meth:`solve_tick` appends its clock readings [ns] (the
     benchmark's breakdown): start, tasks prepared, frames fetched, tasks' kernels run,
@@ -527,19 +544,14 @@ class WholeBodyQp:
             stamps = [time.perf_counter_ns()]
         cfg = self.config
         k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation, stamps)
-        _, cost_fields, feet_fields, out_fields = table.fields
-        nn, p, residual, same_basis, solved = tick_core(
+        nn, p, residual, same_basis, solved, x, tau = tick_core(
             state.mass_matrix,
             state.nonlinear_effects,
             state.q,
             state.v,
-            feet_fields,
-            cost_fields,
             k,
             solver.basis_valid,
-            table.constant_fields,
-            out_fields,
-            table.y,
+            table.tick_struct,
             solver.active_guess,
             solver.active_sides,
         )
@@ -547,19 +559,22 @@ class WholeBodyQp:
             stamps.append(time.perf_counter_ns())
         Hr, gr, rows, upper, lower, basic, nonbasic, W, t = table.reduced_views(nn, p)
         if self.kernel_shortcuts and solved and residual <= INCONSISTENCY_TOLERANCE:
-            # The KKT conditions hold with the last active set, or with none: the solution.
-            result = solver.kernel_solution(table.y[:nn].copy(), basic, same_basis, solved)
+            # The KKT conditions hold with the last active set, or with none: the solution,
+            # expanded and with its torques in the same compiled call.
+            result = solver.kernel_solution(x, basic, same_basis, solved)
         else:
             result = solver.solve_reduced(
                 Hr, gr, rows, upper, lower, basic, nonbasic, W, t, residual, same_basis
             )
+            if result.x is None:
+                return result, None
+            M, h = state.mass_matrix, state.nonlinear_effects
+            x, tau = expand_with_torques(
+                result.x, basic, nonbasic, W, t, M, h, table.corner_jacobian
+            )
+            result.x = x
         if stamps is not None:
             stamps.append(time.perf_counter_ns())
-        if result.x is None:
-            return result, None
-        M, h = state.mass_matrix, state.nonlinear_effects
-        x, tau = expand_with_torques(result.x, basic, nonbasic, W, t, M, h, table.corner_jacobian)
-        result.x = x
         nv = self.robot.nv
         solution = WbcSolution(
             qdd=x[:nv],

@@ -161,9 +161,10 @@ class DaqpSolver(QpSolver):
         return self._reduced_sense is not None
 
     def kernel_solution(
-        self, y: np.ndarray, basic: np.ndarray, same_basis: bool, how: int
+        self, x: np.ndarray, basic: np.ndarray, same_basis: bool, how: int
     ) -> SolverResult:
-        """Record a reduced solve that the compiled tick settled without daqp.
+        """Record a reduced solve that the compiled tick settled without daqp; ``x`` is its
+        solution, expanded to the full variables.
 
         ``how`` is :func:`~armswing.wbc.solvers.reduced_qp.active_set_solution`'s code: 2, the last
         active set still holds (it stays the guess and the warm start); 1, no constraint is
@@ -174,8 +175,8 @@ class DaqpSolver(QpSolver):
         if how == 1:
             self._reduced_sense = _EMPTY_SENSE
             self.active_guess, self.active_sides = _NO_BASIS, _NO_SIDES
-            return SolverResult(y, True, UNCONSTRAINED, 0)
-        return SolverResult(y, True, ACTIVE_SET_HELD, 0)
+            return SolverResult(x, True, UNCONSTRAINED, 0)
+        return SolverResult(x, True, ACTIVE_SET_HELD, 0)
 
     def solve_reduced(
         self,

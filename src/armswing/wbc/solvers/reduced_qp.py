@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from armswing.numba_struct import struct_mirror
 from armswing.robot.actuator import torque_bounds_kernel
 from armswing.robot.info import BASE_NQ, BASE_NV  # module-global ints: numba freezes them
 from armswing.wbc.constraints import (
@@ -595,6 +596,75 @@ def reduced_buffers(nv: int, n_feet: int, n_corners: int) -> ReducedBuffers:
     )
 
 
+class TickTable(NamedTuple):
+    """What :func:`tick_core` reads of a task table: one contact set's QP structures.
+
+    Handed to the compiled call as one StructRef (:func:`tick_table_struct`): numba types a
+    StructRef as one object, the fields of a tuple one by one.
+    """
+
+    feet: FootFrames
+    cost: CostTerms
+    constants: QpConstants
+    out: ReducedBuffers
+    solution: np.ndarray
+    """The reduced problem's y (n,), written when a shortcut solves it."""
+
+
+FootFramesStruct = struct_mirror(FootFrames, globals())
+CostTermsStruct = struct_mirror(CostTerms, globals())
+QpConstantsStruct = struct_mirror(QpConstants, globals())
+ReducedBuffersStruct = struct_mirror(ReducedBuffers, globals())
+TickTableStruct = struct_mirror(TickTable, globals())
+
+
+# The mirrors' cached makers (see armswing.numba_struct).
+@_jit
+def make_foot_frames(*fields):
+    return FootFramesStruct(*fields)
+
+
+@_jit
+def make_cost_terms(*fields):
+    return CostTermsStruct(*fields)
+
+
+@_jit
+def make_qp_constants(*fields):
+    return QpConstantsStruct(*fields)
+
+
+@_jit
+def make_reduced_buffers(*fields):
+    return ReducedBuffersStruct(*fields)
+
+
+@_jit
+def make_tick_table(*fields):
+    return TickTableStruct(*fields)
+
+
+def tick_table_struct(
+    feet: FootFrames,
+    cost: CostTerms | object,
+    constants: QpConstants,
+    out: ReducedBuffers,
+    solution: np.ndarray,
+) -> object:
+    """The :class:`TickTable` StructRef of these structures (their arrays shared, not
+    copied); ``cost`` may already be a StructRef (:func:`make_cost_terms`), shared with the
+    tasks' table."""
+    if isinstance(cost, CostTerms):
+        cost = make_cost_terms(*cost)
+    return make_tick_table(
+        make_foot_frames(*feet),
+        cost,
+        make_qp_constants(*constants),
+        make_reduced_buffers(*out),
+        solution,
+    )
+
+
 @_jit
 def reduced_tick_qp(
     M: np.ndarray,
@@ -987,36 +1057,33 @@ def tick_core(
     h: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
-    feet_fields: tuple,
-    cost_fields: tuple,
     k: int,
     basis_valid: bool,
-    qp_fields: tuple,
-    out_fields: tuple,
-    y_solution: np.ndarray,
+    table: TickTable,
     active_guess: np.ndarray,
     active_sides: np.ndarray,
-) -> tuple[int, int, float, bool, int]:
+) -> tuple[int, int, float, bool, int, np.ndarray, np.ndarray]:
     """One control tick's reduced QP from its cost terms: :func:`reduced_tick_qp`, then
-    :func:`active_set_solution`.
+    :func:`active_set_solution`, then, when that settled it, the solution's x and torques.
 
-    ``feet_fields``, ``cost_fields``, ``qp_fields`` and ``out_fields`` are the fields of a
-    :class:`FootFrames` (the soles in contact), :class:`CostTerms` (the tasks', of which
-    the first ``k`` stacked rows are this tick's; :mod:`armswing.wbc.tasks.compose`),
-    :class:`QpConstants` and :class:`ReducedBuffers`, as plain tuples (``tuple(x)``): numba
-    types a plain tuple in a third of a named tuple's time, and the structures are made
-    again here, by name. The torque bounds are the actuator model's
-    (:class:`~armswing.robot.actuator.ActuatorModel`), the joint-acceleration bounds
-    :func:`joint_acceleration_bounds`, with the held joints' fixed by :func:`joint_hold_bounds`.
-    Returns as :func:`reduced_tick_qp` (results in ``out``) and :func:`active_set_solution`'s
-    code: 2 or 1 when the solution, written to ``y_solution``, was found from the guessed
-    active set (``active_guess``, ``active_sides``: the last tick's) or with no constraint
-    active; 0 when daqp is needed.
+    ``table`` is the :class:`TickTable` of the contact set (a StructRef from
+    :func:`tick_table_struct`, or the NamedTuple itself): its feet (the soles in contact),
+    cost terms (the tasks', of which the first ``k`` stacked rows are this tick's;
+    :mod:`armswing.wbc.tasks.compose`), constants and buffers. The torque bounds are the
+    actuator model's (:class:`~armswing.robot.actuator.ActuatorModel`), the
+    joint-acceleration bounds :func:`joint_acceleration_bounds`, with the held joints' fixed
+    by :func:`joint_hold_bounds`.
+
+    Returns:
+        ``(nn, p, residual, same_basis, solved, x, tau)``: as :func:`reduced_tick_qp`
+        (results in ``table.out``); :func:`active_set_solution`'s code, 2 or 1 when the
+        solution, written to ``table.solution``, was found from the guessed active set
+        (``active_guess``, ``active_sides``: the last tick's) or with no constraint active,
+        0 when daqp is needed; for 2 and 1 the full x and the torques
+        (:func:`expand_with_torques`), else two empty arrays.
     """
-    feet = FootFrames(*feet_fields)
-    cost = CostTerms(*cost_fields)
-    qp = QpConstants(*qp_fields)
-    out = ReducedBuffers(*out_fields)
+    feet, cost, qp, out = table.feet, table.cost, table.constants, table.out
+    y_solution = table.solution
     nv = v.shape[0]
     nu = nv - BASE_NV
     tau_lower = np.empty((1, nu))
@@ -1091,4 +1158,17 @@ def tick_core(
         active_sides,
         y_solution[:nn],
     )
-    return nn, p, residual, same_basis, solved
+    if solved == 0:
+        return nn, p, residual, same_basis, solved, np.empty(0), np.empty(0)
+    rank = out.rank[0]
+    x, tau = expand_with_torques(
+        y_solution[:nn],
+        out.basic[:rank],
+        out.nonbasic[:nn],
+        out.W[: rank * nn].reshape((rank, nn)),
+        out.t[:rank],
+        M,
+        h,
+        out.corner_jacobian,
+    )
+    return nn, p, residual, same_basis, solved, x, tau

@@ -18,6 +18,7 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
+from armswing.numba_struct import struct_mirror
 from armswing.wbc.solvers.reduced_qp import CostTerms
 from armswing.wbc.tasks import base
 from armswing.wbc.tasks.base import WEIGHT, TaskKinematics, TaskRows, fill_centroidal_rates
@@ -45,13 +46,75 @@ class TaskArrays(NamedTuple):
     scratch_command: np.ndarray
 
 
+class TaskTableArrays(NamedTuple):
+    """What ``evaluate_tasks`` reads of a task table besides the tick's state.
+
+    Attributes:
+        tasks: The tasks (:class:`TaskArrays`).
+        cost: The cost's terms, written (:class:`~armswing.wbc.solvers.reduced_qp.CostTerms`).
+        centroidal_momentum, centroidal_drift, inverse_mass_1_kg, frame_jacobians,
+            frame_drifts, frame_placements: The table's part of
+            :class:`~armswing.wbc.tasks.base.TaskKinematics` (its buffers and the frames).
+    """
+
+    tasks: TaskArrays
+    cost: CostTerms
+    centroidal_momentum: np.ndarray
+    centroidal_drift: np.ndarray
+    inverse_mass_1_kg: float
+    frame_jacobians: np.ndarray
+    frame_drifts: np.ndarray
+    frame_placements: np.ndarray
+
+
+TaskArraysStruct = struct_mirror(TaskArrays, globals())
+TaskTableArraysStruct = struct_mirror(TaskTableArrays, globals())
+_jit = numba.njit(cache=True, nogil=True)
+
+
+# The mirrors' cached makers (see armswing.numba_struct).
+@_jit
+def make_task_arrays(*fields):
+    return TaskArraysStruct(*fields)
+
+
+@_jit
+def make_task_table_arrays(*fields):
+    return TaskTableArraysStruct(*fields)
+
+
+def task_table_struct(table: TaskTableArrays) -> object:
+    """The StructRef of ``table`` for ``evaluate_tasks`` (its arrays shared, not copied);
+    its ``cost`` may already be a StructRef."""
+    return make_task_table_arrays(make_task_arrays(*table.tasks), *table[1:])
+
+
 _SOURCE = """
 def evaluate_tasks(
-    kin_fields, task_fields, cost_fields, acceleration_regularisation, force_regularisation
+    q,
+    v,
+    com_position_in_world_m,
+    centroidal_momentum_matrix,
+    centroidal_momentum_matrix_derivative,
+    table,
+    acceleration_regularisation,
+    force_regularisation,
 ):
-    kin = TaskKinematics(*kin_fields)
-    tasks = TaskArrays(*task_fields)
-    cost = CostTerms(*cost_fields)
+    kin = TaskKinematics(
+        q,
+        v,
+        com_position_in_world_m,
+        centroidal_momentum_matrix,
+        centroidal_momentum_matrix_derivative,
+        table.centroidal_momentum,
+        table.centroidal_drift,
+        table.inverse_mass_1_kg,
+        table.frame_jacobians,
+        table.frame_drifts,
+        table.frame_placements,
+    )
+    tasks = table.tasks
+    cost = table.cost
     kernel_index, frame_slot, dim, diagonal_form = (
         tasks.kernel_index, tasks.frame_slot, tasks.dim, tasks.diagonal_form
     )
@@ -108,13 +171,15 @@ _compiled: dict[tuple[Callable[..., None], ...], Any] = {}
 def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
     """The compiled ``evaluate_tasks`` calling these kernels (default: every task class's).
 
-    ``evaluate_tasks(kin, tasks, cost, acceleration_regularisation, force_regularisation)
-    -> k`` (the structures' fields as plain tuples, ``tuple(x)``: numba types a plain tuple
-    in a third of a named tuple's time) fills ``kin``'s centroidal rates and ``cost``
+    ``evaluate_tasks(q, v, com_position_in_world_m, centroidal_momentum_matrix,
+    centroidal_momentum_matrix_derivative, table, acceleration_regularisation,
+    force_regularisation) -> k`` (the tick's state, then the table's
+    :class:`TaskTableArrays` as one StructRef, :func:`task_table_struct`) fills the
+    table's centroidal rates and ``cost``
     (:class:`~armswing.wbc.solvers.reduced_qp.CostTerms`): the diagonal (the
     regularisations of qdd and F, then the diagonal tasks), the gradient, and the first
     ``k`` stacked rows (J unweighted, ``Jdot v - a_c``, ``sqrt(w)``) of the tasks of
-    ``tasks`` (:class:`TaskArrays`) with a non-zero weight. (Composing
+    ``table.tasks`` (:class:`TaskArrays`) with a non-zero weight. (Composing
     :func:`~armswing.wbc.solvers.reduced_qp.tick_core` into the same compiled call saves
     about 1 us a tick and costs 6 s of compilation in every process: it is called apart.)
     """
@@ -133,8 +198,6 @@ def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
             "fill_centroidal_rates": fill_centroidal_rates,
             "TaskRows": TaskRows,
             "TaskKinematics": TaskKinematics,
-            "TaskArrays": TaskArrays,
-            "CostTerms": CostTerms,
             **names,
         }
         exec(compile(_SOURCE.format(calls=calls), "<armswing evaluate_tasks>", "exec"), namespace)
