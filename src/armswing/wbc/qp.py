@@ -52,7 +52,7 @@ from armswing.wbc.solvers.reduced_qp import (
     tick_table_struct,
 )
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import WEIGHT, Task
+from armswing.wbc.tasks.base import WEIGHT, Task, bindings
 from armswing.wbc.tasks.compose import TaskArrays, TaskTableArrays, evaluator, task_table_struct
 
 
@@ -157,6 +157,7 @@ class TaskTable:
         else:  # the same tasks' table of another contact set: share its parameters
             self.parameters = shared
             self._bindings = [(t, t.parameters) for t in tasks]
+        self._bound_at = -1  # the bindings() count when bound() last held
         self.prepared = [t for t in tasks if type(t).prepare is not Task.prepare]
         feet = [robot.foot_frame_ids[k] for k, c in enumerate(contacts) if c]
         self.n_feet = len(feet)
@@ -326,9 +327,13 @@ class TaskTable:
 
     def bound(self) -> bool:
         """Whether every task still writes into this table (not rebound elsewhere)."""
-        for task, view in self._bindings:  # noqa: SIM110 (a loop: cheaper than all() per tick)
+        count = bindings()
+        if count == self._bound_at:  # no task was rebound since the last check held
+            return True
+        for task, view in self._bindings:
             if task.parameters is not view:
                 return False
+        self._bound_at = count
         return True
 
 

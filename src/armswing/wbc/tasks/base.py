@@ -35,6 +35,16 @@ REFERENCES = 3
 """Index of a task's first reference in its parameter row (each task module names the rest)."""
 
 
+_BINDINGS = [0]
+"""How many times any task has moved its parameters (:meth:`Task.bind_parameters`)."""
+
+
+def bindings() -> int:
+    """The count of parameter moves so far: a table whose tasks were all bound when the
+    count was c is still bound while the count is c."""
+    return _BINDINGS[0]
+
+
 class TaskKinematics(NamedTuple):
     """What a task kernel reads: the robot quantities of one tick, in world axes.
 
@@ -207,6 +217,7 @@ class Task(ABC):
         view = row[: self._parameters.shape[0]]
         view[:] = self._parameters
         self._parameters = view
+        _BINDINGS[0] += 1
         return view
 
     def prepare(self, state: RobotState) -> None:  # noqa: B027 (a hook: most tasks need none)
