@@ -20,6 +20,21 @@ from armswing.robot.robot import Robot
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+class _DataView:
+    """Exposes an array of a ``pinocchio.Data`` while keeping that data alive: Pinocchio's own
+    views of its members do not (their base is None), so one kept past its state would read
+    freed memory."""
+
+    def __init__(self, view: np.ndarray, data: pin.Data) -> None:
+        self.__array_interface__ = view.__array_interface__
+        self.data = data
+
+
+def data_view(view: np.ndarray, data: pin.Data) -> np.ndarray:
+    """``view`` (an array of ``data``'s members) as an array that keeps ``data`` alive."""
+    return np.asarray(_DataView(view, data))
+
+
 @numba.njit(cache=True, nogil=True)
 def all_finite(q: np.ndarray, v: np.ndarray) -> bool:
     """Whether every entry of q and v is finite (no NaN, no inf)."""
@@ -36,7 +51,10 @@ class RobotState:
         robot: The robot.
         q: Configuration (nq,).
         v: Generalised velocity (nv,).
-        mass_matrix: M(q) of eq. (5) incl. armature, (nv, nv).
+        mass_matrix: M(q) of eq. (5) incl. armature, (nv, nv). Like ``nonlinear_effects``,
+            ``centroidal_momentum_matrix`` and the Jacobians, a view into the state's
+            Pinocchio data, overwritten by the next :meth:`update` (copy what must outlive
+            the tick); ``q``, ``v`` and the CoM are new arrays each update.
         nonlinear_effects: V(q, v) + G(q) of eq. (5), (nv,).
         com_position_in_world_m: (3,).
         com_velocity_in_world_m_s: (3,).
@@ -59,13 +77,17 @@ class RobotState:
         self._derived: dict[str, np.ndarray] = {}
         self._shapes = ((robot.model.nq,), (robot.model.nv,))
         self._inverse_mass = 1.0 / robot.mass_kg
-        # Views into the data that computeAllTerms overwrites (no copy is made of them).
-        self._Ag, self._dAg = self.data.Ag, self.data.dAg
-        self._M, self._nle = self.data.M, self.data.nle
-        self._oMf = self.data.oMf
+        # Views into the data that computeAllTerms overwrites (no copy is made of them),
+        # each keeping the data alive.
+        data = self.data
+        self._Ag, self._dAg = data_view(data.Ag, data), data_view(data.dAg, data)
+        self.centroidal_momentum_matrix = self._Ag  # (6, nv)
+        self.mass_matrix = data_view(data.M, data)  # symmetric (computeAllTerms fills both)
+        self.nonlinear_effects = data_view(data.nle, data)
+        self._oMf = data.oMf
         self._placements: dict[int, pin.SE3] = {}  # references into oMf, kept
-        self._J, self._dJ = self.data.J, self.data.dJ
-        self._com = self.data.com[0]  # a view, as the others
+        self._J, self._dJ = data_view(data.J, data), data_view(data.dJ, data)
+        self._com = data_view(data.com[0], data)
         if q is not None:
             self.update(q, np.zeros(robot.nv) if v is None else v)
 
@@ -89,10 +111,7 @@ class RobotState:
         self.v = v = np.array(v, dtype=float)
         pin.computeAllTerms(model, data, q, v)
         pin.updateFramePlacements(model, data)
-        self.centroidal_momentum_matrix = self._Ag  # (6, nv), view into data
         self.com_position_in_world_m = self._com.copy()
-        self.mass_matrix = self._M.copy()  # symmetric (computeAllTerms fills both halves)
-        self.nonlinear_effects = self._nle.copy()
         # Derived on first use (the compiled tick reads A_g and Adot_g directly).
         self._derived.clear()
         self._frames.clear()

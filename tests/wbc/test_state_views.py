@@ -1,0 +1,45 @@
+"""A robot state's arrays are views into its Pinocchio data that keep that data alive.
+
+Pinocchio's own arrays of a ``Data`` (``data.M``, ``data.Ag``) have no base: one kept after
+its state is gone would read freed memory. The state's views hold the data, and follow
+every update in place.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.robot.robot import Robot
+from armswing.wbc import RobotState
+
+
+def _holds(array: np.ndarray, data: pin.Data) -> bool:
+    """Whether ``data`` is reachable from ``array``'s chain of bases."""
+    base = array.base
+    while base is not None:
+        if getattr(base, "data", None) is data:
+            return True
+        base = getattr(base, "base", None)
+    return False
+
+
+def test_the_states_arrays_keep_their_data_alive_and_follow_each_update(purple: Robot) -> None:
+    model = purple.model
+    state = RobotState(purple, purple.posture("standing"), np.zeros(purple.nv))
+    arrays = {
+        "mass_matrix": state.mass_matrix,
+        "nonlinear_effects": state.nonlinear_effects,
+        "centroidal_momentum_matrix": state.centroidal_momentum_matrix,
+        "centroidal_momentum_matrix_derivative": state.centroidal_momentum_matrix_derivative,
+    }
+    for name, array in arrays.items():
+        assert _holds(array, state.data), name
+    q, v = purple.posture("crouch"), np.linspace(-0.5, 0.5, purple.nv)
+    state.update(q, v)
+    data = model.createData()
+    pin.computeAllTerms(model, data, q, v)
+    np.testing.assert_array_equal(state.mass_matrix, data.M)
+    np.testing.assert_array_equal(state.nonlinear_effects, data.nle)
+    np.testing.assert_array_equal(state.centroidal_momentum_matrix, data.Ag)
+    assert arrays["mass_matrix"] is state.mass_matrix  # updated in place
