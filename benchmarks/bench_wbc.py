@@ -458,12 +458,14 @@ def _replay(
     return times, paths, torques
 
 
-PARTS = ("update", "prepare", "frames", "task_kernels", "reduced_qp", "solve", "torques", "other")
+PARTS = ("update", "prepare", "frames", "task_kernels", "reduced_qp", "solve", "solution", "other")
 """The parts of a replayed tick (``replay_parts_median_us``): the state update (Pinocchio's
-``computeAllTerms`` and the state's copies), the tasks' ``prepare`` (Pinocchio's ``log3``),
-the frames' Jacobians, drifts and placements (Pinocchio's), the tasks' composed kernels, the
-reduced QP and its KKT checks (``tick_core``), the solve (a shortcut's copy or daqp), the
-torques and the solution, and the rest of ``compute`` (references, bookkeeping)."""
+``computeAllTerms`` and ``updateFramePlacements``, the state's checks and its copies of q
+and v), the tasks' ``prepare`` (Pinocchio's ``log3``), the frames' Jacobians, drifts and
+placements (Pinocchio's), the tasks' composed kernels, the reduced QP and its KKT checks
+(``tick_core``; when a shortcut holds, the solution's x and torques in the same call), the
+solve (a shortcut's record, or daqp and the expansion with the torques), the solution
+object, and the rest of ``compute`` (references, bookkeeping)."""
 
 
 def _parts(robot: Robot, config: JumpConfig, ticks: list[RecordedTick]) -> dict[str, np.ndarray]:

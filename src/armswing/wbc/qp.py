@@ -513,7 +513,8 @@ class WholeBodyQp:
     part_times_ns: list[tuple[int, ...]] | None = None
     """When a list, each compiled :meth:`solve_tick` appends its clock readings [ns] (the
     benchmark's breakdown): start, tasks prepared, frames fetched, tasks' kernels run,
-    reduced QP built and checked, solved (shortcut or daqp), end (torques and solution)."""
+    reduced QP built and checked (with a shortcut's x and torques), solved (the shortcut
+    recorded, or daqp and the expansion), end (the solution object)."""
 
     kernel_shortcuts: bool = True
     """Take the compiled tick's solution when its KKT check holds (the last active set, or
