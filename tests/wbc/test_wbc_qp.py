@@ -16,6 +16,7 @@ from armswing.wbc import (
     StandingController,
     TaskGains,
 )
+from armswing.wbc.config import JointLimitConfig
 from armswing.wbc.solvers import SolverResult
 
 
@@ -52,6 +53,12 @@ def test_unknown_solver_and_bad_gains_fail_by_name(purple: Robot) -> None:
         StandingController(purple, solver="osqp")
     with pytest.raises(ConfigError, match="task gains must be non-negative"):
         TaskGains(weight=-1.0)
+    # The joint-limit bounds divide by the horizon's square (eq. of JointLimitConstraint).
+    for horizon in (0.0, -0.01, float("nan")):
+        with pytest.raises(ConfigError, match=r"joint_limits\.horizon_s = .* must be a positive"):
+            JointLimitConfig(horizon_s=horizon)
+    with pytest.raises(ConfigError, match=r"max_acceleration_rad_s2 = 0\.0 must be positive"):
+        JointLimitConfig(max_acceleration_rad_s2=0.0)
 
 
 def test_failed_solve_falls_back_and_is_logged(purple: Robot, monkeypatch) -> None:

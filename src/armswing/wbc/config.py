@@ -84,6 +84,18 @@ class JointLimitConfig:
     horizon_s: float = 0.03
     max_acceleration_rad_s2: float = 2000.0
 
+    def __post_init__(self) -> None:
+        if not (self.horizon_s > 0.0 and math.isfinite(self.horizon_s)):
+            raise ConfigError(
+                f"joint_limits.horizon_s = {self.horizon_s} must be a positive time [s] "
+                "(the bounds divide by its square)"
+            )
+        if not self.max_acceleration_rad_s2 > 0.0:
+            raise ConfigError(
+                f"joint_limits.max_acceleration_rad_s2 = {self.max_acceleration_rad_s2} must "
+                "be positive [rad/s^2]"
+            )
+
 
 @dataclass(frozen=True)
 class JointHoldConfig:

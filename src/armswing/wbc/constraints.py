@@ -29,7 +29,9 @@ from armswing.wbc.config import ContactConfig, JointHoldConfig, JointLimitConfig
 from armswing.wbc.contacts import ContactGeometry
 from armswing.wbc.state import RobotState
 
-_jit = numba.njit(cache=True, nogil=True)
+# error_model="numpy": the divisions do not test their divisor (the joint-limit horizon is
+# validated positive by JointLimitConfig), as in the QP core that calls these rows.
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 INFINITY = 1e10
 """The bound used for "no bound" (finite: both solvers accept it)."""

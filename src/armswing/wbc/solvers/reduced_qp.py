@@ -8,8 +8,10 @@ check of a guessed active set, and the expansion of a reduced solution. A contro
 a fixed shape of work (a few dense products and loops over ~50 variables); written with
 NumPy calls it would spend most of its time in call overhead, so each function does its
 arithmetic in one compiled call (numba, ``cache=True``; no ``fastmath``, so results are
-reproducible bit for bit). Tests check them against straightforward NumPy versions and
-against daqp on the full QP.
+reproducible bit for bit; ``error_model="numpy"``, so a division does not test its divisor:
+every divisor here is bounded away from zero, a pivot above the elimination's threshold, a
+Cholesky factor's diagonal above its floor, or a validated positive constant). Tests check
+them against straightforward NumPy versions and against daqp on the full QP.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from armswing.wbc.constraints import (
 )
 from armswing.wbc.contacts import corner_jacobians
 
-_jit = numba.njit(cache=True, nogil=True)
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 PIVOT_THRESHOLD = 0.1
 """A pivot may be taken on any column whose entry is at least this fraction of the row's largest."""
