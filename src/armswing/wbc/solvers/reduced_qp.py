@@ -1069,7 +1069,7 @@ def tick_core(
     :func:`active_set_solution`, then, when that settled it, the solution's x and torques.
 
     ``table`` is the :class:`TickTable` of the contact set (a StructRef from
-    :func:`tick_table_struct`, or the NamedTuple itself): its feet (the soles in contact),
+    :func:`tick_table_struct`): its feet (the soles in contact),
     cost terms (the tasks', of which the first ``k`` stacked rows are this tick's;
     :mod:`armswing.wbc.tasks.compose`), constants and buffers. The torque bounds are the
     actuator model's (:class:`~armswing.robot.actuator.ActuatorModel`), the
