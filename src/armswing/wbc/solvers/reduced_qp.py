@@ -777,31 +777,34 @@ def reduced_tick_qp(
         position[basic[b]] = b
     # Cost factor rows: tasks (on qdd) and torques C_tau = [M_a, -J_a^T] (tau = C_tau x + h_a).
     k = cost_rows.shape[0]
-    S_B = np.zeros((k, rank))
-    SZ = np.zeros((k + nu, nn))
+    # G = [S; C_tau] split into its basic (G_B) and nonbasic (G_N) columns; G Z = G_N - G_B W
+    # in one product. S: the weighted task rows (on qdd); C_tau = [M_a, -J_a^T], the torque
+    # rows (tau = C_tau x + h_a, TorqueLimitConstraint).
+    G_B = np.zeros((k + nu, rank))
+    GZ = np.zeros((k + nu, nn))
     for i in range(k):
         s = cost_sqrt_weight[i]
         for b in range(rank):
             j = basic[b]
             if j < nv:
-                S_B[i, b] = s * cost_rows[i, j]
+                G_B[i, b] = s * cost_rows[i, j]
         for jj in range(nn):
             j = nonbasic[jj]
             if j < nv:
-                SZ[i, jj] = s * cost_rows[i, j]
-    C_tau = np.empty((nu, n))  # the torque rows [M_a, -J_a^T] (TorqueLimitConstraint)
+                GZ[i, jj] = s * cost_rows[i, j]
+    C_tau = np.empty((nu, n))
     h_a = np.empty(nu)
     torque_rows(M, h, J_s, C_tau, h_a)
-    C_B = np.empty((nu, rank))
-    CZ = np.empty((nu, nn))
     for i in range(nu):
         for b in range(rank):
-            C_B[i, b] = C_tau[i, basic[b]]
+            G_B[k + i, b] = C_tau[i, basic[b]]
         for jj in range(nn):
-            CZ[i, jj] = C_tau[i, nonbasic[jj]]
-    if k > 0:
-        SZ[:k] -= S_B @ W
-    CZ -= C_B @ W
+            GZ[k + i, jj] = C_tau[i, nonbasic[jj]]
+    GZ -= G_B @ W
+    S_B, C_B = G_B[:k], G_B[k:]
+    CZ = GZ[k:]
+    SZ = np.empty((k + nu, nn))
+    SZ[:k] = GZ[:k]
     C_t = np.empty(nu)  # C_tau x0
     _matvec(C_B, t, C_t)
     offset = np.empty(k + nu)  # S x0 + s
