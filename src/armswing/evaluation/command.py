@@ -21,6 +21,7 @@ from armswing.errors import ConfigError, OutputError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
 from armswing.evaluation.summary import EvaluationConfig
 from armswing.experiment.run_log import SCENARIOS
+from armswing.fslip.command import add_target_arguments
 from armswing.outputs import check_output_dir, writable_error
 from armswing.robot.config import add_robot_argument
 
@@ -57,20 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="output folder: DIR/AS, DIR/NAS runs, metrics.json, tables.md, figures/, report.html",
     )
     add_robot_argument(parser)
-    parser.add_argument(
-        "--height",
-        type=float,
-        default=None,
-        metavar="M",
-        help="jump height [m] (default: the config's, 0.15 as in the paper)",
-    )
-    parser.add_argument(
-        "--distance",
-        type=float,
-        default=None,
-        metavar="M",
-        help="jump distance [m] (default: the config's, 0.1 as in the paper)",
-    )
+    add_target_arguments(parser)
     parser.add_argument(
         "--config",
         type=Path,

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
 from armswing.experiment.perturbations import Perturbations
+from armswing.fslip.command import add_target_arguments
 from armswing.outputs import add_force_argument, check_output_dir
 from armswing.robot.config import add_robot_argument
 from armswing.sim.mujoco_backend import MujocoBackend
@@ -72,20 +73,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="arm swing: on (AS, the WBC moves the arms) or off (NAS, arms held); "
         "default: the config's scenario (AS)",
     )
-    parser.add_argument(
-        "--height",
-        type=float,
-        default=None,
-        metavar="M",
-        help="motion height h: CoM apex above its standing height [m] (default 0.15)",
-    )
-    parser.add_argument(
-        "--distance",
-        type=float,
-        default=None,
-        metavar="M",
-        help="motion distance d: CoM travel from initial to final rest [m] (default 0.1)",
-    )
+    add_target_arguments(parser)
     parser.add_argument(
         "--controller",
         choices=PROFILES,

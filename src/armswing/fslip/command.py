@@ -22,13 +22,9 @@ EXAMPLE = "example: armswing plan --arms on --height 0.15 --distance 0.1 --out r
 """Shown under ``--help``."""
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--arms",
-        choices=("on", "off"),
-        default=None,
-        help="arm swing: on (AS, flywheel torque free) or off (NAS, tau = 0); default on",
-    )
+def add_target_arguments(parser: argparse.ArgumentParser) -> None:
+    """The motion target's ``--height`` and ``--distance`` (the plan's, the jump's, the
+    evaluation's; default: the config's, the paper's 0.15 m and 0.1 m)."""
     parser.add_argument(
         "--height",
         type=float,
@@ -43,6 +39,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="M",
         help="motion distance d: CoM travel from initial to final rest [m] (default 0.1)",
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--arms",
+        choices=("on", "off"),
+        default=None,
+        help="arm swing: on (AS, flywheel torque free) or off (NAS, tau = 0); default on",
+    )
+    add_target_arguments(parser)
     parser.add_argument(
         "--out", required=True, metavar="DIR", help="output folder for plan.json and plan.png"
     )
