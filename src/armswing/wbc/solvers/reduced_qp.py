@@ -620,30 +620,22 @@ ReducedBuffersStruct = struct_mirror(ReducedBuffers, globals())
 TickTableStruct = struct_mirror(TickTable, globals())
 
 
-# The mirrors' cached makers (see armswing.numba_struct).
-@_jit
-def make_foot_frames(*fields):
-    return FootFramesStruct(*fields)
-
-
+# The mirrors' cached makers (see armswing.numba_struct): one call builds a table's nested
+# StructRefs from the plain tuples of their fields.
 @_jit
 def make_cost_terms(*fields):
     return CostTermsStruct(*fields)
 
 
 @_jit
-def make_qp_constants(*fields):
-    return QpConstantsStruct(*fields)
-
-
-@_jit
-def make_reduced_buffers(*fields):
-    return ReducedBuffersStruct(*fields)
-
-
-@_jit
-def make_tick_table(*fields):
-    return TickTableStruct(*fields)
+def _make_tick_table(feet, cost, constants, out, solution):
+    return TickTableStruct(
+        FootFramesStruct(*feet),
+        cost,
+        QpConstantsStruct(*constants),
+        ReducedBuffersStruct(*out),
+        solution,
+    )
 
 
 def tick_table_struct(
@@ -658,13 +650,7 @@ def tick_table_struct(
     tasks' table."""
     if isinstance(cost, CostTerms):
         cost = make_cost_terms(*cost)
-    return make_tick_table(
-        make_foot_frames(*feet),
-        cost,
-        make_qp_constants(*constants),
-        make_reduced_buffers(*out),
-        solution,
-    )
+    return _make_tick_table(tuple(feet), cost, tuple(constants), tuple(out), solution)
 
 
 @_jit

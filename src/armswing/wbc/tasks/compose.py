@@ -72,21 +72,16 @@ TaskTableArraysStruct = struct_mirror(TaskTableArrays, globals())
 _jit = numba.njit(cache=True, nogil=True)
 
 
-# The mirrors' cached makers (see armswing.numba_struct).
+# The mirrors' cached maker (see armswing.numba_struct): the nested StructRefs in one call.
 @_jit
-def make_task_arrays(*fields):
-    return TaskArraysStruct(*fields)
-
-
-@_jit
-def make_task_table_arrays(*fields):
-    return TaskTableArraysStruct(*fields)
+def _make_task_table_arrays(tasks, cost, *kinematics):
+    return TaskTableArraysStruct(TaskArraysStruct(*tasks), cost, *kinematics)
 
 
 def task_table_struct(table: TaskTableArrays) -> object:
     """The StructRef of ``table`` for ``evaluate_tasks`` (its arrays shared, not copied);
     its ``cost`` may already be a StructRef."""
-    return make_task_table_arrays(make_task_arrays(*table.tasks), *table[1:])
+    return _make_task_table_arrays(tuple(table.tasks), *table[1:])
 
 
 _SOURCE = """
