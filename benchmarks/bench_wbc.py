@@ -46,9 +46,15 @@ which needs no placo):
   part of a tick (``replay_parts_median_us``, and per phase; the parts: :data:`PARTS`).
 - floor: ``pin.computeAllTerms`` + ``pin.updateFramePlacements`` alone at every replayed
   state, with the same timer (``floor_us``, the median; ``replay_tick_median_over_floor``).
+- bound: per replayed tick, only the calls that this design cannot do without, back to
+  back: Pinocchio's (``computeAllTerms``, ``updateFramePlacements``, each filled frame's
+  Jacobian and drift, one ``log3`` per weighted orientation task) and the two compiled
+  ones (the tasks' kernels, ``tick_core``), with none of armswing's Python around them
+  (``bound_us``, the median; ``bound_over_floor``, per round then the median). A lower
+  bound of the tick: what a tick would cost if all of its Python bookkeeping were free.
 
 Each replay figure is the median over ``--rounds`` alternating rounds of replay, forced
-replay and floor; ``*_tick_max_us_any_round`` and ``*_tick_max_at`` give the worst tick of
+replay, floor and bound; ``*_tick_max_us_any_round`` and ``*_tick_max_at`` give the worst tick of
 all rounds and where it was. On a shared host a tick's time includes whatever preempted
 it: ``*_best_of_rounds`` give the median, p99 and max over the ticks of each tick's
 shortest time over the rounds (the tick's own cost, with one-off preemptions taken out as
@@ -111,7 +117,9 @@ from armswing.wbc import (
 )
 from armswing.wbc.qp import WholeBodyQp
 from armswing.wbc.solvers import ACTIVE_SET_HELD, SOLVERS, UNCONSTRAINED
+from armswing.wbc.solvers.reduced_qp import tick_core
 from armswing.wbc.tasks import ComTask, FootTask, OrientationTask, PostureTask
+from armswing.wbc.tasks.base import WEIGHT
 
 ROOT = Path(__file__).resolve().parent.parent
 PUSHOFF_ACCELERATION_M_S2 = np.array([15.0, 0.0, 40.0])
@@ -526,6 +534,52 @@ def _floor(robot: Robot, ticks: list[RecordedTick]) -> np.ndarray:
     return times
 
 
+def _bound(robot: Robot, config: JumpConfig, ticks: list[RecordedTick]) -> np.ndarray:
+    """Per tick the time [ns] of the tick's work that no Python bookkeeping of armswing's
+    adds: Pinocchio's calls (``computeAllTerms``, ``updateFramePlacements``, each filled
+    frame's ``getFrameJacobian`` and ``getFrameClassicalAcceleration``, one ``log3`` per
+    weighted orientation task) and the two compiled calls (the tasks' kernels and
+    ``tick_core``), back to back with nothing kept. Each tick is first computed as in the
+    replay (untimed), so that the calls see that tick's tables, references and warm start.
+    Left out: the copies into the tables, the references, the solution object, and daqp on
+    the ticks it solves; so the figure is a lower bound of a tick of this design."""
+    controllers = _controllers(robot, config, forced=False)
+    state = RobotState(robot)
+    model, data = robot.model, state.data
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    rotation = np.eye(3)
+    times = np.empty(len(ticks), dtype=np.int64)
+    clock = time.perf_counter_ns
+    for i, tick in enumerate(ticks):
+        controller = controllers[tick.phase]
+        state.update(tick.q, tick.v)
+        solution = controller.compute(state, tick.references, tick.contacts, tick.release)
+        qp, cfg = controller.qp, controller.qp.config
+        table = qp.task_table(controller.tasks, solution.contacts)
+        solver = qp.solver_for(solution.contacts)
+        frames = [table.frame_ids[slot] for slot in table.frame_slots()]
+        n_log3 = sum(1 for task in table.prepared if task.parameters[WEIGHT] != 0.0)
+        q, v, M, h = state.q, state.v, state.mass_matrix, state.nonlinear_effects
+        com, Ag = state.com_position_in_world_m, state.centroidal_momentum_matrix
+        dAg = state.centroidal_momentum_matrix_derivative
+        kernels, task_struct = table.evaluate_tasks, table.task_struct
+        tick_struct = table.tick_struct
+        acc_reg, force_reg = cfg.acceleration_regularisation, cfg.force_regularisation
+        basis_valid, guess, sides = solver.basis_valid, solver.active_guess, solver.active_sides
+        t0 = clock()
+        pin.computeAllTerms(model, data, q, v)
+        pin.updateFramePlacements(model, data)
+        for fid in frames:
+            pin.getFrameJacobian(model, data, fid, lwa)
+            pin.getFrameClassicalAcceleration(model, data, fid, lwa)
+        for _ in range(n_log3):
+            pin.log3(rotation)
+        k = kernels(q, v, com, Ag, dAg, task_struct, acc_reg, force_reg)
+        tick_core(M, h, q, v, k, basis_valid, tick_struct, guess, sides)
+        times[i] = clock() - t0
+    return times
+
+
 def _stats(times_ns: np.ndarray) -> dict[str, float]:
     t = times_ns / 1e3
     return {
@@ -565,6 +619,7 @@ def replay_figures(rounds: int, placo_venv: Path | None) -> dict:
     recorded_tau = np.array([t.torques_nm for _, _, ticks, _ in jumps for t in ticks])
     per_round: dict[str, list[dict[str, float]]] = {"replay": [], "forced": []}
     floors: list[dict[str, float]] = []
+    bounds: list[dict[str, float]] = []
     best: dict[str, np.ndarray] = {}  # per tick, its shortest time over the rounds [ns]
     paths: dict[str, list[str]] = {}
     worst: dict[str, dict] = {}
@@ -601,6 +656,7 @@ def replay_figures(rounds: int, placo_venv: Path | None) -> dict:
             if all_times[i] / 1e3 > worst.get(kind, {}).get("us", -1.0):
                 worst[kind] = where(all_times, i, kind_paths)
         floors.append(_stats(np.concatenate([_floor(r, ticks) for _, r, ticks, _ in jumps])))
+        bounds.append(_stats(np.concatenate([_bound(r, c, ticks) for c, r, ticks, _ in jumps])))
     out.update(parts_figures(jumps))
     for kind in ("replay", "forced"):
         for key in per_round[kind][0]:
@@ -645,6 +701,11 @@ def replay_figures(rounds: int, placo_venv: Path | None) -> dict:
     out["floor_p99_us"] = float(np.median([f["p99_us"] for f in floors]))
     out["floor_max_us"] = float(np.median([f["max_us"] for f in floors]))
     out["replay_tick_median_over_floor"] = out["replay_tick_median_us"] / out["floor_us"]
+    out["bound_us"] = float(np.median([b["median_us"] for b in bounds]))
+    out["bound_us_per_round"] = [round(b["median_us"], 2) for b in bounds]
+    out["bound_over_floor"] = float(
+        np.median([b["median_us"] / f["median_us"] for b, f in zip(bounds, floors, strict=True)])
+    )
     out["forced_tick_median_over_floor"] = out["forced_tick_median_us"] / out["floor_us"]
     if placo_venv is None:
         out["same_qp_error"] = "skipped (--replay-only)"

@@ -222,3 +222,31 @@ def test_active_set_guess_is_taken_only_when_the_kkt_conditions_hold() -> None:
             assert code != 2
             if code == 1:
                 np.testing.assert_allclose(y, x, atol=1e-8)
+
+
+def test_a_tick_fills_the_feet_in_contact_and_the_frames_of_weighted_tasks(
+    purple: Robot,
+) -> None:
+    """``frame_slots``: the soles in contact and each frame a weighted task reads, filled
+    with Pinocchio's quantities; a frame only weightless tasks read keeps its old values."""
+    left, right = purple.foot_frame_ids
+    swing = FootTask(TaskGains(weight=1.0, kp=10.0, kd=1.0), right)
+    torso = OrientationTask(TaskGains(weight=0.0, kp=10.0, kd=1.0), purple.torso_frame_id)
+    table = TaskTable(purple, [swing, torso], (True, False))
+    assert table.frame_ids == [left, right, purple.torso_frame_id]
+    assert table.frame_slots() == [0, 1]
+    state = random_state(purple, np.random.default_rng(3), tilt=0.1)
+    table.fill_frames(state)
+    for slot in (0, 1):
+        fid = table.frame_ids[slot]
+        np.testing.assert_array_equal(
+            table.frame_jacobians[slot], state.frame_jacobian_in_world(fid)
+        )
+        np.testing.assert_array_equal(table.frame_drifts[slot], state.frame_drift_in_world(fid))
+        np.testing.assert_array_equal(
+            table.frame_placements[slot], state.frame_placement_in_world(fid).homogeneous
+        )
+    assert not table.frame_jacobians[2].any()  # weightless: never fetched
+    torso.gains = TaskGains(weight=1.0, kp=10.0, kd=1.0)
+    swing.gains = TaskGains(weight=0.0, kp=10.0, kd=1.0)
+    assert table.frame_slots() == [0, 2]  # a sole in contact is filled whatever the tasks

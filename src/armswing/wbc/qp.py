@@ -255,18 +255,26 @@ class TaskTable:
             if task.parameters[WEIGHT] != 0.0:
                 task.prepare(state)
 
-    def fill_frames(self, state: RobotState) -> None:
-        """Fill the table's frames from ``state`` (Pinocchio's Jacobians, drifts and
-        placements); a frame that only weightless tasks read keeps its last values: no
-        kernel reads it."""
+    def frame_slots(self) -> list[int]:
+        """The slots of :attr:`frame_ids` that this tick fills: the feet in contact and the
+        frames of the tasks that weigh something (no kernel reads the others)."""
         slots = list(self._feet_slots)
         for slot, weight, rows in self._task_frames:
             for row in rows:
                 if weight[row] != 0.0:
                     slots.append(slot)
                     break
+        return slots
+
+    def fill_frames(self, state: RobotState) -> None:
+        """Fill the table's frames of :meth:`frame_slots` from ``state`` (Pinocchio's
+        Jacobians, drifts and placements); the others keep their last values."""
         state.fill_frames(
-            self.frame_ids, self.frame_jacobians, self.frame_drifts, self.frame_placements, slots
+            self.frame_ids,
+            self.frame_jacobians,
+            self.frame_drifts,
+            self.frame_placements,
+            self.frame_slots(),
         )
 
     def evaluate(
