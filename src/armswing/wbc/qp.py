@@ -52,7 +52,7 @@ from armswing.wbc.solvers.reduced_qp import (
     tick_table_struct,
 )
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import WEIGHT, Task, bindings
+from armswing.wbc.tasks.base import WEIGHT, Task, TaskKinematics, bindings
 from armswing.wbc.tasks.compose import TaskArrays, TaskTableArrays, evaluator, task_table_struct
 
 
@@ -221,12 +221,19 @@ class TaskTable:
             TaskTableArrays(
                 self.arrays,
                 self._cost_struct,  # its StructRef: the same arrays
-                self.centroidal_momentum,
-                self.centroidal_drift,
-                self.inverse_mass,
-                self.frame_jacobians,
-                self.frame_drifts,
-                self.frame_placements,
+                TaskKinematics(  # the tick's state is copied in by evaluate_tasks
+                    np.zeros(robot.model.nq),
+                    np.zeros(nv),
+                    np.zeros(3),
+                    np.zeros((6, nv)),
+                    np.zeros((6, nv)),
+                    self.centroidal_momentum,
+                    self.centroidal_drift,
+                    self.inverse_mass,
+                    self.frame_jacobians,
+                    self.frame_drifts,
+                    self.frame_placements,
+                ),
             )
         )
         self._constants: QpConstants | None = None

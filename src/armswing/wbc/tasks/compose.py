@@ -52,19 +52,14 @@ class TaskTableArrays(NamedTuple):
     Attributes:
         tasks: The tasks (:class:`TaskArrays`).
         cost: The cost's terms, written (:class:`~armswing.wbc.solvers.reduced_qp.CostTerms`).
-        centroidal_momentum, centroidal_drift, inverse_mass_1_kg, frame_jacobians,
-            frame_drifts, frame_placements: The table's part of
-            :class:`~armswing.wbc.tasks.base.TaskKinematics` (its buffers and the frames).
+        kinematics: The tick's :class:`~armswing.wbc.tasks.base.TaskKinematics`, in the
+            table's own buffers: ``evaluate_tasks`` copies the state's q, v, CoM, A_g and
+            Adot_g into it and fills its centroidal rates; its frames are the table's.
     """
 
     tasks: TaskArrays
     cost: CostTerms
-    centroidal_momentum: np.ndarray
-    centroidal_drift: np.ndarray
-    inverse_mass_1_kg: float
-    frame_jacobians: np.ndarray
-    frame_drifts: np.ndarray
-    frame_placements: np.ndarray
+    kinematics: TaskKinematics
 
 
 TaskArraysStruct = struct_mirror(TaskArrays, globals())
@@ -74,14 +69,14 @@ _jit = numba.njit(cache=True, nogil=True)
 
 # The mirrors' cached maker (see armswing.numba_struct): the nested StructRefs in one call.
 @_jit
-def _make_task_table_arrays(tasks, cost, *kinematics):
-    return TaskTableArraysStruct(TaskArraysStruct(*tasks), cost, *kinematics)
+def _make_task_table_arrays(tasks, cost, kinematics):
+    return TaskTableArraysStruct(TaskArraysStruct(*tasks), cost, kinematics)
 
 
 def task_table_struct(table: TaskTableArrays) -> object:
     """The StructRef of ``table`` for ``evaluate_tasks`` (its arrays shared, not copied);
     its ``cost`` may already be a StructRef."""
-    return _make_task_table_arrays(tuple(table.tasks), *table[1:])
+    return _make_task_table_arrays(tuple(table.tasks), table.cost, table.kinematics)
 
 
 _SOURCE = """
@@ -95,19 +90,12 @@ def evaluate_tasks(
     acceleration_regularisation,
     force_regularisation,
 ):
-    kin = TaskKinematics(
-        q,
-        v,
-        com_position_in_world_m,
-        centroidal_momentum_matrix,
-        centroidal_momentum_matrix_derivative,
-        table.centroidal_momentum,
-        table.centroidal_drift,
-        table.inverse_mass_1_kg,
-        table.frame_jacobians,
-        table.frame_drifts,
-        table.frame_placements,
-    )
+    kin = table.kinematics
+    kin.q[:] = q
+    kin.v[:] = v
+    kin.com_position_in_world_m[:] = com_position_in_world_m
+    kin.centroidal_momentum_matrix[:, :] = centroidal_momentum_matrix
+    kin.centroidal_momentum_matrix_derivative[:, :] = centroidal_momentum_matrix_derivative
     tasks = table.tasks
     cost = table.cost
     kernel_index, frame_slot, dim, diagonal_form = (
@@ -192,7 +180,6 @@ def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
             "WEIGHT": WEIGHT,
             "fill_centroidal_rates": fill_centroidal_rates,
             "TaskRows": TaskRows,
-            "TaskKinematics": TaskKinematics,
             **names,
         }
         exec(compile(_SOURCE.format(calls=calls), "<armswing evaluate_tasks>", "exec"), namespace)
