@@ -211,6 +211,10 @@ class JumpRun:
         self.swing_sign = swing_joint_sign(robot)
         self.flywheel_inertia = self.plan.params.flywheel_inertia_kg_m2
         self.t_jump_s = config.stand_s + config.crouch_s + config.settle_s
+        self._feet_released = False
+        """Whether this push-off's QP has released the feet (:meth:`_controller_contacts`)."""
+        self._feet_down = False
+        """Whether both feet have been down together in this landing (the same)."""
         self.phase_switches: list[PhaseSwitch] = []
         """The latest run's phase switches, in order (not in run.json: the log's ``phase``
         column and ``phase_switch_times_s`` keep the switches the outputs show)."""
@@ -287,11 +291,21 @@ class JumpRun:
 
         Standing, crouching and the push-off: both (the feet are planted: a contact lost for a
         tick or two in the push-off is MuJoCo's soft contact, not a lift-off; the take-off
-        releases them, :meth:`_may_release`). Flight: none. Landing: the measured contacts.
+        releases them, :meth:`_may_release`). Once the push-off has released the feet, they
+        stay released until the phase ends: a stance QP that is barely feasible again in a
+        later tick must not plant feet already leaving, nor the soft contact's last touches
+        plant one foot (docs/paper-notes.md, "Take-off: the release holds"). Flight: none.
+        Landing: the measured contacts until both feet have been down together, then both,
+        as in the push-off (a foot that lifts for a while in the landing is pressed back
+        down rather than let go: docs/paper-notes.md, "Landing: both feet held once down").
         """
-        if phase == Phase.FLIGHT:
+        if phase == Phase.FLIGHT or (phase == Phase.JUMPING and self._feet_released):
             return (False, False)
-        if phase in (Phase.STAND, Phase.CROUCH, Phase.JUMPING):
+        if phase == Phase.LANDING and not self._feet_down and all(measured):
+            self._feet_down = True
+        if phase in (Phase.STAND, Phase.CROUCH, Phase.JUMPING) or (
+            phase == Phase.LANDING and self._feet_down
+        ):
             return (True, True)
         return (bool(measured[0]), bool(measured[1]))
 
@@ -434,6 +448,8 @@ class JumpRun:
         (:attr:`phase_switches`) and a phase's first entry recorded (run.json's
         ``phase_switch_times_s``, at the event's time)."""
         next_phase = exit_.chosen(self._on_event(loop, exit_, event_s, t_s))
+        if next_phase is Phase.JUMPING:
+            self._feet_released = False  # each push-off starts planted
         self.phase_switches.append(PhaseSwitch(event_s, exit_.event, phase, next_phase))
         if next_phase in loop.switches and loop.switches[next_phase] is None:
             loop.switches[next_phase] = event_s
@@ -612,6 +628,7 @@ class JumpRun:
                 else None
             )
         if solution.status == RELEASED:
+            self._feet_released = True
             loop.events.append({"time_s": t, "kind": "contacts_released", "message": "take-off"})
         elif solution.status not in SOLVED_STATUSES:
             loop.events.append({"time_s": t, "kind": "qp_fallback", "message": solution.status})
@@ -642,6 +659,7 @@ class JumpRun:
     def _begin_landing(self, t_s: float) -> None:
         """The landing's plan starts now, placed where the feet are."""
         self._t_touchdown = t_s
+        self._feet_down = False  # until both feet are down together
         self._landing_offset = self._foot_midpoint_xz() - self.plan.landing_foot_in_world_m
 
     def _update_states(self, obs: Observation) -> None:

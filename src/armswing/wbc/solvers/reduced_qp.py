@@ -42,6 +42,16 @@ PIVOT_THRESHOLD = 0.1
 RANK_TOLERANCE = 1e-12
 """A row of the equalities whose entries are all below this (after elimination) is redundant."""
 
+NEAR_RANK_TOLERANCE = 1e-3
+"""A row whose entries after elimination are all below this fraction of its largest entry
+before elimination is nearly dependent on the rows before it, and is dropped whole (its
+right-hand side too). The stance rows of two planted feet are dependent where the legs
+cannot move the feet independently in some direction (a leg without hip yaw cannot yaw its
+foot: both feet's yaw rows are the base's) and nearly dependent a hair away from there
+(1e-4 rad of hip roll); pivoting on such a row's remnant would turn the hair into
+accelerations of 1e4 times it. Dropped, the direction is held by the ground, as by the
+exactly dependent row (docs/paper-notes.md, "Nearly dependent stance rows")."""
+
 DUAL_TOLERANCE = 1e-10
 """A multiplier of a guessed active constraint may have the wrong sign by this much."""
 
@@ -228,7 +238,9 @@ def _gauss_jordan(
     A row's pivot may be any column whose entry is at least :data:`PIVOT_THRESHOLD` of the
     row's largest; the previous call's pivot for that position is kept when it passes
     (``previous_rank`` > 0), else columns without bounds (``free``) come first, then the
-    largest entry. A row under :data:`RANK_TOLERANCE` after elimination is redundant.
+    largest entry. A row under :data:`RANK_TOLERANCE` after elimination is redundant (its
+    right-hand side is left to the consistency check); one under :data:`NEAR_RANK_TOLERANCE`
+    of its own size before elimination is nearly dependent and dropped whole.
     Row operations touch only the pivot row's nonzero columns.
 
     Returns:
@@ -240,6 +252,10 @@ def _gauss_jordan(
     basic = np.empty(m_eq, np.int64)
     pivot_row = np.empty(m_eq, np.int64)
     nonzero = np.empty(n + 1, np.int64)
+    scale = np.zeros(m_eq)  # each row's largest entry before elimination
+    for r in range(m_eq):
+        for j in range(n):
+            scale[r] = max(scale[r], abs(T[r, j]))
     rank = 0
     for r in range(m_eq):
         amax = 0.0
@@ -249,6 +265,10 @@ def _gauss_jordan(
                 if a > amax:
                     amax = a
         if amax < RANK_TOLERANCE:
+            continue
+        if amax < NEAR_RANK_TOLERANCE * scale[r]:
+            for c in range(n + 1):
+                T[r, c] = 0.0
             continue
         threshold = PIVOT_THRESHOLD * amax
         pj, pv, pfree = -1, 0.0, False
