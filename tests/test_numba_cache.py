@@ -23,6 +23,7 @@ def package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     monkeypatch.setattr(numba_cache, "PACKAGE", tmp_path)
     monkeypatch.setattr(numba_cache, "SOURCES", ("wbc", "robot/info.py"))
     monkeypatch.setattr(numba_cache, "STAMP", tmp_path / "wbc" / "__pycache__" / "stamp")
+    monkeypatch.setattr(numba_cache, "COMPOSED_DIR", tmp_path / "wbc" / "__pycache__" / "composed")
     return tmp_path
 
 
@@ -45,6 +46,23 @@ def test_a_change_in_a_called_file_drops_the_callers_cache(package: Path) -> Non
     (package / "robot" / "info.py").write_text("BASE_NV = 7\n")  # a constant they read
     assert numba_cache.clear_if_sources_changed()
     assert not any(f.exists() for f in cached)
+
+
+def test_a_change_drops_the_composed_modules_and_their_cache(package: Path) -> None:
+    """The composed tasks' modules (armswing.wbc.tasks.compose) go with the rest."""
+    composed = numba_cache.COMPOSED_DIR
+    (composed / "__pycache__").mkdir(parents=True)
+    numba_cache.clear_if_sources_changed()
+    module = composed / "evaluate_tasks_0123.py"
+    module.write_text("def evaluate_tasks(): pass\n")
+    cached = composed / "__pycache__" / "evaluate_tasks_0123.evaluate_tasks-2.py311.nbi"
+    cached.write_bytes(b"compiled")
+    assert module not in numba_cache.source_files()  # a cache is not a source
+    assert not numba_cache.clear_if_sources_changed()
+    assert module.exists() and cached.exists()
+    (package / "wbc" / "rows.py").write_text("def rows(): return 2\n")
+    assert numba_cache.clear_if_sources_changed()
+    assert not module.exists() and not cached.exists()
 
 
 def test_the_real_sources_cover_every_cached_function() -> None:

@@ -29,6 +29,11 @@ SOURCES: tuple[str, ...] = (
 ``wbc/tasks/base.py``'s and ``robot/info.py``'s constants), relative to the package; a
 module that adds a cached function joins this list (a test checks it)."""
 STAMP = PACKAGE / "wbc" / "__pycache__" / "numba-sources.sha256"
+COMPOSED_DIR = PACKAGE / "wbc" / "__pycache__" / "armswing-composed"
+"""Where :mod:`armswing.wbc.tasks.compose` writes its composed modules when the package can
+be written (numba caches their compiled code in a ``__pycache__`` inside). Their names hold
+a hash of these sources, so a stale one is never loaded; this module removes them with the
+rest of the cache all the same, so that they do not pile up."""
 
 
 def source_files() -> list[Path]:
@@ -36,7 +41,8 @@ def source_files() -> list[Path]:
     files: list[Path] = []
     for name in SOURCES:
         path = PACKAGE / name
-        files.extend(sorted(path.rglob("*.py")) if path.is_dir() else [path])
+        found = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        files.extend(f for f in found if "__pycache__" not in f.parts)
     return files
 
 
@@ -47,6 +53,13 @@ def sources_hash() -> str:
         digest.update(str(path.relative_to(PACKAGE)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
+
+
+def _remove_cache_of(path: Path) -> None:
+    """Remove numba's cache files (index and data) of the functions of the file ``path``."""
+    cache = path.parent / "__pycache__"
+    for stale in (*cache.glob(f"{path.stem}.*.nbi"), *cache.glob(f"{path.stem}.*.nbc")):
+        stale.unlink(missing_ok=True)
 
 
 def clear_if_sources_changed() -> bool:
@@ -60,9 +73,10 @@ def clear_if_sources_changed() -> bool:
         if STAMP.exists() and STAMP.read_text(encoding="utf-8") == current:
             return False
         for path in source_files():
-            cache = path.parent / "__pycache__"
-            for stale in (*cache.glob(f"{path.stem}.*.nbi"), *cache.glob(f"{path.stem}.*.nbc")):
-                stale.unlink(missing_ok=True)
+            _remove_cache_of(path)
+        for path in COMPOSED_DIR.glob("*.py"):
+            _remove_cache_of(path)
+            path.unlink(missing_ok=True)
         STAMP.parent.mkdir(exist_ok=True)
         STAMP.write_text(current, encoding="utf-8")
     except OSError:

@@ -8,16 +8,34 @@ stacked, a diagonal task (J a selection) adds ``w J'J`` to the diagonal and
 functions at the speed of a tick, so the call of each kernel is written out, once per set
 of kernels, as a chain of ``if`` on the kernel's index; a task class made later (a test's
 toy task) makes a new set, and a new function is compiled for it.
+
+numba's on-disk cache holds only functions with a source file, so the written-out function
+is a module file of its own (:func:`composed_module`), named by a hash of what its code
+depends on (:func:`composition_key`): the template, each kernel's module and name and its
+module's source, and every source :mod:`armswing.numba_cache` hashes. A new process finds
+the same file and numba loads the compiled function from beside it; a change in any of
+these makes a new name, so stale code is never loaded. The files live where numba would
+put its own cache (:func:`composed_dir`). A kernel without a source file (one typed at a
+prompt) makes a set that is compiled in every process, as before.
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
+import os
+import sys
+import tempfile
+import types
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numba
 import numpy as np
+from numba.core import config as numba_config
 
+from armswing import numba_cache
 from armswing.numba_struct import struct_mirror
 from armswing.wbc.solvers.reduced_qp import CostTerms
 from armswing.wbc.tasks import base
@@ -148,6 +166,168 @@ def evaluate_tasks(
 """
 
 
+COMPOSED_DIR_NAME = "armswing-composed"
+"""The folder of the composed modules, in whichever cache folder :func:`composed_dir` picks."""
+COMPOSED_PREFIX = "evaluate_tasks_"
+"""The composed modules' file names: this, the key (:func:`composition_key`), ``.py``."""
+
+
+def _calls(n_kernels: int) -> str:
+    """The chain of ``if`` on the kernel's index, one call of each kernel."""
+    return "\n".join(
+        f"        {'if' if i == 0 else 'elif'} k == {i}:\n"
+        f"            kernel_{i}(kin, p, f, TaskRows(J, drift, command))"
+        for i in range(n_kernels)
+    )
+
+
+def composed_source(kernels: tuple[Callable[..., None], ...]) -> str:
+    """The source of ``evaluate_tasks`` for this set of kernels (``kernel_<i>`` globals)."""
+    return _SOURCE.format(calls=_calls(len(kernels)))
+
+
+def _kernel_file(kernel: Callable[..., None]) -> Path | None:
+    """The source file of a kernel's Python function; None if it has none (a prompt's)."""
+    function = getattr(kernel, "py_func", kernel)
+    try:
+        name = inspect.getsourcefile(function)
+    except TypeError:
+        return None
+    return Path(name) if name is not None and os.path.isfile(name) else None
+
+
+def composition_key(kernels: tuple[Callable[..., None], ...], source: str) -> str | None:
+    """A hash of everything the composed function's compiled code depends on; None when a
+    kernel has no source file (then nothing may be cached for the set).
+
+    The composed source (the template and its calls), armswing's hashed sources (the
+    layout constants and :func:`fill_centroidal_rates` the template reads, the package's
+    kernels and what they call) and, for each kernel in order, its module, qualified name
+    and its module file's contents (a kernel's module constants, a test's toy kernel).
+    """
+    digest = hashlib.sha256(source.encode())
+    digest.update(numba_cache.sources_hash().encode())
+    for kernel in kernels:
+        path = _kernel_file(kernel)
+        if path is None:
+            return None
+        function = getattr(kernel, "py_func", kernel)
+        digest.update(f"{function.__module__}:{function.__qualname__}".encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:24]
+
+
+def _writable_dir(path: Path) -> bool:
+    """Whether ``path`` exists (made if need be) and can be written."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(path, os.W_OK | os.X_OK)
+
+
+def _user_cache_dir() -> Path:
+    """The user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``)."""
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "armswing"
+
+
+def composed_dir() -> Path | None:
+    """Where the composed modules are written; None if nowhere can be.
+
+    numba's own order: ``NUMBA_CACHE_DIR`` when set, else beside armswing's own numba cache
+    in the package (``wbc/__pycache__``, cleared by
+    :func:`armswing.numba_cache.clear_if_sources_changed`), else, for a package installed
+    read-only, the user's cache folder. numba caches the compiled function in a
+    ``__pycache__`` beside the module (or under ``NUMBA_CACHE_DIR``).
+    """
+    candidates = [numba_cache.COMPOSED_DIR, _user_cache_dir() / COMPOSED_DIR_NAME]
+    numba_dir = getattr(numba_config, "CACHE_DIR", "")  # set from the environment at import
+    if numba_dir:
+        candidates.insert(0, Path(numba_dir) / COMPOSED_DIR_NAME)
+    return next((path for path in candidates if _writable_dir(path)), None)
+
+
+def _write_once(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` unless it is there already, atomically: processes that
+    compose the same set at once (pytest-xdist, Dask workers) each replace the file whole
+    with the same bytes, and none reads a half-written one."""
+    if path.is_file() and path.read_text(encoding="utf-8") == text:
+        return
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(temporary, 0o644)  # mkstemp's 0o600 would hide it from the other users
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def composed_text(key: str, source: str) -> str:
+    """The composed module's text: a line naming it, then the source."""
+    return f'"""armswing\'s composed task kernels ({key}): generated, do not edit."""\n{source}'
+
+
+def composed_module(key: str, text: str) -> tuple[str, Path] | None:
+    """Write ``text`` as the module file of ``key``; (module name, path), or None where no
+    folder can be written."""
+    folder = composed_dir()
+    if folder is None:
+        return None
+    name = f"{COMPOSED_PREFIX}{key}"
+    path = folder / f"{name}.py"
+    try:
+        _write_once(path, text)
+    except OSError:
+        return None
+    return name, path
+
+
+def _namespace(kernels: tuple[Callable[..., None], ...]) -> dict[str, Any]:
+    """The globals the composed source reads."""
+    return {
+        "np": np,
+        "WEIGHT": WEIGHT,
+        "fill_centroidal_rates": fill_centroidal_rates,
+        "TaskRows": TaskRows,
+        **{f"kernel_{i}": kernel for i, kernel in enumerate(kernels)},
+    }
+
+
+def _cached_evaluator(kernels: tuple[Callable[..., None], ...], source: str) -> Any | None:
+    """The composed function from its module file, with numba's on-disk cache; None when
+    it cannot be cached.
+
+    The module is made by hand rather than imported, with the kernels as its globals, and
+    registered in ``sys.modules``: numba's cached code names its module, which a process
+    loading it imports.
+    """
+    key = composition_key(kernels, source)
+    if key is None:
+        return None
+    text = composed_text(key, source)
+    written = composed_module(key, text)
+    if written is None:
+        return None
+    name, path = written
+    module = sys.modules.get(name)
+    if module is None:
+        module = types.ModuleType(name)
+        module.__file__ = str(path)
+        module.__dict__.update(_namespace(kernels))
+        exec(compile(text, str(path), "exec"), module.__dict__)
+        sys.modules[name] = module
+    return numba.njit(cache=True, nogil=True)(module.evaluate_tasks)
+
+
+def _uncached_evaluator(kernels: tuple[Callable[..., None], ...], source: str) -> Any:
+    """The composed function compiled in this process only (no source file to cache by)."""
+    namespace = _namespace(kernels)
+    exec(compile(source, "<armswing evaluate_tasks>", "exec"), namespace)
+    return numba.njit(nogil=True)(namespace["evaluate_tasks"])
+
+
 _compiled: dict[tuple[Callable[..., None], ...], Any] = {}
 
 
@@ -164,25 +344,13 @@ def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
     ``k`` stacked rows (J unweighted, ``Jdot v - a_c``, ``sqrt(w)``) of the tasks of
     ``table.tasks`` (:class:`TaskArrays`) with a non-zero weight. (Composing
     :func:`~armswing.wbc.solvers.reduced_qp.tick_core` into the same compiled call saves
-    about 1 us a tick and costs 6 s of compilation in every process: it is called apart.)
+    about 1 us a tick and costs 6 s more compilation whenever the composed function is
+    compiled: it is called apart.)
     """
     kernels = tuple(base.KERNELS) if kernels is None else kernels
     compiled = _compiled.get(kernels)
     if compiled is None:
-        names = {f"kernel_{i}": kernel for i, kernel in enumerate(kernels)}
-        calls = "\n".join(
-            f"        {'if' if i == 0 else 'elif'} k == {i}:\n"
-            f"            kernel_{i}(kin, p, f, TaskRows(J, drift, command))"
-            for i in range(len(kernels))
-        )
-        namespace: dict[str, Any] = {
-            "np": np,
-            "WEIGHT": WEIGHT,
-            "fill_centroidal_rates": fill_centroidal_rates,
-            "TaskRows": TaskRows,
-            **names,
-        }
-        exec(compile(_SOURCE.format(calls=calls), "<armswing evaluate_tasks>", "exec"), namespace)
-        compiled = numba.njit(nogil=True)(namespace["evaluate_tasks"])
+        source = composed_source(kernels)
+        compiled = _cached_evaluator(kernels, source) or _uncached_evaluator(kernels, source)
         _compiled[kernels] = compiled
     return compiled
