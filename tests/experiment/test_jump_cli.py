@@ -340,13 +340,31 @@ def test_compile_notice_names_what_it_does_and_how_long(monkeypatch: pytest.Monk
     from armswing.wbc import warmup
 
     monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
-    monkeypatch.setattr(warmup, "warm_up", lambda: 24.6)
+    done = warmup.WarmUp(24.6, compiled=("m.evaluate_tasks",))
+    monkeypatch.setattr(warmup, "timed_warm_up", lambda: done)
     lines: list[str] = []
     assert warmup.ensure_compiled(lines.append) == 24.6
     assert lines == [
         "armswing: compiling the controller's kernels (once, about 25 s) ...",
         "armswing: compiled the controller's kernels in 24.6 s (cached from now on)",
     ]
+
+
+def test_compile_notice_says_nothing_of_a_load_and_names_what_is_not_cached(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from armswing.wbc import warmup
+
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: True)
+    monkeypatch.setattr(warmup, "timed_warm_up", lambda: warmup.WarmUp(4.0))
+    lines: list[str] = []
+    warmup.ensure_compiled(lines.append)
+    assert lines == []  # loaded from the cache, however long it took: nothing to tell
+    uncached = warmup.WarmUp(3.2, compiled=("m.f", "m.g"), uncached=("m.g",))
+    assert warmup.compile_notice(uncached) == (
+        "armswing: compiled the controller's kernels in 3.2 s "
+        "(not cached, compiled in every process: m.g)"
+    )
 
 
 def test_perturbation_flags_set_the_config_over_the_file(tmp_path: Path) -> None:
