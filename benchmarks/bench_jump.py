@@ -9,10 +9,15 @@ it in ``result.real_time_factor``; > 1 is faster than real time).
 
 The controller's compiled kernels are loaded first (``ensure_compiled``, as ``armswing
 jump`` does before its run), so that the first run's loop does not pay for loading them;
-``kernel_load_s`` is how long that took.
+``kernel_load_s`` is how long that took (a compilation, if the cache lacked them). A fresh
+Python process then loads them again (``python -m armswing.wbc.warmup --json``):
+``second_process_kernel_load_s`` is its warm-up alone, from numba's on-disk cache, what
+every later ``armswing jump`` pays, and ``second_process_compiled`` the number of
+functions it compiled all the same (0 when everything came from the cache).
 
 With ``--json`` the last line is one JSON object: pair_wall_s, as_wall_s, nas_wall_s,
-as_real_time_factor, nas_real_time_factor, kernel_load_s. With ``--parts`` each scenario is run once more
+as_real_time_factor, nas_real_time_factor, kernel_load_s, second_process_kernel_load_s,
+second_process_compiled. With ``--parts`` each scenario is run once more
 with timers around the parts of the control tick, which adds, per scenario (``as_``,
 ``nas_``), the mean wall time per tick [us] of: ``tick_us`` (the whole closed loop),
 ``mj_step_us`` (MuJoCo's physics steps), ``step_other_us`` (the rest of the backend's step:
@@ -26,6 +31,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
+import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -100,6 +107,19 @@ def tick_parts_us(scenario: str) -> dict[str, float]:
     return parts
 
 
+def second_process_warm_up() -> dict[str, Any]:
+    """The warm-up of a fresh process (``python -m armswing.wbc.warmup --json``): its
+    seconds and what it compiled; this process's environment, so the same package."""
+    done = subprocess.run(
+        [sys.executable, "-m", "armswing.wbc.warmup", "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    report: dict[str, Any] = json.loads(done.stdout.splitlines()[-1])
+    return report
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
@@ -107,8 +127,9 @@ def main() -> None:
         "--parts", action="store_true", help="also time the parts of the tick (one more run each)"
     )
     args = parser.parse_args()
-    result: dict[str, float | None] = {}
+    result: dict[str, float | int | None] = {}
     kernel_load_s = ensure_compiled()
+    second = second_process_warm_up()
     pair_start = time.perf_counter()
     for scenario in ("AS", "NAS"):
         start = time.perf_counter()
@@ -118,6 +139,8 @@ def main() -> None:
         result[f"{key}_real_time_factor"] = outcome.metadata["result"]["real_time_factor"]
     result["pair_wall_s"] = time.perf_counter() - pair_start
     result["kernel_load_s"] = kernel_load_s
+    result["second_process_kernel_load_s"] = second["seconds"]
+    result["second_process_compiled"] = len(second["compiled"])
     if args.parts:
         for scenario in ("AS", "NAS"):
             key = scenario.lower()
