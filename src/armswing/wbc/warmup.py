@@ -108,7 +108,8 @@ def timed_warm_up() -> WarmUp:
     with recording_compiles() as compiled:
         seconds = warm_up()
     names = tuple(dict.fromkeys(_name(d) for d in compiled))
-    uncached = tuple(dict.fromkeys(_name(d) for d in compiled if d.stats.cache_path is None))
+    # No index file after the fact: no cache (numba may also refuse to save one).
+    uncached = tuple(dict.fromkeys(_name(d) for d in compiled if not _has_index(d)))
     return WarmUp(seconds, names, uncached)
 
 
