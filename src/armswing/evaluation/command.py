@@ -4,7 +4,11 @@ For each profile (``paper``, ``armswing``) and scenario it calls
 :func:`armswing.experiment.run.run_config_to_dir` (which reuses ``DIR/<profile>/<scenario>``
 when its ``run.json`` has the same config); with ``--ablation`` (the default) also the
 ``armswing`` profile with each extra-task switch flipped, into ``DIR/ablation/<switch>/``.
-Then :func:`armswing.evaluation.report.write_report` writes ``metrics.json``,
+With ``--seeds N`` (default 5) each profile's AS and NAS also run once per noise seed
+0..N-1 under joint position noise ``--noise-q`` (default 1e-4 rad), on the sweep engine,
+into ``DIR/seeds/<profile>/`` (:mod:`armswing.evaluation.seeds`); every metric and AS - NAS
+difference then has its median and 95 % interval (:mod:`armswing.evaluation.intervals`)
+beside the nominal (noise-free) value. Then :func:`armswing.evaluation.report.write_report` writes ``metrics.json``,
 ``tables.md``, the CSVs, ``figures/<profile>/`` and ``report.html`` into ``DIR``.
 """
 
@@ -19,6 +23,15 @@ from pathlib import Path
 
 from armswing.errors import ConfigError, OutputError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
+from armswing.evaluation.seeds import (
+    DEFAULT_NOISE_Q_RAD,
+    DEFAULT_SEEDS,
+    SEEDS_DIR,
+    SeedsOptions,
+    run_profile_seeds,
+    seeds_setup,
+)
+from armswing.evaluation.spread import ProfileSpread
 from armswing.evaluation.summary import EvaluationConfig
 from armswing.experiment.run_log import SCENARIOS
 from armswing.fslip.command import add_target_arguments
@@ -40,6 +53,8 @@ COMPARE_OUTPUTS = (
     "table*.csv",
     "claims*.csv",
     "ablation.csv",
+    "seeds",
+    "seeds*.csv",
 )
 """The entries of a compare directory (what ``--out`` may already hold)."""
 
@@ -103,6 +118,38 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the same as --ablation none",
     )
     parser.add_argument(
+        "--seeds",
+        type=int,
+        default=DEFAULT_SEEDS,
+        metavar="N",
+        help="also run each profile's AS and NAS under measurement noise with seeds 0..N-1 "
+        "(on the sweep engine, into DIR/seeds/<profile>/) and give every metric its median "
+        f"and 95 %% interval; 0: the nominal runs only (default: {DEFAULT_SEEDS})",
+    )
+    parser.add_argument(
+        "--noise-q",
+        type=float,
+        default=DEFAULT_NOISE_Q_RAD,
+        metavar="RAD",
+        help="joint position noise of the seeds' runs, standard deviation [rad] (default: "
+        f"{DEFAULT_NOISE_Q_RAD:g}, about an encoder's resolution; the other noise fields as in "
+        "--config, zero by default)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes of the seeds' local Dask cluster (default: one per core); 0 "
+        "runs them in this process",
+    )
+    parser.add_argument(
+        "--profiles",
+        default="all",
+        metavar="NAMES",
+        help="the controller profiles to run: 'all' (default) or names separated by commas",
+    )
+    parser.add_argument(
         "--quiet", action="store_true", help="print only the report's path (and errors)"
     )
     parser.add_argument(
@@ -137,6 +184,10 @@ def _headline(out: Path) -> str:
                 rel = f"{', '.join(failed) + ' failed':>12s}"
             else:
                 rel = f"{100 * change:+11.1f}%" if isinstance(change, float) else f"{'n/a':>12s}"
+            spread = pair.get("spread", {}).get("change", {}).get(key)
+            if spread and spread["n"]:
+                rel += f"  seeds: {100 * spread['low']:+.1f}..{100 * spread['high']:+.1f}%"
+                rel += f" (n = {spread['n']})"
             lines.append(f"{profile + ': ' + label:34s}{''.join(cells)}{rel}")
     return "\n".join(lines)
 
@@ -159,11 +210,27 @@ def ablation_switches(value: str) -> tuple[str, ...]:
     return names
 
 
+def profile_names(value: str) -> tuple[str, ...]:
+    """The profiles of ``--profiles``: 'all' or names separated by commas."""
+    from armswing.wbc.profiles import PROFILES
+
+    if value == "all":
+        return tuple(PROFILES)
+    names = tuple(n.strip() for n in value.split(",") if n.strip())
+    unknown = [n for n in names if n not in PROFILES]
+    if unknown or not names:
+        raise ConfigError(
+            f"--profiles: unknown profile {unknown[0] if unknown else value!r}; expected 'all' "
+            f"or names from {', '.join(PROFILES)}"
+        )
+    return tuple(dict.fromkeys(names))
+
+
 def run(args: argparse.Namespace) -> int:
     """Run both profiles' scenarios (or reuse them) and write the report; 0 on success."""
     from armswing.experiment.config import JumpConfig, load_jump_config
     from armswing.experiment.run import run_config_to_dir  # the simulation layer, loaded late
-    from armswing.wbc.profiles import PROFILES, ControllerProfile
+    from armswing.wbc.profiles import ControllerProfile
     from armswing.wbc.warmup import ensure_compiled
 
     if args.height is not None and not args.height > 0.0:
@@ -173,6 +240,13 @@ def run(args: argparse.Namespace) -> int:
     if not args.dwell >= 0.0:
         raise ConfigError(f"--dwell must be >= 0, got {args.dwell}")
     switches = ablation_switches(args.ablation)
+    profiles = profile_names(args.profiles)
+    if switches and "armswing" not in profiles:
+        raise ConfigError(
+            "--ablation flips switches of the armswing profile: add it to --profiles, or give "
+            "--no-ablation"
+        )
+    seeds = SeedsOptions(args.seeds, args.noise_q, args.workers)
     out: Path = args.out
     check_output_dir(out, "compare", COMPARE_OUTPUTS, args.force)
     notes = list(args.notes) if args.notes is not None else list(DEFAULT_NOTES)
@@ -187,7 +261,7 @@ def run(args: argparse.Namespace) -> int:
     say = (lambda line: None) if args.quiet else (lambda line: print(line, flush=True))
     if not args.quiet:
         ensure_compiled(say)
-    runs_total = len(PROFILES) * len(SCENARIOS) + len(switches) * len(SCENARIOS)
+    runs_total = len(profiles) * len(SCENARIOS) + len(switches) * len(SCENARIOS)
     done = [0]
 
     def one(label: str, config: JumpConfig, where: Path, video: bool) -> Path:
@@ -211,7 +285,7 @@ def run(args: argparse.Namespace) -> int:
         )
 
     run_dirs: dict[str, dict[str, Path]] = {}
-    for profile in PROFILES:
+    for profile in profiles:
         run_dirs[profile] = {
             s: one(
                 f"{profile} {s}",
@@ -234,12 +308,23 @@ def run(args: argparse.Namespace) -> int:
             )
             for s in SCENARIOS
         }
+    spread: dict[str, ProfileSpread] = {}
+    for profile in profiles if seeds.n_seeds else ():
+        say(
+            f"armswing compare: {profile}: {seeds.n_seeds} noise seeds x {len(SCENARIOS)} "
+            f"scenarios at {seeds.noise_q_rad:g} rad joint position noise"
+        )
+        spread[profile] = run_profile_seeds(
+            config(SCENARIOS[0], profile), seeds, out / SEEDS_DIR / profile, say, args.quiet
+        )
     write_report(
         run_dirs,
         out,
         [Path(p) for p in notes],
         EvaluationConfig(dwell_s=args.dwell),
         ablation or None,
+        spread or None,
+        seeds_setup(start, seeds) if spread else None,
     )
     say(_headline(out))
     print(f"report: {out / REPORT_FILE}")

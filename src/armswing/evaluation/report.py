@@ -18,19 +18,22 @@ from __future__ import annotations
 
 import base64
 import html
+import json
 import math
 import os
 import re
 import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from armswing import __version__
 from armswing.evaluation import paper
 from armswing.evaluation.figures import FigureFile, write_figures
+from armswing.evaluation.intervals import NO_CLEAR_DIFFERENCE
 from armswing.evaluation.metrics import relative_change
+from armswing.evaluation.spread import ProfileSpread, SeedsSetup, claim_spread, spread_table
 from armswing.evaluation.summary import (
     EvaluationConfig,
     ScenarioMetrics,
@@ -38,6 +41,7 @@ from armswing.evaluation.summary import (
     fell,
     metrics_json_text,
 )
+from armswing.evaluation.summary import _clean as clean_json
 from armswing.evaluation.tables import Table, all_tables, labelled, tables_markdown
 from armswing.experiment.run_log import SCENARIOS, Run, RunLogError, load_run
 
@@ -59,6 +63,9 @@ class Claim:
         ours: What our runs give.
         direction_agrees: Whether our change goes the paper's way (``None``: cannot tell).
         magnitude_reached: Whether it is at least as large as claimed (``None``: n/a).
+        seeds: Its AS - NAS over the noise seeds (empty: no seeds were run).
+        clear: Whether that interval excludes 0 (``None``: no seeds); when False the
+            table says "no clear difference" instead of the nominal direction.
     """
 
     claim: str
@@ -66,6 +73,8 @@ class Claim:
     ours: str
     direction_agrees: bool | None
     magnitude_reached: bool | None
+    seeds: str = ""
+    clear: bool | None = None
 
 
 def _pct(x: float) -> str:
@@ -181,19 +190,47 @@ PAPER_CLAIM_TEXTS: tuple[tuple[str, str], ...] = (
 """The claims, for a pair whose runs cannot be compared."""
 
 
+def with_seeds(claims: Sequence[Claim], spread: ProfileSpread) -> list[Claim]:
+    """The claims with their AS - NAS over the noise seeds (:func:`claim_spread`)."""
+    out = []
+    for c in claims:
+        found = claim_spread(c.claim, spread)
+        out.append(c if found is None else replace(c, seeds=found.text, clear=found.clear))
+    return out
+
+
 def claims_table(claims: Sequence[Claim], profile: str = "") -> Table:
-    """The claims as a table (paper, ours, direction agrees, magnitude reached)."""
+    """The claims as a table (paper, ours, direction agrees, magnitude reached, and over
+    the noise seeds when they were run: "no clear difference" where its interval holds 0)."""
 
     def yes(x: bool | None) -> str:
         return "n/a" if x is None else ("yes" if x else "NO")
 
+    def direction(c: Claim) -> str:
+        return NO_CLEAR_DIFFERENCE if c.clear is False else yes(c.direction_agrees)
+
+    seeded = any(c.seeds for c in claims)
     return Table(
         key=f"claims_{profile}" if profile else "claims",
         title="The paper's claims against our runs"
         + (f" [controller: {profile}]" if profile else ""),
-        columns=("Claim", "Paper", "Ours", "Direction agrees", "Magnitude reached"),
+        columns=(
+            "Claim",
+            "Paper",
+            "Ours",
+            "Direction agrees",
+            "Magnitude reached",
+            *(("Over the noise seeds",) if seeded else ()),
+        ),
         rows=tuple(
-            (c.claim, c.paper_value, c.ours, yes(c.direction_agrees), yes(c.magnitude_reached))
+            (
+                c.claim,
+                c.paper_value,
+                c.ours,
+                direction(c),
+                yes(c.magnitude_reached),
+                *((c.seeds or "n/a",) if seeded else ()),
+            )
             for c in claims
         ),
     )
@@ -203,7 +240,12 @@ def disagreements(claims: Sequence[Claim]) -> list[str]:
     """Plain sentences for every claim our runs do not reproduce."""
     out = []
     for c in claims:
-        if c.direction_agrees is None:
+        if c.clear is False:
+            out.append(
+                f"Over the noise seeds '{c.claim}' shows no clear difference: {c.seeds} "
+                f"(the nominal run gives {c.ours})."
+            )
+        elif c.direction_agrees is None:
             out.append(f"We cannot test '{c.claim}': ours is {c.ours}.")
         elif not c.direction_agrees:
             out.append(
@@ -489,11 +531,18 @@ class ProfileResult:
     run_dirs: Mapping[str, Path]
     tables: tuple[Table, ...]
     figures: tuple[FigureFile, ...]
+    spread: ProfileSpread | None = None
+    spread_table: Table | None = None
+
+    def claims(self) -> list[Claim]:
+        """The paper's claims against these runs, with the seeds' verdict when there are seeds."""
+        claims = paper_claims(self.results["AS"], self.results["NAS"])
+        return with_seeds(claims, self.spread) if self.spread is not None else claims
 
 
 def _profile_html(p: ProfileResult, out_dir: Path) -> str:
     """The section of one profile: claims, Tables I-III, Fig. 3, Figs. 4-12, more quantities."""
-    claims = paper_claims(p.results["AS"], p.results["NAS"])
+    claims = p.claims()
     issues = disagreements(claims)
     if issues:
         verdict = (
@@ -525,6 +574,11 @@ def _profile_html(p: ProfileResult, out_dir: Path) -> str:
             _claims_html(claims_table(claims, p.name)),
             "<h3>Tables I-III</h3>",
             *(t.html() for t in p.tables),
+            *(
+                ("<h3>Over the noise seeds</h3>", p.spread_table.html())
+                if p.spread_table is not None
+                else ()
+            ),
             "<h3>Fig. 3: the jumps</h3>",
             _media_html(p.run_dirs, out_dir),
             "<h3>Figs. 4-12</h3>",
@@ -703,12 +757,28 @@ def _load_pair(pair: Mapping[str, Path]) -> dict[str, Run]:
     return runs
 
 
+def with_spread_json(
+    text: str, spread: Mapping[str, ProfileSpread], seeds: SeedsSetup | None
+) -> str:
+    """metrics.json's text with ``seeds`` (how they were run) at the top and each profile's
+    ``spread`` entry beside its nominal values, written the same way (sorted, 10 digits)."""
+    document = json.loads(text)
+    if seeds is not None:
+        document["seeds"] = seeds.to_dict()
+    for name, profile_spread in spread.items():
+        if name in document["profiles"]:
+            document["profiles"][name]["spread"] = profile_spread.to_dict()
+    return json.dumps(clean_json(document), indent=2, sort_keys=True) + "\n"
+
+
 def write_report(
     run_dirs: Mapping[str, Path] | Mapping[str, Mapping[str, Path]],
     out_dir: Path,
     notes_path: Path | Sequence[Path] | None = None,
     config: EvaluationConfig | None = None,
     ablation: Mapping[str, Mapping[str, Path]] | None = None,
+    spread: Mapping[str, ProfileSpread] | None = None,
+    seeds: SeedsSetup | None = None,
 ) -> None:
     """Evaluate the AS and NAS runs of each profile and write every output file into ``out_dir``.
 
@@ -723,6 +793,10 @@ def write_report(
         config: Thresholds and dwell time; defaults of :class:`EvaluationConfig`.
         ablation: ``{switch: {"AS": dir, "NAS": dir}}``: the ``armswing`` profile with one
             extra-task switch flipped (the table "What each extra task does").
+        spread: ``{profile: ProfileSpread}``: the metrics over noise seeds
+            (:mod:`armswing.evaluation.spread`), written beside the nominal values (the
+            ``spread`` entry of each profile in metrics.json, a seeds table, and the claims'
+            verdict); ``seeds`` says how they were run.
 
     Raises:
         RunLogError: A scenario is missing, or a run directory is malformed.
@@ -742,23 +816,34 @@ def write_report(
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".armswing-report-", dir=out))
     try:
-        (tmp / METRICS_FILE).write_text(
-            metrics_json_text(results, cfg, ablation_results), encoding="utf-8"
-        )
+        text = metrics_json_text(results, cfg, ablation_results)
+        if spread is not None:
+            text = with_spread_json(text, spread, seeds)
+        (tmp / METRICS_FILE).write_text(text, encoding="utf-8")
         sections: list[ProfileResult] = []
         all_tables_: list[Table] = []
         for name, runs in loaded.items():
             tables = all_tables(results[name], name)
-            all_tables_.append(
-                claims_table(paper_claims(results[name]["AS"], results[name]["NAS"]), name)
+            own = (spread or {}).get(name)
+            seeds_table = (
+                spread_table(own, seeds, name) if own is not None and seeds is not None else None
             )
-            all_tables_.extend(tables)
             figures = write_figures(runs, results[name], tmp / FIGURES_DIR / name, cfg)
-            sections.append(
-                ProfileResult(
-                    name, runs, results[name], profiles_dirs[name], tables, tuple(figures)
-                )
+            section = ProfileResult(
+                name,
+                runs,
+                results[name],
+                profiles_dirs[name],
+                tables,
+                tuple(figures),
+                own,
+                seeds_table,
             )
+            all_tables_.append(claims_table(section.claims(), name))
+            all_tables_.extend(tables)
+            if seeds_table is not None:
+                all_tables_.append(seeds_table)
+            sections.append(section)
         ablation_tab = None
         if ablation_results and "armswing" in results:
             switches = loaded["armswing"]["AS"].metadata.get("controller", {}).get("switches", {})

@@ -284,6 +284,35 @@ def _expand(spec: SweepSpec) -> tuple[Cell, ...]:
     return tuple(cells)
 
 
+def seeds_sweep_spec(
+    name: str, base: JumpConfig, seeds: tuple[int, ...], scenarios: tuple[str, ...] = SCENARIOS
+) -> SweepSpec:
+    """A sweep built in code of ``base`` over noise seeds alone (no factor): one cell per
+    scenario and seed.
+
+    Raises:
+        ConfigError: No seed, a seed twice or below 0, or ``base`` has no measurement noise.
+    """
+    if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0:
+        raise ConfigError(f"{name}: seeds must be distinct integers >= 0, got {list(seeds)}")
+    if not base.perturbation.noise.enabled:
+        raise ConfigError(
+            f"{name}: the seeds vary the noise seed, but the config has no measurement noise"
+        )
+    spec = SweepSpec(
+        name=name,
+        design="grid",
+        factors=(),
+        scenarios=tuple(scenarios),
+        seeds=tuple(seeds),
+        samples=0,
+        sample_seed=0,
+        base=base,
+        source=f"<{name}>",
+    )
+    return SweepSpec(**{**spec.__dict__, "cells": _expand(spec)})
+
+
 def f_low_high(factors: tuple[Factor, ...], unit_row: np.ndarray) -> list[float]:
     return [f.low + u * (f.high - f.low) for f, u in zip(factors, unit_row, strict=True)]
 
@@ -430,5 +459,6 @@ __all__ = [
     "known_factors",
     "latin_hypercube",
     "load_sweep_spec",
+    "seeds_sweep_spec",
     "sweep_spec_from_table",
 ]
