@@ -88,6 +88,7 @@ def _rows() -> list[dict]:
     times = (1.0, 1.25, 1.5, 1.0, 1.25, 1.0, 1.0, 0.75, 0.5, 9.0)  # AS 0, NAS 0, AS 1, ...
     for r, t in zip(rows, times, strict=True):
         r["stabilization_time_s"] = t
+        r["energy_total_j"] = 11.0 if r["scenario"] == "AS" else 10.0  # AS + 10 % every seed
     return rows
 
 
@@ -116,22 +117,26 @@ def _claims() -> list[Claim]:
     return [
         Claim("Agility: HDMA of AS about 10 % higher", "+10 %", "+11 %", True, True),
         Claim("Stability: stabilization time of AS reduced", "factor 2", "factor 1.1", True, False),
+        Claim("Energy: total joint work of AS reduced", "-20 %", "-1 %", True, False),
     ]
 
 
 def test_the_claims_table_says_no_clear_difference_where_the_interval_holds_zero() -> None:
-    spread = profile_spread(_rows(), ["hdma_m_per_s", "stabilization_time_s"])
+    spread = profile_spread(_rows(), ["hdma_m_per_s", "stabilization_time_s", "energy_total_j"])
     claims = with_seeds(_claims(), spread)
     rows = list(csv.DictReader(io.StringIO(claims_table(claims, "armswing").csv())))
-    hdma, stab = rows
+    hdma, stab, energy = rows
     # HDMA: +10.8 % to +11.1 % over the 4 pairs, clear of 0: the nominal verdict stays
     assert hdma["Direction agrees"] == "yes"
     assert hdma["Over the noise seeds"].endswith("n = 4: AS higher")
     # stabilization time: AS - NAS in [-0.25, +0.5] s holds 0
     assert stab["Direction agrees"] == NO_CLEAR_DIFFERENCE
     assert stab["Over the noise seeds"] == (
-        f"AS - NAS 0.25 [-0.25, 0.5] s, n = 4: {NO_CLEAR_DIFFERENCE}"
+        f"AS - NAS +0.25 [-0.25, +0.5] s, n = 4: {NO_CLEAR_DIFFERENCE}"
     )
+    # energy: +10 % in every pair, clear of 0 and against the paper, whatever the nominal run
+    assert energy["Direction agrees"] == "NO"
+    assert energy["Over the noise seeds"] == "AS vs NAS +10 [+10, +10] %, n = 4: AS higher"
     assert [d for d in disagreements(claims) if NO_CLEAR_DIFFERENCE in d] == [
         "Over the noise seeds 'Stability: stabilization time of AS reduced' shows no clear "
         f"difference: {stab['Over the noise seeds']} (the nominal run gives factor 1.1)."
@@ -152,6 +157,6 @@ def test_metrics_json_gets_the_spread_beside_the_nominal_values() -> None:
     assert doc["seeds"]["n_seeds"] == 5 and doc["seeds"]["noise"]["joint_position_rad"] == 1e-4
     table = spread_table(spread, setup, "armswing")
     hdma = table.rows[0]
-    assert hdma[:4] == ("HDMA [m/s]", "1.02 [1, 1.04]", "0.915 [0.9, 0.93]", "0.1 [0.1, 0.1]")
+    assert hdma[:4] == ("HDMA [m/s]", "1.02 [1, 1.04]", "0.915 [0.9, 0.93]", "+0.1 [+0.1, +0.1]")
     assert hdma[5:] == ("5, 4, 4", "AS higher")
     assert "NAS seed 4: fell" in table.notes[2]

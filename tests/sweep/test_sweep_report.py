@@ -112,3 +112,39 @@ def test_a_directory_that_is_not_a_sweep_is_refused(tmp_path: Path, capsys) -> N
     assert "is not a sweep directory: it has no sweep.json" in capsys.readouterr().err
     with pytest.raises(Exception, match="not a sweep directory"):
         write_sweep_report(tmp_path)
+
+
+def test_cells_differing_only_by_seed_get_an_interval_per_factor_combination() -> None:
+    from armswing.evaluation.intervals import NO_CLEAR_DIFFERENCE
+    from armswing.sweep.seed_intervals import (
+        combination_intervals,
+        combinations_html,
+        combinations_summary,
+        has_seeds,
+    )
+
+    rows = synthetic_rows()
+    assert has_seeds(rows, FACTORS)
+    assert not has_seeds([r for r in rows if r["seed"] == 0], FACTORS)
+    found = {
+        (c.factors["arm_mass_scale"], c.factors["controller"]): c
+        for c in combination_intervals(rows, FACTORS, "hdma_m_per_s")
+    }
+    assert len(found) == 4
+    paper_1 = found[(1.0, "paper")]
+    i = paper_1.interval
+    assert (i.median, i.low, i.high, i.n) == pytest.approx((0.01, 0.01, 0.01, 2))
+    assert paper_1.failed == 0
+    paper_2 = found[(2.0, "paper")]  # seed 1's NAS fell: one pair left
+    assert paper_2.interval.n == 1 and paper_2.failed == 1
+    assert paper_2.interval.median == pytest.approx(0.02)
+    mixed = found[(1.0, "armswing")].interval  # +0.02 and -0.01: holds 0
+    assert (mixed.low, mixed.high, mixed.n) == pytest.approx((-0.01, 0.02, 2))
+    summary = combinations_summary(rows, FACTORS, ["hdma_m_per_s"])
+    verdicts = {(s["factors"]["arm_mass_scale"], s["factors"]["controller"]): s for s in summary}
+    assert verdicts[(1.0, "armswing")]["verdict"] == NO_CLEAR_DIFFERENCE
+    assert verdicts[(1.0, "paper")]["verdict"] == "AS higher"
+    assert verdicts[(2.0, "paper")]["left_out"] == 1
+    assert "0.01 [0.01, 0.01] (n = 2): AS higher" in combinations_html(
+        rows, FACTORS, ["hdma_m_per_s"]
+    )

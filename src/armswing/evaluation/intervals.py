@@ -65,12 +65,14 @@ class Interval:
         """``{"median", "low", "high", "n"}`` (nan written as null by metrics.json)."""
         return {"median": self.median, "low": self.low, "high": self.high, "n": self.n}
 
-    def text(self, digits: int = 4, scale: float = 1.0, unit: str = "") -> str:
-        """``0.294 [0.291, 0.297]`` (values times ``scale``, ``unit`` after the bracket)."""
+    def text(self, digits: int = 4, scale: float = 1.0, unit: str = "", sign: bool = False) -> str:
+        """``0.294 [0.291, 0.297]`` (values times ``scale``, ``unit`` after the bracket,
+        ``sign``: a + before positive values, for differences)."""
         if self.n == 0:
             return "n/a"
+        f = f"{'+' if sign else ''}.{digits}g"
         m, lo, hi = (scale * x for x in (self.median, self.low, self.high))
-        return f"{m:.{digits}g} [{lo:.{digits}g}, {hi:.{digits}g}]{unit}"
+        return f"{m:{f}} [{lo:{f}}, {hi:{f}}]{unit}"
 
 
 EMPTY = Interval(math.nan, math.nan, math.nan, 0)

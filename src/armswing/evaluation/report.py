@@ -65,7 +65,9 @@ class Claim:
         magnitude_reached: Whether it is at least as large as claimed (``None``: n/a).
         seeds: Its AS - NAS over the noise seeds (empty: no seeds were run).
         clear: Whether that interval excludes 0 (``None``: no seeds); when False the
-            table says "no clear difference" instead of the nominal direction.
+            table says "no clear difference" instead of a direction. With seeds,
+            ``direction_agrees`` is the seeds' direction (one nominal run decides nothing
+            the noise can turn round).
     """
 
     claim: str
@@ -191,11 +193,16 @@ PAPER_CLAIM_TEXTS: tuple[tuple[str, str], ...] = (
 
 
 def with_seeds(claims: Sequence[Claim], spread: ProfileSpread) -> list[Claim]:
-    """The claims with their AS - NAS over the noise seeds (:func:`claim_spread`)."""
+    """The claims with their AS - NAS over the noise seeds (:func:`claim_spread`): where
+    its interval excludes 0, the direction is the seeds'."""
     out = []
     for c in claims:
         found = claim_spread(c.claim, spread)
-        out.append(c if found is None else replace(c, seeds=found.text, clear=found.clear))
+        if found is None:
+            out.append(c)
+            continue
+        agrees = found.agrees if found.clear else c.direction_agrees
+        out.append(replace(c, seeds=found.text, clear=found.clear, direction_agrees=agrees))
     return out
 
 

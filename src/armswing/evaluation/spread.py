@@ -140,25 +140,33 @@ def profile_spread(rows: Sequence[Row], metrics: Sequence[str]) -> ProfileSpread
 
 # ------------------------------------------------------------------------ claims
 
-CLAIM_QUANTITIES: dict[str, tuple[str, str]] = {
-    "Agility: HDMA": ("hdma_m_per_s", "change"),
-    "Stability: stabilization time": ("stabilization_time_s", "difference"),
-    "Stability: TLSE of vx ": ("tlse_vx_sum_m_per_s", "change"),
-    "Stability: TLSE of vz ": ("tlse_vz_sum_m_per_s", "change"),
-    "Stability: TLSE of pitch": ("tlse_pitch_sum_n_m_s", "change"),
-    "Energy: total joint work": ("energy_total_j", "change"),
+CLAIM_QUANTITIES: dict[str, tuple[str, str, str]] = {
+    "Agility: HDMA": ("hdma_m_per_s", "change", "AS higher"),
+    "Stability: stabilization time": ("stabilization_time_s", "difference", "AS lower"),
+    "Stability: TLSE of vx ": ("tlse_vx_sum_m_per_s", "change", "AS lower"),
+    "Stability: TLSE of vz ": ("tlse_vz_sum_m_per_s", "change", "AS lower"),
+    "Stability: TLSE of pitch": ("tlse_pitch_sum_n_m_s", "change", "AS lower"),
+    "Energy: total joint work": ("energy_total_j", "change", "AS lower"),
     # legs + trunk saved minus arms spent = NAS total - AS total: AS - NAS of the total
-    "Energy: legs and trunk save": ("energy_total_j", "difference"),
+    "Energy: legs and trunk save": ("energy_total_j", "difference", "AS lower"),
 }
-"""Which AS - NAS interval decides each claim of the report (by the claim's opening)."""
+"""Which AS - NAS interval decides each claim of the report (by the claim's opening), and
+the paper's direction."""
 
 
 @dataclass(frozen=True)
 class ClaimSpread:
-    """One claim's AS - NAS over the seeds: the text, and whether it is clear of 0."""
+    """One claim's AS - NAS over the seeds.
+
+    Attributes:
+        text: ``AS vs NAS +0.46 [-0.79, +1.7] %, n = 5: no clear difference``.
+        clear: Whether its interval excludes 0.
+        agrees: Whether, clear of 0, it goes the paper's way (False when not clear).
+    """
 
     text: str
     clear: bool
+    agrees: bool
 
 
 def claim_spread(claim: str, spread: ProfileSpread) -> ClaimSpread | None:
@@ -166,20 +174,21 @@ def claim_spread(claim: str, spread: ProfileSpread) -> ClaimSpread | None:
     found = [q for opening, q in CLAIM_QUANTITIES.items() if claim.startswith(opening)]
     if not found:
         return None
-    metric, kind = found[0]
+    metric, kind, paper_way = found[0]
     intervals = spread.change if kind == "change" else spread.difference
     interval = intervals.get(metric)
     if interval is None:
         return None
     what = "AS vs NAS" if kind == "change" else "AS - NAS"
     if kind == "change":
-        value = interval.text(3, 100.0, " %")
+        value = interval.text(3, 100.0, " %", sign=True)
     else:
-        value = interval.text(3, 1.0, f" {_unit(metric)}")
+        value = interval.text(3, 1.0, f" {_unit(metric)}", sign=True)
     verdict = difference_verdict(interval)
     return ClaimSpread(
         f"{what} {value}, n = {interval.n}: {verdict}",
         clear=verdict != NO_CLEAR_DIFFERENCE,
+        agrees=verdict == paper_way,
     )
 
 
@@ -232,8 +241,8 @@ def spread_table(spread: ProfileSpread, setup: SeedsSetup, profile: str = "") ->
                 label,
                 a.text(),
                 b.text(),
-                d.text(),
-                c.text(3, 100.0, " %"),
+                d.text(sign=True),
+                c.text(3, 100.0, " %", sign=True),
                 f"{a.n}, {b.n}, {d.n}",
                 difference_verdict(d),
             )

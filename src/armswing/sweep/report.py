@@ -33,6 +33,8 @@ from matplotlib.figure import Figure
 
 from armswing import __version__
 from armswing.evaluation.figures import PAPER_STYLE, PNG_DPI, SCENARIO_COLORS
+from armswing.evaluation.intervals import METHOD, PAIRING
+from armswing.sweep.seed_intervals import combinations_html, has_seeds
 
 MAX_LEVELS = 8
 LHS_BINS = 5
@@ -393,6 +395,16 @@ def sweep_report_html(
         "<h2>Overall</h2>",
         "<table><tr><th>metric</th><th>pairs</th><th>mean AS &minus; NAS</th>"
         "<th>AS better in</th></tr>" + summary_rows + "</table>",
+    ]
+    if has_seeds(rows, factors):
+        body += [
+            "<h2>Over the seeds, per factor combination</h2>",
+            "<p>AS &minus; NAS of the cells that differ only by their seed: median [95 % "
+            f"interval] ({html.escape(METHOD)}; {html.escape(PAIRING)}); &ldquo;no clear "
+            "difference&rdquo; where the interval holds 0.</p>",
+            combinations_html(rows, factors, [m for m, _, _ in MAIN_METRICS]),
+        ]
+    body += [
         "<h2>Figures</h2>",
     ]
     for f in figures:

@@ -29,7 +29,13 @@ def write_sweep_report(directory: Path, out: Path | None = None) -> Path:
     from armswing.errors import OutputError
     from armswing.outputs import atomic_directory
     from armswing.sweep.engine import SWEEP_FILE, read_dataset
-    from armswing.sweep.report import draw_report_figures, effect_summary, sweep_report_html
+    from armswing.sweep.report import (
+        MAIN_METRICS,
+        draw_report_figures,
+        effect_summary,
+        sweep_report_html,
+    )
+    from armswing.sweep.seed_intervals import combinations_summary, has_seeds
 
     directory = Path(directory)
     record_path = directory / SWEEP_FILE
@@ -45,6 +51,10 @@ def write_sweep_report(directory: Path, out: Path | None = None) -> Path:
         (tmp / "report.html").write_text(text)
         summary = {"name": record["name"], "cells_done": len(rows), "cells": record["cells"]}
         summary["effects"] = effect_summary(rows, factors)
+        if has_seeds(rows, factors):
+            summary["per_combination"] = combinations_summary(
+                rows, factors, [m for m, _, _ in MAIN_METRICS]
+            )
         (tmp / "effects.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return out / "report.html"
 
