@@ -2,7 +2,8 @@
 
 One real compare with videos and the per-extra-task runs writes every file of the report;
 a second compare into another folder (fresh runs, no video, no ablation) gives the same
-profile metrics byte for byte; a third call on the first folder reuses its runs.
+profile metrics byte for byte; a third call on the first folder reuses its runs. All without noise seeds (``--seeds 0``);
+test_compare_seeds.py runs them.
 """
 
 from __future__ import annotations
@@ -38,7 +39,9 @@ FIGURES = (
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("compare") / "out"
-    assert main(["compare", "--out", str(out), "--ablation", ",".join(ABLATED)]) == 0
+    assert (
+        main(["compare", "--out", str(out), "--ablation", ",".join(ABLATED), "--seeds", "0"]) == 0
+    )
     return out
 
 
@@ -106,7 +109,9 @@ def test_compare_flags_a_fallen_run_and_computes_no_change_from_it(compared: Pat
 
 def test_metrics_json_is_the_same_for_fresh_runs(compared: Path, tmp_path: Path) -> None:
     again = tmp_path / "again"
-    assert main(["compare", "--out", str(again), "--no-video", "--no-ablation"]) == 0
+    assert (
+        main(["compare", "--out", str(again), "--no-video", "--no-ablation", "--seeds", "0"]) == 0
+    )
     first = json.loads((compared / "metrics.json").read_text())
     second = json.loads((again / "metrics.json").read_text())
     assert second["profiles"] == first["profiles"]
@@ -117,7 +122,10 @@ def test_compare_reuses_runs_with_the_same_config(compared: Path) -> None:
     runs += list((compared / "ablation").glob("*/*/log.parquet"))
     assert len(runs) == 4 + 2 * len(ABLATED)
     stamps = {r: r.stat().st_mtime_ns for r in runs}
-    assert main(["compare", "--out", str(compared), "--ablation", ",".join(ABLATED)]) == 0
+    assert (
+        main(["compare", "--out", str(compared), "--ablation", ",".join(ABLATED), "--seeds", "0"])
+        == 0
+    )
     assert {r: r.stat().st_mtime_ns for r in runs} == stamps
 
 

@@ -226,6 +226,8 @@ def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
             "0.2",
             "--no-video",
             "--no-ablation",
+            "--seeds",
+            "0",
             "--notes",
             str(notes),
         ]
