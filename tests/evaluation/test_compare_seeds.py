@@ -72,9 +72,7 @@ def test_metrics_json_holds_each_metrics_spread_over_the_seeds(seeded: tuple[Pat
     assert spread["failed"] == {"AS": {}, "NAS": {}}
     rows = {
         (r["scenario"], r["seed"]): r
-        for r in __import__("pyarrow.parquet")
-        .parquet.read_table(out / "seeds" / "armswing" / "results.parquet")
-        .to_pylist()
+        for r in pq.read_table(out / "seeds" / "armswing" / "results.parquet").to_pylist()
     }
     assert sorted(rows) == [(s, k) for s in ("AS", "NAS") for k in range(SEEDS)]
     for key in KEYS:
