@@ -72,7 +72,7 @@ def test_metrics_json_holds_each_metrics_spread_over_the_seeds(seeded: tuple[Pat
     assert spread["failed"] == {"AS": {}, "NAS": {}}
     rows = {
         (r["scenario"], r["seed"]): r
-        for r in pq.read_table(out / "seeds" / "armswing" / "results.parquet").to_pylist()
+        for r in pq.read_table(out / "seeds" / "results.parquet").to_pylist()
     }
     assert sorted(rows) == [(s, k) for s in ("AS", "NAS") for k in range(SEEDS)]
     for key in KEYS:
@@ -110,7 +110,7 @@ def test_tables_and_report_show_the_intervals(seeded: tuple[Path, Path]) -> None
 
 def test_a_second_compare_reuses_the_seeds(seeded: tuple[Path, Path]) -> None:
     out, config = seeded
-    cells = sorted((out / "seeds" / "armswing" / "cells").glob("*.parquet"))
+    cells = sorted((out / "seeds" / "cells").glob("*.parquet"))
     assert len(cells) == 2 * SEEDS
     stamps = {c: c.stat().st_mtime_ns for c in cells}
     before = json.loads((out / "metrics.json").read_text())

@@ -6,7 +6,7 @@ when its ``run.json`` has the same config); with ``--ablation`` (the default) al
 ``armswing`` profile with each extra-task switch flipped, into ``DIR/ablation/<switch>/``.
 With ``--seeds N`` (default 5) each profile's AS and NAS also run once per noise seed
 0..N-1 under joint position noise ``--noise-q`` (default 1e-4 rad), on the sweep engine,
-into ``DIR/seeds/<profile>/`` (:mod:`armswing.evaluation.seeds`); every metric and AS - NAS
+into the sweep directory ``DIR/seeds/`` (:mod:`armswing.evaluation.seeds`); every metric and AS - NAS
 difference then has its median and 95 % interval (:mod:`armswing.evaluation.intervals`)
 beside the nominal (noise-free) value. Then :func:`armswing.evaluation.report.write_report` writes ``metrics.json``,
 ``tables.md``, the CSVs, ``figures/<profile>/`` and ``report.html`` into ``DIR``.
@@ -28,7 +28,7 @@ from armswing.evaluation.seeds import (
     DEFAULT_SEEDS,
     SEEDS_DIR,
     SeedsOptions,
-    run_profile_seeds,
+    run_seeds,
     seeds_setup,
 )
 from armswing.evaluation.spread import ProfileSpread
@@ -123,7 +123,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_SEEDS,
         metavar="N",
         help="also run each profile's AS and NAS under measurement noise with seeds 0..N-1 "
-        "(on the sweep engine, into DIR/seeds/<profile>/) and give every metric its median "
+        "(on the sweep engine, into DIR/seeds/) and give every metric its median "
         f"and 95 %% interval; 0: the nominal runs only (default: {DEFAULT_SEEDS})",
     )
     parser.add_argument(
@@ -309,14 +309,13 @@ def run(args: argparse.Namespace) -> int:
             for s in SCENARIOS
         }
     spread: dict[str, ProfileSpread] = {}
-    for profile in profiles if seeds.n_seeds else ():
+    if seeds.n_seeds:
         say(
-            f"armswing compare: {profile}: {seeds.n_seeds} noise seeds x {len(SCENARIOS)} "
-            f"scenarios at {seeds.noise_q_rad:g} rad joint position noise"
+            f"armswing compare: {len(profiles)} profile(s) x {len(SCENARIOS)} scenarios x "
+            f"{seeds.n_seeds} noise seeds at {seeds.noise_q_rad:g} rad joint position noise"
         )
-        spread[profile] = run_profile_seeds(
-            config(SCENARIOS[0], profile), seeds, out / SEEDS_DIR / profile, say, args.quiet
-        )
+        base = replace(start, controller_switches={})
+        spread = run_seeds(base, profiles, seeds, out / SEEDS_DIR, say, args.quiet)
     write_report(
         run_dirs,
         out,

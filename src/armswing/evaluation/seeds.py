@@ -1,11 +1,13 @@
-"""The noise seeds of ``armswing compare``: one seeds sweep per profile, on the sweep engine.
+"""The noise seeds of ``armswing compare``: one sweep over the profiles and seeds.
 
-Each profile's AS and NAS jumps are run once per noise seed by
-:func:`armswing.sweep.engine.run_sweep` (Dask, parallel, resumable) into
-``DIR/seeds/<profile>/`` (a sweep directory: ``sweep.json``, ``cells/*.parquet``,
-``results.parquet``; ``armswing sweep-report`` reads it). Its rows become the profile's
+Every profile's AS and NAS jumps are run once per noise seed by
+:func:`armswing.sweep.engine.run_sweep` (Dask, parallel, resumable), as one grid sweep
+whose factor is ``controller`` (one cluster start for all), into ``DIR/seeds/`` (a sweep
+directory: ``sweep.json``, ``cells/*.parquet``, ``results.parquet``; ``armswing
+sweep-report DIR/seeds`` reads it). Each profile's rows become its
 :class:`~armswing.evaluation.spread.ProfileSpread`. A directory left by a compare of
-another config or armswing version is replaced (it is compare's own output).
+another config, other profiles or another armswing version is replaced (it is compare's
+own output).
 """
 
 from __future__ import annotations
@@ -73,22 +75,25 @@ def _stale(directory: Path, digest: str) -> bool:
     return bool(old.get("digest") != digest or old.get("armswing_version") != __version__)
 
 
-def run_profile_seeds(
+def run_seeds(
     config: JumpConfig,
+    profiles: tuple[str, ...],
     options: SeedsOptions,
     directory: Path,
     say: Callable[[str], None],
     quiet: bool,
-) -> ProfileSpread:
-    """Run (or reuse) the seeds of ``config``'s profile into ``directory``; their spread."""
+) -> dict[str, ProfileSpread]:
+    """Run (or reuse) the seeds of ``config`` under each of ``profiles`` into
+    ``directory``; each profile's spread."""
     from armswing.sweep.cell import metric_columns
     from armswing.sweep.engine import read_dataset, run_sweep
-    from armswing.sweep.spec import seeds_sweep_spec
+    from armswing.sweep.spec import Factor, seeds_sweep_spec
 
     spec = seeds_sweep_spec(
-        f"{config.controller}-seeds",
+        "compare-seeds",
         noisy(config, options.noise_q_rad),
         tuple(range(options.n_seeds)),
+        (Factor("controller", values=profiles),),
     )
     if _stale(directory, spec.digest()):
         say(f"armswing compare: {directory} holds seeds of another config; running them again")
@@ -96,12 +101,15 @@ def run_profile_seeds(
     summary = run_sweep(spec, directory, workers=options.workers, quiet=quiet)
     counts = ", ".join(f"{n} {s}" for s, n in sorted(summary.statuses.items()))
     say(
-        f"armswing compare: {config.controller} seeds: {summary.cells} runs ({counts}); ran "
-        f"{summary.ran}, reused {summary.reused}, {summary.wall_s:.1f} s"
+        f"armswing compare: seeds: {summary.cells} runs ({counts}); ran {summary.ran}, "
+        f"reused {summary.reused}, {summary.wall_s:.1f} s"
     )
     ids = {c.cell_id for c in spec.cells}
     rows = [r for r in read_dataset(directory).to_pylist() if r["cell_id"] in ids]
-    return profile_spread(rows, metric_columns())
+    return {
+        p: profile_spread([r for r in rows if r["controller"] == p], metric_columns())
+        for p in profiles
+    }
 
 
 __all__ = [
@@ -110,6 +118,6 @@ __all__ = [
     "SEEDS_DIR",
     "SeedsOptions",
     "noisy",
-    "run_profile_seeds",
+    "run_seeds",
     "seeds_setup",
 ]

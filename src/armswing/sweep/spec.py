@@ -285,10 +285,14 @@ def _expand(spec: SweepSpec) -> tuple[Cell, ...]:
 
 
 def seeds_sweep_spec(
-    name: str, base: JumpConfig, seeds: tuple[int, ...], scenarios: tuple[str, ...] = SCENARIOS
+    name: str,
+    base: JumpConfig,
+    seeds: tuple[int, ...],
+    factors: tuple[Factor, ...] = (),
+    scenarios: tuple[str, ...] = SCENARIOS,
 ) -> SweepSpec:
-    """A sweep built in code of ``base`` over noise seeds alone (no factor): one cell per
-    scenario and seed.
+    """A grid sweep built in code of ``base`` over noise seeds (and ``factors``, if any):
+    one cell per factor combination, scenario and seed.
 
     Raises:
         ConfigError: No seed, a seed twice or below 0, or ``base`` has no measurement noise.
@@ -302,7 +306,7 @@ def seeds_sweep_spec(
     spec = SweepSpec(
         name=name,
         design="grid",
-        factors=(),
+        factors=factors,
         scenarios=tuple(scenarios),
         seeds=tuple(seeds),
         samples=0,
