@@ -35,6 +35,7 @@ from armswing.evaluation.summary import (
     EvaluationConfig,
     ScenarioMetrics,
     evaluate_run,
+    failure_label,
     fell,
     metrics_json_text,
 )
@@ -83,15 +84,14 @@ def _agree(ok: bool, *values: float) -> bool | None:
 def paper_claims(as_m: ScenarioMetrics, nas_m: ScenarioMetrics) -> list[Claim]:
     """The paper's claims (abstract, sec. V) checked against our AS and NAS metrics.
 
-    When a run fell (or never took off) no claim is decided from it: each says which run
-    failed instead of a percentage.
+    When a run failed (fell, no take-off, not at rest, off target) no claim is decided from
+    it: each says which run failed, and how, instead of a percentage. The stabilization time
+    compared is the paper's (vx, vz and pitch moment at rest, Table III).
     """
-    failed = [r.scenario for r in (as_m, nas_m) if fell(r)]
+    failed = [f"{r.scenario} {failure_label(r)}" for r in (as_m, nas_m) if fell(r)]
     if failed:
         return [
-            Claim(
-                text, paper_value, f"n/a: {', '.join(failed)} fell or did not take off", None, None
-            )
+            Claim(text, paper_value, f"n/a: {', '.join(failed)}", None, None)
             for text, paper_value in PAPER_CLAIM_TEXTS
         ]
     claims: list[Claim] = []
@@ -107,7 +107,8 @@ def paper_claims(as_m: ScenarioMetrics, nas_m: ScenarioMetrics) -> list[Claim]:
             _agree(hdma >= paper.PAPER_AGILITY_GAIN, hdma),
         )
     )
-    t_as, t_nas = as_m.get("stabilization_time_s"), nas_m.get("stabilization_time_s")
+    t_as = as_m.get("stabilization_time_sagittal_s")
+    t_nas = nas_m.get("stabilization_time_sagittal_s")
     ratio = t_nas / t_as if math.isfinite(t_as) and t_as > 0.0 else math.nan
     table_ratio = paper.PAPER_STABILIZATION_TIME_S["NAS"] / paper.PAPER_STABILIZATION_TIME_S["AS"]
     claims.append(
@@ -504,11 +505,7 @@ def _profile_html(p: ProfileResult, out_dir: Path) -> str:
         )
     else:
         verdict = "<p>Every claim of the paper goes the same way in our runs.</p>"
-    failed = [
-        f"{s} ({(r.values.get('fell') and 'fell') or 'no take-off'})"
-        for s, r in p.results.items()
-        if fell(r)
-    ]
+    failed = [f"{s} ({failure_label(r)})" for s, r in p.results.items() if fell(r)]
     if failed:
         verdict += (
             f'<p class="disagree">Failed jump(s): {html.escape(", ".join(failed))}; no '

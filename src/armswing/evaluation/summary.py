@@ -20,6 +20,7 @@ import numpy as np
 from armswing import __version__
 from armswing.evaluation import metrics as m
 from armswing.experiment.run_log import FEET, Run
+from armswing.experiment.status import FELL, LABELS, NO_TAKEOFF, OK, status_of
 from armswing.fslip.model import GRAVITY_M_S2
 
 MetricValue = float | int | bool | dict[str, float]
@@ -34,6 +35,9 @@ class EvaluationConfig:
         rest_vz_m_per_s: Half-width of the rest band of the CoM vz [m/s].
         rest_pitch_n_m_s: Half-width of the rest band of the pitch centroidal
             angular momentum [N m s].
+        rest_vy_m_per_s: Half-width of the rest band of the CoM vy [m/s].
+        rest_roll_n_m_s, rest_yaw_n_m_s: Half-widths of the rest bands of the roll (x) and
+            yaw (z) centroidal angular momentum [N m s].
         dwell_s: How long each signal must stay in its band to count as at rest [s].
         contact_force_min_n: Normal force above which a foot counts as loaded for the
             friction ratio [N].
@@ -43,17 +47,42 @@ class EvaluationConfig:
     rest_vx_m_per_s: float = 0.01
     rest_vz_m_per_s: float = 0.01
     rest_pitch_n_m_s: float = 0.05
+    rest_vy_m_per_s: float = 0.01
+    rest_roll_n_m_s: float = 0.05
+    rest_yaw_n_m_s: float = 0.05
     dwell_s: float = 0.3
     contact_force_min_n: float = 5.0
     joint_limit_margin_rad: float = 0.01
 
     def thresholds(self) -> dict[str, float]:
-        """Rest thresholds by signal name (``vx``, ``vz``, ``pitch``)."""
+        """Rest thresholds by signal name, every axis (:data:`REST_SIGNALS`)."""
         return {
             "vx": self.rest_vx_m_per_s,
+            "vy": self.rest_vy_m_per_s,
             "vz": self.rest_vz_m_per_s,
+            "roll": self.rest_roll_n_m_s,
             "pitch": self.rest_pitch_n_m_s,
+            "yaw": self.rest_yaw_n_m_s,
         }
+
+    def sagittal_thresholds(self) -> dict[str, float]:
+        """Rest thresholds of the paper's signals (:data:`SAGITTAL_SIGNALS`)."""
+        return {k: v for k, v in self.thresholds().items() if k in SAGITTAL_SIGNALS}
+
+
+REST_COLUMNS = {
+    "vx": "com_vx_m_per_s",
+    "vy": "com_vy_m_per_s",
+    "vz": "com_vz_m_per_s",
+    "roll": "hg_roll_n_m_s",
+    "pitch": "hg_pitch_n_m_s",
+    "yaw": "hg_yaw_n_m_s",
+}
+"""The log column of each rest signal: the CoM velocity and the centroidal angular momentum,
+every component (the run's rest, :func:`~armswing.experiment.run.at_rest`)."""
+REST_SIGNALS = tuple(REST_COLUMNS)
+SAGITTAL_SIGNALS = ("vx", "vz", "pitch")
+"""The paper's rest signals (sec. V-B: "vx, vz, pitch moment reaching static")."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +98,8 @@ class ScenarioMetrics:
     scenario: str
     values: dict[str, MetricValue]
     reasons: dict[str, str] = field(default_factory=dict)
+    status: str = OK
+    """How the run ended (run.json ``result.status``, :mod:`armswing.experiment.status`)."""
 
     def get(self, key: str) -> float:
         """A scalar metric as a float (``nan`` if missing)."""
@@ -88,19 +119,34 @@ class LandingWindow:
 
 
 def signals_for_rest(run: Run) -> dict[str, np.ndarray]:
-    """The three signals whose rest defines the stabilization time (sec. V-B)."""
-    return {
-        "vx": run.column("com_vx_m_per_s"),
-        "vz": run.column("com_vz_m_per_s"),
-        "pitch": run.column("hg_pitch_n_m_s"),
-    }
+    """The six signals whose rest defines the stabilization time: the CoM velocity (x, y,
+    z) and the centroidal angular momentum (roll, pitch, yaw)."""
+    return {name: run.column(column) for name, column in REST_COLUMNS.items()}
+
+
+def sagittal_signals(run: Run) -> dict[str, np.ndarray]:
+    """The paper's three rest signals (sec. V-B, Tables II and III): vx, vz, pitch."""
+    return {name: run.column(REST_COLUMNS[name]) for name in SAGITTAL_SIGNALS}
 
 
 def stabilization(run: Run, config: EvaluationConfig) -> m.StabilizationTime:
-    """The stabilization time of a run (Table III), from its touch-down on."""
+    """The stabilization time of a run, every axis at rest, from its touch-down on:
+    ``max_s t_s`` over the six signals of :func:`signals_for_rest` (the run's rest)."""
     phases = m.phase_times_s(run.time_s, run.phase)
     return m.stabilization_time_s(
         run.time_s, signals_for_rest(run), config.thresholds(), phases.touchdown_s, config.dwell_s
+    )
+
+
+def stabilization_sagittal(run: Run, config: EvaluationConfig) -> m.StabilizationTime:
+    """The paper's stabilization time (Table III): ``max(t_vx, t_vz, t_pitch)``."""
+    phases = m.phase_times_s(run.time_s, run.phase)
+    return m.stabilization_time_s(
+        run.time_s,
+        sagittal_signals(run),
+        config.sagittal_thresholds(),
+        phases.touchdown_s,
+        config.dwell_s,
     )
 
 
@@ -246,7 +292,22 @@ def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMe
                 values[k] = math.nan
                 reasons[k] = "no take-off"
 
-    # --- stability (sec. V-B, Tables II and III)
+    # --- stability (sec. V-B, Tables II and III): every axis, and the paper's (sagittal)
+    sagittal = stabilization_sagittal(run, cfg)
+    values["stabilization_time_sagittal_s"] = sagittal.duration_s
+    values["rest_time_sagittal_s"] = sagittal.rest_time_s
+    if not math.isfinite(sagittal.duration_s):
+        reasons["stabilization_time_sagittal_s"] = reasons["rest_time_sagittal_s"] = (
+            "no touch-down"
+            if not has_landing
+            else (
+                "never at rest: "
+                + ", ".join(
+                    k for k, v in sorted(sagittal.per_signal_s.items()) if not math.isfinite(v)
+                )
+                + " never settle within the log"
+            )
+        )
     values["stabilization_time_s"] = stab.duration_s
     for name, duration in stab.per_signal_s.items():
         values[f"stabilization_time_{name}_s"] = duration
@@ -270,7 +331,7 @@ def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMe
         reasons["rest_time_s"] = reasons["stabilization_time_s"]
     landing = _mask(t, window.touchdown_s, window.end_s) if has_landing else np.zeros(len(t), bool)
     units = {"vx": ("m_per_s", "m"), "vz": ("m_per_s", "m"), "pitch": ("n_m_s", "n_m_s2")}
-    for name, signal in signals_for_rest(run).items():
+    for name, signal in sagittal_signals(run).items():
         sum_unit, int_unit = units[name]
         k_sum, k_int = f"tlse_{name}_sum_{sum_unit}", f"tlse_{name}_integral_{int_unit}"
         if has_landing:
@@ -400,7 +461,9 @@ def evaluate_run(run: Run, config: EvaluationConfig | None = None) -> ScenarioMe
     values["qp_failure_ticks"] = int(np.sum((status != "ok") & (status != "released")))
     values["fallback_ticks"] = int(np.sum(run.column("fallback")))
     values["fell"] = bool(run.result.get("fell", False))
-    return ScenarioMetrics(scenario=run.scenario, values=values, reasons=reasons)
+    return ScenarioMetrics(
+        scenario=run.scenario, values=values, reasons=reasons, status=status_of(run.result)
+    )
 
 
 # --------------------------------------------------------------------------- metrics.json
@@ -419,10 +482,10 @@ def relative_changes(
 ) -> dict[str, MetricValue]:
     """(AS - NAS) / |NAS| for every numeric metric both runs have (``nan`` if NAS is 0).
 
-    Empty when either run fell: no change is computed from a fallen run.
+    Empty when either run failed (:func:`failed`): no change is computed from a failed run.
     """
     out: dict[str, MetricValue] = {}
-    if fell(as_metrics) or fell(nas_metrics):
+    if failed(as_metrics) or failed(nas_metrics):
         return out
     for key in sorted(set(as_metrics.values) & set(nas_metrics.values)):
         change = _relative(as_metrics.values[key], nas_metrics.values[key])
@@ -447,16 +510,34 @@ def _clean(value: Any) -> Any:
     raise TypeError(f"cannot write {type(value).__name__} to metrics.json")
 
 
-def fell(result: ScenarioMetrics) -> bool:
-    """Whether the run fell or never took off (a failed jump, not a result to compare)."""
-    return bool(result.values.get("fell")) or not math.isfinite(result.get("takeoff_time_s"))
+def failed(result: ScenarioMetrics) -> bool:
+    """Whether the run failed (a result not to compare): its status is not ``ok`` (fell, no
+    take-off, not at rest, off target), or its log shows a fall or no take-off."""
+    return failure_label(result) is not None
+
+
+fell = failed
+"""The former name of :func:`failed` (it covered a fall and no take-off only)."""
+
+
+def failure_label(result: ScenarioMetrics) -> str | None:
+    """How a failed run ended, in words (``"fell"``, ``"no take-off"``, ``"not at rest"``,
+    ``"off target"``); None for a run that did not fail."""
+    if result.status != OK:
+        return LABELS.get(result.status, result.status)
+    if result.values.get("fell"):
+        return LABELS[FELL]
+    if not math.isfinite(result.get("takeoff_time_s")):
+        return LABELS[NO_TAKEOFF]
+    return None
 
 
 def pair_document(results: Mapping[str, ScenarioMetrics]) -> dict[str, Any]:
     """One AS/NAS pair: each scenario's metrics, ``change`` (AS vs NAS), ``reasons``, ``failed``."""
     doc: dict[str, Any] = {scenario: result.values for scenario, result in results.items()}
     doc["reasons"] = {s: r.reasons for s, r in results.items()}
-    doc["failed"] = sorted(s for s, r in results.items() if fell(r))
+    doc["failed"] = sorted(s for s, r in results.items() if failed(r))
+    doc["status"] = {s: r.status for s, r in results.items()}
     if "AS" in results and "NAS" in results:
         doc["change"] = relative_changes(results["AS"], results["NAS"])
     return doc

@@ -231,6 +231,8 @@ def make_synthetic_run(jump: SyntheticJump | None = None) -> Run:
         "com_vz_m_per_s": vz,
         "hg_pitch_n_m_s": pitch,
         "hg_pitch_rate_n_m": np.gradient(pitch, time),
+        "hg_roll_n_m_s": np.zeros(n),
+        "hg_yaw_n_m_s": np.zeros(n),
         "qp_status": np.asarray(["ok"] * n, dtype=object),
         "fallback": np.zeros(n, dtype=bool),
     }

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 from armswing.evaluation import paper
-from armswing.evaluation.summary import ScenarioMetrics, fell
+from armswing.evaluation.summary import ScenarioMetrics, failure_label
 
 Cell = float | str
 
@@ -187,15 +187,18 @@ def table_2_tlse(results: Mapping[str, ScenarioMetrics]) -> Table:
 
 
 def table_3_stabilization(results: Mapping[str, ScenarioMetrics]) -> Table:
-    """Table III: stabilization time per scenario, ours (and per signal) and the paper's."""
+    """Table III: stabilization time per scenario, ours by the paper's definition (vx, vz
+    and pitch moment at rest, and each of them) beside the paper's, and ours with every axis
+    at rest (also vy, roll and yaw: the run's rest)."""
     rows: tuple[tuple[Cell, ...], ...] = tuple(
         (
             s,
-            r.get("stabilization_time_s"),
+            r.get("stabilization_time_sagittal_s"),
             paper.PAPER_STABILIZATION_TIME_S.get(r.scenario, math.nan),
             r.get("stabilization_time_vx_s"),
             r.get("stabilization_time_vz_s"),
             r.get("stabilization_time_pitch_s"),
+            r.get("stabilization_time_s"),
         )
         for s, r in results.items()
     )
@@ -209,18 +212,21 @@ def table_3_stabilization(results: Mapping[str, ScenarioMetrics]) -> Table:
             "vx at rest [s]",
             "vz at rest [s]",
             "pitch moment at rest [s]",
+            "every axis at rest [s]",
         ),
         rows=rows,
-        notes=_reasons(results, ("stabilization_time_s",)),
+        notes=_reasons(results, ("stabilization_time_sagittal_s", "stabilization_time_s")),
     )
 
 
 def labelled(results: Mapping[str, ScenarioMetrics]) -> dict[str, ScenarioMetrics]:
-    """The results keyed by a row label that marks a failed run: ``"NAS (fell)"``."""
+    """The results keyed by a row label that marks a failed run: ``"NAS (fell)"``,
+    ``"AS (not at rest)"``, ``"NAS (off target)"``."""
     out = {}
     for s, r in results.items():
-        if fell(r):
-            s = f"{s} ({'fell' if r.values.get('fell') else 'no take-off'})"
+        label = failure_label(r)
+        if label is not None:
+            s = f"{s} ({label})"
         out[s] = r
     return out
 

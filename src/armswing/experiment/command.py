@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import textwrap
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -32,6 +33,14 @@ from typing import TYPE_CHECKING, Any
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
 from armswing.experiment.perturbations import Perturbations
+from armswing.experiment.status import (
+    EXIT_CODES,
+    FELL,
+    NOT_AT_REST,
+    OFF_TARGET,
+    status_message,
+    status_of,
+)
 from armswing.fslip.command import add_target_arguments
 from armswing.outputs import add_force_argument, check_output_dir
 from armswing.robot.config import add_robot_argument
@@ -283,6 +292,7 @@ def summary_line(metadata: dict[str, Any], out: Path) -> str:
         f"{metadata['scenario']} jump: height {result['height_m']:.4f} m, "
         f"distance {result['distance_m']:.4f} m, {rest_text}, "
         f"fell {'yes' if result['fell'] else 'no'} (end: {result['end']}), "
+        f"status {status_of(result)}, "
         f"real-time factor {rtf_text} -> {out}"
     )
 
@@ -335,27 +345,38 @@ def run(args: argparse.Namespace) -> int:
         print(line)
     failure = failure_line(outcome.metadata)
     if failure is not None:
-        print(f"armswing jump: {failure}", file=sys.stderr)
-        return EXIT_FAILED_JUMP
+        print(f"armswing {getattr(args, 'command', 'jump')}: {failure}", file=sys.stderr)
+        return exit_code(outcome.metadata)
     return 0
 
 
-EXIT_FAILED_JUMP = 3
+EXIT_FAILED_JUMP = EXIT_CODES[FELL]
 """Exit code of a jump whose robot fell or never took off (its outputs are written)."""
+EXIT_NOT_AT_REST = EXIT_CODES[NOT_AT_REST]
+"""Exit code of a jump that did not come to rest before its time-out."""
+EXIT_OFF_TARGET = EXIT_CODES[OFF_TARGET]
+"""Exit code of a jump that came to rest farther than ``landing_tolerance_m`` from its target."""
+
+EXIT_TEXT = (
+    "exit codes: 0 the jump is ok; 2 bad input (nothing simulated); and, with the outputs "
+    "written and one line naming the status on stderr: 3 fell or no take-off, 4 not at "
+    "rest before the time-out, 5 at rest but off target (farther than landing_tolerance_m); "
+    "run.json's result.status says which (precedence fell > no_takeoff > not_at_rest > "
+    "off_target > ok)"
+)
+"""The exit codes of ``armswing jump`` and ``armswing hop`` (their ``--help`` epilog)."""
+EXAMPLE = f"{EXAMPLE}\n\n{textwrap.fill(EXIT_TEXT, 88)}"
+
+
+def exit_code(metadata: dict[str, Any]) -> int:
+    """The exit code of a finished run, from its status (:data:`EXIT_CODES`)."""
+    return EXIT_CODES[status_of(metadata["result"])]
 
 
 def failure_line(metadata: dict[str, Any]) -> str | None:
-    """One line saying how a run failed (fell, or no take-off), None for a jump that worked."""
-    result = metadata["result"]
-    fall = result.get("fall")
-    if fall is not None:
-        return (
-            f"the robot fell at t = {fall['time_s']:.3f} s ({fall['phase']} phase): "
-            f"{fall['reason']}"
-        )
-    if not result.get("took_off", True):
-        return "the robot did not take off: its feet were still on the ground after the planned take-off"
-    return None
+    """One line naming a failed run's status and why (fell, no take-off, not at rest, off
+    target), None for a jump that worked."""
+    return status_message(metadata["result"])
 
 
 def _run_with_viewer(runner: JumpRun, bar: ProgressBar) -> JumpOutcome:

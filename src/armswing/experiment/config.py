@@ -50,11 +50,16 @@ class JumpConfig:
             (the take-off time is the first airborne tick).
         touchdown_min_flight_s: No touch-down is accepted this soon after take-off.
         timeout_after_touchdown_s: The run ends this long after touch-down if not at rest.
-        rest_speed_m_per_s: |vx| and |vz| of the CoM below this count as rest.
-        rest_momentum_n_m_s: |pitch centroidal momentum| below this counts as rest.
+        rest_speed_m_per_s: Each of |vx|, |vy| and |vz| of the CoM below this counts as
+            rest (every axis: a sideways motion is not rest).
+        rest_momentum_n_m_s: Each component (roll, pitch, yaw) of the centroidal angular
+            momentum below this, in absolute value, counts as rest.
         rest_dwell_s: Rest must hold this long to count (the rest time is its start).
         record_after_rest_s: The run goes on this long after rest is confirmed, so that the
             log shows the robot staying at rest.
+        landing_tolerance_m: A run at rest whose CoM is farther than this from its target
+            (horizontally: ``|(dx - d, dy)|``, :mod:`armswing.experiment.status`) ends
+            ``off_target``; > 0.
         ground_height_m: Height of the floor.
         landing_step_m: The floor rises by this much at take-off (negative: it drops), so the
             robot lands on a step: a touch-down earlier or later than planned.
@@ -105,6 +110,7 @@ class JumpConfig:
     rest_momentum_n_m_s: float = 0.05
     rest_dwell_s: float = 0.3
     record_after_rest_s: float = 0.5
+    landing_tolerance_m: float = 0.02
     ground_height_m: float = 0.0
     landing_step_m: float = 0.0
     controller: str = "armswing"
@@ -152,6 +158,7 @@ class JumpConfig:
             "rest_speed_m_per_s",
             "rest_momentum_n_m_s",
             "timeout_after_touchdown_s",
+            "landing_tolerance_m",
             "arm_mass_scale",
         )
         for name in positive:

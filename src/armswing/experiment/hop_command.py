@@ -13,11 +13,16 @@ line per jump (:mod:`armswing.experiment.series`).
 from __future__ import annotations
 
 import argparse
+import textwrap
 
 from armswing.experiment import command as jump_command
 from armswing.experiment.config import REPLAN_MODES
 
-EXAMPLE = "example: armswing hop --count 5 --height 0.15 --distance 0.1 --arms off --out runs/hop"
+EXAMPLE = (
+    "example: armswing hop --count 5 --height 0.15 --distance 0.1 --arms off --out runs/hop"
+    "\n\n"
+    + textwrap.fill(f"{jump_command.EXIT_TEXT}; a series' target is the sum of its distances", 88)
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

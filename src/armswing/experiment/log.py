@@ -5,6 +5,8 @@ Columns (float64 unless noted; units in the names; see also ``docs/log-format.md
 - ``time_s``, ``phase`` (string: stand, crouch, jumping, flight, landing)
 - ``com_{x,y,z}_m``, ``com_v{x,y,z}_m_per_s``: whole-body CoM in world
 - ``hg_pitch_n_m_s``, ``hg_pitch_rate_n_m``: pitch centroidal angular momentum and its rate
+- ``hg_roll_n_m_s``, ``hg_yaw_n_m_s``: roll (about x) and yaw (about z) centroidal angular
+  momentum (the rest is every component at rest)
 - per joint J: ``q_J_rad``, ``qd_J_rad_s``, ``tau_cmd_J_nm``, ``tau_J_nm`` (applied)
 - per foot F in (left, right): ``grf_F_{x,y,z}_n`` (ground force on the foot, world),
   ``foot_F_{x,y,z}_m`` (sole frame origin), ``contact_F`` (bool)
@@ -41,7 +43,7 @@ def column_names(joint_names: Sequence[str]) -> list[str]:
     """All float, bool and string columns of a run log, in their stored order."""
     cols = ["time_s", "phase"]
     cols += [f"com_{a}_m" for a in "xyz"] + [f"com_v{a}_m_per_s" for a in "xyz"]
-    cols += ["hg_pitch_n_m_s", "hg_pitch_rate_n_m"]
+    cols += ["hg_pitch_n_m_s", "hg_pitch_rate_n_m", "hg_roll_n_m_s", "hg_yaw_n_m_s"]
     cols += [f"base_{a}_m" for a in "xyz"] + [f"base_q{a}" for a in "xyzw"] + ["torso_pitch_rad"]
     for j in joint_names:
         cols += [f"q_{j}_rad", f"qd_{j}_rad_s", f"tau_cmd_{j}_nm", f"tau_{j}_nm"]
@@ -77,7 +79,8 @@ class LogRow:
 
     Attributes:
         values: The whole row (bools as 0.0 / 1.0).
-        time_s, hg_pitch_n_m_s, hg_pitch_rate_n_m, fallback: Index of each in ``values``.
+        time_s, hg_pitch_n_m_s, hg_pitch_rate_n_m, hg_roll_n_m_s, hg_yaw_n_m_s, fallback:
+            Index of each in ``values``.
         com: (6,) ``com_{x,y,z}_m``, ``com_v{x,y,z}_m_per_s``.
         base: (8,) ``base_{x,y,z}_m``, ``base_q{x,y,z,w}``, ``torso_pitch_rad``.
         joints: (nu, 5) per joint ``q, qd, tau_cmd, tau, qdd_cmd`` (:data:`JOINT_KINDS`).
@@ -94,6 +97,8 @@ class LogRow:
         self.time_s = self._index["time_s"]
         self.hg_pitch_n_m_s = self._index["hg_pitch_n_m_s"]
         self.hg_pitch_rate_n_m = self._index["hg_pitch_rate_n_m"]
+        self.hg_roll_n_m_s = self._index["hg_roll_n_m_s"]
+        self.hg_yaw_n_m_s = self._index["hg_yaw_n_m_s"]
         self.fallback = self._index["fallback"]
         self.com = self._block([f"com_{a}_m" for a in "xyz"] + [f"com_v{a}_m_per_s" for a in "xyz"])
         self.base = self._block(

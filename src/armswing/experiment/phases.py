@@ -73,8 +73,9 @@ class Event(StrEnum):
     TOUCHDOWN = "touchdown"
     """A foot in contact, ``touchdown_min_flight_s`` or more after the take-off."""
     AT_REST = "at_rest"
-    """CoM speed and pitch momentum below their rest thresholds for ``rest_dwell_s``; the
-    event's time is the start of that stretch."""
+    """Every component of the CoM velocity (x, y, z) and of the centroidal angular momentum
+    (roll, pitch, yaw) below its rest threshold for ``rest_dwell_s``; the event's time is
+    the start of that stretch."""
     RECORDED_AFTER_REST = "recorded_after_rest"
     """``rest_dwell_s + record_after_rest_s`` after the start of the rest."""
     LANDING_TIMEOUT = "landing_timeout"

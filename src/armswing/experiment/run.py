@@ -58,11 +58,21 @@ from armswing.experiment.references import (
     posture_blend_rad,
     stance_com_reference,
 )
+from armswing.experiment.status import landing_error_m, run_status
 from armswing.fslip.params import fslip_params_from_robot, swing_joint_sign
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import plan_jump
 from armswing.outputs import atomic_directory
-from armswing.robot.info import ANGULAR_PITCH_ROW, BASE_NQ, BASE_Q, JOINTS_Q, JOINTS_V
+from armswing.robot.info import (
+    ANGULAR_PITCH_ROW,
+    ANGULAR_ROLL_ROW,
+    ANGULAR_ROWS,
+    ANGULAR_YAW_ROW,
+    BASE_NQ,
+    BASE_Q,
+    JOINTS_Q,
+    JOINTS_V,
+)
 from armswing.robot.robot import Robot, load_robot
 from armswing.sim import MujocoBackend, SimConfig, standing_on_ground
 from armswing.sim.backend import Backend, Observation, Push
@@ -124,6 +134,21 @@ def _torso_pitch_rad(state: RobotState) -> float:
     """Pitch of the torso about the world y axis [rad] (its z axis in the x-z plane)."""
     R = _torso_rotation(state)
     return float(np.arctan2(R[0, 2], R[2, 2]))
+
+
+def at_rest(
+    com_velocity_m_s: np.ndarray,
+    angular_momentum_n_m_s: np.ndarray,
+    speed_threshold_m_per_s: float,
+    momentum_threshold_n_m_s: float,
+) -> bool:
+    """Whether one tick is still: each of the CoM velocity's three components below
+    ``speed_threshold_m_per_s`` and each of the centroidal angular momentum's three below
+    ``momentum_threshold_n_m_s``, in absolute value."""
+    return bool(
+        np.max(np.abs(com_velocity_m_s)) < speed_threshold_m_per_s
+        and np.max(np.abs(angular_momentum_n_m_s)) < momentum_threshold_n_m_s
+    )
 
 
 @dataclass
@@ -490,16 +515,17 @@ class JumpRun:
         )
 
     def _rest_since_s(self, loop: _Loop, t_s: float) -> float | None:
-        """The start of a rest that has held ``rest_dwell_s``: CoM speed (x, z) and pitch
-        momentum below their thresholds."""
-        cfg, state = self.config, self.state
-        v = state.com_velocity_in_world_m_s
-        hg = state.centroidal_momentum[ANGULAR_PITCH_ROW]
-        still = (
-            abs(v[0]) < cfg.rest_speed_m_per_s
-            and abs(v[2]) < cfg.rest_speed_m_per_s
-            and abs(hg) < cfg.rest_momentum_n_m_s
+        """The start of a rest that has held ``rest_dwell_s``: every component at rest,
+        ``max(|vx|, |vy|, |vz|) < rest_speed_m_per_s`` (the CoM velocity) and
+        ``max(|h_roll|, |h_pitch|, |h_yaw|) < rest_momentum_n_m_s`` (the centroidal angular
+        momentum), per component so that the sagittal rest (vx, vz, pitch) is part of it."""
+        still = at_rest(
+            self.state.com_velocity_in_world_m_s,
+            self.state.centroidal_momentum[ANGULAR_ROWS],
+            self.config.rest_speed_m_per_s,
+            self.config.rest_momentum_n_m_s,
         )
+        cfg = self.config
         since = loop.rest_since_s
         loop.rest_since_s = since = (since if since is not None else t_s) if still else None
         return since if since is not None and t_s - since >= cfg.rest_dwell_s else None
@@ -691,6 +717,8 @@ class JumpRun:
         row.com[3:] = state.com_velocity_in_world_m_s
         values[row.hg_pitch_n_m_s] = state.centroidal_momentum[ANGULAR_PITCH_ROW]
         values[row.hg_pitch_rate_n_m] = hg_rate
+        values[row.hg_roll_n_m_s] = state.centroidal_momentum[ANGULAR_ROLL_ROW]
+        values[row.hg_yaw_n_m_s] = state.centroidal_momentum[ANGULAR_YAW_ROW]
         row.base[BASE_Q] = obs.q[BASE_Q]
         row.base[BASE_NQ] = _torso_pitch_rad(state)
         joints = row.joints  # per joint: q, qd, tau_cmd, tau, qdd_cmd
@@ -738,6 +766,14 @@ class JumpRun:
         rest = switches[Phase.REST]
         at_rest = int(np.searchsorted(t, rest)) if rest is not None else len(t) - 1
         takeoff = plan.takeoff_velocity_in_world_m_s
+        com_y = log.column("com_y_m")
+        target_m = float(sum(d for _, d in cfg.targets()))
+        error_m = landing_error_m(
+            (float(com_x[at_rest] - com_x[0]), float(com_y[at_rest] - com_y[0])), target_m
+        )
+        end_status = run_status(
+            fall is not None, flight is not None, rest is not None, error_m, cfg.landing_tolerance_m
+        )
         return {
             "armswing_version": __version__,
             "scenario": cfg.scenario,
@@ -796,6 +832,12 @@ class JumpRun:
                 "fall": fall,
                 "took_off": flight is not None,
                 "end": end_reason,
+                # The run's status (armswing.experiment.status): fell > no_takeoff >
+                # not_at_rest > off_target > ok.
+                "status": end_status,
+                "target_distance_m": target_m,
+                "landing_error_m": error_m,
+                "landing_tolerance_m": cfg.landing_tolerance_m,
                 "phase_switch_times_s": switches,
                 "qp_fallbacks": int(log.column("fallback").sum()),
                 "torso_bound_ticks": sum(

@@ -54,6 +54,8 @@ BASE_COLUMNS: tuple[str, ...] = (
     "com_vz_m_per_s",
     "hg_pitch_n_m_s",
     "hg_pitch_rate_n_m",
+    "hg_roll_n_m_s",
+    "hg_yaw_n_m_s",
     "ref_com_x_m",
     "ref_com_z_m",
     "ref_com_vx_m_per_s",

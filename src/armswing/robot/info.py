@@ -22,6 +22,8 @@ from __future__ import annotations
 
 PITCH = 1  # index of the pitch (y) axis in a 3-vector
 ANGULAR_PITCH_ROW = 3 + PITCH  # row of the pitch angular momentum in a (6, nv) centroidal matrix
+ANGULAR_ROWS = slice(3, 6)  # rows of the angular momentum (x, y, z) in a centroidal matrix
+ANGULAR_ROLL_ROW, ANGULAR_YAW_ROW = 3, 5  # rows of the roll (x) and yaw (z) angular momentum
 
 BASE_NQ = 7
 """Size of the free-flyer part of ``q``: position 3 [m] + quaternion (x, y, z, w) 4."""

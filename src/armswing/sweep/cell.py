@@ -1,8 +1,9 @@
 """One cell of a sweep: run its jump, evaluate it, and give one row of results.
 
 :func:`run_cell` is what a Dask worker executes. It never raises: a jump that falls, never
-takes off, or fails (bad target, solver error, diverged simulation, any exception) is a row
-whose ``status`` says so (``ok``, ``fell``, ``no_takeoff``, ``error``) and whose
+takes off, does not come to rest, lands off its target, or fails (bad target, solver error,
+diverged simulation, any exception) is a row whose ``status`` says so (:data:`STATUSES`:
+``ok``, ``fell``, ``no_takeoff``, ``not_at_rest``, ``off_target``, ``error``) and whose
 ``message`` gives the one-line reason. The row holds the factor values, the scenario and
 seed, every scalar metric of :func:`~armswing.evaluation.summary.evaluate_run` (null where
 not computable), the wall time and the armswing version.
@@ -22,9 +23,12 @@ from typing import Any
 import pyarrow as pa
 
 from armswing import __version__
+from armswing.experiment.status import RUN_STATUSES, status_message, status_of
 from armswing.sweep.spec import Cell
 
-STATUSES = ("ok", "fell", "no_takeoff", "error")
+STATUSES = (*RUN_STATUSES, "error")
+"""A row's status: the run's (:mod:`armswing.experiment.status`: ok, fell, no_takeoff,
+not_at_rest, off_target), or ``error`` for a cell that raised."""
 ID_COLUMNS = ("cell_index", "cell_id", "scenario", "seed", "status", "message")
 RUN_COLUMNS = ("wall_s", "simulated_s", "armswing_version")
 
@@ -89,12 +93,7 @@ def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
             save_outcome(outcome, run_dir)
             metrics = evaluate_run(load_run(run_dir)).values
         row["simulated_s"] = float(result["simulated_s"])
-        if result["fell"]:
-            row["status"], row["message"] = "fell", str(result["fall"]["reason"])
-        elif not result["took_off"]:
-            row["status"], row["message"] = "no_takeoff", "still on the ground after the plan"
-        else:
-            row["status"] = "ok"
+        row["status"], row["message"] = row_status(result)
     except Exception as e:  # a cell's failure is a result of the sweep, not its end
         first = str(e).strip().splitlines()[0] if str(e).strip() else ""
         row["message"] = f"{type(e).__name__}: {first}" if first else type(e).__name__
@@ -105,6 +104,12 @@ def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
     for name in metric_columns():
         row[name] = _scalar(metrics.get(name))
     return row
+
+
+def row_status(result: dict[str, Any]) -> tuple[str, str]:
+    """A finished run's row status and message: run.json's ``result.status`` and its one
+    line (empty for ``ok``)."""
+    return status_of(result), status_message(result) or ""
 
 
 def factor_values(cell: Cell) -> dict[str, Any]:
@@ -156,4 +161,12 @@ def row_table(row: dict[str, Any], schema: pa.Schema) -> pa.Table:
     return pa.table(columns, schema=schema)
 
 
-__all__ = ["STATUSES", "error_row", "metric_columns", "row_schema", "row_table", "run_cell"]
+__all__ = [
+    "STATUSES",
+    "error_row",
+    "metric_columns",
+    "row_schema",
+    "row_status",
+    "row_table",
+    "run_cell",
+]
