@@ -225,7 +225,7 @@ def test_summary_line_of_a_run_that_did_not_come_to_rest() -> None:
     }
     assert summary_line(meta, Path("out")) == (
         "AS jump: height 0.1235 m, distance 0.0500 m, not at rest, fell yes (end: fell), "
-        "real-time factor 1.50 -> out"
+        "status fell, real-time factor 1.50 -> out"
     )
 
 

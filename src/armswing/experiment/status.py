@@ -23,6 +23,7 @@ computes no AS-versus-NAS change from a failed run.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 OK = "ok"
@@ -69,7 +70,7 @@ def run_status(
     return OK
 
 
-def status_of(result: dict[str, Any]) -> str:
+def status_of(result: Mapping[str, Any]) -> str:
     """The status of a run.json ``result``; for a run written before the status existed,
     derived from ``fell``, ``took_off`` and ``end`` (its target was not judged)."""
     status = result.get("status")
@@ -84,7 +85,7 @@ def status_of(result: dict[str, Any]) -> str:
     )
 
 
-def status_message(result: dict[str, Any]) -> str | None:
+def status_message(result: Mapping[str, Any]) -> str | None:
     """One line naming a failed run's status and why; None for ``ok``."""
     status = status_of(result)
     if status == FELL:
