@@ -148,12 +148,14 @@ def test_a_sweep_row_has_the_status_of_its_run(
     from armswing.evaluation import summary
     from armswing.experiment import run, run_log
 
+    columns = sweep_cell.metric_columns()  # cached from the real evaluation, before the fakes
+    assert "distance_m" in columns
     result = RESULTS.get(status)
     monkeypatch.setattr(run, "make_run", lambda config: _FakeRun(result))
     monkeypatch.setattr(run, "save_outcome", lambda outcome, out_dir: out_dir)
     monkeypatch.setattr(run_log, "load_run", lambda path: None)
     monkeypatch.setattr(
-        summary, "evaluate_run", lambda r: summary.ScenarioMetrics("AS", {"height_m": 0.1})
+        summary, "evaluate_run", lambda r: summary.ScenarioMetrics("AS", {"distance_m": 0.1})
     )
     cell = Cell(index=0, factors={"height_m": 0.15}, scenario="AS", seed=None, config=JumpConfig())
     row = sweep_cell.run_cell(cell)
@@ -161,10 +163,10 @@ def test_a_sweep_row_has_the_status_of_its_run(
     assert row["status"] == status and row["status"] in sweep_cell.STATUSES
     if status == "error":
         assert row["message"].startswith("RuntimeError: the simulation diverged")
-        assert row["height_m"] is None
+        assert row["distance_m"] is None
     else:
         assert WHY[status] in row["message"] and (row["message"] == "") == (status == "ok")
-        assert row["height_m"] == 0.1 and row["simulated_s"] == 3.0
+        assert row["distance_m"] == 0.1 and row["simulated_s"] == 3.0
         assert (status_message({**RESULTS[status], "simulated_s": 3.0}) or "") == row["message"]
 
 
