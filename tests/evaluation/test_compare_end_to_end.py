@@ -100,7 +100,7 @@ def test_compare_flags_a_fallen_run_and_computes_no_change_from_it(compared: Pat
         rows = list(csv.DictReader(f))
     assert len(rows) == 5
     for row in rows:  # no percentage computed from the fallen run: every claim undecided
-        assert row["Ours"] == "n/a: NAS fell or did not take off", row
+        assert row["Ours"] == "n/a: NAS fell", row  # the failed run and its status
         assert row["Direction agrees"] == "n/a" and row["Magnitude reached"] == "n/a"
 
 
