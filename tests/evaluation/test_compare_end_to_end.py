@@ -91,22 +91,23 @@ def test_metrics_are_the_simulation_with_units_in_the_keys(compared: Path) -> No
     )
 
 
-def test_compare_flags_a_fallen_run_and_computes_no_change_from_it(compared: Path) -> None:
-    """The paper profile's NAS falls; its AS never comes to rest (its pitch momentum stays
-    about 0.07 N m s, above the 0.05 N m s threshold, to the time-out): both failed."""
+def test_compare_flags_a_failed_run_and_computes_no_change_from_it(compared: Path) -> None:
+    """The paper profile's AS never comes to rest (its arms keep swinging: the pitch
+    momentum stays about 0.07 N m s, above the 0.05 N m s threshold, to the time-out); its
+    NAS lands and rests: the pair has failed, and no AS - NAS change is computed."""
     pair = json.loads((compared / "metrics.json").read_text())["profiles"]["paper"]
-    assert pair["failed"] == ["AS", "NAS"] and pair["change"] == {}
-    assert pair["status"] == {"AS": "not_at_rest", "NAS": "fell"}
+    assert pair["failed"] == ["AS"] and pair["change"] == {}
+    assert pair["status"] == {"AS": "not_at_rest", "NAS": "ok"}
     for table in ("table1_hdma", "table2_tlse", "table3_stabilization_time"):
         text = (compared / f"{table}_paper.csv").read_text()
-        assert "NAS (fell)" in text and "AS (not at rest)" in text, table
+        assert "AS (not at rest)" in text and "NAS (" not in text, table
     import csv
 
     with (compared / "claims_paper.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 5
-    for row in rows:  # no percentage computed from the fallen run: every claim undecided
-        assert row["Ours"] == "n/a: AS not at rest, NAS fell", row  # the runs, their status
+    for row in rows:  # no percentage computed from the failed run: every claim undecided
+        assert row["Ours"] == "n/a: AS not at rest", row  # the run, its status
         assert row["Direction agrees"] == "n/a" and row["Magnitude reached"] == "n/a"
 
 

@@ -113,24 +113,28 @@ def test_no_fallback_tick_in_the_jumps_that_land(
         assert outcome.log.column("phase")[i] == "flight"
 
 
-def test_the_paper_profile_nas_jump_is_reported_as_a_fall(
+def test_the_paper_profiles_runs_end_with_the_status_their_ends_imply(
     nominal: dict[tuple[str, str], JumpOutcome],
 ) -> None:
-    """What the paper's controller gives without arm swing on Purple (docs/paper-notes.md)."""
-    result = nominal["paper", "NAS"].metadata["result"]
-    assert result["fell"] and result["end"] == "fell"
-    assert result["fall"]["phase"] == "landing"
-    assert not nominal["paper", "AS"].metadata["result"]["fell"]
+    """What the paper's controller gives on Purple (docs/paper-notes.md, "The paper's
+    controller as written on Purple"): NAS lands and comes to rest; AS lands, but its arms
+    keep swinging and it is not at rest at the time-out."""
+    nas = nominal["paper", "NAS"].metadata["result"]
+    assert (nas["status"], nas["end"], nas["fell"]) == ("ok", "rest", False)
+    as_ = nominal["paper", "AS"].metadata["result"]
+    assert (as_["status"], as_["end"], as_["fell"]) == ("not_at_rest", "timeout", False)
 
 
 def test_a_fall_exits_3_with_one_line_after_writing_its_outputs(
     tmp_path: pytest.TempPathFactory, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """A 40 N s backward push at the touch-down fells the NAS jump (20 N s is enough)."""
     out = tmp_path / "run"  # type: ignore[operator]
-    code = main(["jump", "--controller", "paper", "--arms", "off", "--out", str(out), "--quiet"])
+    args = ["jump", "--arms", "off", "--push-at", "touchdown", "--push-impulse", "40"]
+    code = main([*args, "--out", str(out), "--quiet"])
     assert code == 3
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("armswing jump: the robot fell at t = ")
+    assert len(err) == 1 and err[0].startswith("armswing jump: fell: the robot fell at t = ")
     assert "(landing phase)" in err[0]
     assert (out / "log.parquet").is_file() and (out / "run.json").is_file()
 
