@@ -1,0 +1,79 @@
+"""The headline table: nominal values with the seeds' intervals, a failed run's status in
+place of its metrics, "no clear difference" where the AS - NAS interval contains 0; and the
+README's table is the one the reference run's metrics.json gives."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from armswing.evaluation.headline import (
+    BEGIN,
+    END,
+    HEADLINE_ROWS,
+    change_cell,
+    headline_markdown,
+    readme_block,
+    replace_block,
+    scenario_cell,
+)
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _interval(median: float, low: float, high: float, n: int = 5) -> dict[str, float]:
+    return {"median": median, "low": low, "high": high, "n": n}
+
+
+def _pair(difference: tuple[float, float], status: dict[str, str] | None = None) -> dict:
+    return {
+        "AS": {"hdma_m_per_s": 0.3},
+        "NAS": {"hdma_m_per_s": 0.25},
+        "status": status or {"AS": "ok", "NAS": "ok"},
+        "change": {"hdma_m_per_s": 0.2},
+        "spread": {
+            "AS": {"hdma_m_per_s": _interval(0.3, 0.29, 0.31)},
+            "NAS": {"hdma_m_per_s": _interval(0.25, 0.24, 0.26)},
+            "difference": {"hdma_m_per_s": _interval(0.05, *difference)},
+            "change": {"hdma_m_per_s": _interval(0.2, 0.1, 0.3)},
+        },
+    }
+
+
+def test_a_cell_is_the_nominal_value_and_the_seeds_interval() -> None:
+    assert scenario_cell(_pair((0.01, 0.07)), "AS", "hdma_m_per_s", 3) == "0.300 [0.290, 0.310]"
+
+
+def test_a_difference_whose_interval_contains_zero_is_no_clear_difference() -> None:
+    assert change_cell(_pair((0.01, 0.07)), "hdma_m_per_s") == "+20.0 % (seeds: [+10.0, +30.0] %)"
+    assert change_cell(_pair((-0.01, 0.07)), "hdma_m_per_s").endswith("no clear difference")
+    assert change_cell(_pair((0.0, 0.07)), "hdma_m_per_s").endswith("no clear difference")
+
+
+def test_a_failed_run_shows_its_status_and_no_metric() -> None:
+    pair = _pair((0.01, 0.07), {"AS": "ok", "NAS": "fell"})
+    assert scenario_cell(pair, "NAS", "hdma_m_per_s", 3) == "fell"
+    assert change_cell(pair, "hdma_m_per_s") == "n/a: NAS fell"
+    table = headline_markdown({"profiles": {"paper": pair}})
+    assert "0.250" not in table  # the fallen run's HDMA appears nowhere
+
+
+def test_the_table_has_a_row_per_headline_metric_and_the_block_round_trips() -> None:
+    table = headline_markdown({"profiles": {"armswing": _pair((0.01, 0.07))}})
+    assert len(table.strip().splitlines()) == 2 + len(HEADLINE_ROWS)
+    text = f"intro\n{BEGIN}\nold table\n{END}\noutro\n"
+    new = replace_block(text, table)
+    assert readme_block(new) == table and new.startswith("intro\n") and new.endswith("outro\n")
+    with pytest.raises(ValueError, match="expected one block"):
+        replace_block("no markers", table)
+
+
+def test_the_readme_table_is_the_reference_runs() -> None:
+    """README.md's headline table is generated from docs/reference/metrics.json (the
+    reference ``make demo`` run): regenerate it with ``python -m
+    armswing.evaluation.headline docs/reference/metrics.json --readme README.md``."""
+    metrics = json.loads((REPO / "docs" / "reference" / "metrics.json").read_text())
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    assert readme_block(readme) == headline_markdown(metrics)
