@@ -19,9 +19,18 @@ import pytest
 from PIL import Image
 
 from armswing import cli
-from armswing.experiment.command import config_from_args, summary_line
+from armswing.experiment.command import (
+    check_out_dir,
+    config_from_args,
+    replan_text,
+    series_lines,
+    summary_line,
+)
 from armswing.experiment.progress import BAR_WIDTH_CHARS, ProgressBar, format_bar
+from armswing.experiment.render_command import video_name
 from armswing.experiment.replay_command import floor_heights_m
+from armswing.robot.robot import Robot
+from replay_runs import purple_replay_run
 
 MIN_PIXEL_STD = 20.0  # a blank (one-colour) image has 0; a rendered scene ~40
 MIN_MEAN_ABS_DIFF = 1.0  # mean |difference| [0..255] between frames of a moving robot
@@ -211,6 +220,53 @@ def test_toml_first_then_command_line(tmp_path: Path) -> None:
     assert config_from_args(args).landing_step_m == 0.04
 
 
+def replan_record(wall_s: float, status: str = "ok") -> dict[str, object]:
+    return {"wall_s": wall_s, "budget_s": 0.24, "status": status, "within_budget": wall_s <= 0.24}
+
+
+@pytest.mark.parametrize(
+    ("record", "mode", "text"),
+    [
+        (replan_record(0.1), "deterministic", "replan 100 ms of 240 ms (ok)"),
+        (replan_record(0.1), "realtime", "replan 100 ms of 240 ms (ok)"),
+        (
+            replan_record(0.473),
+            "deterministic",
+            "replan 473 ms of 240 ms: over budget (not enforced: deterministic mode)",
+        ),
+        (
+            replan_record(0.473, "over_budget"),
+            "realtime",
+            "replan 473 ms of 240 ms: over budget (the robot landed to rest)",
+        ),
+        (replan_record(0.473, "failed"), "deterministic", "replan 473 ms of 240 ms (failed)"),
+    ],
+)
+def test_replan_text_says_when_a_replan_is_over_its_budget(
+    record: dict[str, object], mode: str, text: str
+) -> None:
+    assert replan_text(record, mode) == text
+
+
+def test_series_lines_take_the_replan_mode_from_the_config() -> None:
+    jump = {
+        "jump": 1,
+        "height_m": 0.15,
+        "target_height_m": 0.15,
+        "distance_m": 0.1,
+        "target_distance_m": 0.1,
+        "hdma_m_per_s": 0.0,
+        "replan": replan_record(0.473),
+    }
+    meta = {
+        "config": {"replan_mode": "deterministic"},
+        "series": {"jumps": [jump], "fallback": False},
+    }
+    assert series_lines(meta)[0].endswith(
+        ", replan 473 ms of 240 ms: over budget (not enforced: deterministic mode)"
+    )
+
+
 def test_summary_line_of_a_run_that_did_not_come_to_rest() -> None:
     meta = {
         "scenario": "AS",
@@ -230,12 +286,15 @@ def test_summary_line_of_a_run_that_did_not_come_to_rest() -> None:
 
 
 # ----------------------------------------------------------------------------- replay
-def test_replay_without_display_is_one_line_exit_2(cli_run: CliRun, no_display: None) -> None:
-    result = call_cli(["replay", str(cli_run.out)])
+def test_replay_without_display_points_to_the_browser(
+    tmp_path: Path, purple: Robot, no_display: None
+) -> None:
+    run_dir = purple_replay_run(tmp_path / "run", purple)
+    result = call_cli(["replay", str(run_dir)])
     assert result.code == 2
     assert result.stderr.splitlines() == [
         "armswing: error: replay needs a display, but neither DISPLAY nor WAYLAND_DISPLAY is "
-        "set; render a video with 'armswing jump --video' instead"
+        f"set; play it in the browser with 'armswing replay {run_dir} --web' instead"
     ]
 
 
@@ -308,16 +367,40 @@ def test_render_makes_the_video_and_filmstrip_from_the_log_alone(
     assert result.stdout == ""
     assert sorted(p.name for p in run_dir.iterdir()) == [
         "filmstrip.png",
-        "jump.mp4",
+        "jump_slowmo2.mp4",
         "log.parquet",
         "run.json",
     ]
     original = decode_video(cli_run.out / "jump.mp4")
-    slow = decode_video(run_dir / "jump.mp4")
+    slow = decode_video(run_dir / "jump_slowmo2.mp4")
     assert abs(len(slow) - 2 * len(original)) <= 2  # twice as long at the same frame rate
     a = np.asarray(Image.open(cli_run.out / "filmstrip.png"))
     b = np.asarray(Image.open(run_dir / "filmstrip.png"))
     assert a.shape == b.shape and np.abs(a.astype(int) - b.astype(int)).mean() < 2.0
+
+
+def test_render_slowmo_keeps_the_real_time_video(
+    tmp_path: Path, purple: Robot, no_simulation: None
+) -> None:
+    run_dir = purple_replay_run(tmp_path / "run", purple)
+    real_time = b"the real-time video of an earlier render"
+    (run_dir / "jump.mp4").write_bytes(real_time)
+    result = call_cli(["render", str(run_dir), "--slowmo", "2.5"])
+    assert result.code == 0, result.stderr
+    assert result.stdout == (
+        f"wrote {run_dir / 'filmstrip.png'} and {run_dir / 'jump_slowmo2.5.mp4'}\n"
+    )
+    assert (run_dir / "jump.mp4").read_bytes() == real_time
+    assert len(decode_video(run_dir / "jump_slowmo2.5.mp4")) > 0
+    check_out_dir(run_dir)  # a run directory with a slow-motion video is still jump's own
+
+
+@pytest.mark.parametrize(
+    ("slowmo", "name"),
+    [(1.0, "jump.mp4"), (4.0, "jump_slowmo4.mp4"), (2.5, "jump_slowmo2.5.mp4")],
+)
+def test_render_video_name(slowmo: float, name: str) -> None:
+    assert video_name(slowmo) == name
 
 
 def test_render_refuses_a_slowmo_below_one(tmp_path: Path) -> None:

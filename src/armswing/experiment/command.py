@@ -287,20 +287,29 @@ def summary_line(metadata: dict[str, Any], out: Path) -> str:
     )
 
 
+def replan_text(replan: dict[str, Any], mode: str) -> str:
+    """``replan W ms of B ms (STATUS)``; a replan past its budget says so, and in
+    ``deterministic`` mode that the budget was not enforced (the plan was used)."""
+    wall_ms, budget_ms = replan["wall_s"] * 1e3, replan["budget_s"] * 1e3
+    text = f"replan {wall_ms:.0f} ms of {budget_ms:.0f} ms"
+    over = replan["wall_s"] > replan["budget_s"]
+    if replan["status"] == "failed" or not over:
+        return f"{text} ({replan['status']})"
+    if mode == "deterministic":
+        return f"{text}: over budget (not enforced: deterministic mode)"
+    return f"{text}: over budget (the robot landed to rest)"
+
+
 def series_lines(metadata: dict[str, Any]) -> list[str]:
     """One line per jump of a series (empty for a single jump)."""
     series = metadata.get("series")
     if not series:
         return []
+    mode = (metadata.get("config") or {}).get("replan_mode", "deterministic")
     lines = []
     for j in series["jumps"]:
         replan = j.get("replan")
-        plan_text = (
-            f", replan {replan['wall_s'] * 1e3:.0f} ms of {replan['budget_s'] * 1e3:.0f} ms "
-            f"({replan['status']})"
-            if replan
-            else ""
-        )
+        plan_text = f", {replan_text(replan, mode)}" if replan else ""
         lines.append(
             f"  jump {j['jump']}: height {j['height_m']:.3f} m (target {j.get('target_height_m', float('nan')):.3f}), "
             f"distance {j['distance_m']:.3f} m (target {j.get('target_distance_m', float('nan')):.3f}), "

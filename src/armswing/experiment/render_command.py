@@ -4,9 +4,10 @@
 
 reads ``DIR/log.parquet`` and ``DIR/run.json`` (written by ``armswing jump`` or
 ``armswing compare``), maps the logged configurations to MuJoCo (as ``armswing replay``
-does) and writes ``DIR/jump.mp4`` (``K`` times slower than real time) and
-``DIR/filmstrip.png`` (Fig. 3), each written to a temporary file and renamed into place.
-Needs no display (offscreen rendering).
+does) and writes ``DIR/jump.mp4`` (real time; with ``--slowmo K``, ``K`` times slower,
+``DIR/jump_slowmo{K}.mp4`` beside it: :func:`video_name`) and ``DIR/filmstrip.png``
+(Fig. 3), each written to a temporary file and renamed into place. Needs no display
+(offscreen rendering).
 """
 
 from __future__ import annotations
@@ -32,10 +33,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=1.0,
         metavar="K",
-        help="the video is K times slower than real time (1: real time)",
+        help="the video is K times slower than real time, written as jump_slowmoK.mp4 beside "
+        "the real-time jump.mp4 (1: real time, jump.mp4)",
     )
     parser.add_argument("--no-video", action="store_true", help="only the filmstrip")
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def video_name(slowmo: float) -> str:
+    """The video's file name: ``jump.mp4`` in real time, else ``jump_slowmo{K}.mp4``
+    (``K`` as ``%g``: 4 -> ``jump_slowmo4.mp4``, 2.5 -> ``jump_slowmo2.5.mp4``)."""
+    return "jump.mp4" if slowmo == 1.0 else f"jump_slowmo{slowmo:g}.mp4"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -59,7 +67,8 @@ def run(args: argparse.Namespace) -> int:
         outputs = [("filmstrip.png", lambda p: render_filmstrip(robot, frames, times_s, keys, p))]
         if not args.no_video:
             slow = times_s[0] + (times_s - times_s[0]) * args.slowmo
-            outputs.append(("jump.mp4", lambda p: render_video(robot, frames, slow, p)))
+            video = video_name(args.slowmo)
+            outputs.append((video, lambda p: render_video(robot, frames, slow, p)))
         for name, draw in outputs:
             final = run_dir / name
             tmp = run_dir / f".{name}.tmp{final.suffix}"

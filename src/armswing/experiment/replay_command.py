@@ -147,7 +147,9 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--at must be a finite time [s], got {args.at}")
     run_log = load_run(Path(args.run_dir))  # one-line errors for a missing or bad DIR
     if not web:
-        require_display("replay", "render a video with 'armswing jump --video' instead")
+        require_display(
+            "replay", f"play it in the browser with 'armswing replay {args.run_dir} --web' instead"
+        )
     meta = run_log.metadata
     config = meta.get("config", {})
     robot = load_robot(config.get("robot"))

@@ -858,7 +858,14 @@ def save_outcome(outcome: JumpOutcome, out_dir: Path, video: bool = False) -> Pa
 
 
 TIMING_KEYS = ("wall_s", "real_time_factor")
-RUN_OUTPUTS = (LOG_FILE, META_FILE, "timing.json", "jump.mp4", "filmstrip.png")
+RUN_OUTPUTS = (
+    LOG_FILE,
+    META_FILE,
+    "timing.json",
+    "jump.mp4",
+    "jump_slowmo*.mp4",  # armswing render --slowmo K
+    "filmstrip.png",
+)
 """The entries of a run directory (what ``--out`` of ``armswing jump`` may already hold)."""
 
 
