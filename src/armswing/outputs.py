@@ -1,9 +1,11 @@
 """Output directories that never lose data.
 
-Every command that writes a directory (``jump``, ``plan``, ``compare``) first calls
-:func:`check_output_dir`: a directory that exists and holds anything that is not one of
-that command's own outputs is refused (one line, exit code 2) unless ``force``, so a
-notes file a user keeps there is never deleted. The writing itself goes through
+Every command that writes a directory (``jump``, ``hop``, ``plan``, ``compare``,
+``sweep``) first calls :func:`check_output_dir`: a directory that exists and holds
+anything that is not one of that command's own outputs is refused (one line, exit code 2)
+unless ``force``, so a notes file a user keeps there is never deleted; and one that could
+not be written is refused before anything is computed (:func:`check_writable`; ``render``
+calls it on the run directory). The writing itself goes through
 :func:`atomic_directory` (a temporary sibling renamed into place), so an interrupted run
 leaves the old directory or the new one, never a half. Directories are created with the
 user's umask.
@@ -27,6 +29,7 @@ __all__ = [
     "add_force_argument",
     "atomic_directory",
     "check_output_dir",
+    "check_writable",
     "writable_error",
 ]
 
@@ -53,13 +56,15 @@ def check_output_dir(
         force: Accept any directory (its foreign entries may then be lost).
 
     Raises:
-        OutputError: ``path`` is a file, or a non-empty directory with foreign entries.
+        OutputError: ``path`` is a file, could not be written (:func:`check_writable`), or
+            is a non-empty directory with foreign entries.
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise OutputError(
             f"--out '{path}' is a file; expected a directory to write the {command} into"
         )
+    _check_out_writable(path)
     if force or not path.is_dir():
         return
     foreign = sorted(
@@ -74,6 +79,53 @@ def check_output_dir(
             f"that armswing {command} did not write ({shown}); give an empty or new directory, "
             "or --force to replace it"
         )
+
+
+def check_writable(path: Path) -> None:
+    """Refuse a directory that could not be written, before anything is computed.
+
+    A probe directory is created (and removed) in ``path``, or in the nearest existing
+    folder above it when it does not exist yet (where its making begins). A read-only or
+    pseudo file system (``/proc``), a missing permission or a file in the way fails it.
+
+    Raises:
+        OutputError: one line naming ``path``, the folder that refused and why.
+    """
+    path = Path(path)
+    _probe(_nearest_existing(path.absolute()), path)
+
+
+def _check_out_writable(path: Path) -> None:
+    """``--out`` can be written: its parent (where :func:`atomic_directory` makes a
+    temporary sibling, the missing parents first) and, if it exists, the directory itself
+    (where ``sweep`` writes)."""
+    _probe(_nearest_existing(path.absolute().parent), path)
+    if path.is_dir():
+        _probe(path, path)
+
+
+def _probe(folder: Path, path: Path) -> None:
+    """Make and remove a directory in ``folder``; an OutputError naming ``path`` if refused."""
+    if not folder.is_dir():
+        raise OutputError(
+            f"cannot write to '{path}': '{folder}' is a file, not a folder; choose a "
+            "writable --out directory"
+        )
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".armswing-probe.", dir=folder))
+    except OSError as e:
+        reason = e.strerror or type(e).__name__
+        raise OutputError(
+            f"cannot write to '{path}': '{folder}' refuses new entries ({reason}); "
+            "choose a writable --out directory"
+        ) from None
+
+
+def _nearest_existing(path: Path) -> Path:
+    """``path`` or the nearest of its parents that exists."""
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
 
 
 def _make_dirs(path: Path) -> None:

@@ -10,7 +10,10 @@ from pathlib import Path
 import pytest
 
 from armswing.cli import main
-from armswing.outputs import atomic_directory
+from armswing.errors import OutputError
+from armswing.outputs import atomic_directory, check_writable
+from armswing.robot.robot import Robot
+from replay_runs import purple_replay_run
 
 
 def _directory_holding(path: Path, name: str, text: str) -> Path:
@@ -46,6 +49,89 @@ def test_plan_on_an_unwritable_path_is_one_line_and_exit_2(
     assert "choose a writable --out directory" in err[0]
 
 
+PSEUDO_OUT = "/proc/armswing-out"  # /proc refuses mkdir, even to root
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture
+def no_work(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Fail the test if a command plans, compiles or simulates anything."""
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("work was done although --out could not be written")
+
+    for target in (
+        "armswing.experiment.run.make_run",
+        "armswing.experiment.run.run_config_to_dir",
+        "armswing.fslip.command.JumpPlanner",
+        "armswing.wbc.warmup.ensure_compiled",
+        "armswing.sweep.engine.sweep_record",
+    ):
+        monkeypatch.setattr(target, refuse)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["jump", "--quiet"],
+        ["hop", "--quiet"],
+        ["plan"],
+        ["compare", "--quiet"],
+        ["sweep", str(REPO / "studies" / "arm_swing_effect.toml"), "--quiet"],
+    ],
+    ids=lambda argv: argv[0],
+)
+def test_an_out_that_cannot_be_written_is_refused_before_any_work(
+    argv: list[str], no_work: None, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main([*argv, "--out", PSEUDO_OUT]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"armswing: error: cannot write to '{PSEUDO_OUT}': '/proc' refuses new entries "
+        "(No such file or directory); choose a writable --out directory"
+    ]
+
+
+def test_render_into_a_run_directory_that_cannot_be_written_is_refused_before_rendering(
+    tmp_path: Path,
+    purple: Robot,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    run_dir = purple_replay_run(tmp_path / "run", purple)
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("rendered although the run directory could not be written")
+
+    def read_only(*args: object, **kwargs: object) -> str:
+        raise PermissionError(13, "Permission denied")  # what a read-only DIR gives non-root
+
+    monkeypatch.setattr("armswing.render.render_filmstrip", refuse)
+    monkeypatch.setattr("armswing.render.render_video", refuse)
+    monkeypatch.setattr("armswing.outputs.tempfile.mkdtemp", read_only)
+    assert main(["render", str(run_dir)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"armswing: error: cannot write to '{run_dir}': '{run_dir}' refuses new entries "
+        "(Permission denied); choose a writable --out directory"
+    ]
+
+
+def test_a_file_above_the_out_directory_is_named(tmp_path: Path) -> None:
+    (tmp_path / "a_file").write_text("x")
+    out = tmp_path / "a_file" / "run"
+    with pytest.raises(OutputError) as error:
+        check_writable(out)
+    assert str(error.value) == (
+        f"cannot write to '{out}': '{tmp_path / 'a_file'}' is a file, not a folder; choose a "
+        "writable --out directory"
+    )
+
+
+def test_the_writability_probe_leaves_nothing_behind(tmp_path: Path) -> None:
+    check_writable(tmp_path / "new" / "run")
+    check_writable(tmp_path)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_plan_refuses_a_foreign_directory_unless_forced(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -61,7 +147,9 @@ def test_plan_refuses_a_foreign_directory_unless_forced(
 KILLED_WRITER = """
 import os, signal, sys
 from pathlib import Path
-from armswing.outputs import atomic_directory
+from armswing.errors import OutputError
+from armswing.outputs import atomic_directory, check_writable
+from armswing.robot.robot import Robot
 
 final = Path(sys.argv[1])
 with atomic_directory(final) as tmp:

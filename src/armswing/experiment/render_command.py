@@ -21,7 +21,7 @@ import numpy as np
 
 from armswing.errors import ConfigError, OutputError
 from armswing.experiment.run_log import add_run_dir_argument
-from armswing.outputs import writable_error
+from armswing.outputs import check_writable, writable_error
 
 EXAMPLE = "example: armswing render out/compare/armswing/AS --slowmo 4"
 
@@ -57,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--slowmo must be a finite number >= 1, got {args.slowmo}")
     run_dir = Path(args.run_dir)
     run_log = load_run(run_dir)  # one-line errors for a missing or bad DIR
+    check_writable(run_dir)  # before rendering
     robot = load_robot((run_log.metadata.get("config") or {}).get("robot"))
     model, imap = build_mujoco_model(robot)
     frames = qpos_frames_from_log(run_log.columns, robot.joint_names, imap, model.nq, model.nv)
