@@ -1,16 +1,20 @@
 """The ``armswing`` command line: parse, load config, call one function, print.
 
 Every :class:`~armswing.errors.ArmswingError` is printed as one line
-``armswing: error: ...`` on stderr with exit code 2, without a traceback.
+``armswing: error: ...`` on stderr with exit code 2, without a traceback; so is a bad
+option or value (``armswing jump: --height: 'abc' is not a number; ...``,
+:class:`OneLineParser`), without argparse's usage.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from armswing import __version__
 from armswing.errors import ArmswingError
@@ -65,6 +69,55 @@ class DefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
+BAD_VALUE = re.compile(r"argument (?P<option>[^:]+): invalid (?P<type>\w+) value: (?P<value>.*)")
+"""argparse's message for a value its ``type`` refused."""
+TYPE_NOUNS = {"float": "a number", "int": "a whole number"}
+UNITS = {
+    "[m]": "in metres",
+    "[s]": "in seconds",
+    "[rad]": "in radians",
+    "[rad/s]": "in rad/s",
+    "[N s]": "in N s",
+}
+EXAMPLE_DEFAULT = re.compile(r"\(default:? (-?[0-9][0-9.e+-]*)\)")
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr (exit code 2), without the
+    usage: what was wrong and what would be right. ``--help`` is argparse's own."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: {self.explain(message)}\n")
+
+    def explain(self, message: str) -> str:
+        """argparse's ``message``, for a refused value with what to give instead; else
+        with a pointer to ``--help``."""
+        match = BAD_VALUE.fullmatch(message)
+        action = self._option_string_actions.get(match["option"]) if match else None
+        if match is None or action is None:
+            return f"{message.removeprefix('argument ')}; see '{self.prog} --help'"
+        option, value = match["option"], match["value"]
+        noun = TYPE_NOUNS.get(match["type"])
+        if noun is None:
+            return f"{option}: {value} is not valid; see '{self.prog} --help'"
+        help_text = action.help or ""
+        unit = next((f" {name}" for key, name in UNITS.items() if key in help_text), "")
+        example = _example_value(action, help_text)
+        if example is not None:
+            return f"{option}: {value} is not {noun}; give {noun}{unit}, e.g. {option} {example}"
+        what = re.split(r" [\[(]|;", help_text, maxsplit=1)[0]
+        return f"{option}: {value} is not {noun}; give {noun}{unit} ({what})"
+
+
+def _example_value(action: argparse.Action, help_text: str) -> str | None:
+    """An example value of an option: its default, or the one its help names."""
+    default = action.default
+    if isinstance(default, int | float) and not isinstance(default, bool):
+        return f"{default:g}"
+    found = EXAMPLE_DEFAULT.search(help_text)
+    return found.group(1) if found else None
+
+
 def _robot_info(args: argparse.Namespace) -> int:
     from armswing.robot.describe import describe_robot
     from armswing.robot.robot import load_robot
@@ -92,7 +145,7 @@ def _robot_reach(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="armswing",
         description="Swing arms for highly dynamic biped jumps: F-SLIP planning, QP whole-body "
         "control, MuJoCo simulation and the paper's evaluation (agility, stability, energy).",
