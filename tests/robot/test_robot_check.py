@@ -376,6 +376,74 @@ def test_unknown_arm_joint_is_one_problem(tmp_path: Path) -> None:
     assert "names unknown joint(s) ['neck']" in problems[0].message
 
 
+def purple_with_faults(tmp_path: Path, torso: str = "torsoo") -> Path:
+    """A copy of Purple's config with independent faults: a negative friction, a knee
+    limit fraction above 1, the torso frame ``torso``, a misspelt joint in the crouch."""
+    config, _ = copy_robot(tmp_path, "purple")
+    edit(config, "friction = 0.8", "friction = -0.8")
+    edit(config, "torque_speed_knee = 0.5", "torque_speed_knee = 2")
+    edit(config, 'torso = "torso"', f'torso = "{torso}"')
+    edit(
+        config,
+        "[postures.crouch]\nleft_hip_pitch = -0.8\nleft_knee",
+        "[postures.crouch]\nleft_hip_pitch = -0.8\nleft_kne",
+    )
+    return config
+
+
+PURPLE_JOINTS = [
+    "left_hip_yaw", "left_hip_roll", "left_hip_pitch", "left_knee", "left_ankle_pitch",
+    "left_ankle_roll", "left_shoulder_pitch", "left_elbow_pitch", "right_hip_yaw",
+    "right_hip_roll", "right_hip_pitch", "right_knee", "right_ankle_pitch", "right_ankle_roll",
+    "right_shoulder_pitch", "right_elbow_pitch",
+]  # fmt: skip
+
+
+def test_every_fault_of_a_config_is_one_line_in_one_pass(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    config = purple_with_faults(tmp_path)
+    assert main(["robot", "check", str(config)]) == 2
+    lines = capsys.readouterr().out.splitlines()
+    prefix = f"armswing: {config}: "
+    assert [line.removeprefix(prefix).split(":")[0] for line in lines] == [
+        "contact.friction",
+        "actuators.torque_speed_knee",
+        "frames.torso",
+        "postures.crouch",
+    ]
+    assert lines[0] == prefix + "contact.friction: -0.8 is outside [0.0, 5.0]"
+    assert lines[1] == prefix + "actuators.torque_speed_knee: 2.0 is outside [0.0, 1.0]"
+    assert lines[2].startswith(prefix + "frames.torso: 'torsoo' is not a frame of 'purple.urdf'")
+    assert lines[3] == (
+        prefix + "postures.crouch: names unknown joint(s) ['left_kne']; the model "
+        f"'purple.urdf' has {PURPLE_JOINTS}"
+    )
+
+
+def test_the_model_checks_still_run_beside_the_bad_fields(tmp_path: Path) -> None:
+    config = purple_with_faults(tmp_path, torso="torso")
+    edit(config, "[0.10, 0.045, 0.0]", "[0.10, 0.045, 0.02]")  # a corner off the sole plane
+    problems = check_robot_config(config)
+    assert fields(problems) == [
+        "contact.friction",
+        "actuators.torque_speed_knee",
+        "postures.crouch",
+        "contact.corners_in_foot_m",
+    ]
+    assert problems[3].message.startswith("corner 0 [0.1, 0.045, 0.02] has z = 0.02 m")
+
+
+def test_a_jump_names_the_first_bad_field_and_how_many_more(tmp_path: Path) -> None:
+    config = purple_with_faults(tmp_path, torso="torso")
+    with pytest.raises(ConfigError) as error:
+        load_robot_config(config)
+    assert str(error.value) == (
+        f"{config}: field 'contact.friction' = -0.8 is outside [0.0, 5.0] (and 1 more bad "
+        f"field: 'armswing robot check {config}' lists them all)"
+    )
+
+
 @pytest.mark.parametrize("text", ["name = [unclosed\n", None])
 def test_unreadable_config_is_one_problem(tmp_path: Path, text: str | None) -> None:
     config = tmp_path / "robot.toml"

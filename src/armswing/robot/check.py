@@ -2,8 +2,12 @@
 
 :func:`check_robot_config` loads a robot config and its model and returns a list of
 :class:`Problem` (the config field to fix and what would be right); an empty list means
-the robot is fit to jump. It never raises for a bad config: a config that does not load
-at all (TOML error, missing model file, unknown frame or joint) is one problem.
+the robot is fit to jump. It never raises for a bad config, and finds every problem in
+one pass: each bad field of the config (the loader reports them all,
+:func:`armswing.robot.config.read_robot_config`) and each frame or joint name the model
+lacks is one problem, and the checks run that those leave possible (none but the mesh
+files where the model does not load or a frame is unknown; a check whose fields were bad
+is skipped). A config that is no TOML file is one problem.
 
 The checks (:data:`CHECKS`), each a small function of the loaded robot:
 
@@ -55,8 +59,8 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from armswing.errors import ArmswingError, ConfigError
-from armswing.robot.config import RobotConfig, load_robot_config, resolve_robot
+from armswing.errors import ArmswingError, ConfigError, RobotModelError
+from armswing.robot.config import RobotConfig, read_robot_config, resolve_robot
 from armswing.robot.info import ANGULAR_PITCH_ROW, BASE_NV, JOINTS_Q, JOINTS_V
 from armswing.robot.mujoco_model import build_mujoco_spec, foot_body_and_placement
 from armswing.robot.packages import MeshFile, describe_unresolved, mesh_files, package_search_dirs
@@ -66,6 +70,7 @@ from armswing.robot.robot import (
     _load_pinocchio_model,
     actuator_limit_values,
     is_actuator_limit,
+    name_problems,
 )
 
 SOLE_HEIGHT_TOL_M = 0.005
@@ -111,14 +116,16 @@ class _Robot:
     robot: Robot
     model_torque_nm: np.ndarray
     model_speed_rad_s: np.ndarray
+    bad_fields: frozenset[str] = frozenset()
+
+    def reported(self, prefix: str) -> bool:
+        """Whether the loader already reported a field at or below ``prefix`` (whose value
+        is then a stand-in that the checks must not judge)."""
+        return any(f == prefix or f.startswith(f"{prefix}.") for f in self.bad_fields)
 
     @cached_property
     def meshes(self) -> list[MeshFile]:
-        try:
-            spec = mujoco.MjSpec.from_file(str(self.config.model_path))
-        except Exception:
-            return []  # the ``mujoco`` check reports an unreadable model
-        return mesh_files(spec, package_search_dirs(self.config.package_dirs))
+        return _mesh_files(self.config)
 
     @cached_property
     def simulated(self) -> tuple[mujoco.MjModel | None, list[FootGeometry | None], str]:
@@ -153,6 +160,15 @@ class _Robot:
         data = self.robot.model.createData()
         pin.framesForwardKinematics(self.robot.model, data, self.posture_q(name))
         return [np.array(data.oMf[f].rotation[:, 2]) for f in self.robot.foot_frame_ids]
+
+
+def _mesh_files(config: RobotConfig) -> list[MeshFile]:
+    """The model's mesh files, resolved where they exist."""
+    try:
+        spec = mujoco.MjSpec.from_file(str(config.model_path))
+    except Exception:
+        return []  # the ``mujoco`` check reports an unreadable model
+    return mesh_files(spec, package_search_dirs(config.package_dirs))
 
 
 def _tilt_rad(z_axis: np.ndarray) -> float:
@@ -216,8 +232,12 @@ def _foot_geometry(
 # ---------------------------------------------------------------------------- the checks
 def check_meshes(r: _Robot) -> list[Problem]:
     """(1) Every mesh file of the model exists (``package://`` through the package dirs)."""
+    return _mesh_problems(r.meshes)
+
+
+def _mesh_problems(meshes: list[MeshFile]) -> list[Problem]:
     out = []
-    for mesh in r.meshes:
+    for mesh in meshes:
         if mesh.resolved is None:
             where = "model.package_dirs" if mesh.is_package else "model"
             out.append(Problem(where, describe_unresolved(mesh)))
@@ -322,6 +342,8 @@ def check_corners_in_foot(r: _Robot) -> list[Problem]:
 def check_flywheel(r: _Robot) -> list[Problem]:
     """(5) The swing joints add up to a flywheel: their axes point the same way and their
     pitch momenta, moving together in the standing posture, do not cancel."""
+    if r.reported("arms"):
+        return []  # the swing joints are a stand-in
     robot = r.robot
     model = robot.model
     q = r.posture_q("standing")
@@ -390,6 +412,8 @@ def check_actuator_limits(r: _Robot) -> list[Problem]:
             "velocity",
         ),
     ):
+        if r.reported(f"actuators.{key}"):
+            continue  # its values are stand-ins
         values = actuator_limit_values(names, from_model, override)
         for i, name in enumerate(names):
             if is_actuator_limit(values[i]):
@@ -408,24 +432,23 @@ def check_actuator_limits(r: _Robot) -> list[Problem]:
 
 
 def check_postures(r: _Robot) -> list[Problem]:
-    """(7) Postures name known joints, keep every joint within its limits and the soles flat."""
+    """(7) Postures keep every joint within its limits and the soles flat (their unknown
+    joints are the loader's problems, :func:`armswing.robot.robot.name_problems`)."""
     cfg = r.config
     robot = r.robot
     out = []
     names = sorted(cfg.postures)
     axes = {name: r.sole_z_axes(name) for name in names}
-    for name in names:
+    # A posture with a bad angle or an unknown joint (a problem already) is not judged:
+    # the joint it meant is at 0 here.
+    judged = [
+        n
+        for n in names
+        if not r.reported(f"postures.{n}") and all(j in robot.joint_names for j in cfg.postures[n])
+    ]
+    for name in judged:
         posture = cfg.postures[name]
         field_name = f"postures.{name}"
-        unknown = [j for j in posture if j not in robot.joint_names]
-        if unknown:
-            out.append(
-                Problem(
-                    field_name,
-                    f"names unknown joint(s) {unknown}; the model "
-                    f"'{cfg.model_path.name}' has {list(robot.joint_names)}",
-                )
-            )
         values = r.posture_q(name)[JOINTS_Q]
         for i, joint in enumerate(robot.joint_names):
             lo, hi = robot.position_lower_rad[i], robot.position_upper_rad[i]
@@ -443,7 +466,7 @@ def check_postures(r: _Robot) -> list[Problem]:
         standing = axes["standing"][foot]
         if all(np.linalg.norm(axes[n][foot] - standing) < SAME_TILT_TOL for n in names):
             continue  # the same tilt everywhere: the frame's, reported by check_sole_plane
-        for name in names:
+        for name in judged:
             tilt = _tilt_rad(axes[name][foot])
             if tilt > FLAT_FOOT_TOL_RAD:
                 out.append(
@@ -529,43 +552,73 @@ def _problem_of_error(error: ArmswingError) -> Problem:
     return Problem("frames" if "foot frames" in text else "model", text)
 
 
-def _load(path: Path) -> _Robot:
-    """The config and a Robot of it that the checks can look at: built without its
-    postures and with stand-in actuator limits, which the checks look at themselves."""
-    config = load_robot_config(path)
-    model = _load_pinocchio_model(config.model_path)
+def _load(path: Path) -> tuple[_Robot | None, list[Problem]]:
+    """The config and a Robot of it that the checks can look at, and the problems found on
+    the way: every bad field of the config, every name the model lacks. The Robot is built
+    without its postures, with stand-in actuator limits (the checks look at both
+    themselves) and without the unknown joints; None where the model does not load or a
+    frame is bad, and then only the mesh files are checked."""
+    config, errors = read_robot_config(path)
+    problems = [_problem_of_error(e) for e in errors]
+    if any(p.field in ("model", "model.file") for p in problems):
+        return None, problems
+    try:
+        model = _load_pinocchio_model(config.model_path)
+    except RobotModelError as e:
+        return None, [*problems, _problem_of_error(e)]
+    problems += [_problem_of_error(e) for e in name_problems(config, model)]
+    bad = frozenset(p.field for p in problems)
+    if not all((config.torso_frame, *config.foot_frames)) or any(
+        f.startswith("frames.") for f in bad
+    ):
+        return None, problems + _mesh_problems(_mesh_files(config))
+    known = set(model.names)
 
     def stand_in(override: dict[str, float]) -> dict[str, float]:
-        usable = {k: v for k, v in override.items() if is_actuator_limit(v)}
+        usable = {
+            k: v
+            for k, v in override.items()
+            if is_actuator_limit(v) and (k in known or k == "default")
+        }
         return {"default": 1.0, **usable}
 
-    robot = Robot(
-        dataclasses.replace(
-            config,
-            postures={},
-            torque_limit_nm=stand_in(config.torque_limit_nm),
-            speed_limit_rad_s=stand_in(config.speed_limit_rad_s),
+    try:
+        robot = Robot(
+            dataclasses.replace(
+                config,
+                postures={},
+                arm_joints=tuple(j for j in config.arm_joints if j in known),
+                armature_kg_m2={k: v for k, v in config.armature_kg_m2.items() if k in known},
+                torque_limit_nm=stand_in(config.torque_limit_nm),
+                speed_limit_rad_s=stand_in(config.speed_limit_rad_s),
+            )
         )
-    )
-    return _Robot(
+    except RobotModelError as e:  # not a biped, or a joint that is not revolute
+        return None, [*problems, _problem_of_error(e), *_mesh_problems(_mesh_files(config))]
+    checked = _Robot(
         config=config,
         robot=robot,
         model_torque_nm=np.array(model.effortLimit[JOINTS_V]),
         model_speed_rad_s=np.array(model.velocityLimit[JOINTS_V]),
+        bad_fields=bad,
     )
+    return checked, problems
 
 
 def check_robot_config(path: str | Path) -> list[Problem]:
     """Every problem of the robot config at ``path`` (a file or a built-in robot's name).
 
     Returns:
-        The problems, in the order of :data:`CHECKS`; empty when the robot is fit to jump.
+        The problems, in one pass: the config's bad fields and the names its model lacks,
+        then those of :data:`CHECKS` in their order (the checks that the bad fields leave
+        possible); empty when the robot is fit to jump.
     """
     try:
-        loaded = _load(resolve_robot(path))
+        loaded, problems = _load(resolve_robot(path))
     except ArmswingError as e:
         return [_problem_of_error(e)]
-    problems: list[Problem] = []
+    if loaded is None:
+        return problems
     for _, check in CHECKS:
         problems += check(loaded)
     return problems

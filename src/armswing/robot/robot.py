@@ -82,6 +82,48 @@ def actuator_limit_values(
     return out
 
 
+def name_problems(config: RobotConfig, model: pin.Model) -> list[RobotModelError]:
+    """Every frame and joint name of ``config`` that ``model`` lacks, one error each: the
+    frames, ``arms.joints``, each posture, the ``[actuators]`` tables (a name the config
+    left empty, already reported by its loader, is not looked for)."""
+    src = config.source_path
+    names = [model.names[j] for j in range(2, model.njoints)]
+    out = []
+    frames = {
+        "frames.torso": config.torso_frame,
+        "frames.left_foot": config.foot_frames[0],
+        "frames.right_foot": config.foot_frames[1],
+    }
+    for field, frame in frames.items():
+        if frame and not model.existFrame(frame):
+            available = sorted({f.name for f in model.frames if f.name != "universe"})
+            out.append(
+                RobotModelError(
+                    f"{src}: field '{field}' = '{frame}' is not a frame of "
+                    f"'{config.model_path.name}'; frames are {available}"
+                )
+            )
+    joint_fields: dict[str, list[str]] = {"arms.joints": list(config.arm_joints)}
+    for name, posture in config.postures.items():
+        joint_fields[f"postures.{name}"] = list(posture)
+    for table, values in (
+        ("armature_kg_m2", config.armature_kg_m2),
+        ("peak_torque_nm", config.torque_limit_nm),
+        ("max_speed_rad_s", config.speed_limit_rad_s),
+    ):
+        joint_fields[f"actuators.{table}"] = [k for k in values if k != "default"]
+    for field, joints in joint_fields.items():
+        unknown = [j for j in joints if j not in names]
+        if unknown:
+            out.append(
+                RobotModelError(
+                    f"{src}: field '{field}' names unknown joint(s) {unknown}; the model "
+                    f"'{config.model_path.name}' has {names}"
+                )
+            )
+    return out
+
+
 class Robot:
     """A floating-base biped with arms, as Pinocchio sees it.
 
@@ -114,36 +156,9 @@ class Robot:
         self.nq = model.nq
         self.nv = model.nv
 
-        def check_joints(field: str, joints: list[str] | tuple[str, ...]) -> None:
-            unknown = [j for j in joints if j not in names]
-            if unknown:
-                raise RobotModelError(
-                    f"{src}: field '{field}' names unknown joint(s) {unknown}; the model "
-                    f"'{config.model_path.name}' has {list(names)}"
-                )
-
-        frames = {
-            "frames.torso": config.torso_frame,
-            "frames.left_foot": config.foot_frames[0],
-            "frames.right_foot": config.foot_frames[1],
-        }
-        for field, frame in frames.items():
-            if not model.existFrame(frame):
-                available = sorted({f.name for f in model.frames if f.name != "universe"})
-                raise RobotModelError(
-                    f"{src}: field '{field}' = '{frame}' is not a frame of "
-                    f"'{config.model_path.name}'; frames are {available}"
-                )
-        check_joints("arms.joints", config.arm_joints)
-        for name, posture in config.postures.items():
-            check_joints(f"postures.{name}", list(posture))
-        for table in ("armature_kg_m2", "peak_torque_nm", "max_speed_rad_s"):
-            values = {
-                "armature_kg_m2": config.armature_kg_m2,
-                "peak_torque_nm": config.torque_limit_nm,
-                "max_speed_rad_s": config.speed_limit_rad_s,
-            }[table]
-            check_joints(f"actuators.{table}", [k for k in values if k != "default"])
+        problems = name_problems(config, model)
+        if problems:
+            raise problems[0]
 
         self.torso_frame_id = model.getFrameId(config.torso_frame)
         self.foot_frame_ids = tuple(model.getFrameId(f) for f in config.foot_frames)
