@@ -42,8 +42,12 @@ from armswing.robot.config import add_robot_argument
 #: inside the package, so the report does not depend on the working directory.
 DEFAULT_NOTES: tuple[Path, ...] = (Path(__file__).resolve().parent.parent / "paper-notes.md",)
 
+HEADLINE_FILE = "headline.md"
+"""The headline table of a compare, as the terminal summary and the README show it."""
+
 COMPARE_OUTPUTS = (
     "metrics.json",
+    HEADLINE_FILE,
     "tables.md",
     "report.html",
     "figures",
@@ -163,33 +167,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _headline(out: Path) -> str:
-    doc = json.loads((out / METRICS_FILE).read_text(encoding="utf-8"))
-    rows = [
-        ("HDMA [m/s]", "hdma_m_per_s"),
-        ("stabilization time [s]", "stabilization_time_s"),
-        ("settling past plan [s]", "settling_time_past_plan_s"),
-        ("jump joint work [J]", "energy_total_j"),
-    ]
-    lines = [f"{'':34s}{'AS':>10s}{'NAS':>10s}{'AS vs NAS':>12s}"]
-    for profile, pair in doc["profiles"].items():
-        failed = pair.get("failed", [])
-        for label, key in rows:
-            values = [pair.get(s, {}).get(key) for s in SCENARIOS]
-            cells = [
-                f"{v:10.4g}" if isinstance(v, float) and math.isfinite(v) else f"{'n/a':>10s}"
-                for v in values
-            ]
-            change = pair.get("change", {}).get(key)
-            if failed:
-                rel = f"{', '.join(failed) + ' failed':>12s}"
-            else:
-                rel = f"{100 * change:+11.1f}%" if isinstance(change, float) else f"{'n/a':>12s}"
-            spread = pair.get("spread", {}).get("change", {}).get(key)
-            if spread and spread["n"]:
-                rel += f"  seeds: {100 * spread['low']:+.1f}..{100 * spread['high']:+.1f}%"
-                rel += f" (n = {spread['n']})"
-            lines.append(f"{profile + ': ' + label:34s}{''.join(cells)}{rel}")
-    return "\n".join(lines)
+    """The headline table (:mod:`armswing.evaluation.headline`) of ``out``'s metrics.json,
+    written to ``out/headline.md``: what the terminal summary prints."""
+    from armswing.evaluation.headline import headline_markdown
+
+    table = headline_markdown(json.loads((out / METRICS_FILE).read_text(encoding="utf-8")))
+    (out / HEADLINE_FILE).write_text(table, encoding="utf-8")
+    return table
 
 
 def ablation_switches(value: str) -> tuple[str, ...]:
