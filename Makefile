@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml constraints.txt .ci/install-system-deps.sh
 	$(BIN)/python -m armswing.wbc.warmup
 	touch $(STAMP)
 
-.PHONY: setup demo test lint mutants
+.PHONY: setup demo test lint mutants margins
 setup: $(STAMP)
 
 demo: $(STAMP)
@@ -30,6 +30,11 @@ lint: $(STAMP)
 
 test: lint
 	$(BIN)/python -m pytest -n 2 --dist loadgroup -q
+
+# The margin check (benchmarks/margins.py): every built-in robot's nominal AS and NAS jump
+# and Purple's 3-jump series under 5 noise seeds and 3 OpenBLAS core types; about 30 min.
+margins: $(STAMP)
+	$(BIN)/python benchmarks/margins.py --json
 
 # Mutation testing (docs/mutation-testing.md): slow, so not part of `make test`.
 mutants: $(STAMP)

@@ -91,24 +91,24 @@ def test_metrics_are_the_simulation_with_units_in_the_keys(compared: Path) -> No
     )
 
 
-def test_compare_flags_a_failed_run_and_computes_no_change_from_it(compared: Path) -> None:
-    """The paper profile's AS never comes to rest (its arms keep swinging: the pitch
-    momentum stays about 0.07 N m s, above the 0.05 N m s threshold, to the time-out); its
-    NAS lands and rests: the pair has failed, and no AS - NAS change is computed."""
-    pair = json.loads((compared / "metrics.json").read_text())["profiles"]["paper"]
-    assert pair["failed"] == ["AS"] and pair["change"] == {}
-    assert pair["status"] == {"AS": "not_at_rest", "NAS": "ok"}
-    for table in ("table1_hdma", "table2_tlse", "table3_stabilization_time"):
-        text = (compared / f"{table}_paper.csv").read_text()
-        assert "AS (not at rest)" in text and "NAS (" not in text, table
-    import csv
-
-    with (compared / "claims_paper.csv").open() as f:
-        rows = list(csv.DictReader(f))
-    assert len(rows) == 5
-    for row in rows:  # no percentage computed from the failed run: every claim undecided
-        assert row["Ours"] == "n/a: AS not at rest", row  # the run, its status
-        assert row["Direction agrees"] == "n/a" and row["Magnitude reached"] == "n/a"
+def test_each_profiles_failed_runs_are_those_whose_status_is_not_ok(compared: Path) -> None:
+    """Whatever each run's status (the paper profile's AS comes to rest in some noise seeds
+    and not in others, so which way its nominal run goes is not a property to test: a
+    synthetic failed run is, in test_evaluation_report.py), a pair's ``failed`` lists the
+    runs that are not ok, no change is computed from them, and the tables name them."""
+    doc = json.loads((compared / "metrics.json").read_text())["profiles"]
+    for profile, pair in doc.items():
+        status = pair["status"]
+        for scenario in ("AS", "NAS"):
+            run = json.loads((compared / profile / scenario / "run.json").read_text())
+            assert status[scenario] == run["result"]["status"], (profile, scenario)
+        failed = [s for s in ("AS", "NAS") if status[s] != "ok"]
+        assert pair["failed"] == failed, profile
+        assert (pair["change"] == {}) == bool(failed), profile
+        text = (compared / f"table1_hdma_{profile}.csv").read_text()
+        for s in failed:
+            assert f"{s} ({status[s].replace('_', ' ')})" in text, (profile, s)
+    assert doc["armswing"]["failed"] == [] and doc["paper"]["status"]["NAS"] == "ok"
 
 
 def test_metrics_json_is_the_same_for_fresh_runs(compared: Path, tmp_path: Path) -> None:

@@ -321,3 +321,38 @@ def test_a_missing_chromium_is_an_error_naming_the_apt_command(
     monkeypatch.setenv("PATH", str(tmp_path))
     with pytest.raises(BrowserError, match=r"apt-get update && apt-get install -y chromium"):
         check_page(tmp_path / "x.html", tmp_path / "x.png")
+
+
+@pytest.mark.parametrize("status", ["fell", "not_at_rest"])
+def test_a_failed_run_is_flagged_and_no_change_is_computed_from_it(
+    runs: dict[str, Path], tmp_path: Path, status: str
+) -> None:
+    """A NAS run that failed (its run.json says so) is named in ``failed`` and its status in
+    the tables and claims; no AS - NAS change is computed from it."""
+    import shutil
+
+    failed = tmp_path / "NAS"
+    shutil.copytree(runs["NAS"], failed)
+    meta = json.loads((failed / "run.json").read_text())
+    fell = status == "fell"
+    meta["result"].update(
+        status=status,
+        fell=fell,
+        end="fell" if fell else "timeout",
+        took_off=True,
+        fall={"time_s": 2.0, "phase": "landing", "reason": "torso tilt"} if fell else None,
+    )
+    (failed / "run.json").write_text(json.dumps(meta))
+    out = tmp_path / "report"
+    write_report({"AS": runs["AS"], "NAS": failed}, out, None)
+    pair = json.loads((out / "metrics.json").read_text())["profiles"]["armswing"]
+    assert pair["failed"] == ["NAS"] and pair["change"] == {}
+    assert pair["status"] == {"AS": "ok", "NAS": status}
+    label = status.replace("_", " ")
+    for table in ("table1_hdma", "table2_tlse", "table3_stabilization_time"):
+        assert f"NAS ({label})" in (out / f"{table}_armswing.csv").read_text(), table
+    import csv
+
+    with (out / "claims_armswing.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert rows and all(row["Ours"] == f"n/a: NAS {label}" for row in rows), rows

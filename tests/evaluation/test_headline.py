@@ -21,6 +21,8 @@ from armswing.evaluation.headline import (
 )
 
 REPO = Path(__file__).resolve().parents[2]
+HDMA = HEADLINE_ROWS[0]
+ARMS = next(row for row in HEADLINE_ROWS if row.key == "energy_arms_j")
 
 
 def _interval(median: float, low: float, high: float, n: int = 5) -> dict[str, float]:
@@ -47,15 +49,28 @@ def test_a_cell_is_the_nominal_value_and_the_seeds_interval() -> None:
 
 
 def test_a_difference_whose_interval_contains_zero_is_no_clear_difference() -> None:
-    assert change_cell(_pair((0.01, 0.07)), "hdma_m_per_s") == "+20.0 % (seeds: [+10.0, +30.0] %)"
-    assert change_cell(_pair((-0.01, 0.07)), "hdma_m_per_s").endswith("no clear difference")
-    assert change_cell(_pair((0.0, 0.07)), "hdma_m_per_s").endswith("no clear difference")
+    assert change_cell(_pair((0.01, 0.07)), HDMA) == "+20.0 % (seeds: [+10.0, +30.0] %)"
+    assert change_cell(_pair((-0.01, 0.07)), HDMA).endswith("no clear difference")
+    assert change_cell(_pair((0.0, 0.07)), HDMA).endswith("no clear difference")
+
+
+def test_a_difference_row_gives_as_minus_nas_in_its_unit() -> None:
+    pair = {
+        "AS": {"energy_arms_j": 26.5},
+        "NAS": {"energy_arms_j": 0.1},
+        "status": {"AS": "ok", "NAS": "ok"},
+        "spread": {
+            "difference": {"energy_arms_j": _interval(26.0, 24.5, 28.0)},
+            "change": {"energy_arms_j": _interval(260.0, 245.0, 280.0)},
+        },
+    }
+    assert change_cell(pair, ARMS) == "+26.4 J (seeds: [+24.5, +28.0] J)"
 
 
 def test_a_failed_run_shows_its_status_and_no_metric() -> None:
     pair = _pair((0.01, 0.07), {"AS": "ok", "NAS": "fell"})
     assert scenario_cell(pair, "NAS", "hdma_m_per_s", 3) == "fell"
-    assert change_cell(pair, "hdma_m_per_s") == "n/a: NAS fell"
+    assert change_cell(pair, HDMA) == "n/a: NAS fell"
     table = headline_markdown({"profiles": {"paper": pair}})
     assert "0.250" not in table  # the fallen run's HDMA appears nowhere
 

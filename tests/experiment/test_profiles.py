@@ -113,16 +113,17 @@ def test_no_fallback_tick_in_the_jumps_that_land(
         assert outcome.log.column("phase")[i] == "flight"
 
 
-def test_the_paper_profiles_runs_end_with_the_status_their_ends_imply(
+def test_the_paper_profiles_runs_land(
     nominal: dict[tuple[str, str], JumpOutcome],
 ) -> None:
     """What the paper's controller gives on Purple (docs/paper-notes.md, "The paper's
-    controller as written on Purple"): NAS lands and comes to rest; AS lands, but its arms
-    keep swinging and it is not at rest at the time-out."""
+    controller as written on Purple"): NAS lands and comes to rest (in every noise seed of
+    ``armswing compare``); AS lands, but its arms keep swinging, and whether they settle
+    below the rest threshold before the time-out differs from seed to seed."""
     nas = nominal["paper", "NAS"].metadata["result"]
     assert (nas["status"], nas["end"], nas["fell"]) == ("ok", "rest", False)
     as_ = nominal["paper", "AS"].metadata["result"]
-    assert (as_["status"], as_["end"], as_["fell"]) == ("not_at_rest", "timeout", False)
+    assert as_["took_off"] and not as_["fell"] and as_["status"] in ("ok", "not_at_rest")
 
 
 def test_a_fall_exits_3_with_one_line_after_writing_its_outputs(

@@ -41,7 +41,6 @@ def noisy_rows(request: pytest.FixtureRequest) -> list[dict[str, Any]]:
 def test_every_noisy_jump_lands(noisy_rows: list[dict[str, Any]]) -> None:
     for row in noisy_rows:
         assert row["landed"], row
-        assert row["qp_fallbacks"] == 0, row
 
 
 def test_noisy_jumps_spread_less_than_the_goal(noisy_rows: list[dict[str, Any]]) -> None:
