@@ -782,12 +782,12 @@ class JumpRun:
         height = float(com_z[airborne].max() - self._standing_com[2]) if airborne.any() else 0.0
         touchdown = switches[Phase.LANDING]
         rest = switches[Phase.REST]
-        at_rest = int(np.searchsorted(t, rest)) if rest is not None else len(t) - 1
+        rest_row = int(np.searchsorted(t, rest)) if rest is not None else len(t) - 1
         takeoff = plan.takeoff_velocity_in_world_m_s
         com_y = log.column("com_y_m")
         target_m = float(sum(d for _, d in cfg.targets()))
         error_m = landing_error_m(
-            (float(com_x[at_rest] - com_x[0]), float(com_y[at_rest] - com_y[0])), target_m
+            (float(com_x[rest_row] - com_x[0]), float(com_y[rest_row] - com_y[0])), target_m
         )
         end_status = run_status(
             fall is not None, flight is not None, rest is not None, error_m, cfg.landing_tolerance_m
@@ -842,7 +842,7 @@ class JumpRun:
                 "height_m": height,
                 # d: CoM displacement from the initial rest to the final rest (the end of the
                 # log if the robot never came to rest).
-                "distance_m": float(com_x[at_rest] - com_x[0]),
+                "distance_m": float(com_x[rest_row] - com_x[0]),
                 "time_to_rest_s": (rest - touchdown)
                 if (rest is not None and touchdown is not None)
                 else None,
