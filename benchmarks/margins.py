@@ -70,6 +70,7 @@ def main() -> None:
     for row in rows:
         print(
             f"{row['jump']:22s} {row['variant']:32s} {'landed' if row['landed'] else row['end']:10s}"
+            f" {row['status']:12s}"
             f" h {row['height_m']:.4f} m  d {row['distance_m']:.4f} m  "
             f"fallbacks {row['qp_fallbacks']}"
         )

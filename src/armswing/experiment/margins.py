@@ -132,8 +132,10 @@ def margin_runs(
 
 
 def run_margin(run: MarginRun) -> dict[str, Any]:
-    """Run ``run`` in this process; its row: the run's fields, landed or not and why, the
-    reached height and distance (of a series: its last jump's) and the QP fallbacks."""
+    """Run ``run`` in this process; its row: the run's fields, landed or not and why (took
+    off, did not fall, came to rest), its status (which also says when it landed off its
+    target), the reached height and distance (of a series: its highest jump's height and
+    its total distance, and each jump's) and the QP fallbacks."""
     from armswing.experiment.run import run_jump
 
     core = os.environ.get("OPENBLAS_CORETYPE")
@@ -147,6 +149,7 @@ def run_margin(run: MarginRun) -> dict[str, Any]:
     row: dict[str, Any] = {**asdict(run), "jump": run.jump, "variant": run.variant}
     row["landed"] = bool(res["took_off"] and not res["fell"] and res["end"] == "rest")
     row["end"] = "fell" if res["fell"] else res["end"] if res["took_off"] else "no_takeoff"
+    row["status"] = str(res["status"])  # landed, a run may still be off its target
     row["height_m"] = float(res["height_m"])
     row["distance_m"] = float(res["distance_m"])
     row["qp_fallbacks"] = int(res["qp_fallbacks"])
