@@ -41,7 +41,8 @@ from typing import Any
 import mujoco
 
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.run import JumpRun, run_jump
+from armswing.experiment.run import JumpRun
+from armswing.experiment.runner import run_jump
 from armswing.sim.mujoco_backend import MujocoBackend
 from armswing.wbc import PhaseController
 from armswing.wbc.warmup import ensure_compiled

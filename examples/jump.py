@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.run import run_jump, save_outcome
+from armswing.experiment.runner import run_jump, save_outcome
 
 
 def main(out_dir: Path) -> None:

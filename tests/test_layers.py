@@ -159,9 +159,7 @@ def upward_imports(graph: Mapping[str, set[str]]) -> list[str]:
         for target in sorted(targets):
             low, high = floor_of(module), floor_of(target)
             if low is not None and high is not None and high > low:
-                found.append(
-                    f"{module} ({FLOORS[low][0]}) imports {target} ({FLOORS[high][0]})"
-                )
+                found.append(f"{module} ({FLOORS[low][0]}) imports {target} ({FLOORS[high][0]})")
     return found
 
 

@@ -211,9 +211,9 @@ def test_armswing_compare_calls_the_jump_run_and_writes_the_report(
         write_synthetic_run(out_dir, jumps[config.scenario])
         return out_dir, False
 
-    fake = types.ModuleType("armswing.experiment.run")
+    fake = types.ModuleType("armswing.experiment.runner")
     fake.run_config_to_dir = run_config_to_dir  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "armswing.experiment.run", fake)
+    monkeypatch.setitem(sys.modules, "armswing.experiment.runner", fake)
     out = tmp_path / "cmp"
     notes = tmp_path / "notes.md"
     notes.write_text(NOTES, encoding="utf-8")
@@ -279,9 +279,9 @@ def test_the_default_notes_ship_inside_the_package() -> None:
 def test_armswing_compare_rejects_a_bad_height(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    fake = types.ModuleType("armswing.experiment.run")
+    fake = types.ModuleType("armswing.experiment.runner")
     fake.run_config_to_dir = lambda *a: None  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "armswing.experiment.run", fake)
+    monkeypatch.setitem(sys.modules, "armswing.experiment.runner", fake)
     assert cli.main(["compare", "--out", str(tmp_path), "--height", "-1"]) == 2
     assert "armswing: error: --height must be positive, got -1.0" in capsys.readouterr().err
 

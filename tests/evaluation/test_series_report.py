@@ -11,8 +11,8 @@ import pytest
 from armswing.cli import main
 from armswing.evaluation.series_report import as_minus_nas, base_yaw_rad, jump_energy_j
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.run import save_outcome
 from armswing.experiment.run_log import Run
+from armswing.experiment.runner import save_outcome
 from armswing.experiment.series import SeriesRun
 from browser_check import check_page
 

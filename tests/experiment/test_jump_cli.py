@@ -84,7 +84,7 @@ def no_simulation(monkeypatch: pytest.MonkeyPatch) -> None:
     def refuse(*args: object, **kwargs: object) -> None:
         raise AssertionError("a jump was simulated although the input was refused")
 
-    monkeypatch.setattr("armswing.experiment.run.JumpRun", refuse)
+    monkeypatch.setattr("armswing.experiment.runner.JumpRun", refuse)
 
 
 def decode_video(path: Path) -> list[np.ndarray]:

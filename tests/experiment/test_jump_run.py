@@ -24,10 +24,9 @@ from armswing.experiment.run import (
     FELL_COM_FRACTION,
     FELL_TILT_RAD,
     JumpOutcome,
-    run_jump,
-    save_outcome,
 )
 from armswing.experiment.run_log import Run, load_run
+from armswing.experiment.runner import run_jump, save_outcome
 from armswing.robot.actuator import ActuatorModel
 from armswing.robot.mujoco_model import build_mujoco_model
 from armswing.robot.robot import Robot, load_robot

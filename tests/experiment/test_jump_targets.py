@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.run import JumpOutcome, make_plan, run_jump
+from armswing.experiment.run import JumpOutcome, make_plan
+from armswing.experiment.runner import run_jump
 from armswing.robot.robot import Robot
 from default_jumps import DEFAULT_JUMPS_GROUP, default_jump
 

@@ -61,8 +61,8 @@ def no_work(monkeypatch: pytest.MonkeyPatch) -> None:
         raise AssertionError("work was done although --out could not be written")
 
     for target in (
-        "armswing.experiment.run.make_run",
-        "armswing.experiment.run.run_config_to_dir",
+        "armswing.experiment.runner.make_run",
+        "armswing.experiment.runner.run_config_to_dir",
         "armswing.fslip.command.JumpPlanner",
         "armswing.wbc.warmup.ensure_compiled",
         "armswing.sweep.engine.sweep_record",

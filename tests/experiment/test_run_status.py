@@ -146,13 +146,13 @@ def test_a_sweep_row_has_the_status_of_its_run(
     status: str, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
     from armswing.evaluation import summary
-    from armswing.experiment import run, run_log
+    from armswing.experiment import run_log, runner
 
     columns = sweep_cell.metric_columns()  # cached from the real evaluation, before the fakes
     assert "distance_m" in columns
     result = RESULTS.get(status)
-    monkeypatch.setattr(run, "make_run", lambda config: _FakeRun(result))
-    monkeypatch.setattr(run, "save_outcome", lambda outcome, out_dir: out_dir)
+    monkeypatch.setattr(runner, "make_run", lambda config: _FakeRun(result))
+    monkeypatch.setattr(runner, "save_outcome", lambda outcome, out_dir: out_dir)
     monkeypatch.setattr(run_log, "load_run", lambda path: None)
     monkeypatch.setattr(
         summary, "evaluate_run", lambda r: summary.ScenarioMetrics("AS", {"distance_m": 0.1})

@@ -1,12 +1,12 @@
 """``armswing compare``: run the AS and NAS jumps of both controller profiles and report.
 
 For each profile (``paper``, ``armswing``) and scenario it calls
-:func:`armswing.experiment.run.run_config_to_dir` (which reuses ``DIR/<profile>/<scenario>``
+:func:`armswing.experiment.runner.run_config_to_dir` (which reuses ``DIR/<profile>/<scenario>``
 when its ``run.json`` has the same config); with ``--ablation`` (the default) also the
 ``armswing`` profile with each extra-task switch flipped, into ``DIR/ablation/<switch>/``.
 With ``--seeds N`` (default 5) each profile's AS and NAS also run once per noise seed
 0..N-1 under joint position noise ``--noise-q`` (default 1e-4 rad), on the sweep engine,
-into the sweep directory ``DIR/seeds/`` (:mod:`armswing.evaluation.seeds`); every metric and AS - NAS
+into the sweep directory ``DIR/seeds/`` (:mod:`armswing.sweep.seeds`); every metric and AS - NAS
 difference then has its median and 95 % interval (:mod:`armswing.evaluation.intervals`)
 beside the nominal (noise-free) value. Then :func:`armswing.evaluation.report.write_report` writes ``metrics.json``,
 ``tables.md``, the CSVs, ``figures/<profile>/`` and ``report.html`` into ``DIR``.
@@ -23,7 +23,13 @@ from pathlib import Path
 
 from armswing.errors import ConfigError, OutputError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
-from armswing.evaluation.seeds import (
+from armswing.evaluation.spread import ProfileSpread
+from armswing.evaluation.summary import EvaluationConfig
+from armswing.experiment.run_log import SCENARIOS
+from armswing.fslip.command import add_target_arguments
+from armswing.outputs import check_output_dir, writable_error
+from armswing.robot.config import add_robot_argument
+from armswing.sweep.seeds import (
     DEFAULT_NOISE_Q_RAD,
     DEFAULT_SEEDS,
     SEEDS_DIR,
@@ -31,12 +37,6 @@ from armswing.evaluation.seeds import (
     run_seeds,
     seeds_setup,
 )
-from armswing.evaluation.spread import ProfileSpread
-from armswing.evaluation.summary import EvaluationConfig
-from armswing.experiment.run_log import SCENARIOS
-from armswing.fslip.command import add_target_arguments
-from armswing.outputs import check_output_dir, writable_error
-from armswing.robot.config import add_robot_argument
 
 #: Notes read into the report when ``--notes`` is not given: docs/paper-notes.md, shipped
 #: inside the package, so the report does not depend on the working directory.
@@ -229,7 +229,7 @@ def profile_names(value: str) -> tuple[str, ...]:
 def run(args: argparse.Namespace) -> int:
     """Run both profiles' scenarios (or reuse them) and write the report; 0 on success."""
     from armswing.experiment.config import JumpConfig, load_jump_config
-    from armswing.experiment.run import run_config_to_dir  # the simulation layer, loaded late
+    from armswing.experiment.runner import run_config_to_dir  # the simulation layer, loaded late
     from armswing.wbc.profiles import ControllerProfile
     from armswing.wbc.warmup import ensure_compiled
 

@@ -8,7 +8,7 @@
 The :class:`~armswing.experiment.config.JumpConfig` comes from the ``[jump]`` table of
 ``--config`` (or the defaults), then the options given on the command line override it
 (``--arms on`` is scenario AS, ``--arms off`` NAS). The run writes, all or nothing
-(:func:`~armswing.experiment.run.save_outcome`):
+(:func:`~armswing.experiment.run_files.save_outcome`):
 
 - ``DIR/log.parquet``: one row per control tick (docs/log-format.md);
 - ``DIR/run.json``: the config, the plan, the package version and, under ``result``, the
@@ -276,7 +276,7 @@ def parse_switches(items: list[str]) -> dict[str, bool]:
 
 def check_out_dir(out: Path, force: bool = False) -> None:
     """Refuse an ``--out`` that is a file, or a directory holding what a jump did not write."""
-    from armswing.experiment.run import RUN_OUTPUTS
+    from armswing.experiment.run_files import RUN_OUTPUTS
 
     check_output_dir(out, "jump", RUN_OUTPUTS, force)
 
@@ -331,7 +331,7 @@ def series_lines(metadata: dict[str, Any]) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from armswing.experiment import run as jump_run
+    from armswing.experiment import runner as jump_run
     from armswing.experiment.progress import ProgressBar
     from armswing.wbc.warmup import ensure_compiled
 

@@ -252,7 +252,7 @@ def dumps_json(obj: Any) -> str:
 def write_log_files(directory: Path, table: pa.Table, metadata: dict[str, Any]) -> None:
     """Write ``log.parquet`` and ``run.json`` into ``directory`` (which must exist): the one
     place a run directory's files are written (a closed loop's through
-    :func:`armswing.experiment.run.save_outcome`, a :class:`~armswing.experiment.run_log.Run`
+    :func:`armswing.experiment.run_files.save_outcome`, a :class:`~armswing.experiment.run_log.Run`
     through :func:`armswing.experiment.run_log.write_run`)."""
     pq.write_table(table, directory / LOG_FILE, compression="zstd")
     (directory / META_FILE).write_text(dumps_json(metadata))

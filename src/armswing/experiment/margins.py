@@ -134,7 +134,7 @@ def margin_runs(
 def run_margin(run: MarginRun) -> dict[str, Any]:
     """Run ``run`` in this process; its row: the run's fields, landed or not and why, the
     reached height and distance (of a series: its last jump's) and the QP fallbacks."""
-    from armswing.experiment.run import run_jump
+    from armswing.experiment.runner import run_jump
 
     core = os.environ.get("OPENBLAS_CORETYPE")
     if run.core_type is not None and core != run.core_type:

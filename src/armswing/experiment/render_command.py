@@ -47,9 +47,10 @@ def video_name(slowmo: float) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from armswing.experiment.key_frames import key_times_from_log
     from armswing.experiment.replay_command import qpos_frames_from_log
     from armswing.experiment.run_log import load_run
-    from armswing.render import key_times_from_log, render_filmstrip, render_video
+    from armswing.render import render_filmstrip, render_video
     from armswing.robot.mujoco_model import build_mujoco_model
     from armswing.robot.robot import load_robot
 

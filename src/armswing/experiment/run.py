@@ -17,11 +17,9 @@ the arms; NAS plans with the flywheel locked and holds the arm joints at their p
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -29,11 +27,7 @@ import numpy as np
 from armswing import __version__
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.log import (
-    LOG_FILE,
-    META_FILE,
     LogWriter,
-    dumps_json,
-    write_log_files,
 )
 from armswing.experiment.perturbations import DelayLine, NoiseSource
 from armswing.experiment.phases import (
@@ -62,7 +56,6 @@ from armswing.experiment.status import landing_error_m, run_status
 from armswing.fslip.params import fslip_params_from_robot, swing_joint_sign
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import plan_jump
-from armswing.outputs import atomic_directory
 from armswing.robot.info import (
     ANGULAR_PITCH_ROW,
     ANGULAR_ROLL_ROW,
@@ -871,135 +864,8 @@ class JumpRun:
         }
 
 
-def make_run(config: JumpConfig, check_residuals: bool = False) -> JumpRun:
-    """The closed loop of ``config``: one jump, or a jump series when it has several
-    targets (:class:`~armswing.experiment.series.SeriesRun`)."""
-    if config.is_series:
-        from armswing.experiment.series import SeriesRun
-
-        return SeriesRun(config, check_residuals=check_residuals)
-    return JumpRun(config, check_residuals=check_residuals)
-
-
-def run_jump(config: JumpConfig, progress: Progress | None = None) -> JumpOutcome:
-    """Plan and simulate one jump (or a jump series, :func:`make_run`)."""
-    return make_run(config).run(progress)
-
-
-def save_outcome(outcome: JumpOutcome, out_dir: Path, video: bool = False) -> Path:
-    """Write ``log.parquet``, ``run.json`` (and ``jump.mp4``, ``filmstrip.png``) atomically."""
-    out_dir = Path(out_dir)
-    with atomic_directory(out_dir) as tmp:
-        metadata = dict(outcome.metadata)
-        # Wall-clock figures are not part of the reproducible record.
-        write_log_files(tmp, outcome.log.to_table(), _without_timing(metadata))
-        (tmp / "timing.json").write_text(dumps_json(_timing(metadata)))
-        if video:
-            _render(outcome, tmp)
-    return out_dir
-
-
-TIMING_KEYS = ("wall_s", "real_time_factor")
-RUN_OUTPUTS = (
-    LOG_FILE,
-    META_FILE,
-    "timing.json",
-    "jump.mp4",
-    "jump_slowmo*.mp4",  # armswing render --slowmo K
-    "filmstrip.png",
-)
-"""The entries of a run directory (what ``--out`` of ``armswing jump`` may already hold)."""
-
-
-def _without_timing(metadata: dict[str, Any]) -> dict[str, Any]:
-    """``metadata`` without wall-clock figures (they go to ``timing.json``), so that the same
-    config gives the same ``run.json`` byte for byte."""
-    out = dict(metadata)
-    out["result"] = {k: v for k, v in metadata["result"].items() if k not in TIMING_KEYS}
-    plan = dict(metadata["plan"])
-    plan["solver"] = {
-        phase: {k: v for k, v in stats.items() if k not in TIMING_KEYS}
-        if isinstance(stats, dict)
-        else stats
-        for phase, stats in plan.get("solver", {}).items()
-    }
-    out["plan"] = plan
-    return out
-
-
-def _timing(metadata: dict[str, Any]) -> dict[str, Any]:
-    planner = {
-        phase: stats.get("wall_s")
-        for phase, stats in metadata["plan"].get("solver", {}).items()
-        if isinstance(stats, dict)
-    }
-    return {**{k: metadata["result"][k] for k in TIMING_KEYS}, "planner_wall_s": planner}
-
-
-def _render(outcome: JumpOutcome, directory: Path) -> None:
-    from armswing.render import key_times_from_log, render_filmstrip, render_video
-
-    robot = load_robot(outcome.metadata["config"]["robot"])
-    times = outcome.times_s
-    render_video(robot, outcome.qpos_frames, times, directory / "jump.mp4")
-    keys = key_times_from_log(times, outcome.log.column("phase"), outcome.log.column("com_z_m"))
-    render_filmstrip(robot, outcome.qpos_frames, times, keys, directory / "filmstrip.png")
-
-
-def run_jump_to_dir(
-    scenario: str,
-    out_dir: Path,
-    robot_config: str | None = None,
-    height_m: float = 0.15,
-    distance_m: float = 0.10,
-    video: bool = False,
-    progress: Progress | None = None,
-) -> Path:
-    """Run one scenario into ``out_dir``, reusing a run already there with the same config."""
-    config = JumpConfig(
-        scenario=scenario, height_m=height_m, distance_m=distance_m, robot=robot_config
-    )
-    return run_config_to_dir(config, out_dir, video, progress)[0]
-
-
-def run_config_to_dir(
-    config: JumpConfig, out_dir: Path, video: bool = False, progress: Progress | None = None
-) -> tuple[Path, bool]:
-    """Run ``config`` into ``out_dir`` unless a run with the same config is there.
-
-    Returns:
-        The directory, and whether an existing run was reused.
-    """
-    out_dir = Path(out_dir)
-    if _reusable(out_dir, config, video):
-        return out_dir, True
-    outcome = run_jump(config, progress)
-    save_outcome(outcome, out_dir, video=video)
-    return out_dir, False
-
-
-def _reusable(out_dir: Path, config: JumpConfig, video: bool) -> bool:
-    run_json = out_dir / META_FILE
-    if not (run_json.is_file() and (out_dir / LOG_FILE).is_file()):
-        return False
-    if video and not (out_dir / "jump.mp4").is_file():
-        return False
-    try:
-        meta = json.loads(run_json.read_text())
-    except (OSError, json.JSONDecodeError):
-        return False
-    return bool(
-        meta.get("config") == config.to_dict() and meta.get("armswing_version") == __version__
-    )
-
-
 __all__ = [
     "JumpOutcome",
     "JumpRun",
     "make_plan",
-    "make_run",
-    "run_config_to_dir",
-    "run_jump",
-    "run_jump_to_dir",
-    "save_outcome",
 ]

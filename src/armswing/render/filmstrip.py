@@ -113,7 +113,7 @@ def render_filmstrip(
         qpos_frames: (n, nq) MuJoCo ``qpos`` per sample.
         times_s: (n,) sample times [s], non-decreasing.
         key_times_s: Label -> time [s], e.g. from
-            :func:`armswing.render.key_frames.key_times_from_log`.
+            :func:`armswing.experiment.key_frames.key_times_from_log`.
         path: The PNG to write (parent folders are created).
         camera: Camera settings (default :class:`SagittalCamera`); its look-at x is
             the middle of the key frames' CoM x range.

@@ -75,8 +75,8 @@ def error_row(cell: Cell, message: str) -> dict[str, Any]:
 def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
     """Run ``cell``'s jump and return its row (see the module docstring); never raises."""
     from armswing.evaluation.summary import evaluate_run
-    from armswing.experiment.run import make_run, save_outcome
     from armswing.experiment.run_log import load_run
+    from armswing.experiment.runner import make_run, save_outcome
 
     row = error_row(cell, "")
     metrics: dict[str, Any] = {}

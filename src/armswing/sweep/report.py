@@ -34,6 +34,7 @@ from matplotlib.figure import Figure
 from armswing import __version__
 from armswing.evaluation.figures import PAPER_STYLE, PNG_DPI, SCENARIO_COLORS
 from armswing.evaluation.intervals import METHOD, PAIRING
+from armswing.sweep.pairs import Row, paired_differences
 from armswing.sweep.seed_intervals import combinations_html, has_seeds
 
 MAX_LEVELS = 8
@@ -48,9 +49,6 @@ MAIN_METRICS: tuple[tuple[str, str, bool], ...] = (
     ("peak_grf_landing_per_weight", "peak landing force [body weights]", False),
 )
 """The metrics mapped by default, with their axis label and sense."""
-
-
-Row = dict[str, Any]
 
 
 @dataclass(frozen=True)
@@ -83,30 +81,6 @@ def factor_levels(rows: Sequence[Row], factor: str) -> Levels:
     lookup = {v: k for k, v in enumerate(distinct)}
     labels = tuple(f"{v:g}" if numeric else str(v) for v in distinct)
     return Levels(factor, labels, np.array([lookup.get(v, -1) for v in values]))
-
-
-def paired_differences(
-    rows: Sequence[Row], factors: Sequence[str], metric: str
-) -> list[tuple[Row, float]]:
-    """(the AS row, AS minus NAS) for every AS/NAS pair with the same factors and seed,
-    both ``ok`` and the metric finite in both."""
-
-    def key(r: Row) -> tuple[Any, ...]:
-        return (*(r.get(f) for f in factors), r.get("seed"))
-
-    nas = {key(r): r for r in rows if r["scenario"] == "NAS"}
-    out = []
-    for r in rows:
-        if r["scenario"] != "AS":
-            continue
-        other = nas.get(key(r))
-        if other is None or r["status"] != "ok" or other["status"] != "ok":
-            continue
-        a, b = r.get(metric), other.get(metric)
-        if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
-            continue
-        out.append((r, float(a) - float(b)))
-    return out
 
 
 @dataclass(frozen=True)

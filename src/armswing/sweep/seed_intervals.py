@@ -1,7 +1,7 @@
 """AS - NAS over the seeds of each factor combination of a sweep, with its 95 % interval.
 
 Cells that differ only by their seed are one factor combination: their AS - NAS pairs
-(:func:`armswing.sweep.report.paired_differences`: same factors and seed, both ``ok``)
+(:func:`armswing.sweep.pairs.paired_differences`: same factors and seed, both ``ok``)
 give the combination's median and interval, as :mod:`armswing.evaluation.intervals`
 computes them for ``armswing compare --seeds``. A sweep without seeds has none.
 """
@@ -14,8 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from armswing.evaluation.intervals import Interval, difference_verdict, seed_interval
-
-Row = dict[str, Any]
+from armswing.sweep.pairs import Row, paired_differences
 
 
 @dataclass(frozen=True)
@@ -43,7 +42,6 @@ def combination_intervals(
     rows: Sequence[Row], factors: Sequence[str], metric: str
 ) -> list[CombinationInterval]:
     """Per factor combination (in the order of its first AS row), AS - NAS of ``metric``."""
-    from armswing.sweep.report import paired_differences
 
     def key(r: Row) -> tuple[Any, ...]:
         return tuple(r.get(f) for f in factors)

@@ -36,6 +36,7 @@ from typing import Any
 
 from armswing.errors import ConfigError
 from armswing.wbc.config import WbcConfig
+from armswing.wbc.config_table import apply_table
 
 CONTROLLER_PHASES = ("stand", "jumping", "flight", "landing")
 """The phases with a controller of their own (crouch and settle use ``stand``'s)."""
@@ -90,8 +91,6 @@ def phase_settings() -> dict[str, dict[str, Any]]:
 
 def with_phase_settings(cfg: WbcConfig, table: str) -> WbcConfig:
     """``cfg`` with the settings of table ``table`` of :data:`PHASE_SETTINGS_FILE`."""
-    from armswing.wbc.overrides import apply_table
-
     return apply_table(cfg, phase_settings()[table], f"{PHASE_SETTINGS_FILE.name}:{table}")
 
 

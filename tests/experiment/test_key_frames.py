@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from armswing.errors import SimulationError
-from armswing.render import KEY_FRAMES, key_times_from_log
+from armswing.experiment.key_frames import KEY_FRAMES, key_times_from_log
 
 DT_S = 0.01
 
