@@ -1,5 +1,5 @@
 """Bad options and values: one line on stderr naming what was wrong and what would be
-right, exit code 2, no usage (src/armswing/cli.py, OneLineParser); --help unchanged."""
+right, exit code 2, no usage (src/armswing/cli/__init__.py, OneLineParser); --help unchanged."""
 
 from __future__ import annotations
 

@@ -269,7 +269,7 @@ def test_armswing_compare_refuses_an_unknown_ablation_switch(
 
 
 def test_the_default_notes_ship_inside_the_package() -> None:
-    from armswing.evaluation.command import DEFAULT_NOTES
+    from armswing.cli.compare import DEFAULT_NOTES
 
     (notes,) = DEFAULT_NOTES
     assert "site-packages" in str(notes) or "src/armswing" in str(notes)

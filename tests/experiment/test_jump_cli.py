@@ -19,16 +19,16 @@ import pytest
 from PIL import Image
 
 from armswing import cli
-from armswing.experiment.command import (
+from armswing.cli.jump import (
     check_out_dir,
     config_from_args,
     replan_text,
     series_lines,
     summary_line,
 )
+from armswing.cli.render import video_name
+from armswing.cli.replay import floor_heights_m
 from armswing.experiment.progress import BAR_WIDTH_CHARS, ProgressBar, format_bar
-from armswing.experiment.render_command import video_name
-from armswing.experiment.replay_command import floor_heights_m
 from armswing.robot.robot import Robot
 from replay_runs import purple_replay_run
 

@@ -17,9 +17,9 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pytest
 
+from armswing.cli.replay import configurations_from_log, qpos_frames_from_log
 from armswing.errors import ConfigError
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.replay_command import configurations_from_log, qpos_frames_from_log
 from armswing.experiment.run import (
     FELL_COM_FRACTION,
     FELL_TILT_RAD,

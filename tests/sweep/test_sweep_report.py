@@ -11,6 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from armswing.cli import main
+from armswing.cli.sweep_report import write_sweep_report
 from armswing.sweep.report import (
     effect_map,
     factor_levels,
@@ -18,7 +19,6 @@ from armswing.sweep.report import (
     paired_differences,
     success_rate,
 )
-from armswing.sweep.report_command import write_sweep_report
 from browser_check import check_page
 
 FACTORS = ("arm_mass_scale", "controller")

@@ -6,8 +6,9 @@
 * :mod:`~armswing.evaluation.tables`, :mod:`~armswing.evaluation.figures`: Tables I-III
   and Figs. 4-12;
 * :mod:`~armswing.evaluation.report`: :func:`write_report` (all files + report.html);
-* :mod:`~armswing.evaluation.synthetic`: synthetic runs with known answers;
-* :mod:`~armswing.evaluation.command`: ``armswing compare``.
+* :mod:`~armswing.evaluation.synthetic`: synthetic runs with known answers.
+
+``armswing compare`` (:mod:`armswing.cli.compare`) runs the jumps and writes the report.
 """
 
 from armswing.evaluation.metrics import (

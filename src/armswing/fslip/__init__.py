@@ -7,7 +7,8 @@
 - :mod:`armswing.fslip.planner`: :class:`JumpPlanner` -> :class:`Plan`.
 - :mod:`armswing.fslip.plan`: the :class:`Plan` (sampling, save/load).
 - :mod:`armswing.fslip.plot`: a figure of a plan's trajectories.
-- :mod:`armswing.fslip.command`: ``armswing plan``.
+
+``armswing plan`` (:mod:`armswing.cli.plan`) plans one jump from the command line.
 """
 
 from armswing.fslip.params import FslipParams, PlannerSettings, fslip_params_from_robot

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import textwrap
 
-from armswing.experiment import command as jump_command
+from armswing.cli import jump as jump_command
 from armswing.experiment.config import REPLAN_MODES
 
 EXAMPLE = (

@@ -21,12 +21,12 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from armswing.cli.plan import add_target_arguments
 from armswing.errors import ConfigError, OutputError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
 from armswing.evaluation.spread import ProfileSpread
 from armswing.evaluation.summary import EvaluationConfig
 from armswing.experiment.run_log import SCENARIOS
-from armswing.fslip.command import add_target_arguments
 from armswing.outputs import check_output_dir, writable_error
 from armswing.robot.config import add_robot_argument
 from armswing.sweep.seeds import (

@@ -125,7 +125,7 @@ def check_speed(speed: float) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from armswing.experiment.command import require_display
+    from armswing.cli.jump import require_display
     from armswing.experiment.run_log import load_run
     from armswing.robot.mujoco_model import build_mujoco_model
     from armswing.robot.robot import load_robot

@@ -47,8 +47,8 @@ def video_name(slowmo: float) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from armswing.cli.replay import qpos_frames_from_log
     from armswing.experiment.key_frames import key_times_from_log
-    from armswing.experiment.replay_command import qpos_frames_from_log
     from armswing.experiment.run_log import load_run
     from armswing.render import render_filmstrip, render_video
     from armswing.robot.mujoco_model import build_mujoco_model

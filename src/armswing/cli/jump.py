@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from armswing.cli.plan import add_target_arguments
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
 from armswing.experiment.perturbations import Perturbations
@@ -41,7 +42,6 @@ from armswing.experiment.status import (
     status_message,
     status_of,
 )
-from armswing.fslip.command import add_target_arguments
 from armswing.outputs import add_force_argument, check_output_dir
 from armswing.robot.config import add_robot_argument
 from armswing.sim.mujoco_backend import MujocoBackend

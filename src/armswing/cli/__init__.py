@@ -21,32 +21,57 @@ from armswing.errors import ArmswingError
 from armswing.outputs import writable_error
 from armswing.robot.config import add_robot_argument, add_robot_config_argument
 
-# Subcommands contributed by the package's layers: (name, module). Each module has
-# ``add_arguments(parser)`` and ``run(args) -> int``.
-SUBCOMMANDS: tuple[tuple[str, str, str], ...] = (
-    ("plan", "armswing.fslip.command", "plan a jump with the F-SLIP model (paper sec. III)"),
-    ("jump", "armswing.experiment.command", "simulate one jump: plan, track, land"),
+# Subcommands of the package's layers: (name, module, layer, help). Each module (here, in
+# armswing.cli) has ``add_arguments(parser)`` and ``run(args) -> int``; a subcommand whose
+# layer is not part of this build is left out.
+SUBCOMMANDS: tuple[tuple[str, str, str, str], ...] = (
+    (
+        "plan",
+        "armswing.cli.plan",
+        "armswing.fslip",
+        "plan a jump with the F-SLIP model (paper sec. III)",
+    ),
+    ("jump", "armswing.cli.jump", "armswing.experiment", "simulate one jump: plan, track, land"),
     (
         "hop",
-        "armswing.experiment.hop_command",
+        "armswing.cli.hop",
+        "armswing.experiment",
         "a series of jumps, each replanned from the landing",
     ),
-    ("replay", "armswing.experiment.replay_command", "replay a logged jump in MuJoCo's viewer"),
-    ("render", "armswing.experiment.render_command", "video and filmstrip of a logged jump"),
+    (
+        "replay",
+        "armswing.cli.replay",
+        "armswing.experiment",
+        "replay a logged jump in MuJoCo's viewer",
+    ),
+    (
+        "render",
+        "armswing.cli.render",
+        "armswing.experiment",
+        "video and filmstrip of a logged jump",
+    ),
     (
         "compare",
-        "armswing.evaluation.command",
+        "armswing.cli.compare",
+        "armswing.evaluation",
         "run AS and NAS under both controller profiles and write the report",
     ),
     (
         "series-report",
-        "armswing.evaluation.series_command",
+        "armswing.cli.series_report",
+        "armswing.evaluation",
         "AS and NAS jump series side by side, jump by jump",
     ),
-    ("sweep", "armswing.sweep.command", "run a sweep of jumps over factors (Dask, resumable)"),
+    (
+        "sweep",
+        "armswing.cli.sweep",
+        "armswing.sweep",
+        "run a sweep of jumps over factors (Dask, resumable)",
+    ),
     (
         "sweep-report",
-        "armswing.sweep.report_command",
+        "armswing.cli.sweep_report",
+        "armswing.sweep",
         "effect maps of a sweep: AS minus NAS over its factors",
     ),
 )
@@ -119,7 +144,7 @@ def _example_value(action: argparse.Action, help_text: str) -> str | None:
 
 
 def _robot_info(args: argparse.Namespace) -> int:
-    from armswing.robot.describe import describe_robot
+    from armswing.cli.describe import describe_robot
     from armswing.robot.robot import load_robot
 
     print(describe_robot(load_robot(args.robot)))
@@ -220,11 +245,11 @@ def build_parser() -> argparse.ArgumentParser:
         return 0
 
     show.set_defaults(handler=robot_show)
-    for name, module_name, help_text in SUBCOMMANDS:
+    for name, module_name, layer, help_text in SUBCOMMANDS:
         try:
             module = importlib.import_module(module_name)
         except ModuleNotFoundError as e:
-            if e.name is not None and module_name.startswith(e.name):
+            if e.name is not None and (module_name.startswith(e.name) or layer.startswith(e.name)):
                 continue  # that layer is not part of this build
             raise
         p = sub.add_parser(
@@ -257,7 +282,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("armswing: interrupted", file=sys.stderr)
         return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

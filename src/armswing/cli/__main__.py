@@ -1,0 +1,7 @@
+"""``python -m armswing.cli``: the ``armswing`` command."""
+
+import sys
+
+from armswing.cli import main
+
+sys.exit(main())
