@@ -22,13 +22,8 @@ from PIL import Image
 from armswing import cli
 from armswing.robot.mujoco_model import build_mujoco_model
 from armswing.robot.robot import Robot
-from armswing.robot.show import (
-    RobotPoser,
-    frame_index,
-    posture_order,
-    robot_shapes,
-    sole_outline,
-)
+from armswing.viewer.scene import RobotPoser, posture_order, robot_shapes, sole_outline
+from armswing.viewer.show import frame_index
 from replay_runs import SHORT_JUMP, purple_replay_run
 
 pytestmark = pytest.mark.xdist_group("robot_show")  # one Chromium at a time

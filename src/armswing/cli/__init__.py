@@ -211,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
         return run_robot_check(args)
 
     check.set_defaults(handler=robot_check)
-    from armswing.robot.show import add_web_arguments
+    from armswing.viewer.server import add_web_arguments
 
     show = robot_sub.add_parser(
         "show",
@@ -233,7 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     def robot_show(args: argparse.Namespace) -> int:
         from armswing.robot.robot import load_robot
-        from armswing.robot.show import show_robot
+        from armswing.viewer.show import show_robot
 
         show_robot(
             load_robot(args.config),

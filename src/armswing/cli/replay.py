@@ -10,7 +10,7 @@ stores the configuration in Pinocchio's convention (base position, base quaterni
 :func:`qpos_frames_from_log` maps it to MuJoCo ``qpos``. Needs a display.
 
 With ``--web`` it needs none: the run plays in the browser instead
-(:func:`armswing.robot.show.show_replay`: a time slider, a play button and the robot's
+(:func:`armswing.viewer.show.show_replay`: a time slider, a play button and the robot's
 frames and CoM), served on ``--port`` until Ctrl-C, or saved once as ``--screenshot``.
 """
 
@@ -55,7 +55,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="X",
         help="playback speed, a multiple of real time (default 1.0)",
     )
-    from armswing.robot.show import add_web_arguments
+    from armswing.viewer.server import add_web_arguments
 
     web = parser.add_argument_group("in the browser (no display needed)")
     web.add_argument(
@@ -162,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
         takeoff_s,
     )
     if web:
-        from armswing.robot.show import ReplayFrames, show_replay
+        from armswing.viewer.show import ReplayFrames, show_replay
 
         frames_web = ReplayFrames(
             q=configurations_from_log(run_log.columns, robot.joint_names),
