@@ -19,12 +19,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from armswing import __version__
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.log import (
     LogWriter,
@@ -52,19 +51,15 @@ from armswing.experiment.references import (
     posture_blend_rad,
     stance_com_reference,
 )
-from armswing.experiment.status import landing_error_m, run_status
+from armswing.experiment.run_metadata import run_metadata
+from armswing.experiment.tick_log import log_tick, torso_tilt_rad
 from armswing.fslip.params import fslip_params_from_robot, swing_joint_sign
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import plan_jump
 from armswing.robot.info import (
     ANGULAR_PITCH_ROW,
-    ANGULAR_ROLL_ROW,
     ANGULAR_ROWS,
-    ANGULAR_YAW_ROW,
-    BASE_NQ,
-    BASE_Q,
     JOINTS_Q,
-    JOINTS_V,
 )
 from armswing.robot.robot import Robot, load_robot
 from armswing.sim import MujocoBackend, SimConfig, standing_on_ground
@@ -110,23 +105,6 @@ def make_plan(robot: Robot, config: JumpConfig) -> Plan:
         arm_swing=config.arm_swing,
         settings=config.planner_settings,
     )
-
-
-def _torso_rotation(state: RobotState) -> np.ndarray:
-    """(3, 3) the torso frame's rotation to world (read from the state's frame placements)."""
-    return state.frame_placement_in_world(state.robot.torso_frame_id).rotation
-
-
-def _torso_tilt_rad(state: RobotState) -> float:
-    """Angle between the torso's z axis and the world's vertical [rad]."""
-    cos_tilt = _torso_rotation(state)[2, 2]
-    return float(np.arccos(min(max(cos_tilt, -1.0), 1.0)))
-
-
-def _torso_pitch_rad(state: RobotState) -> float:
-    """Pitch of the torso about the world y axis [rad] (its z axis in the x-z plane)."""
-    R = _torso_rotation(state)
-    return float(np.arctan2(R[0, 2], R[2, 2]))
 
 
 def at_rest(
@@ -542,7 +520,7 @@ class JumpRun:
     def _fall(self, t_s: float, phase_label: str) -> dict[str, Any] | None:
         """The fall's record (run.json ``result.fall``) if the robot has fallen, else None."""
         cfg, state = self.config, self.state
-        tilt = _torso_tilt_rad(state)
+        tilt = torso_tilt_rad(state)
         com_height = state.com_position_in_world_m[2] - cfg.ground_height_m
         if not (
             tilt > FELL_TILT_RAD
@@ -719,44 +697,26 @@ class JumpRun:
         hg_rate: float,
         status: str,
     ) -> None:
-        """Write this tick's row: the true state (what :meth:`_update_states` computed), the
-        observation, the command, the references and the solver's status."""
-        state, row = self.state, log.row
-        values = row.values
-        values[row.time_s] = obs.time_s
-        row.com[:3] = state.com_position_in_world_m
-        row.com[3:] = state.com_velocity_in_world_m_s
-        values[row.hg_pitch_n_m_s] = state.centroidal_momentum[ANGULAR_PITCH_ROW]
-        values[row.hg_pitch_rate_n_m] = hg_rate
-        values[row.hg_roll_n_m_s] = state.centroidal_momentum[ANGULAR_ROLL_ROW]
-        values[row.hg_yaw_n_m_s] = state.centroidal_momentum[ANGULAR_YAW_ROW]
-        row.base[BASE_Q] = obs.q[BASE_Q]
-        row.base[BASE_NQ] = _torso_pitch_rad(state)
-        joints = row.joints  # per joint: q, qd, tau_cmd, tau, qdd_cmd
-        joints[:, 0] = obs.q[JOINTS_Q]
-        joints[:, 1] = obs.v[JOINTS_V]
-        joints[:, 2] = tau_cmd
-        # The applied torque of this row is what the motors give for this row's command
-        # over the next step (the backend applies the actuator model at these speeds).
-        joints[:, 3] = self.sim.actuators.apply(tau_sent, obs.v[JOINTS_V])
-        joints[:, 4] = qdd_cmd[JOINTS_V]
-        feet = row.feet  # per foot: grf xyz, sole origin xyz, contact
-        feet[:, :3] = obs.foot_wrenches_in_world[:, :3]
-        for i, frame_id in enumerate(self.robot.foot_frame_ids):
-            feet[i, 3:6] = state.frame_placement_in_world(frame_id).translation
-        feet[:, 6] = contacts
-        com_ref = refs.com
-        if com_ref is not None:
-            row.refs[0] = com_ref.position_m[0]
-            row.refs[1] = com_ref.position_m[2]
-            row.refs[2] = com_ref.velocity_m_s[0]
-            row.refs[3] = com_ref.velocity_m_s[2]
-        else:
-            row.refs[:4] = np.nan
-        row.refs[4] = momentum_ref
-        row.refs[5] = theta_ref
-        values[row.fallback] = status not in SOLVED_STATUSES
-        log.append_row(row, phase, "ok" if status == "optimal" else status)
+        """Write this tick's row (:func:`~armswing.experiment.tick_log.log_tick`): the true
+        state (what :meth:`_update_states` computed), the observation, the command, the
+        references and the solver's status."""
+        log_tick(
+            log,
+            self.state,
+            self.sim.actuators,
+            self.robot.foot_frame_ids,
+            phase,
+            obs,
+            contacts,
+            tau_cmd,
+            tau_sent,
+            qdd_cmd,
+            refs,
+            theta_ref,
+            momentum_ref,
+            hg_rate,
+            status,
+        )
 
     def _metadata(
         self,
@@ -767,101 +727,23 @@ class JumpRun:
         end_reason: str,
         wall_s: float,
     ) -> dict[str, Any]:
-        cfg, robot, plan = self.config, self.robot, self.plan
-        com_z, com_x = log.column("com_z_m"), log.column("com_x_m")
-        t = log.column("time_s")
-        flight = switches[Phase.FLIGHT]
-        airborne = t >= (flight if flight is not None else np.inf)
-        height = float(com_z[airborne].max() - self._standing_com[2]) if airborne.any() else 0.0
-        touchdown = switches[Phase.LANDING]
-        rest = switches[Phase.REST]
-        at_rest = int(np.searchsorted(t, rest)) if rest is not None else len(t) - 1
-        takeoff = plan.takeoff_velocity_in_world_m_s
-        com_y = log.column("com_y_m")
-        target_m = float(sum(d for _, d in cfg.targets()))
-        error_m = landing_error_m(
-            (float(com_x[at_rest] - com_x[0]), float(com_y[at_rest] - com_y[0])), target_m
+        """The run's ``run.json`` (:func:`~armswing.experiment.run_metadata.run_metadata`)."""
+        return run_metadata(
+            self.config,
+            self.robot,
+            self.plan,
+            self.profile,
+            self.controllers,
+            self.robot_scale,
+            self._standing_com,
+            self.t_jump_s,
+            log,
+            switches,
+            events,
+            fall,
+            end_reason,
+            wall_s,
         )
-        end_status = run_status(
-            fall is not None, flight is not None, rest is not None, error_m, cfg.landing_tolerance_m
-        )
-        return {
-            "armswing_version": __version__,
-            "scenario": cfg.scenario,
-            "config": cfg.to_dict(),
-            "robot": robot.config.name,
-            "robot_config": str(robot.config.source_path),
-            "joint_names": list(robot.joint_names),
-            "arm_joints": list(robot.config.arm_joints),
-            "swing_joints": list(robot.config.swing_joints),
-            "mass_kg": robot.mass_kg,
-            "joint_limits_rad": {
-                name: [float(lo), float(hi)]
-                for name, lo, hi in zip(
-                    robot.joint_names,
-                    robot.position_lower_rad,
-                    robot.position_upper_rad,
-                    strict=True,
-                )
-            },
-            "controller": {
-                "profile": self.profile.name,
-                "switches": self.profile.switches(),
-                "tasks": {
-                    phase: list(self.controllers[phase].task_names) for phase in CONTROLLER_PHASES
-                },
-                "arm_joints_held": not cfg.arm_swing,
-                "scale": {
-                    "mass_kg": self.robot_scale.mass_kg,
-                    "leg_length_m": self.robot_scale.leg_length_m,
-                    "frequency_ratio": self.robot_scale.frequency_ratio,
-                    "mass_ratio": self.robot_scale.mass_ratio,
-                },
-                "wbc": {
-                    phase: asdict(self.controllers[phase].phase_wbc.config)
-                    for phase in CONTROLLER_PHASES
-                },
-            },
-            "com_height_standing_m": float(self._standing_com[2] - cfg.ground_height_m),
-            "plan": {
-                **plan.to_json(),
-                "takeoff_vx_m_per_s": float(takeoff[0]),
-                "takeoff_vz_m_per_s": float(takeoff[1]),
-                "start_time_s": self.t_jump_s,
-                "landing_duration_s": float(plan.duration_s - plan.touchdown_s),
-            },
-            "events": events,
-            "result": {
-                "height_m": height,
-                # d: CoM displacement from the initial rest to the final rest (the end of the
-                # log if the robot never came to rest).
-                "distance_m": float(com_x[at_rest] - com_x[0]),
-                "time_to_rest_s": (rest - touchdown)
-                if (rest is not None and touchdown is not None)
-                else None,
-                "fell": fall is not None,
-                "fall": fall,
-                "took_off": flight is not None,
-                "end": end_reason,
-                # The run's status (armswing.experiment.status): fell > no_takeoff >
-                # not_at_rest > off_target > ok.
-                "status": end_status,
-                "target_distance_m": target_m,
-                "landing_error_m": error_m,
-                "landing_tolerance_m": cfg.landing_tolerance_m,
-                "phase_switch_times_s": switches,
-                "qp_fallbacks": int(log.column("fallback").sum()),
-                "torso_bound_ticks": sum(
-                    c.torso_bound.active_ticks
-                    for c in {id(c): c for c in self.controllers.values()}.values()
-                    if c.torso_bound is not None
-                ),
-                "ticks": log.n,
-                "simulated_s": float(t[-1]),
-                "wall_s": wall_s,
-                "real_time_factor": float(t[-1] / wall_s) if wall_s > 0 else None,
-            },
-        }
 
 
 __all__ = [
