@@ -17,17 +17,16 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pytest
 
+from armswing.cli.replay import configurations_from_log, qpos_frames_from_log
 from armswing.errors import ConfigError
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.replay_command import configurations_from_log, qpos_frames_from_log
 from armswing.experiment.run import (
     FELL_COM_FRACTION,
     FELL_TILT_RAD,
     JumpOutcome,
-    run_jump,
-    save_outcome,
 )
 from armswing.experiment.run_log import Run, load_run
+from armswing.experiment.runner import run_jump, save_outcome
 from armswing.robot.actuator import ActuatorModel
 from armswing.robot.mujoco_model import build_mujoco_model
 from armswing.robot.robot import Robot, load_robot

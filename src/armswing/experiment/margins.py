@@ -136,7 +136,7 @@ def run_margin(run: MarginRun) -> dict[str, Any]:
     off, did not fall, came to rest), its status (which also says when it landed off its
     target), the reached height and distance (of a series: its highest jump's height and
     its total distance, and each jump's) and the QP fallbacks."""
-    from armswing.experiment.run import run_jump
+    from armswing.experiment.runner import run_jump
 
     core = os.environ.get("OPENBLAS_CORETYPE")
     if run.core_type is not None and core != run.core_type:
