@@ -86,9 +86,17 @@ def sweep_record(spec: SweepSpec) -> dict[str, Any]:
         "scenarios": list(spec.scenarios),
         "seeds": list(spec.seeds) if spec.seeds is not None else None,
         "cells": len(spec.cells),
+        "base_wbc": base_wbc_table(spec),
         "digest": spec.digest(),
         "armswing_version": __version__,
     }
+
+
+def base_wbc_table(spec: SweepSpec) -> dict[str, Any]:
+    """The base config's controller as a jump config's ``[wbc]`` table: its profile, its
+    switches and its settings (a tuning sweep's report writes its best tuning from it)."""
+    base = spec.base
+    return {"profile": base.controller, **base.controller_switches, **base.wbc}
 
 
 def prepare_directory(spec: SweepSpec, out: Path, force: bool = False) -> list[Cell]:

@@ -19,12 +19,19 @@
     arm_mass_scale = [1.0, 2.0, 3.0]
     controller = ["paper", "armswing"]
     "perturbation.push.impulse_n_s" = [0.0, 5.0]
+    "wbc.landing.torso_level.weight" = [10.0, 30.0, 100.0]
     # lhs: a range per factor: height_m = { min = 0.10, max = 0.20 }
+    # on a log scale: "wbc.com.kp" = { min = 15.0, max = 1500.0, scale = "log" }
 
 A factor is a field of the ``[jump]`` table (``height_m``, ``controller``,
 ``arm_mass_scale``, ...), ``controller_switches.<switch>``, or a key of the
 ``[perturbation]`` table written as its path (``perturbation.friction``,
-``perturbation.push.impulse_n_s``, ``perturbation.noise.seed``). Every cell's
+``perturbation.push.impulse_n_s``, ``perturbation.noise.seed``), or a number of the
+``[wbc]`` table written as its path, for every phase (``wbc.com.kp``,
+``wbc.acceleration_regularisation``, ``wbc.arm_hold.kp_1_s2``) or one controller phase
+(``wbc.landing.torso_level.weight``; :mod:`armswing.sweep.wbc_factors`). A Latin-hypercube
+range with ``scale = "log"`` is sampled uniformly in log space (``min > 0``): the value of
+``u`` in [0, 1) is ``exp(log(min) + u (log(max) - log(min)))``. Every cell's
 :class:`~armswing.experiment.config.JumpConfig` is built and checked when the spec is
 loaded, so a bad spec is refused before anything runs.
 """
@@ -57,9 +64,16 @@ from armswing.experiment.perturbations import (
     PushEvent,
 )
 from armswing.fslip.params import PlannerSettings
+from armswing.sweep.wbc_factors import (
+    check_wbc_factor,
+    is_wbc_factor,
+    wbc_factors,
+    with_wbc_setting,
+)
 from armswing.wbc.profiles import EXTRA_TASKS
 
 DESIGNS = ("grid", "lhs")
+SCALES = ("linear", "log")
 SPEC_FORMAT = "armswing-sweep/1"
 SWEEP_KEYS = ("name", "design", "samples", "sample_seed", "scenarios", "seeds")
 NOT_FACTORS = ("scenario", "wbc", "perturbation", "controller_switches", "planner")
@@ -75,17 +89,24 @@ def known_factors() -> tuple[str, ...]:
     noise = [f"perturbation.noise.{f.name}" for f in fields(MeasurementNoise)]
     push = [f"perturbation.push.{f.name}" for f in fields(PushEvent)]
     planner = [f"planner.{f.name}" for f in fields(PlannerSettings)]
-    return tuple(jump + switches + model + top + noise + push + planner)
+    return tuple(jump + switches + model + top + noise + push + planner + list(wbc_factors()))
 
 
 @dataclass(frozen=True)
 class Factor:
-    """One varied quantity: its values (grid) or its range (lhs)."""
+    """One varied quantity: its values (grid) or its range (lhs), linear or log scale."""
 
     name: str
     values: tuple[Any, ...] = ()
     low: float = math.nan
     high: float = math.nan
+    scale: str = "linear"
+
+    def at(self, u: float) -> float:
+        """The range's value at ``u`` in [0, 1): linear, or uniform in log space."""
+        if self.scale == "log":
+            return math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
+        return self.low + u * (self.high - self.low)
 
     @property
     def numeric(self) -> bool:
@@ -145,11 +166,15 @@ def _where(source: str, key: str) -> str:
 
 
 def _factor_from(source: str, name: str, value: Any, design: str) -> Factor:
-    if name not in known_factors():
+    if is_wbc_factor(name):
+        check_wbc_factor(source, name)
+    elif name not in known_factors():
+        others = [f for f in known_factors() if not is_wbc_factor(f)]
         raise ConfigError(
             f"{source}: unknown factor 'factors.{name}'; factors are the [jump] fields, "
-            "controller_switches.<switch>, perturbation.<key> and planner.<setting>: "
-            f"{list(known_factors())}"
+            "controller_switches.<switch>, perturbation.<key>, planner.<setting> and the "
+            "[wbc] numbers as wbc.<setting> or wbc.<phase>.<setting> (wbc.com.kp, "
+            f"wbc.landing.torso_level.weight): {others}"
         )
     if design == "grid":
         if not isinstance(value, list):
@@ -172,12 +197,18 @@ def _factor_from(source: str, name: str, value: Any, design: str) -> Factor:
                 raise ConfigError(f"{_where(source, 'factors.' + name)} lists {v!r} twice")
             seen.append(v)
         return Factor(name, values=tuple(value))
-    if not (isinstance(value, dict) and set(value) == {"min", "max"}):
+    if not (isinstance(value, dict) and {"min", "max"} <= set(value) <= {"min", "max", "scale"}):
         raise ConfigError(
             f"{_where(source, 'factors.' + name)} must be a range {{ min = ..., max = ... }} "
-            f"for a Latin-hypercube sweep, got {value!r}"
+            f'(optionally scale = "log") for a Latin-hypercube sweep, got {value!r}'
         )
     low, high = value["min"], value["max"]
+    scale = value.get("scale", "linear")
+    if scale not in SCALES:
+        raise ConfigError(
+            f"{_where(source, 'factors.' + name + '.scale')} must be one of {list(SCALES)}, "
+            f"got {scale!r}"
+        )
     for bound in (low, high):
         if (
             isinstance(bound, bool)
@@ -192,7 +223,11 @@ def _factor_from(source: str, name: str, value: Any, design: str) -> Factor:
             f"{_where(source, 'factors.' + name)} is an empty range: min {low} must be below max "
             f"{high}"
         )
-    return Factor(name, low=float(low), high=float(high))
+    if scale == "log" and not low > 0:
+        raise ConfigError(
+            f"{_where(source, 'factors.' + name)} is on a log scale: min must be > 0, got {low}"
+        )
+    return Factor(name, low=float(low), high=float(high), scale=scale)
 
 
 def latin_hypercube(n_samples: int, n_factors: int, seed: int) -> np.ndarray:
@@ -225,7 +260,9 @@ def cell_config(
         perturbation["noise"]["seed"] = seed
     for name, value in factors.items():
         head, _, rest = name.partition(".")
-        if head == "controller_switches":
+        if head == "wbc":
+            table["wbc"] = with_wbc_setting(table["wbc"], name, value)
+        elif head == "controller_switches":
             table["controller_switches"] = {**table["controller_switches"], rest: value}
         elif head == "planner":
             table["planner"] = {**table["planner"], rest: value}
@@ -318,7 +355,8 @@ def seeds_sweep_spec(
 
 
 def f_low_high(factors: tuple[Factor, ...], unit_row: np.ndarray) -> list[float]:
-    return [f.low + u * (f.high - f.low) for f, u in zip(factors, unit_row, strict=True)]
+    """Each factor's value at its point of ``unit_row`` (:meth:`Factor.at`)."""
+    return [f.at(float(u)) for f, u in zip(factors, unit_row, strict=True)]
 
 
 def _integer_factor(name: str) -> bool:
@@ -456,6 +494,7 @@ def _base_config(table: Any, source: str, base_dir: Path | None) -> JumpConfig:
 
 __all__ = [
     "DESIGNS",
+    "SCALES",
     "Cell",
     "Factor",
     "SweepSpec",
