@@ -38,6 +38,9 @@ from armswing.sweep.seed_intervals import combinations_html, has_seeds
 
 MAX_LEVELS = 8
 LHS_BINS = 5
+MAX_PAIR_FACTORS = 6
+"""Maps over every pair of factors are drawn for at most this many factors (a tuning
+sweep's 15 factors would give 105 maps per figure)."""
 MAIN_METRICS: tuple[tuple[str, str, bool], ...] = (
     # (metric, label, whether larger is better)
     ("hdma_m_per_s", "HDMA [m/s]", True),
@@ -205,6 +208,8 @@ def _save(fig: Figure, out_dir: Path, stem: str) -> tuple[Path, Path]:
 
 
 def _pairs(factors: Sequence[str]) -> list[tuple[str, str]]:
+    if len(factors) > MAX_PAIR_FACTORS:
+        return []
     return [
         (factors[i], factors[j]) for i in range(len(factors)) for j in range(i + 1, len(factors))
     ]
@@ -367,8 +372,10 @@ def sweep_report_html(
     total_cells: int,
     figures: Sequence[ReportFigure],
     base_dir: Path,
+    sections: Sequence[str] = (),
 ) -> str:
-    """The report page (figures linked relative to ``base_dir``)."""
+    """The report page (figures linked relative to ``base_dir``); ``sections``: HTML of
+    further sections, placed before the figures."""
     statuses: dict[str, int] = {}
     for r in rows:
         statuses[r["status"]] = statuses.get(r["status"], 0) + 1
@@ -404,9 +411,15 @@ def sweep_report_html(
             "difference&rdquo; where the interval holds 0.</p>",
             combinations_html(rows, factors, [m for m, _, _ in MAIN_METRICS]),
         ]
+    body += list(sections)
     body += [
         "<h2>Figures</h2>",
     ]
+    if len(factors) > MAX_PAIR_FACTORS:
+        body.append(
+            f"<p>{len(factors)} factors: the maps over pairs of factors are drawn for at most "
+            f"{MAX_PAIR_FACTORS}; the one-factor lines are below.</p>"
+        )
     for f in figures:
         rel = f.png.relative_to(base_dir).as_posix()
         svg = f.svg.relative_to(base_dir).as_posix()
@@ -455,6 +468,7 @@ def draw_report_figures(
 
 __all__ = [
     "MAIN_METRICS",
+    "MAX_PAIR_FACTORS",
     "EffectMap",
     "Levels",
     "draw_report_figures",

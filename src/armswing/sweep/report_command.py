@@ -4,7 +4,9 @@
 
 Reads the sweep's rows (``results.parquet``, or the cells done so far), and writes
 ``report.html``, ``effects.json`` (the overall AS-minus-NAS figures) and ``figures/``
-(PNG and SVG), all or nothing.
+(PNG and SVG), all or nothing; for a sweep of the paper profile's ``[wbc]`` settings also
+the section "The paper's controller, over every tuning" and ``best_tuning.toml``
+(:mod:`armswing.sweep.tunings_report`).
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ def write_sweep_report(directory: Path, out: Path | None = None) -> Path:
         sweep_report_html,
     )
     from armswing.sweep.seed_intervals import combinations_summary, has_seeds
+    from armswing.sweep.tunings_report import tunings_section
 
     directory = Path(directory)
     record_path = directory / SWEEP_FILE
@@ -47,10 +50,16 @@ def write_sweep_report(directory: Path, out: Path | None = None) -> Path:
     out = Path(out) if out is not None else directory / "report"
     with atomic_directory(out) as tmp:
         figures = draw_report_figures(rows, factors, tmp / "figures")
-        text = sweep_report_html(record["name"], rows, factors, record["cells"], figures, tmp)
+        tunings = tunings_section(rows, factors, record, tmp)
+        sections = [tunings.html] if tunings is not None else []
+        text = sweep_report_html(
+            record["name"], rows, factors, record["cells"], figures, tmp, sections
+        )
         (tmp / "report.html").write_text(text)
         summary = {"name": record["name"], "cells_done": len(rows), "cells": record["cells"]}
         summary["effects"] = effect_summary(rows, factors)
+        if tunings is not None:
+            summary["tunings"] = tunings.summary
         if has_seeds(rows, factors):
             summary["per_combination"] = combinations_summary(
                 rows, factors, [m for m, _, _ in MAIN_METRICS]
