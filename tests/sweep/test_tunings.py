@@ -269,7 +269,9 @@ def test_the_best_tuning_and_its_jump_config_file(tmp_path: Path) -> None:
     assert best_tuning(group_tunings(tie, FACTORS)).factors[FACTORS[0]] == 10.0
     assert best_tuning(group_tunings([r | {"status": "fell"} for r in _rows()], FACTORS)) is None
     path = tmp_path / "best.toml"
-    path.write_text(best_tuning_toml(best, PAPER_WBC, "synthetic"))
+    text = best_tuning_toml(best, PAPER_WBC, "synthetic")
+    assert "[wbc.landing]\n" not in text and "[wbc.landing.com]\nkd = 20.0\n" in text
+    path.write_text(text)
     config = load_jump_config(path)
     assert config.controller == "paper"
     assert config.wbc == {

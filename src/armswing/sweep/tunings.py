@@ -164,6 +164,7 @@ class Claim:
         value: The quantity of a tuning from its means.
         direction: Whether a value holds in direction (None: the claim has no direction).
         magnitude: Whether a value reaches the claimed size (None: no size claimed).
+        relative: The value is a relative change (shown in per cent).
     """
 
     key: str
@@ -172,6 +173,7 @@ class Claim:
     value: Callable[[Means], float]
     direction: Callable[[float], bool] | None
     magnitude: Callable[[float], bool] | None
+    relative: bool = False
 
 
 def _legs_saved(m: Means) -> float:
@@ -190,6 +192,7 @@ def _tlse(name: str, metric: str) -> Claim:
         lambda m: relative_change(m("AS", metric), m("NAS", metric)),
         lambda v: v < 0.0,
         None,
+        relative=True,
     )
 
 
@@ -201,6 +204,7 @@ CLAIMS: tuple[Claim, ...] = (
         lambda m: relative_change(m("AS", "hdma_m_per_s"), m("NAS", "hdma_m_per_s")),
         lambda v: v > 0.0,
         lambda v: v >= paper.PAPER_AGILITY_GAIN,
+        relative=True,
     ),
     Claim(
         "stabilization_time_ratio",
@@ -222,6 +226,7 @@ CLAIMS: tuple[Claim, ...] = (
         lambda m: relative_change(m("AS", "energy_total_j"), m("NAS", "energy_total_j")),
         lambda v: v < 0.0,
         lambda v: v <= -paper.PAPER_ENERGY_REDUCTION,
+        relative=True,
     ),
     Claim(
         "legs_saved_j",
@@ -439,16 +444,15 @@ def _toml_value(value: Any) -> str:
 
 def toml_tables(name: str, table: Mapping[str, Any]) -> str:
     """``table`` as TOML under ``[name]``, its sub-tables as ``[name.sub]`` (keys sorted
-    within each table)."""
-    lines = [f"[{name}]"]
-    lines += [
+    within each table; a table of sub-tables only has no header of its own)."""
+    values = [
         f"{k} = {_toml_value(v)}" for k, v in sorted(table.items()) if not isinstance(v, Mapping)
     ]
-    text = "\n".join(lines) + "\n"
-    for k, v in sorted(table.items()):
-        if isinstance(v, Mapping):
-            text += "\n" + toml_tables(f"{name}.{k}", v)
-    return text
+    blocks = ["\n".join([f"[{name}]", *values]) + "\n"] if values or not table else []
+    blocks += [
+        toml_tables(f"{name}.{k}", v) for k, v in sorted(table.items()) if isinstance(v, Mapping)
+    ]
+    return "\n".join(blocks)
 
 
 def best_tuning_toml(tuning: Tuning, base_wbc: Mapping[str, Any], sweep_name: str) -> str:

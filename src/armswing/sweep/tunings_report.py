@@ -54,6 +54,10 @@ def _num(x: float) -> str:
     return f"{x:.3g}" if math.isfinite(x) else "n/a"
 
 
+def _signed_pct(x: float) -> str:
+    return f"{x:+.1%}" if math.isfinite(x) else "n/a"
+
+
 def _fractions_html(f: Fractions) -> str:
     cells = [
         ("AS lands", f.as_lands),
@@ -79,7 +83,10 @@ def _claims_html(summaries: Sequence[ClaimSummary]) -> str:
         body += (
             f"<tr><td>{html.escape(s.claim.label)}</td><td>{html.escape(s.claim.paper)}</td>"
             f"<td>{d.n}</td>"
-            + "".join(f"<td>{_num(v)}</td>" for v in (d.minimum, d.q1, d.median, d.q3, d.maximum))
+            + "".join(
+                f"<td>{_signed_pct(v) if s.claim.relative else _num(v)}</td>"
+                for v in (d.minimum, d.q1, d.median, d.q3, d.maximum)
+            )
             + f"<td>{_pct(s.direction_fraction)}</td><td>{_pct(s.magnitude_fraction)}</td></tr>"
         )
     return f"<table>{head}{body}</table>"
@@ -129,6 +136,7 @@ def draw_outcome_rates(
 ) -> tuple[Path, Path] | None:
     """Per factor, each outcome's rate over five groups of tunings by the factor's value."""
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullFormatter
 
     from armswing.sweep.report import _save
 
@@ -144,6 +152,7 @@ def draw_outcome_rates(
             ax.plot(centres, rates, marker="o", markersize=2.5, label=outcome)
         if all(float(t.factors[factor]) > 0 for t in tunings):
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_ylim(-0.05, 1.05)
         ax.set_title(factor.removeprefix("wbc."), fontsize=6)
         if k == 0:
