@@ -16,6 +16,7 @@ from armswing.evaluation.headline import (
     change_cell,
     headline_markdown,
     readme_block,
+    reference_table,
     replace_block,
     scenario_cell,
 )
@@ -67,6 +68,15 @@ def test_a_difference_row_gives_as_minus_nas_in_its_unit() -> None:
     assert change_cell(pair, ARMS) == "+26.4 J (seeds: [+24.5, +28.0] J)"
 
 
+def test_an_extra_group_comes_after_the_profiles() -> None:
+    table = headline_markdown(
+        {"profiles": {"armswing": _pair((0.01, 0.07))}}, {"`paper`, tuned": _pair((-0.01, 0.0))}
+    )
+    header = table.splitlines()[0]
+    assert header.index("`armswing` AS") < header.index("`paper`, tuned AS")
+    assert table.splitlines()[2].count("no clear difference") == 1  # the tuned group's
+
+
 def test_a_failed_run_shows_its_status_and_no_metric() -> None:
     pair = _pair((0.01, 0.07), {"AS": "ok", "NAS": "fell"})
     assert scenario_cell(pair, "NAS", "hdma_m_per_s", 3) == "fell"
@@ -87,8 +97,8 @@ def test_the_table_has_a_row_per_headline_metric_and_the_block_round_trips() -> 
 
 def test_the_readme_table_is_the_reference_runs() -> None:
     """README.md's headline table is generated from docs/reference/metrics.json (the
-    reference ``make demo`` run): regenerate it with ``python -m
-    armswing.evaluation.headline docs/reference/metrics.json --readme README.md``."""
-    metrics = json.loads((REPO / "docs" / "reference" / "metrics.json").read_text())
+    reference ``make demo`` run, and the `paper` profile's best tuning where present):
+    regenerate it with ``python -m armswing.evaluation.headline docs/reference --readme
+    README.md``."""
     readme = (REPO / "README.md").read_text(encoding="utf-8")
-    assert readme_block(readme) == headline_markdown(metrics)
+    assert readme_block(readme) == reference_table(REPO / "docs" / "reference")

@@ -9,10 +9,11 @@ clear difference" where the interval of the AS - NAS difference contains 0. A ru
 status is not ``ok`` (fell, not at rest, ...) shows its status, never its metrics, and no
 change is computed from it.
 
-The README's table is this function's output on the reference run
-(``docs/reference/metrics.json``), between the markers :data:`BEGIN` and :data:`END`;
-``python -m armswing.evaluation.headline METRICS.json --readme README.md`` rewrites it,
-and a test checks that they agree.
+The README's table is :func:`reference_table` of the reference runs (``docs/reference/``:
+``metrics.json`` of ``make demo``, and the `paper` profile's best tuning where present),
+between the markers :data:`BEGIN` and :data:`END`; ``python -m
+armswing.evaluation.headline docs/reference --readme README.md`` rewrites it, and a test
+checks that they agree.
 """
 
 from __future__ import annotations
@@ -138,16 +139,20 @@ def change_cell(pair: Mapping[str, Any], row: HeadlineRow) -> str:
     return text
 
 
-def headline_markdown(metrics: Mapping[str, Any]) -> str:
-    """The headline table of a compare's ``metrics.json`` (see the module docstring)."""
-    profiles = list(metrics["profiles"])
-    header = ["", *[f"`{p}` {c}" for p in profiles for c in (*SCENARIOS, "AS vs NAS")]]
+def headline_markdown(
+    metrics: Mapping[str, Any], extra: Mapping[str, Mapping[str, Any]] | None = None
+) -> str:
+    """The headline table of a compare's ``metrics.json`` (see the module docstring), with
+    ``extra`` column groups after its profiles: ``{label: pair}``, a profile's entry of
+    another compare's metrics.json (the `paper` profile under its best tuning, say)."""
+    groups = {f"`{p}`": pair for p, pair in metrics["profiles"].items()}
+    groups.update(extra or {})
+    header = ["", *[f"{g} {c}" for g in groups for c in (*SCENARIOS, "AS vs NAS")]]
     header.append("the paper says")
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in HEADLINE_ROWS:
         cells = [row.label]
-        for profile in profiles:
-            pair = metrics["profiles"][profile]
+        for pair in groups.values():
             cells += [scenario_cell(pair, s, row.key, row.decimals) for s in SCENARIOS]
             cells.append(change_cell(pair, row))
         cells.append(row.paper)
@@ -182,16 +187,39 @@ def readme_block(text: str) -> str:
     return text.split(BEGIN, 1)[1].split(END, 1)[0].lstrip("\n")
 
 
+REFERENCE_TUNED = "metrics_paper_tuned.json"
+"""In the reference folder: the compare of the `paper` profile's best tuning, if there is one."""
+TUNED_LABEL = "`paper`, tuned"
+
+
+def reference_table(reference_dir: Path) -> str:
+    """The README's table: the reference run's ``metrics.json``, and the `paper` profile of
+    :data:`REFERENCE_TUNED` as the group :data:`TUNED_LABEL` where that file exists."""
+    metrics = json.loads((reference_dir / "metrics.json").read_text(encoding="utf-8"))
+    tuned_path = reference_dir / REFERENCE_TUNED
+    extra = None
+    if tuned_path.is_file():
+        tuned = json.loads(tuned_path.read_text(encoding="utf-8"))
+        extra = {TUNED_LABEL: tuned["profiles"]["paper"]}
+    return headline_markdown(metrics, extra)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m armswing.evaluation.headline",
-        description="print the headline table of a compare's metrics.json, or write it into "
-        "a README between its markers",
+        description="print the headline table of a compare's metrics.json, or of a reference "
+        "folder (metrics.json, and metrics_paper_tuned.json if there), or write it into a "
+        "README between its markers",
     )
-    parser.add_argument("metrics", type=Path, help="metrics.json of armswing compare")
+    parser.add_argument(
+        "metrics", type=Path, help="metrics.json of armswing compare, or a reference folder"
+    )
     parser.add_argument("--readme", type=Path, default=None, help="README to rewrite")
     args = parser.parse_args(argv)
-    table = headline_markdown(json.loads(args.metrics.read_text(encoding="utf-8")))
+    if args.metrics.is_dir():
+        table = reference_table(args.metrics)
+    else:
+        table = headline_markdown(json.loads(args.metrics.read_text(encoding="utf-8")))
     if args.readme is None:
         print(table, end="")
         return 0
