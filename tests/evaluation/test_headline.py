@@ -4,7 +4,6 @@ README's table is the one the reference run's metrics.json gives."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pytest
