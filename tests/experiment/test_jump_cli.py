@@ -428,7 +428,7 @@ def test_compile_notice_names_what_it_does_and_how_long(monkeypatch: pytest.Monk
     lines: list[str] = []
     assert warmup.ensure_compiled(lines.append) == 24.6
     assert lines == [
-        "armswing: compiling the controller's kernels (once, about 25 s) ...",
+        "armswing: compiling the controller's kernels (once, about a minute) ...",
         "armswing: compiled the controller's kernels in 24.6 s (cached from now on)",
     ]
 

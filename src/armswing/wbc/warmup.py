@@ -2,7 +2,7 @@
 
 The compiled tick (the tasks' kernels, their composition :mod:`armswing.wbc.tasks.compose`
 and :mod:`armswing.wbc.solvers.reduced_qp`, numba with an on-disk cache) is compiled on
-its first call, about 20 s in a fresh environment, and loaded from the cache in every
+its first call, about 50 s on 2 cores in a fresh environment, and loaded from the cache in every
 process after that (well under 1 s). ``make setup`` runs this once, so that a jump or the
 test suite starts from the cache. One tick of every controller on Purple, in every contact
 set, meets every kernel and every type it is called with.
@@ -149,7 +149,7 @@ def ensure_compiled(say: Callable[[str], None] | None = None) -> float:
         The seconds it took.
     """
     if say is not None and not kernels_cached():
-        say("armswing: compiling the controller's kernels (once, about 25 s) ...")
+        say("armswing: compiling the controller's kernels (once, about a minute) ...")
     done = timed_warm_up()
     notice = compile_notice(done)
     if say is not None and notice is not None:
