@@ -15,9 +15,12 @@ Python process then loads them again (``python -m armswing.wbc.warmup --json``):
 every later ``armswing jump`` pays, and ``second_process_compiled`` the number of
 functions it compiled all the same (0 when everything came from the cache).
 
-With ``--json`` the last line is one JSON object: pair_wall_s, as_wall_s, nas_wall_s,
-as_real_time_factor, nas_real_time_factor, kernel_load_s, second_process_kernel_load_s,
-second_process_compiled. With ``--parts`` each scenario is run once more
+With ``--json`` the last line is one JSON object: machine (the CPU it ran on),
+pair_wall_s, as_wall_s, nas_wall_s, as_real_time_factor, nas_real_time_factor,
+kernel_load_s, second_process_kernel_load_s, second_process_compiled, and per scenario
+(``as_``, ``nas_``) from one more run with only MuJoCo's ``mj_step`` timed: ``tick_us``
+(the closed loop's tick), ``physics_us`` (its ``mj_step`` calls) and
+``tick_over_physics`` (their ratio, measured in the same run). With ``--parts`` each scenario is run once more
 with timers around the parts of the control tick, which adds, per scenario (``as_``,
 ``nas_``), the mean wall time per tick [us] of: ``tick_us`` (the whole closed loop),
 ``mj_step_us`` (MuJoCo's physics steps), ``step_other_us`` (the rest of the backend's step:
@@ -43,6 +46,7 @@ import mujoco
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.run import JumpRun
 from armswing.experiment.runner import run_jump
+from armswing.machine import machine
 from armswing.sim.mujoco_backend import MujocoBackend
 from armswing.wbc import PhaseController
 from armswing.wbc.warmup import ensure_compiled
@@ -108,6 +112,22 @@ def tick_parts_us(scenario: str) -> dict[str, float]:
     return parts
 
 
+def tick_over_physics(scenario: str) -> dict[str, float]:
+    """One more run with only MuJoCo's ``mj_step`` timed (one timer pair a call): the
+    closed loop's tick [us], its physics (the tick's ``mj_step`` calls) [us] and their
+    ratio, all from the same run in this process."""
+    totals = {"mj_step": 0.0}
+    original = mujoco.mj_step
+    mujoco.mj_step = _timed(original, totals, "mj_step")
+    try:
+        result = JumpRun(JumpConfig(scenario=scenario)).run().metadata["result"]
+    finally:
+        mujoco.mj_step = original
+    tick_us = 1e6 * result["wall_s"] / result["ticks"]
+    physics_us = 1e6 * totals["mj_step"] / result["ticks"]
+    return {"tick_us": tick_us, "physics_us": physics_us, "tick_over_physics": tick_us / physics_us}
+
+
 def second_process_warm_up() -> dict[str, Any]:
     """The warm-up of a fresh process (``python -m armswing.wbc.warmup --json``): its
     seconds and what it compiled; this process's environment, so the same package."""
@@ -128,7 +148,7 @@ def main() -> None:
         "--parts", action="store_true", help="also time the parts of the tick (one more run each)"
     )
     args = parser.parse_args()
-    result: dict[str, float | int | None] = {}
+    result: dict[str, Any] = {"machine": machine()}
     kernel_load_s = ensure_compiled()
     second = second_process_warm_up()
     pair_start = time.perf_counter()
@@ -142,6 +162,9 @@ def main() -> None:
     result["kernel_load_s"] = kernel_load_s
     result["second_process_kernel_load_s"] = second["seconds"]
     result["second_process_compiled"] = len(second["compiled"])
+    for scenario in ("AS", "NAS"):
+        ratio = tick_over_physics(scenario)
+        result.update({f"{scenario.lower()}_{k}": v for k, v in ratio.items()})
     if args.parts:
         for scenario in ("AS", "NAS"):
             key = scenario.lower()

@@ -9,9 +9,10 @@ over ``--rounds`` rounds (default 3) and each figure is the median over them.
 
     python benchmarks/bench_sweep.py [--json]
 
-Keys: cells_per_min_1_worker, cells_per_min_2_workers, scaling_efficiency
-(= ratio / 2), scaling_efficiency_per_round, wall_s_1_worker, wall_s_2_workers,
-start_s_1_worker, start_s_2_workers.
+Keys: machine (the CPU it ran on), cells_per_min_1_worker, cells_per_min_2_workers,
+cells_per_min_per_worker (2 workers' cells per minute / 2), scaling_efficiency (= ratio /
+2), scaling_efficiency_per_round, wall_s_1_worker, wall_s_2_workers, start_s_1_worker,
+start_s_2_workers.
 """
 
 from __future__ import annotations
@@ -20,9 +21,11 @@ import argparse
 import json
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from armswing.machine import machine
 from armswing.sweep.engine import run_sweep
 from armswing.sweep.spec import sweep_spec_from_table
 
@@ -56,7 +59,9 @@ def main() -> None:
             rounds.setdefault(f"cells_per_min_{key}", []).append(summary.ran / cells_s * 60.0)
             rounds.setdefault(f"wall_s_{key}", []).append(summary.wall_s)
             rounds.setdefault(f"start_s_{key}", []).append(summary.start_s)
-    result: dict[str, float | list[float]] = {k: float(np.median(v)) for k, v in rounds.items()}
+    result: dict[str, Any] = {"machine": machine()}
+    result.update({k: float(np.median(v)) for k, v in rounds.items()})
+    result["cells_per_min_per_worker"] = float(result["cells_per_min_2_workers"]) / 2.0
     per_round = [
         b / a / 2.0
         for a, b in zip(

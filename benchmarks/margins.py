@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import time
 
 from armswing.experiment.margins import (
@@ -30,17 +29,7 @@ from armswing.experiment.margins import (
     margin_runs,
     spreads,
 )
-
-
-def _cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+from armswing.machine import machine
 
 
 def _names(value: str) -> tuple[str, ...]:
@@ -86,7 +75,7 @@ def main() -> None:
         print(
             json.dumps(
                 {
-                    "machine": {"cpu": _cpu_name(), "python": platform.python_version()},
+                    "machine": machine(),
                     "noise_q_rad": args.noise_q,
                     "wall_s": wall,
                     "runs": rows,
