@@ -23,7 +23,6 @@ MAX_LINES = 600
 STILL_LONG: dict[str, int] = {
     "src/armswing/evaluation/report.py": 863,
     "src/armswing/experiment/run.py": 753,
-    "src/armswing/fslip/params.py": 643,
     "src/armswing/fslip/planner.py": 679,
     "src/armswing/robot/check.py": 635,
     "src/armswing/wbc/qp.py": 749,
