@@ -14,6 +14,7 @@ from armswing.evaluation.headline import (
     HEADLINE_ROWS,
     change_cell,
     headline_markdown,
+    headline_subset,
     readme_block,
     reference_table,
     replace_block,
@@ -74,6 +75,14 @@ def test_an_extra_group_comes_after_the_profiles() -> None:
     header = table.splitlines()[0]
     assert header.index("`armswing` AS") < header.index("`paper`, tuned AS")
     assert table.splitlines()[2].count("no clear difference") == 1  # the tuned group's
+
+
+def test_the_subset_gives_the_same_table() -> None:
+    metrics = {"profiles": {"armswing": _pair((0.01, 0.07)), "paper": _pair((-0.01, 0.07))}}
+    metrics["profiles"]["armswing"]["AS"]["tlse_vx_sum_m_per_s"] = 3.0  # not a headline key
+    subset = headline_subset(metrics)
+    assert headline_markdown(subset) == headline_markdown(metrics)
+    assert "tlse_vx_sum_m_per_s" not in subset["profiles"]["armswing"]["AS"]
 
 
 def test_a_failed_run_shows_its_status_and_no_metric() -> None:

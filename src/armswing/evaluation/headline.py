@@ -169,6 +169,32 @@ def headline_markdown(
     return "\n".join(lines) + "\n"
 
 
+def headline_subset(metrics: Mapping[str, Any]) -> dict[str, Any]:
+    """What :func:`headline_markdown` reads of a metrics.json: per profile the headline
+    metrics of AS, NAS, their change and spread, the statuses, and the seeds' setup (a
+    reference file of a few kB instead of the whole metrics.json)."""
+    keys = {row.key for row in HEADLINE_ROWS}
+
+    def pick(block: Mapping[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in block.items() if k in keys}
+
+    profiles = {}
+    for name, pair in metrics["profiles"].items():
+        entry: dict[str, Any] = {s: pick(pair.get(s, {})) for s in SCENARIOS}
+        entry["change"] = pick(pair.get("change", {}))
+        entry["status"] = dict(pair.get("status", {}))
+        spread = pair.get("spread")
+        if spread:
+            entry["spread"] = {
+                part: pick(spread.get(part, {})) for part in (*SCENARIOS, "difference", "change")
+            }
+        profiles[name] = entry
+    out: dict[str, Any] = {"profiles": profiles}
+    if metrics.get("seeds"):
+        out["seeds"] = metrics["seeds"]
+    return out
+
+
 def replace_block(text: str, table: str) -> str:
     """``text`` with the block between :data:`BEGIN` and :data:`END` replaced by ``table``.
 
@@ -215,7 +241,15 @@ def main(argv: list[str] | None = None) -> int:
         "metrics", type=Path, help="metrics.json of armswing compare, or a reference folder"
     )
     parser.add_argument("--readme", type=Path, default=None, help="README to rewrite")
+    parser.add_argument(
+        "--subset", type=Path, default=None, help="write what the table reads of METRICS here"
+    )
     args = parser.parse_args(argv)
+    if args.subset is not None:
+        metrics = json.loads(args.metrics.read_text(encoding="utf-8"))
+        text = json.dumps(headline_subset(metrics), indent=2, sort_keys=True) + "\n"
+        args.subset.write_text(text, encoding="utf-8")
+        return 0
     if args.metrics.is_dir():
         table = reference_table(args.metrics)
     else:
