@@ -15,22 +15,15 @@ from armswing.experiment.config import JumpConfig
 from armswing.experiment.run import JumpRun
 from armswing.robot.robot import Robot
 from armswing.sim.mock_backend import MockBackend
+from scripted_flight import scripted_flight
 
 CONFIG = JumpConfig(stand_s=0.02, crouch_s=0.05, settle_s=0.02, rest_dwell_s=0.02)
 
 
 def test_a_scripted_jump_runs_every_phase_on_the_mock_backend(purple: Robot) -> None:
-    t_jump = CONFIG.stand_s + CONFIG.crouch_s + CONFIG.settle_s
-    probe = JumpRun(CONFIG, backend=MockBackend(purple))
-    takeoff = t_jump + probe.plan.takeoff_s
-    touchdown = takeoff + 0.2
-
-    def contacts(time_s: float) -> tuple[bool, bool]:
-        airborne = takeoff - 1e-9 <= time_s < touchdown - 1e-9
-        return (not airborne, not airborne)
-
+    plan, takeoff, touchdown, contacts = scripted_flight(CONFIG, purple)
     backend = MockBackend(purple, foot_contacts=contacts)
-    outcome = JumpRun(CONFIG, plan=probe.plan, backend=backend).run()
+    outcome = JumpRun(CONFIG, plan=plan, backend=backend).run()
     phase = list(outcome.log.column("phase"))
     order = [p for k, p in enumerate(phase) if k == 0 or p != phase[k - 1]]
     assert order == ["stand", "crouch", "jumping", "flight", "landing"]

@@ -23,6 +23,7 @@ from armswing.experiment.run import JumpRun
 from armswing.robot.robot import Robot
 from armswing.sim.mock_backend import MockBackend
 from armswing.wbc import CONTROLLER_PHASES
+from scripted_flight import scripted_flight
 
 CONFIG = JumpConfig(stand_s=0.02, crouch_s=0.05, settle_s=0.02, rest_dwell_s=0.02)
 REFERENCE_BRANCHES = {Phase.STAND, Phase.CROUCH, Phase.JUMPING, Phase.FLIGHT, Phase.LANDING}
@@ -141,16 +142,8 @@ def _scripted_run(purple: Robot, takes_off: bool) -> tuple[JumpRun, float, float
     """A jump on the mock backend whose feet leave the ground at the planned take-off and
     touch it 0.2 s later (or never leave it); the robot does not move, so it is at rest
     as soon as it lands."""
-    t_jump = CONFIG.stand_s + CONFIG.crouch_s + CONFIG.settle_s
-    probe = JumpRun(CONFIG, backend=MockBackend(purple))
-    takeoff = t_jump + probe.plan.takeoff_s
-    touchdown = takeoff + 0.2
-
-    def contacts(time_s: float) -> tuple[bool, bool]:
-        airborne = takes_off and takeoff - 1e-9 <= time_s < touchdown - 1e-9
-        return (not airborne, not airborne)
-
-    run = JumpRun(CONFIG, plan=probe.plan, backend=MockBackend(purple, foot_contacts=contacts))
+    plan, takeoff, touchdown, contacts = scripted_flight(CONFIG, purple, takes_off=takes_off)
+    run = JumpRun(CONFIG, plan=plan, backend=MockBackend(purple, foot_contacts=contacts))
     return run, takeoff, touchdown
 
 

@@ -38,6 +38,7 @@ from armswing.robot.robot import Robot
 from armswing.sim.mock_backend import MockBackend
 from armswing.sweep import cell as sweep_cell
 from armswing.sweep.spec import Cell
+from scripted_flight import scripted_flight
 
 SHORT = "[jump]\nstand_s = 0.1\ncrouch_s = 0.5\nsettle_s = 0.2\n"
 """A Purple AS jump with a shorter run-up (the default target)."""
@@ -315,15 +316,7 @@ def test_a_series_replans_from_the_measured_take_off_not_the_plan(
         raise ReplanError("captured by the test")
 
     monkeypatch.setattr(SeriesRun, "replan", capture)
-    t_jump = MOCK.stand_s + MOCK.crouch_s + MOCK.settle_s
-    probe = SeriesRun(config, backend=MockBackend(purple))
-    takeoff = t_jump + probe.plan.takeoff_s
-    touchdown = takeoff + 0.2
-
-    def contacts(time_s: float) -> tuple[bool, bool]:
-        airborne = takeoff - 1e-9 <= time_s < touchdown - 1e-9
-        return (not airborne, not airborne)
-
+    _, _, _, contacts = scripted_flight(config, purple, SeriesRun)
     run = SeriesRun(config, backend=_FlyingMock(purple, foot_contacts=contacts))
     run.run()
     assert len(seen) == 1
