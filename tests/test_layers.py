@@ -22,7 +22,6 @@ PACKAGE = ROOT / "armswing"
 MAX_LINES = 600
 STILL_LONG: dict[str, int] = {
     "src/armswing/evaluation/report.py": 863,
-    "src/armswing/experiment/run.py": 753,
     "src/armswing/fslip/planner.py": 679,
     "src/armswing/robot/check.py": 635,
     "src/armswing/wbc/qp.py": 749,
@@ -47,6 +46,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("fslip", ("armswing.fslip",)),  # the F-SLIP model and the jump planner
     ("wbc", ("armswing.wbc",)),  # the QP whole-body controller
     ("sim", ("armswing.sim",)),  # the simulation backends and loop
+    ("planning", ("armswing.planning",)),  # the planners behind one interface, by name
     ("render", ("armswing.render",)),  # video and filmstrip of a robot's motion
     ("experiment", ("armswing.experiment",)),  # one jump (or series): plan, track, log
     ("evaluation", ("armswing.evaluation",)),  # metrics and the paper's report

@@ -63,7 +63,7 @@ def no_work(monkeypatch: pytest.MonkeyPatch) -> None:
     for target in (
         "armswing.experiment.runner.make_run",
         "armswing.experiment.runner.run_config_to_dir",
-        "armswing.cli.plan.JumpPlanner",
+        "armswing.cli.plan.planner_named",
         "armswing.wbc.warmup.ensure_compiled",
         "armswing.sweep.engine.sweep_record",
     ):

@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 
 from armswing.errors import SimulationError
+from armswing.experiment import phase_references as refs
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.phases import (
     END_STATES,
@@ -26,8 +27,14 @@ from armswing.wbc import CONTROLLER_PHASES
 from scripted_flight import scripted_flight
 
 CONFIG = JumpConfig(stand_s=0.02, crouch_s=0.05, settle_s=0.02, rest_dwell_s=0.02)
-REFERENCE_BRANCHES = {Phase.STAND, Phase.CROUCH, Phase.JUMPING, Phase.FLIGHT, Phase.LANDING}
-"""The branches of ``JumpRun._references``."""
+REFERENCE_BUILDERS = {
+    refs.stand_references,
+    refs.crouch_references,
+    refs.push_off_references,
+    refs.flight_references,
+    refs.landing_references,
+}
+"""The phases' reference functions (armswing.experiment.phase_references)."""
 
 
 def _successors(phase: Phase) -> set[Phase]:
@@ -52,11 +59,13 @@ def test_every_phase_has_one_record_and_every_exit_names_a_known_phase() -> None
     for phase, spec in PHASES.items():
         assert spec.phase is phase
         assert spec.controller in CONTROLLER_PHASES
-        assert spec.references in REFERENCE_BRANCHES
+        assert spec.references in REFERENCE_BUILDERS
+        assert callable(spec.contacts) and callable(spec.may_release)
         assert spec.log_label in PHASES
         for exit_ in spec.exits:
             assert set(exit_.next_phases) <= set(Phase), (phase, exit_)
             assert exit_.next_phase is not phase
+            assert callable(exit_.detect)
         events = [e.event for e in spec.exits]
         assert len(events) == len(set(events)), phase
 

@@ -21,7 +21,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from armswing.cli.plan import add_target_arguments
+from armswing.cli.plan import add_planner_argument, add_target_arguments
 from armswing.errors import ConfigError, OutputError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
 from armswing.evaluation.spread import ProfileSpread
@@ -78,6 +78,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_robot_argument(parser)
     add_target_arguments(parser)
+    add_planner_argument(parser)
     parser.add_argument(
         "--config",
         type=Path,
@@ -261,7 +262,9 @@ def run(args: argparse.Namespace) -> int:
         return directory
 
     start = load_jump_config(args.config) if args.config is not None else JumpConfig()
-    start = start.with_overrides(height_m=args.height, distance_m=args.distance, robot=args.robot)
+    start = start.with_overrides(
+        height_m=args.height, distance_m=args.distance, robot=args.robot, planner=args.planner
+    )
 
     def config(scenario: str, profile: str, switches: dict[str, bool] | None = None) -> JumpConfig:
         return replace(

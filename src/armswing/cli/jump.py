@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from armswing.cli.plan import add_target_arguments
+from armswing.cli.plan import add_planner_argument, add_target_arguments
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
 from armswing.experiment.perturbations import Perturbations
@@ -83,6 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "default: the config's scenario (AS)",
     )
     add_target_arguments(parser)
+    add_planner_argument(parser)
     parser.add_argument(
         "--controller",
         choices=PROFILES,
@@ -246,6 +247,7 @@ def config_from_args(args: argparse.Namespace) -> JumpConfig:
         "ground_height_m": args.ground_height,
         "landing_step_m": args.landing_step,
         "controller": args.controller,
+        "planner": args.planner,
         "arm_mass_scale": getattr(args, "arm_mass_scale", None),
         "perturbation": perturbation_from_args(base.perturbation, args),
         "jump_count": getattr(args, "count", None),

@@ -1,21 +1,21 @@
-"""``armswing plan``: plan one jump with the F-SLIP model (paper sec. III) and write it.
+"""``armswing plan``: plan one jump (by default with the F-SLIP model, paper sec. III) and
+write it.
 
     armswing plan --arms on --height 0.15 --distance 0.1 --out DIR [--robot CONFIG]
+                  [--planner NAME]
 
-writes ``DIR/plan.json`` (:meth:`Plan.save`) and ``DIR/plan.png`` (:func:`plot_plan`) and
-prints a short summary.
+writes ``DIR/plan.json`` and ``DIR/plan.png`` (the plan's ``save`` and ``plot``,
+:class:`~armswing.planning.interface.JumpPlan`) and prints a short summary.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
-from armswing.fslip.params import fslip_params_from_robot
-from armswing.fslip.planner import JumpPlanner, JumpTarget
-from armswing.fslip.plot import plot_plan
+from armswing.fslip.planner import JumpTarget
 from armswing.outputs import add_force_argument, atomic_directory, check_output_dir
+from armswing.planning import DEFAULT_PLANNER, PlanTarget, planner_named, planner_names
 from armswing.robot.config import add_robot_argument
 
 EXAMPLE = "example: armswing plan --arms on --height 0.15 --distance 0.1 --out runs/plan"
@@ -41,6 +41,16 @@ def add_target_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_planner_argument(parser: argparse.ArgumentParser) -> None:
+    """``--planner NAME``: the jump planner (one of :data:`armswing.planning.PLANNERS`)."""
+    parser.add_argument(
+        "--planner",
+        choices=planner_names(),
+        default=None,
+        help="the jump planner; default: the config's (fslip, the F-SLIP model)",
+    )
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--arms",
@@ -49,6 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="arm swing: on (AS, flywheel torque free) or off (NAS, tau = 0); default on",
     )
     add_target_arguments(parser)
+    add_planner_argument(parser)
     parser.add_argument(
         "--out", required=True, metavar="DIR", help="output folder for plan.json and plan.png"
     )
@@ -72,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from armswing.robot.robot import load_robot
 
     height, distance, robot, arms = args.height, args.distance, args.robot, args.arms
+    planner = args.planner
     settings = None
     if args.config is not None:  # the same file as jump and compare read
         from armswing.experiment.config import load_jump_config
@@ -82,27 +94,25 @@ def run(args: argparse.Namespace) -> int:
         distance = config.distance_m if distance is None else distance
         robot = config.robot if robot is None else robot
         arms = ("on" if config.arm_swing else "off") if arms is None else arms
+        planner = config.planner if planner is None else planner
     target = JumpTarget(
         height_m=0.15 if height is None else height,
         distance_m=0.10 if distance is None else distance,
     )  # refuses nonsense
     out = Path(args.out)
     check_output_dir(out, "plan", PLAN_OUTPUTS, args.force)
-    planner = JumpPlanner(fslip_params_from_robot(load_robot(robot)), settings)
-    plan = planner.plan(target, arm_swing=(arms or "on") == "on")
+    chosen = planner_named(planner or DEFAULT_PLANNER)
+    plan = chosen.plan(
+        PlanTarget(
+            load_robot(robot), target.height_m, target.distance_m, (arms or "on") == "on", settings
+        )
+    )
     with atomic_directory(out) as tmp:
         plan.save(tmp / "plan.json")
-        plot_plan(plan, tmp / "plan.png")
+        plan.plot(tmp / "plan.png")
     plan_path, figure_path = out / "plan.json", out / "plan.png"
     if args.quiet:
         return 0
-    vx, vz = plan.takeoff_velocity_in_world_m_s
-    beta = math.degrees(plan.flight.landing_leg_angle_rad)
-    print(
-        f"planned {'AS' if plan.arm_swing else 'NAS'} jump h = {plan.height_m:g} m, "
-        f"d = {plan.distance_m:g} m: take-off velocity ({vx:.4f}, {vz:.4f}) m/s at "
-        f"t = {plan.takeoff_s:.3f} s, flight {plan.flight.duration_s:.3f} s, landing angle "
-        f"{beta:.2f} deg, rest at t = {plan.duration_s:.3f} s, cost (eq. 11) {plan.cost:.5f}"
-    )
+    print(plan.summary())
     print(f"wrote {plan_path} and {figure_path}")
     return 0

@@ -15,6 +15,7 @@ from typing import Any
 from armswing.errors import ConfigError
 from armswing.experiment.perturbations import Perturbations
 from armswing.fslip.params import PlannerSettings
+from armswing.planning.registry import DEFAULT_PLANNER, PLANNERS, check_planner_name
 from armswing.wbc.config import WbcConfig
 from armswing.wbc.overrides import base_config, phase_with_overrides
 from armswing.wbc.profiles import (
@@ -73,7 +74,9 @@ class JumpConfig:
             table mirroring :class:`~armswing.wbc.config.WbcConfig`
             (``{"com": {"kp": 200.0}, "landing": {"torso_level": {"weight": 50.0}}}``;
             :mod:`armswing.wbc.overrides`).
-        planner: Jump planner settings overriding the defaults, as a table of
+        planner: The jump planner, by name (:data:`armswing.planning.PLANNERS`: ``"fslip"``,
+            the F-SLIP model of sec. III); TOML ``jump.planner``, ``--planner``.
+        planner_overrides: Jump planner settings overriding the defaults, as a table of
             :class:`~armswing.fslip.params.PlannerSettings` fields (``{"jump_duration_s":
             0.3, "joint_speed_fraction": 0.6}``; TOML ``[planner]``).
         arm_mass_scale: The arms this many times heavier, the mass taken from the torso
@@ -116,7 +119,8 @@ class JumpConfig:
     controller: str = "armswing"
     controller_switches: dict[str, bool] = field(default_factory=dict)
     wbc: dict[str, Any] = field(default_factory=dict)
-    planner: dict[str, Any] = field(default_factory=dict)
+    planner: str = DEFAULT_PLANNER
+    planner_overrides: dict[str, Any] = field(default_factory=dict)
     arm_mass_scale: float = 1.0
     perturbation: Perturbations = field(default_factory=Perturbations)
     jump_count: int = 1
@@ -144,6 +148,7 @@ class JumpConfig:
             raise ConfigError(f"jump config field 'wbc' must be a table, got {self.wbc!r}")
         for phase in CONTROLLER_PHASES:  # every WBC override checked now, by name
             self.phase_wbc(phase)
+        check_planner_name(self.planner, "jump config field 'planner'")
         _ = self.planner_settings  # every planner setting checked now, by name
         for f in fields(self):
             value = getattr(self, f.name)
@@ -188,6 +193,7 @@ class JumpConfig:
                 f"simulation steps of {self.sim_timestep_s} s"
             )
         self.perturbation.delay_in_ticks(self.control_dt_s)
+        self._check_series_planner()
 
     def _check_series(self) -> None:
         count = self.jump_count
@@ -240,6 +246,14 @@ class JumpConfig:
             return self.series_targets
         return ((self.height_m, self.distance_m),) * self.jump_count
 
+    def _check_series_planner(self) -> None:
+        if self.is_series and not PLANNERS[self.planner].plans_series:
+            series = [name for name, p in PLANNERS.items() if p.plans_series]
+            raise ConfigError(
+                f"the planner {self.planner!r} plans no jump series; a series "
+                f"(jump_count = {len(self.targets())}) needs one of {series}"
+            )
+
     @property
     def is_series(self) -> bool:
         return len(self.targets()) > 1
@@ -280,17 +294,21 @@ class JumpConfig:
 
     @property
     def planner_settings(self) -> PlannerSettings:
-        """The planner's settings: the defaults with :attr:`planner`'s values."""
-        if not isinstance(self.planner, dict):
-            raise ConfigError(f"jump config field 'planner' must be a table, got {self.planner!r}")
+        """The planner's settings: the defaults with :attr:`planner_overrides`' values."""
+        overrides = self.planner_overrides
+        if not isinstance(overrides, dict):
+            raise ConfigError(
+                f"jump config field 'planner_overrides' (the [planner] table) must be a table, "
+                f"got {overrides!r}"
+            )
         known = [f.name for f in fields(PlannerSettings)]
-        unknown = sorted(set(self.planner) - set(known))
+        unknown = sorted(set(overrides) - set(known))
         if unknown:
             raise ConfigError(
                 f"unknown planner setting(s) {['planner.' + k for k in unknown]}; known "
                 f"settings are {known}"
             )
-        return PlannerSettings(**self.planner)
+        return PlannerSettings(**overrides)
 
     def to_dict(self) -> dict[str, Any]:
         out = asdict(self)
@@ -304,6 +322,8 @@ class JumpConfig:
     def from_dict(cls, data: dict[str, Any]) -> JumpConfig:
         """The config recorded in a run.json (its ``wbc_resolved`` is derived, not read)."""
         kwargs = {k: v for k, v in data.items() if k != "wbc_resolved"}
+        if isinstance(kwargs.get("planner"), dict):  # a run.json from before the planners
+            kwargs["planner_overrides"] = kwargs.pop("planner")
         if "series_targets" in kwargs:
             kwargs["series_targets"] = tuple(tuple(t) for t in kwargs["series_targets"])
         if "perturbation" in kwargs:
@@ -370,10 +390,15 @@ def load_jump_config(path: str | Path) -> JumpConfig:
     table.update(wbc_table_to_fields(raw.get("wbc", {}), str(path)))
     if "perturbation" in table:
         raise ConfigError(f"{path}: 'jump.perturbation' is set in its own table [perturbation]")
-    if "planner" in table:
-        raise ConfigError(f"{path}: 'jump.planner' is set in its own table [planner]")
+    if isinstance(table.get("planner"), dict):
+        raise ConfigError(
+            f"{path}: 'jump.planner' names the planner (one of {list(PLANNERS)}); its "
+            "settings are set in their own table [planner]"
+        )
+    if "planner_overrides" in table:
+        raise ConfigError(f"{path}: 'jump.planner_overrides' is set in its own table [planner]")
     if "planner" in raw:
-        table["planner"] = dict(raw["planner"])
+        table["planner_overrides"] = dict(raw["planner"])
     if "perturbation" in raw:
         table["perturbation"] = Perturbations.from_table(raw["perturbation"], str(path))
     table.update(series_table_to_fields(raw.get("series", {}), str(path)))

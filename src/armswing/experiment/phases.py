@@ -1,10 +1,12 @@
 """The phases of one jump and how each one ends (paper sec. V), as data.
 
-One record per phase (:data:`PHASES`) names the controller it runs, the references it
-tracks (a branch of :meth:`~armswing.experiment.run.JumpRun._references`), the label its
-rows get in the log's ``phase`` column, and its exits: the event that ends it and the
-phase that follows. :class:`~armswing.experiment.run.JumpRun` decides the events from
-the simulation (the checks) and this table decides what follows them::
+One record per phase (:data:`PHASES`) is all the phase is: the controller it runs, the
+function that builds its references and the one that says which feet its QP holds
+(:mod:`armswing.experiment.phase_references`), the label its rows get in the log's
+``phase`` column, and its exits: the event that ends it, the check that decides the event
+from the simulation and the action that follows it (:mod:`armswing.experiment.phase_events`),
+and the phase that follows. :class:`~armswing.experiment.run.JumpRun` runs the table; a
+new phase is a new record::
 
     stand --(stand_s)--> crouch --(crouch_s)--> settle --(settle_s)--> jumping
     jumping --(take-off: no foot in contact for takeoff_debounce_s)--> flight
@@ -31,11 +33,22 @@ phase's own ``AFTER_LOG`` exits (at most one fires), then the run's time limit
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 
 from armswing.errors import SimulationError
+from armswing.experiment import phase_events as events
+from armswing.experiment import phase_references as refs
+from armswing.experiment.phase_context import PhaseContext, TickReferences
+from armswing.experiment.phase_events import EventAction, EventCheck
+
+ReferenceFn = Callable[[PhaseContext, float], TickReferences]
+"""A phase's references at a time [s]: ``(ctx, t_s) -> TickReferences``."""
+ContactsFn = Callable[[PhaseContext, float, tuple[bool, bool]], tuple[bool, bool]]
+"""The feet a phase's QP holds, from the measured contacts: ``(ctx, t_s, measured)``."""
+ReleaseFn = Callable[[PhaseContext, float], bool]
+"""Whether a phase's QP may release the feet when none keeps them planted."""
 
 
 class Phase(StrEnum):
@@ -57,7 +70,7 @@ class Phase(StrEnum):
 
 
 class Event(StrEnum):
-    """What ends a phase (each decided by a check of :class:`~armswing.experiment.run.JumpRun`)."""
+    """What ends a phase (each decided by its exit's check, :mod:`armswing.experiment.phase_events`)."""
 
     STAND_DONE = "stand_done"
     """``stand_s`` elapsed."""
@@ -106,14 +119,18 @@ class Exit:
     Attributes:
         event: What ends the phase.
         next_phase: The phase that follows.
+        detect: The check that decides the event (its time, or None).
         check: When in the tick the event is checked.
+        action: What the event brings (may choose the next phase); None: nothing.
         hook_may_choose: Other phases a run's hook may choose instead of ``next_phase``
             (a series' ``on_touchdown`` rebounds into ``jumping``).
     """
 
     event: Event
     next_phase: Phase
+    detect: EventCheck
     check: Check = Check.BEFORE_CONTROL
+    action: EventAction | None = None
     hook_may_choose: tuple[Phase, ...] = ()
 
     @property
@@ -131,9 +148,9 @@ class Exit:
         return Phase(phase)
 
 
-FALL = Exit(Event.FALL, Phase.FELL, Check.AFTER_LOG)
+FALL = Exit(Event.FALL, Phase.FELL, events.fell, Check.AFTER_LOG)
 """Checked in every phase, first of the end conditions."""
-TIME_LIMIT = Exit(Event.TIME_LIMIT, Phase.END, Check.AFTER_LOG)
+TIME_LIMIT = Exit(Event.TIME_LIMIT, Phase.END, events.out_of_time, Check.AFTER_LOG)
 """Checked in every phase, last of the end conditions."""
 
 
@@ -144,20 +161,23 @@ class PhaseSpec:
     Attributes:
         phase: The phase.
         controller: The controller it runs (one of
-            :data:`~armswing.wbc.profiles.CONTROLLER_PHASES`); also the phase the
-            contact and release hooks are asked about.
-        references: The branch of ``JumpRun._references`` that builds its references.
+            :data:`~armswing.wbc.profiles.CONTROLLER_PHASES`).
+        references: Builds its references each tick.
+        contacts: The feet its QP holds each tick.
         log_label: Its rows' value in the log's ``phase`` column.
         exits: Its own exits, in the order they are checked.
+        may_release: Whether its QP may release the feet (the take-off).
         records_switch: Whether its first entry's time goes to run.json's
             ``phase_switch_times_s`` (under its name).
     """
 
     phase: Phase
     controller: Phase
-    references: Phase
+    references: ReferenceFn
+    contacts: ContactsFn
     log_label: Phase
     exits: tuple[Exit, ...]
+    may_release: ReleaseFn = refs.never_release
     records_switch: bool = True
 
     def exits_checked(self, check: Check) -> tuple[Exit, ...]:
@@ -168,9 +188,10 @@ class PhaseSpec:
         """Whether a switch to ``other`` changes nothing the controller or the log sees (then,
         before the control, ``other``'s exits are checked in the same tick: such a switch
         takes no tick)."""
-        return (self.controller, self.references, self.log_label) == (
+        return (self.controller, self.references, self.contacts, self.log_label) == (
             other.controller,
             other.references,
+            other.contacts,
             other.log_label,
         )
 
@@ -184,59 +205,91 @@ PHASES: Mapping[Phase, PhaseSpec] = _phase_table(
         PhaseSpec(
             Phase.STAND,
             controller=Phase.STAND,
-            references=Phase.STAND,
+            references=refs.stand_references,
+            contacts=refs.planted_contacts,
             log_label=Phase.STAND,
-            exits=(Exit(Event.STAND_DONE, Phase.CROUCH),),
+            exits=(Exit(Event.STAND_DONE, Phase.CROUCH, events.stand_done),),
             records_switch=False,
         ),
         PhaseSpec(
             Phase.CROUCH,
             controller=Phase.STAND,
-            references=Phase.CROUCH,
+            references=refs.crouch_references,
+            contacts=refs.planted_contacts,
             log_label=Phase.CROUCH,
-            exits=(Exit(Event.CROUCH_DONE, Phase.SETTLE),),
+            exits=(Exit(Event.CROUCH_DONE, Phase.SETTLE, events.crouch_done),),
         ),
         PhaseSpec(
             Phase.SETTLE,
             controller=Phase.STAND,
-            references=Phase.CROUCH,  # the crouch's end, held
+            references=refs.crouch_references,  # the crouch's end, held
+            contacts=refs.planted_contacts,
             log_label=Phase.CROUCH,
-            exits=(Exit(Event.SETTLE_DONE, Phase.JUMPING),),
+            exits=(
+                Exit(
+                    Event.SETTLE_DONE,
+                    Phase.JUMPING,
+                    events.settle_done,
+                    action=events.start_push_off,
+                ),
+            ),
             records_switch=False,
         ),
         PhaseSpec(
             Phase.JUMPING,
             controller=Phase.JUMPING,
-            references=Phase.JUMPING,
+            references=refs.push_off_references,
+            contacts=refs.push_off_contacts,
             log_label=Phase.JUMPING,
             exits=(
-                Exit(Event.TAKEOFF, Phase.FLIGHT),
-                Exit(Event.NO_TAKEOFF, Phase.LANDING),
+                Exit(Event.TAKEOFF, Phase.FLIGHT, events.took_off, action=events.start_flight),
+                Exit(
+                    Event.NO_TAKEOFF,
+                    Phase.LANDING,
+                    events.no_takeoff,
+                    action=events.land_without_flight,
+                ),
             ),
+            may_release=refs.push_off_may_release,
         ),
         PhaseSpec(
             Phase.FLIGHT,
             controller=Phase.FLIGHT,
-            references=Phase.FLIGHT,
+            references=refs.flight_references,
+            contacts=refs.no_contacts,
             log_label=Phase.FLIGHT,
-            exits=(Exit(Event.TOUCHDOWN, Phase.LANDING, hook_may_choose=(Phase.JUMPING,)),),
+            exits=(
+                Exit(
+                    Event.TOUCHDOWN,
+                    Phase.LANDING,
+                    events.touched_down,
+                    action=events.touch_down,
+                    hook_may_choose=(Phase.JUMPING,),
+                ),
+            ),
         ),
         PhaseSpec(
             Phase.LANDING,
             controller=Phase.LANDING,
-            references=Phase.LANDING,
+            references=refs.landing_references,
+            contacts=refs.landing_contacts,
             log_label=Phase.LANDING,
             exits=(
-                Exit(Event.AT_REST, Phase.REST, Check.AFTER_LOG),
-                Exit(Event.LANDING_TIMEOUT, Phase.END, Check.AFTER_LOG),
+                Exit(Event.AT_REST, Phase.REST, events.rested, Check.AFTER_LOG),
+                Exit(Event.LANDING_TIMEOUT, Phase.END, events.landing_timed_out, Check.AFTER_LOG),
             ),
         ),
         PhaseSpec(
             Phase.REST,
             controller=Phase.LANDING,
-            references=Phase.LANDING,
+            references=refs.landing_references,
+            contacts=refs.landing_contacts,
             log_label=Phase.LANDING,
-            exits=(Exit(Event.RECORDED_AFTER_REST, Phase.END, Check.AFTER_LOG),),
+            exits=(
+                Exit(
+                    Event.RECORDED_AFTER_REST, Phase.END, events.recorded_after_rest, Check.AFTER_LOG
+                ),
+            ),
         ),
     )
 )

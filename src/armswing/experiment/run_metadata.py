@@ -14,7 +14,7 @@ from armswing.experiment.config import JumpConfig
 from armswing.experiment.log import LogWriter
 from armswing.experiment.phases import Phase
 from armswing.experiment.status import landing_error_m, run_status
-from armswing.fslip.plan import Plan
+from armswing.planning import JumpPlan
 from armswing.robot.robot import Robot
 from armswing.wbc import CONTROLLER_PHASES, PhaseController
 from armswing.wbc.profiles import ControllerProfile
@@ -24,7 +24,7 @@ from armswing.wbc.scaling import RobotScale
 def run_metadata(
     cfg: JumpConfig,
     robot: Robot,
-    plan: Plan,
+    plan: JumpPlan,
     profile: ControllerProfile,
     controllers: Mapping[str, PhaseController],
     robot_scale: RobotScale,
@@ -93,11 +93,12 @@ def run_metadata(
         },
         "com_height_standing_m": float(standing_com[2] - cfg.ground_height_m),
         "plan": {
+            "planner": plan.planner,
             **plan.to_json(),
             "takeoff_vx_m_per_s": float(takeoff[0]),
             "takeoff_vz_m_per_s": float(takeoff[1]),
             "start_time_s": t_jump_s,
-            "landing_duration_s": float(plan.duration_s - plan.touchdown_s),
+            "landing_duration_s": float(plan.end_s - plan.touchdown_s),
         },
         "events": events,
         "result": {

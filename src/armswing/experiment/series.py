@@ -10,7 +10,8 @@ runs as one closed loop (:class:`SeriesRun`)::
 - **One stance between flights.** The stance of jump k+1 starts at the touch-down of
   jump k and ends at its take-off: one NLP (the jumping phase's, eqs. 1-11, with the
   capture-point landing of eqs. 12-13), started from the touch-down state instead of the
-  crouched rest (:meth:`~armswing.fslip.planner.JumpPlanner.plan_rebound`). Only the last
+  crouched rest (the planner's :class:`~armswing.planning.interface.SeriesPlanner`; the
+  F-SLIP one: :meth:`~armswing.fslip.planner.JumpPlanner.plan_rebound`). Only the last
   jump lands to rest (eqs. 14-16).
 - **Replanned online.** At each take-off but the last, the next jump is planned from the
   touch-down state predicted from the measured take-off (the flight is ballistic: the
@@ -38,12 +39,10 @@ import numpy as np
 
 from armswing.errors import ArmswingError
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.references import arm_reference_rad
 from armswing.experiment.run import JumpOutcome, JumpRun
-from armswing.fslip.plan import Plan
-from armswing.fslip.planner import JumpPlanner, JumpTarget
+from armswing.planning import JumpPlan, PlanTarget, planner_named
 from armswing.robot.info import JOINTS_Q, JOINTS_V
-from armswing.robot.robot import Robot
+from armswing.robot.robot import Robot, load_robot
 from armswing.sim.backend import Backend
 from armswing.wbc import PhaseController
 from armswing.wbc.profiles import PhaseWbc, with_phase_settings
@@ -69,7 +68,7 @@ def flywheel_state(
 
 
 def predicted_touchdown(
-    plan: Plan,
+    plan: JumpPlan,
     com_in_world_m: np.ndarray,
     com_velocity_in_world_m_s: np.ndarray,
     ground_height_m: float,
@@ -85,8 +84,8 @@ def predicted_touchdown(
     ballistic fall from the measured height and vertical velocity to the planned
     touch-down height; the arms coast at their measured rate.
     """
-    td = plan.landing.sample(np.array([plan.touchdown_s]))
-    rel = td["com_position_in_world_m"][0] - np.array([plan.landing_foot_in_world_m[0], 0.0])
+    td = plan.landing(plan.touchdown_s).com.position_m
+    rel = np.array([td[0], td[2]]) - np.array([plan.landing_foot_in_world_m[0], 0.0])
     z_now = float(com_in_world_m[2] - ground_height_m)
     vz_now = float(com_velocity_in_world_m_s[2])
     drop = max(z_now - float(rel[1]), 0.0)
@@ -205,7 +204,9 @@ class ReplanError(ArmswingError):
 
 
 class SeriesRun(JumpRun):
-    """The closed loop of a jump series (see the module docstring).
+    """The closed loop of a jump series (see the module docstring): a :class:`JumpRun`
+    with its hooks (``extra_time_s``, ``controller_for``, ``on_takeoff``, ``on_touchdown``)
+    filled in; the run loop itself is the jump's.
 
     Args:
         config: The run's config; its :meth:`~JumpConfig.targets` are the jumps.
@@ -217,11 +218,12 @@ class SeriesRun(JumpRun):
         self, config: JumpConfig, backend: Backend | None = None, check_residuals: bool = False
     ) -> None:
         self.targets = config.targets()
-        self.planner = JumpPlanner(self._params(config), config.planner_settings)
         h, d = self.targets[0]
-        first = self.planner.plan_series_start(JumpTarget(h, d), arm_swing=config.arm_swing)
+        robot = load_robot(config.robot, arm_mass_scale=config.arm_mass_scale)
+        target = PlanTarget(robot, h, d, config.arm_swing, config.planner_settings)
+        self.planner = planner_named(config.planner).series(target)
+        first = self.planner.first(h, d)
         super().__init__(config, plan=first, check_residuals=check_residuals, backend=backend)
-        self.planner.build_rebound()
         self.rebound_controller = PhaseController(
             self.robot,
             self.scaled(rebound_wbc(config)),
@@ -229,21 +231,11 @@ class SeriesRun(JumpRun):
             check_residuals=check_residuals,
         )
         self.jump_index = 1
-        self.plans: list[Plan] = [first]
-        self._next_plan: Plan | None = None
-        self._planted = True
+        self.plans: list[JumpPlan] = [first]
+        self._next_plan: JumpPlan | None = None
         self.replans: list[dict[str, Any]] = []
         self.stance_starts_s: list[float] = []
         """When each rebound stance began (the touch-downs that led into a next jump)."""
-
-    @staticmethod
-    def _params(config: JumpConfig) -> Any:
-        from armswing.fslip.params import fslip_params_from_robot
-        from armswing.robot.robot import load_robot
-
-        return fslip_params_from_robot(
-            load_robot(config.robot, arm_mass_scale=config.arm_mass_scale)
-        )
 
     def run(self, progress: Any = None) -> JumpOutcome:
         """Run the series; the log gains ``jump_index``, run.json a ``series`` record."""
@@ -289,51 +281,26 @@ class SeriesRun(JumpRun):
     # ------------------------------------------------------------------ hooks
     def extra_time_s(self) -> float:
         """Each further jump: its rebound stance and a flight, with a margin."""
-        per_jump = self.planner.settings.rebound_duration_s + 2.0 * MAX_FLIGHT_PER_JUMP_S
+        per_jump = self.planner.rebound_duration_s + 2.0 * MAX_FLIGHT_PER_JUMP_S
         return (len(self.targets) - 1) * per_jump
 
     def start_stance(self, t_s: float) -> None:
         """The rebound of the next jump begins now: its plan starts here, placed where the
-        feet are; the feet's stance rows start as they touch (both: then planted)."""
-        self.t_jump_s = t_s
-        self._jump_offset = self._foot_midpoint_xz() - self.plan.stance_foot_in_world_m
-        self._planted = False
+        feet are; the feet's stance rows start as they touch (both: then planted), and the
+        arms follow the plan's flywheel with AS."""
+        self.ctx.begin_push_off(t_s, rebound=True)
         self.stance_starts_s.append(t_s)
-
-    def _references(self, phase: str, t_s: float) -> Any:
-        refs, theta, momentum = super()._references(phase, t_s)
-        if (
-            phase == "jumping"
-            and self.jump_index > 1
-            and self.config.arm_swing
-            and refs.posture_rad is not None
-        ):
-            posture = arm_reference_rad(
-                refs.posture_rad, self.robot.swing_mask, theta, self.swing_sign
-            )
-            refs = replace(refs, posture_rad=posture)
-        return refs, theta, momentum
 
     def controller_for(self, phase: str) -> PhaseController:
         if phase == "jumping" and self.jump_index > 1:
             return self.rebound_controller
         return super().controller_for(phase)
 
-    def _controller_contacts(
-        self, phase: str, t: float, measured: tuple[bool, bool]
-    ) -> tuple[bool, bool]:
-        if phase == "jumping" and not self._planted:
-            if all(measured):
-                self._planted = True
-            else:
-                return (bool(measured[0]), bool(measured[1]))
-        return super()._controller_contacts(phase, t, measured)
-
-    def replan(self, touchdown_state: np.ndarray, target: JumpTarget) -> Plan:
-        """The next jump's plan from a predicted touch-down (a test may make it fail)."""
-        return self.planner.plan_rebound(
-            touchdown_state, target, arm_swing=self.config.arm_swing, warm_start=self.plans[-1]
-        )
+    def replan(self, touchdown_state: np.ndarray, target: tuple[float, float]) -> JumpPlan:
+        """The next jump's plan, at ``target`` (height, distance), from a predicted
+        touch-down (a test may make it fail)."""
+        h, d = target
+        return self.planner.rebound(touchdown_state, h, d, warm_start=self.plans[-1])
 
     def on_takeoff(self, t_s: float, events: list[dict[str, Any]]) -> None:
         """Plan the next jump, if any, from the touch-down predicted now."""
@@ -362,7 +329,7 @@ class SeriesRun(JumpRun):
             self.control_state.com_velocity_in_world_m_s,
             ground,
             flywheel,
-            self.plan.params.gravity_m_s2,
+            self.plan.gravity_m_s2,
         )
         h, d = self.targets[self.jump_index]
         start = time.perf_counter()
@@ -373,11 +340,9 @@ class SeriesRun(JumpRun):
             "predicted_touchdown_state": [float(x) for x in touchdown],
         }
         try:
-            plan = self.replan(touchdown, JumpTarget(h, d))
+            plan = self.replan(touchdown, (h, d))
             record["status"] = "ok"
-            record["iterations"] = {
-                k: v["iterations"] for k, v in plan.solver.items() if isinstance(v, dict)
-            }
+            record["iterations"] = dict(plan.iterations)
         except ArmswingError as e:
             plan = None
             record["status"] = "failed"

@@ -64,6 +64,7 @@ from armswing.experiment.perturbations import (
     PushEvent,
 )
 from armswing.fslip.params import PlannerSettings
+from armswing.planning.registry import check_planner_name
 from armswing.sweep.wbc_factors import (
     check_wbc_factor,
     is_wbc_factor,
@@ -76,7 +77,7 @@ DESIGNS = ("grid", "lhs")
 SCALES = ("linear", "log")
 SPEC_FORMAT = "armswing-sweep/1"
 SWEEP_KEYS = ("name", "design", "samples", "sample_seed", "scenarios", "seeds")
-NOT_FACTORS = ("scenario", "wbc", "perturbation", "controller_switches", "planner")
+NOT_FACTORS = ("scenario", "wbc", "perturbation", "controller_switches", "planner_overrides")
 """Fields of ``[jump]`` that are not factors (the scenario has its own key)."""
 
 
@@ -176,6 +177,9 @@ def _factor_from(source: str, name: str, value: Any, design: str) -> Factor:
             "[wbc] numbers as wbc.<setting> or wbc.<phase>.<setting> (wbc.com.kp, "
             f"wbc.landing.torso_level.weight): {others}"
         )
+    if name == "planner":  # the planners by name, each value one of the registry's
+        for v in value if isinstance(value, list) else [value]:
+            check_planner_name(v, f"{_where(source, 'factors.planner')} value")
     if design == "grid":
         if not isinstance(value, list):
             raise ConfigError(
@@ -245,7 +249,7 @@ def _base_tables(base: JumpConfig) -> dict[str, Any]:
     jump = {f.name: getattr(base, f.name) for f in fields(JumpConfig)}
     jump["controller_switches"] = dict(base.controller_switches)
     jump["perturbation"] = base.perturbation.to_dict()
-    jump["planner"] = dict(base.planner)
+    jump["planner_overrides"] = dict(base.planner_overrides)
     return jump
 
 
@@ -264,8 +268,8 @@ def cell_config(
             table["wbc"] = with_wbc_setting(table["wbc"], name, value)
         elif head == "controller_switches":
             table["controller_switches"] = {**table["controller_switches"], rest: value}
-        elif head == "planner":
-            table["planner"] = {**table["planner"], rest: value}
+        elif head == "planner" and rest:
+            table["planner_overrides"] = {**table["planner_overrides"], rest: value}
         elif head == "perturbation":
             sub, _, key = rest.partition(".")
             if key:
@@ -488,7 +492,7 @@ def _base_config(table: Any, source: str, base_dir: Path | None) -> JumpConfig:
     else:
         fields_table["perturbation"] = start.perturbation
     if "planner" in table:
-        fields_table["planner"] = {**start.planner, **dict(table["planner"])}
+        fields_table["planner_overrides"] = {**start.planner_overrides, **dict(table["planner"])}
     return jump_config_from_table(fields_table, source)
 
 

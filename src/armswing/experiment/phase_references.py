@@ -1,0 +1,199 @@
+"""Each phase's references and the feet its QP holds (paper sec. IV), from the plan placed
+where the robot is: the functions the records of :data:`armswing.experiment.phases.PHASES`
+name.
+
+The plan (:class:`~armswing.planning.interface.JumpPlan`, any planner's) is sampled at the
+phase's plan time, re-timed from the moment the phase really began, and placed where the
+feet really are (:class:`~armswing.experiment.phase_context.PhaseContext`):
+
+- CoM (push-off, landing): ``p_com = (x_plan + dx, y_0 + y_plan, z_plan + dz)`` with
+  ``(dx, dz)`` the measured foot midpoint minus the plan's at the phase's start, so a late
+  or early touch-down, or one on a raised floor, is tracked from where the feet really are;
+  past the planned take-off with the feet still down, the planned flight's ballistic CoM.
+- Feet (flight): each sole at the plan's foot minus CoM, plus its lateral offset at the crouch.
+- Arms: the swing joints at the plan's swing angle (``arm_reference_rad``) when the planned
+  flywheel is tracked; the joints between the crouch and extended postures by the legs'
+  extension, or the plan's posture where it gives all joints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from armswing.experiment.phase_context import PhaseContext, TickReferences
+from armswing.experiment.references import arm_reference_rad, blend_reference, posture_blend_rad
+from armswing.planning import StanceSample
+from armswing.wbc import PointReference, References
+
+
+def placed_point(point: PointReference, offset_xz: np.ndarray, y_m: float) -> PointReference:
+    """A plan-frame point moved by ``offset_xz`` (dx, dz) and to the lateral ``y_m``."""
+    dx, dz = offset_xz
+    p = point.position_m
+    return PointReference(
+        np.array([p[0] + dx, y_m + p[1], p[2] + dz]), point.velocity_m_s, point.acceleration_m_s2
+    )
+
+
+def _stance_references(
+    ctx: PhaseContext, sample: StanceSample, com: PointReference, posture: np.ndarray, tracks: bool
+) -> TickReferences:
+    """A stance's references: the CoM, the posture (the arms at the swing angle when the
+    profile ``tracks`` the planned flywheel, with AS), the pitch momentum and its rate."""
+    theta = sample.swing_angle_rad
+    if tracks and ctx.config.arm_swing:
+        posture = arm_reference_rad(
+            posture, ctx.postures.swing_mask, theta, ctx.postures.swing_sign
+        )
+    refs = References(
+        com=com,
+        posture_rad=posture,
+        pitch_momentum_rate_nm=sample.pitch_momentum_rate_nm,
+        pitch_momentum_nms=sample.pitch_momentum_nms,
+    )
+    return TickReferences(refs, theta, sample.pitch_momentum_nms)
+
+
+def stand_references(ctx: PhaseContext, t_s: float) -> TickReferences:
+    """Standing: the CoM held where it was at the reset, the standing posture."""
+    return TickReferences(References(com=ctx.hold_com, posture_rad=ctx.postures.standing_rad))
+
+
+def crouch_references(ctx: PhaseContext, t_s: float) -> TickReferences:
+    """The crouch (and the settle, its end held): a quintic from the standing CoM to the
+    plan's crouch, the joints from standing to crouched."""
+    cfg = ctx.config
+    t = t_s - cfg.stand_s
+    com = blend_reference(ctx.hold_com.position_m, ctx.crouch_com_m, t, cfg.crouch_s)
+    fraction = t / cfg.crouch_s if cfg.crouch_s > 0 else 1.0
+    posture = posture_blend_rad(ctx.postures.standing_rad, ctx.postures.crouch_rad, fraction)
+    return TickReferences(References(com=com, posture_rad=posture))
+
+
+def push_off_references(ctx: PhaseContext, t_s: float) -> TickReferences:
+    """The push-off: the plan's CoM placed at the feet (past the planned take-off, beyond
+    the tick that reaches it, the flight's ballistic CoM), the joints between crouched and
+    extended, the arms at the swing angle when tracked (and in a series' rebound)."""
+    plan = ctx.plan
+    t_plan = t_s - ctx.t_jump_s
+    sample = plan.push_off(t_plan)
+    com = sample.com
+    if t_plan > plan.takeoff_s + 0.5 * ctx.config.control_dt_s:
+        com = plan.flight(t_plan).com
+    com = placed_point(com, ctx.jump_offset_m, ctx.com_y_m)
+    posture = sample.extras.posture_rad
+    if posture is None:
+        posture = posture_blend_rad(
+            ctx.postures.crouch_rad, ctx.postures.extended_rad, sample.leg_extension
+        )
+    out = _stance_references(ctx, sample, com, posture, ctx.profile.flywheel_tracking_jumping)
+    if ctx.rebound and ctx.config.arm_swing:  # the rebound's arms follow the plan
+        p = ctx.postures
+        rebound = arm_reference_rad(
+            out.references.posture_rad, p.swing_mask, out.flywheel_angle_rad, p.swing_sign
+        )
+        out = out._replace(references=replace(out.references, posture_rad=rebound))
+    return out
+
+
+def flight_references(ctx: PhaseContext, t_s: float) -> TickReferences:
+    """The flight: both soles from the CoM as planned, at their lateral offsets; the
+    extended posture (or the plan's)."""
+    t_plan = ctx.plan.takeoff_s + (t_s - ctx.t_takeoff_s)
+    sample = ctx.plan.flight(t_plan)
+    left, right = (
+        PointReference(
+            np.array([f.position_m[0], y + f.position_m[1], f.position_m[2]]),
+            f.velocity_m_s,
+            f.acceleration_m_s2,
+        )
+        for f, y in zip(sample.feet_from_com, ctx.feet_y_from_com_m, strict=True)
+    )
+    posture = sample.extras.posture_rad
+    posture = ctx.postures.extended_rad if posture is None else posture
+    return TickReferences(References(feet=(left, right), posture_rad=posture))
+
+
+def landing_references(ctx: PhaseContext, t_s: float) -> TickReferences:
+    """The landing (and the rest): the plan's CoM placed at the landing feet, the standing
+    posture (or the plan's), the arms at the swing angle when tracked."""
+    t_plan = ctx.plan.touchdown_s + (t_s - ctx.t_touchdown_s)
+    sample = ctx.plan.landing(t_plan)
+    com = placed_point(sample.com, ctx.landing_offset_m, ctx.com_y_m)
+    posture = sample.extras.posture_rad
+    posture = ctx.postures.standing_rad if posture is None else posture
+    return _stance_references(ctx, sample, com, posture, ctx.profile.flywheel_tracking_landing)
+
+
+# ------------------------------------------------------------- the feet the QP holds
+def planted_contacts(ctx: PhaseContext, t_s: float, measured: tuple[bool, bool]) -> tuple[bool, bool]:
+    """Standing and crouching: both feet held."""
+    return (True, True)
+
+
+def push_off_contacts(
+    ctx: PhaseContext, t_s: float, measured: tuple[bool, bool]
+) -> tuple[bool, bool]:
+    """The push-off: both feet held (a contact lost for a tick or two is MuJoCo's soft
+    contact, not a lift-off; the take-off releases them, :func:`push_off_may_release`).
+    Once the QP has released the feet they stay released until the phase ends: a stance QP
+    that is barely feasible again must not plant feet already leaving (docs/paper-notes.md,
+    "Take-off: the release holds"). A rebound's stance holds the measured contacts until
+    both feet are down, then both."""
+    if not ctx.planted:
+        if all(measured):
+            ctx.planted = True
+        else:
+            return (bool(measured[0]), bool(measured[1]))
+    if ctx.feet_released:
+        return (False, False)
+    return (True, True)
+
+
+def no_contacts(ctx: PhaseContext, t_s: float, measured: tuple[bool, bool]) -> tuple[bool, bool]:
+    """The flight: no foot held."""
+    return (False, False)
+
+
+def landing_contacts(
+    ctx: PhaseContext, t_s: float, measured: tuple[bool, bool]
+) -> tuple[bool, bool]:
+    """The landing: the measured contacts until both feet have been down together, then
+    both (a foot that lifts for a while is pressed back down rather than let go:
+    docs/paper-notes.md, "Landing: both feet held once down")."""
+    if not ctx.feet_down and all(measured):
+        ctx.feet_down = True
+    if ctx.feet_down:
+        return (True, True)
+    return (bool(measured[0]), bool(measured[1]))
+
+
+def push_off_may_release(ctx: PhaseContext, t_s: float) -> bool:
+    """Whether the QP may release the feet when none keeps them planted: in the second
+    half of the planned push-off, where an infeasible stance QP means that the feet cannot
+    stay on the ground with non-negative normal forces within the torque limits, which is
+    the take-off (docs/paper-notes.md, "Take-off")."""
+    return t_s - ctx.t_jump_s > 0.5 * ctx.plan.takeoff_s
+
+
+def never_release(ctx: PhaseContext, t_s: float) -> bool:
+    """Outside the push-off the QP never releases the feet."""
+    return False
+
+
+__all__ = [
+    "crouch_references",
+    "flight_references",
+    "landing_contacts",
+    "landing_references",
+    "never_release",
+    "no_contacts",
+    "placed_point",
+    "planted_contacts",
+    "push_off_contacts",
+    "push_off_may_release",
+    "push_off_references",
+    "stand_references",
+]
