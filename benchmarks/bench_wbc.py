@@ -352,11 +352,11 @@ class _RecordingRun(JumpRun):
         self.ticks: list[RecordedTick] = []
         self.tick_phase = "stand"
 
-    def _references(self, phase: str, t_s: float) -> Any:
-        # The phase whose references the tick tracks names it (crouch and settle: crouch,
-        # the rest: landing), as the log does; its controller is that phase's.
-        self.tick_phase = str(phase)
-        return super()._references(phase, t_s)
+    def _references(self, spec: Any, t_s: float) -> Any:
+        # The phase's log label names the tick (crouch and settle: crouch, the rest:
+        # landing), as the log does; its controller is that phase's.
+        self.tick_phase = str(spec.log_label)
+        return super()._references(spec, t_s)
 
     def controller_for(self, phase: str) -> PhaseController:
         controller = super().controller_for(phase)

@@ -8,7 +8,7 @@ from collections.abc import Callable
 
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.run import JumpRun
-from armswing.fslip.plan import Plan
+from armswing.planning import JumpPlan
 from armswing.robot.robot import Robot
 from armswing.sim.mock_backend import MockBackend
 
@@ -21,7 +21,7 @@ def scripted_flight(
     run_class: type[JumpRun] = JumpRun,
     flight_s: float = 0.2,
     takes_off: bool = True,
-) -> tuple[Plan, float, float, Contacts]:
+) -> tuple[JumpPlan, float, float, Contacts]:
     """The plan of ``config`` (from a probe run on the mock backend), the scripted take-off
     and touch-down times [s], and the feet's contacts over time (both feet down outside
     the flight; never airborne when ``takes_off`` is False)."""

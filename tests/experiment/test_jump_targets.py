@@ -15,6 +15,7 @@ import pytest
 from armswing.experiment.config import JumpConfig
 from armswing.experiment.run import JumpOutcome, make_plan
 from armswing.experiment.runner import run_jump
+from armswing.planning.fslip import FslipJumpPlan
 from armswing.robot.robot import Robot
 from default_jumps import DEFAULT_JUMPS_GROUP, default_jump
 
@@ -77,7 +78,9 @@ def _foot_z_from_com_at(plan, t_s: float) -> float:
 def test_early_and_late_touchdown_still_end_at_rest(purple: Robot, shift_s: float) -> None:
     """A step up (early) or down (late) at take-off, sized from the plan to move touch-down by 30 ms."""
     base = JumpConfig(scenario="AS")
-    plan = make_plan(purple, base)
+    made = make_plan(purple, base)
+    assert isinstance(made, FslipJumpPlan)
+    plan = made.fslip  # the F-SLIP plan's samples
     t_td = plan.touchdown_s
     step_m = _foot_z_from_com_at(plan, t_td + shift_s) - _foot_z_from_com_at(plan, t_td)
     assert (step_m > 0.0) == (shift_s < 0.0)

@@ -27,7 +27,8 @@ def test_the_table_sets_the_planner_settings(tmp_path: Path) -> None:
     config = load_jump_config(
         _write(tmp_path, "[jump]\nheight_m = 0.1\n[planner]\njoint_speed_fraction = 0.55\n")
     )
-    assert config.planner == {"joint_speed_fraction": 0.55}
+    assert config.planner_overrides == {"joint_speed_fraction": 0.55}
+    assert config.planner == "fslip"  # the planner's name: the default
     assert config.planner_settings == PlannerSettings(joint_speed_fraction=0.55)
     assert JumpConfig().planner_settings == PlannerSettings()
     assert JumpConfig.from_dict(config.to_dict()) == config  # as run.json records it
@@ -39,7 +40,11 @@ def test_the_table_sets_the_planner_settings(tmp_path: Path) -> None:
         ("[planner]\nknotz = 3\n", r"unknown planner setting\(s\) \['planner.knotz'\]; known"),
         ("[planner]\njoint_speed_fraction = 1.5\n", "joint_speed_fraction = 1.5 must be in"),
         ("[planner]\njump_knots = 2\n", "jump_knots = 2 must be an integer >= 3"),
-        ("[jump]\nplanner = { c1 = 2.0 }\n", r"'jump.planner' is set in its own table \[planner\]"),
+        (
+            "[jump]\nplanner = { c1 = 2.0 }\n",
+            r"'jump.planner' names the planner \(one of \['fslip'\]\); its settings are set in "
+            r"their own table \[planner\]$",
+        ),
     ],
 )
 def test_bad_settings_are_refused_by_name(tmp_path: Path, text: str, message: str) -> None:

@@ -1,10 +1,12 @@
 """The per-tick reference builders equal their whole-array forms bit for bit.
 
-``stance_com_reference``, ``flight_foot_from_com_m``, ``flight_feet_references`` and
-``blend_reference`` sample the plan at one time with Python floats; the ``old_*`` functions
-below are their earlier bodies, on ``StanceTrajectory.sample`` and ``FlightPhase.sample``.
-Both are compared at random plan times, at the phase boundaries and beyond them, with
-``==`` (NaN where NaN), not with a tolerance.
+The tick's path: the F-SLIP plan behind the planners' interface
+(:class:`armswing.planning.fslip.FslipJumpPlan`) sampled at one time with Python floats, and
+placed where the robot is (``placed_point``, ``placed_feet`` of
+:mod:`armswing.experiment.phase_references`); and ``blend_reference``. The ``old_*``
+functions below are the earlier bodies, on ``StanceTrajectory.sample`` and
+``FlightPhase.sample``. Both are compared at random plan times, at the phase boundaries and
+beyond them, with ``==`` (NaN where NaN), not with a tolerance.
 """
 
 from __future__ import annotations
@@ -13,18 +15,12 @@ import numpy as np
 import pytest
 
 from armswing.experiment.config import JumpConfig
-from armswing.experiment.references import (
-    FINITE_DIFFERENCE_S,
-    ballistic_com_reference,
-    blend_reference,
-    flight_feet_references,
-    flight_foot_from_com_m,
-    quintic_blend,
-    stance_com_reference,
-)
+from armswing.experiment.phase_references import placed_feet, placed_point
+from armswing.experiment.references import blend_reference, quintic_blend
 from armswing.experiment.run import make_plan
 from armswing.fslip import Plan
-from armswing.fslip.plan import SAMPLE_FIELDS, StanceTrajectory
+from armswing.fslip.plan import StanceTrajectory
+from armswing.planning.fslip import FINITE_DIFFERENCE_S, FslipJumpPlan, flight_foot_from_com_m
 from armswing.robot.robot import load_robot
 from armswing.wbc import PointReference
 
@@ -116,32 +112,50 @@ def probe_times(start_s: float, end_s: float, seed: int, knots_s: np.ndarray) ->
 
 
 @pytest.fixture(scope="module", params=["AS", "NAS"])
-def plan(request: pytest.FixtureRequest) -> Plan:
+def jump_plan(request: pytest.FixtureRequest) -> FslipJumpPlan:
     config = JumpConfig(scenario=request.param)
-    return make_plan(load_robot(config.robot), config)
+    made = make_plan(load_robot(config.robot), config)
+    assert isinstance(made, FslipJumpPlan)
+    return made
+
+
+@pytest.fixture(scope="module")
+def plan(jump_plan: FslipJumpPlan) -> Plan:
+    return jump_plan.fslip
+
+
+def same(new: float, old: float) -> bool:
+    return bool(np.array_equal(new, old, equal_nan=True))
 
 
 @pytest.mark.parametrize("phase", ["jumping", "landing"])
-def test_stance_com_reference_equals_old(plan: Plan, phase: str) -> None:
+def test_stance_samples_equal_old(jump_plan: FslipJumpPlan, phase: str) -> None:
+    plan = jump_plan.fslip
     stance: StanceTrajectory = getattr(plan, phase)
+    sampler = jump_plan.push_off if phase == "jumping" else jump_plan.landing
+    p = plan.params
     rng = np.random.default_rng(3)
     times = probe_times(stance.start_s, stance.end_s, seed=4, knots_s=stance.time_s)
     for t_s in times:
         offset = rng.normal(size=2) * 0.01
         y_m = float(rng.normal()) * 0.01
-        new, point = stance_com_reference(stance, t_s, offset, y_m)
+        sample = sampler(t_s)
         old, values = old_stance_com_reference(stance, t_s, offset, y_m)
-        assert_same_reference(new, old)
-        for name in SAMPLE_FIELDS:  # the way the tick reads the sample: s[name][0]
-            assert_same_array(point[name], values[name])
-            assert np.array_equal(point[name][0], values[name][0], equal_nan=True)
-        assert point.leg_length_m == float(values["leg_length_m"][0])
-        assert point.flywheel_angle_rad == float(values["flywheel_angle_rad"][0])
-        assert point.flywheel_rate_rad_s == float(values["flywheel_rate_rad_s"][0])
-        assert point.flywheel_torque_nm == float(values["flywheel_torque_nm"][0])
+        assert_same_reference(placed_point(sample.com, offset, y_m), old)
+        rate = float(values["flywheel_rate_rad_s"][0])
+        torque = float(values["flywheel_torque_nm"][0])
+        if phase == "landing" and t_s > stance.end_s:
+            torque = 0.0  # the landing's torque ends with it; the push-off's is held
+        r = float(values["leg_length_m"][0])
+        stroke = (r - p.leg_length_crouch_m) / (p.leg_length_extended_m - p.leg_length_crouch_m)
+        assert same(sample.swing_angle_rad, float(values["flywheel_angle_rad"][0]))
+        assert same(sample.pitch_momentum_nms, p.flywheel_inertia_kg_m2 * rate)
+        assert same(sample.pitch_momentum_rate_nm, torque)
+        assert same(sample.leg_extension, stroke)
+        assert sample.extras.posture_rad is None and sample.extras.contact_forces_n is None
 
 
-def test_flight_references_equal_old(plan: Plan) -> None:
+def test_flight_references_equal_old(jump_plan: FslipJumpPlan, plan: Plan) -> None:
     times = probe_times(
         plan.takeoff_s,
         plan.touchdown_s,
@@ -151,7 +165,7 @@ def test_flight_references_equal_old(plan: Plan) -> None:
     offsets = (0.081, -0.079)
     for t_s in times:
         assert_same_array(flight_foot_from_com_m(plan, t_s), old_flight_foot_from_com_m(plan, t_s))
-        new = flight_feet_references(plan, t_s, offsets)
+        new = placed_feet(jump_plan.flight(t_s).feet_from_com, offsets)
         old = old_flight_feet_references(plan, t_s, offsets)
         assert len(new) == len(old) == 2
         for a, b in zip(new, old, strict=True):
@@ -178,18 +192,20 @@ def test_blend_reference_equals_old() -> None:
         )
 
 
-def test_past_the_take_off_the_reference_is_the_planned_flight(plan: Plan) -> None:
+def test_past_the_take_off_the_reference_is_the_planned_flight(
+    jump_plan: FslipJumpPlan, plan: Plan
+) -> None:
     """Past the planned take-off the CoM reference is the flight's ballistic CoM: it starts
     where the push-off's ends (position and velocity), falls at g, and is the plan's own
     flight sample at every later time."""
     offset, y = np.array([0.01, -0.002]), 0.03
-    end, _ = stance_com_reference(plan.jumping, plan.jumping.end_s, offset, y)
-    start = ballistic_com_reference(plan.flight, plan.takeoff_s, offset, y)
+    end = placed_point(jump_plan.push_off(plan.takeoff_s).com, offset, y)
+    start = placed_point(jump_plan.flight(plan.takeoff_s).com, offset, y)
     np.testing.assert_allclose(start.position_m, end.position_m, atol=1e-12)
     np.testing.assert_allclose(start.velocity_m_s, end.velocity_m_s, atol=1e-12)
     g = plan.params.gravity_m_s2
     for s in (0.004, 0.03, 0.1):
-        ref = ballistic_com_reference(plan.flight, plan.takeoff_s + s, offset, y)
+        ref = placed_point(jump_plan.flight(plan.takeoff_s + s).com, offset, y)
         flight = plan.sample(plan.takeoff_s + s)
         expected = flight.com_position_in_world_m + offset
         np.testing.assert_allclose(ref.position_m[[0, 2]], expected, atol=1e-12)

@@ -328,7 +328,7 @@ def test_a_series_replans_from_the_measured_take_off_not_the_plan(
     # The touch-down predicted from the measured take-off: its horizontal speed, and the
     # vertical speed of a ballistic fall from the measured height and vertical speed.
     assert state[2] == pytest.approx(FLIGHT_VELOCITY_M_S[0], abs=1e-9)
-    g = plan.params.gravity_m_s2
+    g = plan.gravity_m_s2
     z_td = float(state[1])
     drop = max(com_m[2] - config.ground_height_m - z_td, 0.0)
     assert state[3] == pytest.approx(-math.sqrt(FLIGHT_VELOCITY_M_S[2] ** 2 + 2 * g * drop))

@@ -186,12 +186,14 @@ def start_flight(run: RunActions, loop: LoopState, event_s: float, t_s: float) -
     return None
 
 
-def land_without_flight(
-    run: RunActions, loop: LoopState, event_s: float, t_s: float
-) -> str | None:
+def land_without_flight(run: RunActions, loop: LoopState, event_s: float, t_s: float) -> str | None:
     """No take-off: the event is logged and the landing controller takes over."""
     loop.events.append(
-        {"time_s": t_s, "kind": "no_takeoff", "message": "still in contact after the planned take-off"}
+        {
+            "time_s": t_s,
+            "kind": "no_takeoff",
+            "message": "still in contact after the planned take-off",
+        }
     )
     run.ctx.begin_landing(t_s)
     return None
@@ -232,7 +234,6 @@ __all__ = [
     "stand_done",
     "start_flight",
     "start_push_off",
-    "stand_done",
     "took_off",
     "touch_down",
     "touched_down",

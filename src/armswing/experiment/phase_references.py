@@ -18,8 +18,6 @@ feet really are (:class:`~armswing.experiment.phase_context.PhaseContext`):
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from armswing.experiment.phase_context import PhaseContext, TickReferences
@@ -37,16 +35,38 @@ def placed_point(point: PointReference, offset_xz: np.ndarray, y_m: float) -> Po
     )
 
 
-def _stance_references(
-    ctx: PhaseContext, sample: StanceSample, com: PointReference, posture: np.ndarray, tracks: bool
-) -> TickReferences:
-    """A stance's references: the CoM, the posture (the arms at the swing angle when the
-    profile ``tracks`` the planned flywheel, with AS), the pitch momentum and its rate."""
-    theta = sample.swing_angle_rad
-    if tracks and ctx.config.arm_swing:
-        posture = arm_reference_rad(
-            posture, ctx.postures.swing_mask, theta, ctx.postures.swing_sign
+def placed_feet(
+    feet_from_com: tuple[PointReference, PointReference], lateral_offsets_m: tuple[float, float]
+) -> tuple[PointReference, PointReference]:
+    """The plan's (left, right) soles from the CoM, each at its lateral offset [m]."""
+    left, right = (
+        PointReference(
+            np.array([f.position_m[0], y + f.position_m[1], f.position_m[2]]),
+            f.velocity_m_s,
+            f.acceleration_m_s2,
         )
+        for f, y in zip(feet_from_com, lateral_offsets_m, strict=True)
+    )
+    return left, right
+
+
+def _stance_references(
+    ctx: PhaseContext,
+    sample: StanceSample,
+    com: PointReference,
+    posture: np.ndarray,
+    tracks: bool,
+    rebound: bool = False,
+) -> TickReferences:
+    """A stance's references: the CoM, the posture (with AS, the arms at the swing angle
+    when the profile ``tracks`` the planned flywheel, and again in a series' ``rebound``,
+    whose arms follow the plan), the pitch momentum and its rate."""
+    theta = sample.swing_angle_rad
+    p = ctx.postures
+    if ctx.config.arm_swing:
+        for turn in (tracks, rebound):
+            if turn:
+                posture = arm_reference_rad(posture, p.swing_mask, theta, p.swing_sign)
     refs = References(
         com=com,
         posture_rad=posture,
@@ -88,14 +108,8 @@ def push_off_references(ctx: PhaseContext, t_s: float) -> TickReferences:
         posture = posture_blend_rad(
             ctx.postures.crouch_rad, ctx.postures.extended_rad, sample.leg_extension
         )
-    out = _stance_references(ctx, sample, com, posture, ctx.profile.flywheel_tracking_jumping)
-    if ctx.rebound and ctx.config.arm_swing:  # the rebound's arms follow the plan
-        p = ctx.postures
-        rebound = arm_reference_rad(
-            out.references.posture_rad, p.swing_mask, out.flywheel_angle_rad, p.swing_sign
-        )
-        out = out._replace(references=replace(out.references, posture_rad=rebound))
-    return out
+    tracks = ctx.profile.flywheel_tracking_jumping
+    return _stance_references(ctx, sample, com, posture, tracks, rebound=ctx.rebound)
 
 
 def flight_references(ctx: PhaseContext, t_s: float) -> TickReferences:
@@ -103,17 +117,10 @@ def flight_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     extended posture (or the plan's)."""
     t_plan = ctx.plan.takeoff_s + (t_s - ctx.t_takeoff_s)
     sample = ctx.plan.flight(t_plan)
-    left, right = (
-        PointReference(
-            np.array([f.position_m[0], y + f.position_m[1], f.position_m[2]]),
-            f.velocity_m_s,
-            f.acceleration_m_s2,
-        )
-        for f, y in zip(sample.feet_from_com, ctx.feet_y_from_com_m, strict=True)
-    )
+    feet = placed_feet(sample.feet_from_com, ctx.feet_y_from_com_m)
     posture = sample.extras.posture_rad
     posture = ctx.postures.extended_rad if posture is None else posture
-    return TickReferences(References(feet=(left, right), posture_rad=posture))
+    return TickReferences(References(feet=feet, posture_rad=posture))
 
 
 def landing_references(ctx: PhaseContext, t_s: float) -> TickReferences:
@@ -128,7 +135,9 @@ def landing_references(ctx: PhaseContext, t_s: float) -> TickReferences:
 
 
 # ------------------------------------------------------------- the feet the QP holds
-def planted_contacts(ctx: PhaseContext, t_s: float, measured: tuple[bool, bool]) -> tuple[bool, bool]:
+def planted_contacts(
+    ctx: PhaseContext, t_s: float, measured: tuple[bool, bool]
+) -> tuple[bool, bool]:
     """Standing and crouching: both feet held."""
     return (True, True)
 
@@ -190,6 +199,7 @@ __all__ = [
     "landing_references",
     "never_release",
     "no_contacts",
+    "placed_feet",
     "placed_point",
     "planted_contacts",
     "push_off_contacts",

@@ -287,7 +287,10 @@ PHASES: Mapping[Phase, PhaseSpec] = _phase_table(
             log_label=Phase.LANDING,
             exits=(
                 Exit(
-                    Event.RECORDED_AFTER_REST, Phase.END, events.recorded_after_rest, Check.AFTER_LOG
+                    Event.RECORDED_AFTER_REST,
+                    Phase.END,
+                    events.recorded_after_rest,
+                    Check.AFTER_LOG,
                 ),
             ),
         ),
