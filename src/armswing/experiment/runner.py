@@ -2,8 +2,8 @@
 targets) and the run directory it writes.
 
 The loops live below this module (:class:`~armswing.experiment.run.JumpRun`,
-:class:`~armswing.experiment.series.SeriesRun`); this one picks between them, so that
-neither imports the other's module.
+:class:`~armswing.experiment.series.SeriesRun`, a run with its series hooks filled in);
+this one picks between them, so that the run never imports the series.
 """
 
 from __future__ import annotations

@@ -2,7 +2,15 @@
 sweep factor ``planner`` pick one of :data:`PLANNERS`.
 
 A new planner is an adapter to :class:`~armswing.planning.interface.Planner` (its plan an
-adapter to :class:`~armswing.planning.interface.JumpPlan`) and one entry here.
+adapter to :class:`~armswing.planning.interface.JumpPlan`) and one entry here. For the
+whole-body optimiser (``armswing.wholebody``, a ``WholeBodyPlan`` of knot arrays with a
+``sample(t)``): a module ``armswing/planning/wholebody.py`` whose plan's ``push_off``,
+``flight`` and ``landing`` turn ``sample(t)`` into the samples (the CoM and the pitch
+momentum, the feet from the CoM in flight, and the :class:`~armswing.planning.interface.
+WholeBodyExtras`: every joint's q and v, the centroidal momentum, the contact forces), and
+``"wholebody": WholeBodyPlanner()`` below; ``plans_series = False`` until it plans rebounds
+(a series config naming it is then refused by name). The ``--planner`` choices, the jump
+config's ``planner`` and the sweep factor follow this table.
 """
 
 from __future__ import annotations
