@@ -267,3 +267,12 @@ def test_armswing_plan_plans_with_the_named_planner(
     assert capsys.readouterr().out.splitlines()[0] == "a toy plan"
     assert json.loads((out / "plan.json").read_text()) == {"toy": True}
     assert (out / "plan.png").read_bytes() == b"toy"
+
+
+def test_a_run_json_from_before_the_planners_still_reads() -> None:
+    """Its config's ``planner`` was the settings table: read as the F-SLIP planner's
+    settings."""
+    old = JumpConfig(planner_overrides={"jump_knots": 12}).to_dict()
+    old["planner"] = old.pop("planner_overrides")
+    config = JumpConfig.from_dict(old)
+    assert config.planner == "fslip" and config.planner_settings.jump_knots == 12
