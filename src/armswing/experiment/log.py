@@ -94,6 +94,8 @@ class LogRow:
         self._index = {c: k for k, c in enumerate(self._names)}
         self.values = np.full(len(self._names), np.nan)
         nu = len(joint_names)
+        kind, unit = JOINT_KINDS[0]
+        self._first_joint_column = f"{kind}_{joint_names[0]}_{unit}" if nu else "ref_com_x_m"
         self.time_s = self._index["time_s"]
         self.hg_pitch_n_m_s = self._index["hg_pitch_n_m_s"]
         self.hg_pitch_rate_n_m = self._index["hg_pitch_rate_n_m"]
@@ -125,6 +127,30 @@ class LogRow:
                 "ref_hg_pitch_n_m_s",
                 "ref_flywheel_rad",
             ]
+        )
+
+    @property
+    def layout(self) -> np.ndarray:
+        """(11,) the index in :attr:`values` of ``time_s``, of the first of :attr:`com`,
+        ``hg_pitch_n_m_s``, ``hg_pitch_rate_n_m``, ``hg_roll_n_m_s``, ``hg_yaw_n_m_s``, the
+        first of :attr:`base`, :attr:`joints`, :attr:`feet` and :attr:`refs`, and
+        ``fallback``: the blocks a compiled writer fills."""
+        first = self._index
+        return np.array(
+            [
+                self.time_s,
+                first["com_x_m"],
+                self.hg_pitch_n_m_s,
+                self.hg_pitch_rate_n_m,
+                self.hg_roll_n_m_s,
+                self.hg_yaw_n_m_s,
+                first["base_x_m"],
+                first[self._first_joint_column],
+                first["grf_left_x_n"],
+                first["ref_com_x_m"],
+                self.fallback,
+            ],
+            dtype=np.int64,
         )
 
     def _block(self, names: list[str]) -> np.ndarray:
@@ -162,16 +188,33 @@ class LogWriter:
         self.row = LogRow(self.joint_names)
         """A row of this log's columns to fill and pass to :meth:`append_row`, tick after tick
         (each tick must write every value it logs: the row keeps the last tick's)."""
+        self.row_layout = self.row.layout
+        """(11,) where a tick's values go in a column of :attr:`numeric_columns` (see
+        :attr:`LogRow.layout`)."""
 
-    def _next_index(self) -> int:
+    def next_index(self) -> int:
+        """The column the next tick is stored in (:attr:`numeric_columns`)."""
         if self.n >= self.capacity:
             raise IndexError(f"log capacity {self.capacity} exceeded")
         return self.n
 
+    @property
+    def numeric_columns(self) -> np.ndarray:
+        """(n_numeric, capacity) the float and bool columns (bools as 0.0 / 1.0), in the
+        order of :func:`numeric_column_names`: a tick written straight into column
+        :meth:`next_index` is stored by :meth:`append_strings`."""
+        return self._numeric
+
     def append_row(self, row: LogRow, phase: str, qp_status: str) -> None:
         """Store one tick: every float and bool column from ``row``, and the two strings."""
-        i = self._next_index()
+        i = self.next_index()
         self._numeric[:, i] = row.values
+        self.append_strings(phase, qp_status)
+
+    def append_strings(self, phase: str, qp_status: str) -> None:
+        """Store the strings of the tick whose numbers are in column :meth:`next_index`
+        of :attr:`numeric_columns`, which completes it."""
+        i = self.next_index()
         self._other["phase"][i] = phase
         self._other["qp_status"][i] = qp_status
         self.n += 1
@@ -179,7 +222,7 @@ class LogWriter:
     def append(self, values: dict[str, Any], joints: dict[str, np.ndarray]) -> None:
         """Store one tick: scalar ``values`` by column name and (nu,) joint vectors by kind
         (columns not given stay NaN, bools False)."""
-        i = self._next_index()
+        i = self.next_index()
         for key, value in values.items():
             if key in self._other:
                 self._other[key][i] = value

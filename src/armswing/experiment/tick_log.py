@@ -3,21 +3,14 @@ torso's tilt and pitch it and the fall check read from the state."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from armswing.experiment.log import LogWriter
 from armswing.robot.actuator import ActuatorModel
-from armswing.robot.info import (
-    ANGULAR_PITCH_ROW,
-    ANGULAR_ROLL_ROW,
-    ANGULAR_YAW_ROW,
-    BASE_NQ,
-    BASE_Q,
-    JOINTS_Q,
-    JOINTS_V,
-)
 from armswing.sim.backend import Observation
 from armswing.wbc import SOLVED_STATUSES, References, RobotState
 
@@ -57,40 +50,134 @@ def log_tick(
     status: str,
 ) -> None:
     """Write this tick's row: the true ``state``, the observation, the command (``tau_sent``
-    through ``actuators`` gives the applied torque), the references and the solver's status."""
-    row = log.row
-    values = row.values
-    values[row.time_s] = obs.time_s
-    row.com[:3] = state.com_position_in_world_m
-    row.com[3:] = state.com_velocity_in_world_m_s
-    values[row.hg_pitch_n_m_s] = state.centroidal_momentum[ANGULAR_PITCH_ROW]
-    values[row.hg_pitch_rate_n_m] = hg_rate
-    values[row.hg_roll_n_m_s] = state.centroidal_momentum[ANGULAR_ROLL_ROW]
-    values[row.hg_yaw_n_m_s] = state.centroidal_momentum[ANGULAR_YAW_ROW]
-    row.base[BASE_Q] = obs.q[BASE_Q]
-    row.base[BASE_NQ] = torso_pitch_rad(state)
-    joints = row.joints  # per joint: q, qd, tau_cmd, tau, qdd_cmd
-    joints[:, 0] = obs.q[JOINTS_Q]
-    joints[:, 1] = obs.v[JOINTS_V]
-    joints[:, 2] = tau_cmd
-    # The applied torque of this row is what the motors give for this row's command
-    # over the next step (the backend applies the actuator model at these speeds).
-    joints[:, 3] = actuators.apply(tau_sent, obs.v[JOINTS_V])
-    joints[:, 4] = qdd_cmd[JOINTS_V]
-    feet = row.feet  # per foot: grf xyz, sole origin xyz, contact
-    feet[:, :3] = obs.foot_wrenches_in_world[:, :3]
-    for i, frame_id in enumerate(foot_frame_ids):
-        feet[i, 3:6] = state.frame_placement_in_world(frame_id).translation
-    feet[:, 6] = contacts
+    through ``actuators`` gives the applied torque), the references and the solver's status.
+
+    The values go straight into the log's preallocated column ``log.n`` in one compiled
+    pass (:func:`write_tick_row`; the row's layout is :class:`~armswing.experiment.log.LogRow`'s);
+    only the torso pitch, the CoM reference's components and the two strings are read here.
+    """
     com_ref = refs.com
     if com_ref is not None:
-        row.refs[0] = com_ref.position_m[0]
-        row.refs[1] = com_ref.position_m[2]
-        row.refs[2] = com_ref.velocity_m_s[0]
-        row.refs[3] = com_ref.velocity_m_s[2]
+        p, v = com_ref.position_m, com_ref.velocity_m_s
+        refs_x, refs_z, refs_vx, refs_vz = p[0], p[2], v[0], v[2]
     else:
-        row.refs[:4] = np.nan
-    row.refs[4] = momentum_ref
-    row.refs[5] = theta_ref
-    values[row.fallback] = status not in SOLVED_STATUSES
-    log.append_row(row, phase, "ok" if status == "optimal" else status)
+        refs_x = refs_z = refs_vx = refs_vz = math.nan
+    left, right = foot_frame_ids
+    write_tick_row(
+        log.numeric_columns,
+        log.next_index(),
+        log.row_layout,
+        obs.time_s,
+        state.com_position_in_world_m,
+        state.com_velocity_in_world_m_s,
+        state.centroidal_momentum,
+        hg_rate,
+        obs.q,
+        obs.v,
+        tau_cmd,
+        tau_sent,
+        actuators.peak_torque_nm,
+        actuators.no_load_speed_rad_s,
+        actuators.slope_span_rad_s,
+        actuators.config.braking_full_torque,
+        qdd_cmd,
+        torso_pitch_rad(state),
+        obs.foot_wrenches_in_world,
+        state.frame_placement_in_world(left).translation,
+        state.frame_placement_in_world(right).translation,
+        contacts[0],
+        contacts[1],
+        refs_x,
+        refs_z,
+        refs_vx,
+        refs_vz,
+        momentum_ref,
+        theta_ref,
+        status not in SOLVED_STATUSES,
+    )
+    log.append_strings(phase, "ok" if status == "optimal" else status)
+
+
+@numba.njit(cache=True, nogil=True)
+def write_tick_row(
+    numeric: np.ndarray,
+    i: int,
+    layout: np.ndarray,
+    time_s: float,
+    com_m: np.ndarray,
+    com_v_m_s: np.ndarray,
+    momentum: np.ndarray,
+    hg_rate: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    tau_cmd: np.ndarray,
+    tau_sent: np.ndarray,
+    peak: np.ndarray,
+    no_load: np.ndarray,
+    slope_span: np.ndarray,
+    braking_full_torque: bool,
+    qdd_cmd: np.ndarray,
+    torso_pitch: float,
+    wrenches: np.ndarray,
+    foot_left_m: np.ndarray,
+    foot_right_m: np.ndarray,
+    contact_left: bool,
+    contact_right: bool,
+    ref_com_x_m: float,
+    ref_com_z_m: float,
+    ref_com_vx_m_s: float,
+    ref_com_vz_m_s: float,
+    ref_momentum: float,
+    ref_theta: float,
+    fallback: bool,
+) -> None:
+    """One tick's float and bool columns into column ``i`` of ``numeric`` (n_columns, capacity),
+    at the rows ``layout`` gives (:attr:`~armswing.experiment.log.LogWriter.row_layout`):
+    the values :func:`log_tick` logs, and the applied torque, the actuator model
+    (:meth:`~armswing.robot.actuator.ActuatorModel.apply`) of ``tau_sent`` at the joint
+    speeds ``v[6:]``."""
+    numeric[layout[0], i] = time_s
+    com = layout[1]
+    for k in range(3):
+        numeric[com + k, i] = com_m[k]
+        numeric[com + 3 + k, i] = com_v_m_s[k]
+    numeric[layout[2], i] = momentum[4]  # pitch
+    numeric[layout[3], i] = hg_rate
+    numeric[layout[4], i] = momentum[3]  # roll
+    numeric[layout[5], i] = momentum[5]  # yaw
+    base = layout[6]
+    for k in range(7):
+        numeric[base + k, i] = q[k]
+    numeric[base + 7, i] = torso_pitch
+    joints = layout[7]
+    for j in range(peak.shape[0]):
+        row = joints + 5 * j
+        w = v[6 + j]
+        numeric[row, i] = q[7 + j]
+        numeric[row + 1, i] = w
+        numeric[row + 2, i] = tau_cmd[j]
+        fraction = min(max((no_load[j] - abs(w)) / slope_span[j], 0.0), 1.0)
+        available = peak[j] * fraction
+        if not braking_full_torque:
+            lower, upper = -available, available
+        else:
+            upper = available if w > 0.0 else peak[j]
+            lower = -available if w < 0.0 else -peak[j]
+        numeric[row + 3, i] = min(max(tau_sent[j], lower), upper)
+        numeric[row + 4, i] = qdd_cmd[6 + j]
+    feet = layout[8]
+    for k in range(3):
+        numeric[feet + k, i] = wrenches[0, k]
+        numeric[feet + 3 + k, i] = foot_left_m[k]
+        numeric[feet + 7 + k, i] = wrenches[1, k]
+        numeric[feet + 10 + k, i] = foot_right_m[k]
+    numeric[feet + 6, i] = 1.0 if contact_left else 0.0
+    numeric[feet + 13, i] = 1.0 if contact_right else 0.0
+    refs = layout[9]
+    numeric[refs, i] = ref_com_x_m
+    numeric[refs + 1, i] = ref_com_z_m
+    numeric[refs + 2, i] = ref_com_vx_m_s
+    numeric[refs + 3, i] = ref_com_vz_m_s
+    numeric[refs + 4, i] = ref_momentum
+    numeric[refs + 5, i] = ref_theta
+    numeric[layout[10], i] = 1.0 if fallback else 0.0

@@ -27,6 +27,9 @@ class Observation:
             [force (N), torque about the sole frame origin (N m)], world axes.
         corner_contacts: (2, n_corners) True where a sole corner touches the ground.
         applied_torques_nm: (nu,) torques the motors gave (after the actuator model).
+        feet_in_contact: Whether each foot (left, right) has a corner in contact, when the
+            backend gives it (then it must agree with ``corner_contacts``); None: computed
+            from ``corner_contacts`` by :attr:`foot_contacts`.
     """
 
     time_s: float
@@ -35,10 +38,13 @@ class Observation:
     foot_wrenches_in_world: np.ndarray
     corner_contacts: np.ndarray
     applied_torques_nm: np.ndarray
+    feet_in_contact: tuple[bool, bool] | None = None
 
     @property
     def foot_contacts(self) -> tuple[bool, bool]:
         """Whether each foot (left, right) has at least one corner in contact."""
+        if self.feet_in_contact is not None:
+            return self.feet_in_contact
         contacts = np.asarray(self.corner_contacts, dtype=bool)
         return bool(contacts[0].any()), bool(contacts[1].any())
 

@@ -12,13 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import mujoco
-import numba
 import numpy as np
-import pinocchio as pin
 
 from armswing.errors import ConfigError, SimulationError
 from armswing.robot.actuator import ActuatorConfig, ActuatorModel
-from armswing.robot.info import BASE_LINEAR_V, BASE_QUATERNION_Q
 from armswing.robot.mujoco_model import (
     IndexMap,
     build_mujoco_model,
@@ -27,6 +24,12 @@ from armswing.robot.mujoco_model import (
 )
 from armswing.robot.robot import Robot
 from armswing.sim.backend import Backend, Observation, Push
+from armswing.sim.mujoco_kernels import (
+    command_to_ctrl,
+    pin_state_from_qpos,
+    sole_contacts_and_wrenches,
+    state_finite,
+)
 
 
 @dataclass(frozen=True)
@@ -107,8 +110,17 @@ class MujocoBackend(Backend):
             [robot.model.frames[fid].placement.translation for fid in robot.foot_frame_ids]
         )[:, :, None]
         self._q_from_qpos, self._v_from_qvel = _pin_state_gathers(self.imap)
+        self._corners_shape = self.imap.corner_geom_ids.shape
+        self._pyramidal = bool(self.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL)
+        # The command's path into d.ctrl (the actuator model's arrays), gathered once.
+        self._nu_shape = (robot.nu,)
+        self._joint_dof_adr = np.asarray(self.imap.joint_dof_adr, dtype=np.intp)
+        self._actuator_ids = np.asarray(self.imap.actuator_ids, dtype=np.intp)
+        self._peak_nm = self.actuators.peak_torque_nm
+        self._no_load_rad_s = self.actuators.no_load_speed_rad_s
+        self._slope_span_rad_s = self.actuators.slope_span_rad_s
+        self._braking_full_torque = bool(self.actuators.config.braking_full_torque)
         self._applied = np.zeros(robot.nu)
-        self._contact_force6 = np.zeros((0, 6))  # grown to the most contacts seen
 
     def _apply_mismatch(self) -> None:
         """The simulated world's differences from the controller's model (SimConfig)."""
@@ -159,7 +171,7 @@ class MujocoBackend(Backend):
         qpos, qvel = mujoco_state_from_pin(self.imap, q, v, self.model.nq, self.model.nv)
         self.data.qpos[:] = qpos
         self.data.qvel[:] = qvel
-        self._applied = np.zeros(self.robot.nu)
+        self._applied[:] = 0.0
         if self.imap.floor_mocap_id >= 0:
             self.set_ground_height(self.config.ground_height_m)
         mujoco.mj_forward(self.model, self.data)
@@ -168,17 +180,30 @@ class MujocoBackend(Backend):
     def step(self, torques_nm: np.ndarray) -> Observation:
         d = self.data
         tau = np.asarray(torques_nm, dtype=float)
-        if tau.shape != (self.robot.nu,) or not _all_finite(tau):
+        if tau.shape != self._nu_shape or not command_to_ctrl(
+            tau,
+            d.qvel,
+            self._joint_dof_adr,
+            self._actuator_ids,
+            self._peak_nm,
+            self._no_load_rad_s,
+            self._slope_span_rad_s,
+            self._braking_full_torque,
+            self._applied,
+            d.ctrl,
+        ):
             raise SimulationError(
                 f"torque command must be {self.robot.nu} finite values, got shape {tau.shape}"
             )
-        speeds = d.qvel[self.imap.joint_dof_adr]
-        self._applied = self.actuators.apply(tau, speeds)
-        d.ctrl[self.imap.actuator_ids] = self._applied
-        for _ in range(self.config.substeps):
-            d.xfrc_applied[self._torso_body, :3] = self._push_force_n(float(d.time))
-            mujoco.mj_step(self.model, d)
-        if not (_all_finite(d.qpos) and _all_finite(d.qvel)):
+        model = self.model
+        if self.pushes:
+            for _ in range(self.config.substeps):
+                d.xfrc_applied[self._torso_body, :3] = self._push_force_n(float(d.time))
+                mujoco.mj_step(model, d)
+        else:  # xfrc_applied stays zero (mj_resetData's) without a push
+            for _ in range(self.config.substeps):
+                mujoco.mj_step(model, d)
+        if not state_finite(d.qpos, d.qvel):
             raise SimulationError(f"MuJoCo state diverged at t = {d.time:.4f} s")
         return self.observe()
 
@@ -191,71 +216,58 @@ class MujocoBackend(Backend):
         return force
 
     def observe(self) -> Observation:
+        """The observation of MuJoCo's state: Pinocchio's ``(q, v)``, bit for bit the values
+        of :func:`~armswing.robot.mujoco_model.pin_state_from_mujoco` (one compiled gather
+        with the base velocity's rotation, :func:`pin_state_from_qpos`), and the soles'
+        contacts and wrenches (:meth:`_sole_contacts_and_wrenches`)."""
         d = self.data
-        q, v = self._pin_state()
-        contacts, wrenches = self._sole_contacts_and_wrenches()
+        q, v = pin_state_from_qpos(d.qpos, d.qvel, self._q_from_qpos, self._v_from_qvel)
+        contacts, wrenches, feet = self._sole_contacts_and_wrenches()
         return Observation(
-            time_s=float(d.time),
+            time_s=d.time,
             q=q,
             v=v,
             foot_wrenches_in_world=wrenches,
             corner_contacts=contacts,
             applied_torques_nm=self._applied.copy(),
+            feet_in_contact=(bool(feet[0]), bool(feet[1])),
         )
 
-    def _pin_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """Pinocchio ``(q, v)`` of the MuJoCo state: the values of
-        :func:`~armswing.robot.mujoco_model.pin_state_from_mujoco`, bit for bit, with its
-        index maps gathered once (one gather per vector, then the base velocity's rotation
-        into the base frame)."""
-        d = self.data
-        q = d.qpos[self._q_from_qpos]
-        v = d.qvel[self._v_from_qvel]
-        rotation_base_to_world = (
-            pin.Quaternion(q[BASE_QUATERNION_Q]).normalized().toRotationMatrix()
-        )
-        v[BASE_LINEAR_V] = rotation_base_to_world.T @ v[BASE_LINEAR_V]
-        return q, v
-
-    def _sole_contacts_and_wrenches(self) -> tuple[np.ndarray, np.ndarray]:
-        """Corner contacts (2, n_corners) and the ground wrench on each foot (2, 6).
+    def _sole_contacts_and_wrenches(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Corner contacts (2, n_corners), the ground wrench on each foot (2, 6) and whether
+        each foot (left, right) has a corner in contact (2,).
 
         Each contact of a sole corner gives the force on the foot in world axes (MuJoCo's
-        contact-frame force rotated by the frame's rows: normal, tangent 1, tangent 2) and
-        its torque about the sole frame origin; they are summed per foot in contact order.
-        The rotations are one batched product for all contacts; the rest is one compiled
-        pass (:func:`accumulate_sole_wrenches`).
+        contact-frame force, ``mj_contactForce``'s, rotated by the frame's rows: normal,
+        tangent 1, tangent 2) and its torque about the sole frame origin; they are summed
+        per foot in contact order, in one compiled pass over MuJoCo's contact arrays
+        (:func:`~armswing.sim.mujoco_kernels.sole_contacts_and_wrenches`).
         """
         d = self.data
-        contacts = np.zeros(self.imap.corner_geom_ids.shape, dtype=bool)
+        contacts = np.zeros(self._corners_shape, dtype=bool)
         wrenches = np.zeros((2, 6))
-        n_contacts = d.ncon
-        if n_contacts == 0:
-            return contacts, wrenches
+        feet = np.zeros(2, dtype=bool)
+        if d.ncon == 0:
+            return contacts, wrenches, feet
         con = d.contact
-        accumulate_sole_wrenches(
+        sole_contacts_and_wrenches(
             con.geom1,
             con.geom2,
-            self._contact_forces_in_world(n_contacts, con.frame),
+            con.frame,
             con.pos,
+            con.efc_address,
+            con.dim,
+            con.friction,
+            d.efc_force,
+            self._pyramidal,
             self._sole_origins_in_world_m(),
             self._foot_of_geom,
             self._corner_of_geom,
             contacts,
             wrenches,
+            feet,
         )
-        return contacts, wrenches
-
-    def _contact_forces_in_world(self, n_contacts: int, frames: np.ndarray) -> np.ndarray:
-        """(n, 3) force of each contact on its geom2 in world axes (``frame.T @ f``)."""
-        m, d = self.model, self.data
-        if self._contact_force6.shape[0] < n_contacts:
-            self._contact_force6 = np.zeros((n_contacts, 6))
-        force6 = self._contact_force6
-        for i in range(n_contacts):
-            mujoco.mj_contactForce(m, d, i, force6[i])
-        frames_t = frames.reshape(n_contacts, 3, 3).transpose(0, 2, 1)
-        return np.matmul(frames_t, force6[:n_contacts, :3, None])[:, :, 0]
+        return contacts, wrenches, feet
 
     def _sole_origins_in_world_m(self) -> np.ndarray:
         """(2, 3) each sole frame origin in world, from its MuJoCo body's pose."""
@@ -286,54 +298,3 @@ def _sole_corner_lookup(n_geoms: int, corner_geom_ids: np.ndarray) -> tuple[np.n
         for c, g in enumerate(geoms):
             foot[int(g)], corner[int(g)] = f, c
     return foot, corner
-
-
-@numba.njit(cache=True, nogil=True)
-def accumulate_sole_wrenches(
-    geom1: np.ndarray,
-    geom2: np.ndarray,
-    force_on_geom2_in_world_n: np.ndarray,
-    contact_pos_in_world_m: np.ndarray,
-    sole_origins_in_world_m: np.ndarray,
-    foot_of_geom: np.ndarray,
-    corner_of_geom: np.ndarray,
-    contacts: np.ndarray,
-    wrenches: np.ndarray,
-) -> None:
-    """Mark each sole-corner contact in ``contacts`` (2, n_corners) and add its wrench on the
-    foot to ``wrenches`` (2, 6) [force; torque about the sole origin], in contact order.
-
-    A corner that is geom1 takes minus the force on geom2 (checked first), one that is geom2
-    the force itself; contacts of no sole corner are skipped. The torque is ``r x f`` with
-    each component one product minus another (the arithmetic of ``numpy.cross``).
-    """
-    for k in range(geom1.shape[0]):
-        foot = foot_of_geom[geom1[k]]
-        if foot >= 0:
-            corner = corner_of_geom[geom1[k]]
-            sign = -1.0
-        else:
-            foot = foot_of_geom[geom2[k]]
-            corner = corner_of_geom[geom2[k]]
-            sign = 1.0
-            if foot < 0:
-                continue
-        contacts[foot, corner] = True
-        fx = sign * force_on_geom2_in_world_n[k, 0]
-        fy = sign * force_on_geom2_in_world_n[k, 1]
-        fz = sign * force_on_geom2_in_world_n[k, 2]
-        rx = contact_pos_in_world_m[k, 0] - sole_origins_in_world_m[foot, 0]
-        ry = contact_pos_in_world_m[k, 1] - sole_origins_in_world_m[foot, 1]
-        rz = contact_pos_in_world_m[k, 2] - sole_origins_in_world_m[foot, 2]
-        wrenches[foot, 0] += fx
-        wrenches[foot, 1] += fy
-        wrenches[foot, 2] += fz
-        wrenches[foot, 3] += ry * fz - rz * fy
-        wrenches[foot, 4] += rz * fx - rx * fz
-        wrenches[foot, 5] += rx * fy - ry * fx
-
-
-@numba.njit(cache=True, nogil=True)
-def _all_finite(values: np.ndarray) -> bool:
-    """Whether every entry of the 1-D ``values`` is finite (no NaN, no inf)."""
-    return bool(np.isfinite(values).all())
