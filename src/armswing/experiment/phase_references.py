@@ -28,10 +28,10 @@ from armswing.wbc import PointReference, References
 
 def placed_point(point: PointReference, offset_xz: np.ndarray, y_m: float) -> PointReference:
     """A plan-frame point moved by ``offset_xz`` (dx, dz) and to the lateral ``y_m``."""
-    dx, dz = offset_xz
-    p = point.position_m
+    dx, dz = offset_xz.tolist()
+    x, y, z = point.position_m.tolist()
     return PointReference(
-        np.array([p[0] + dx, y_m + p[1], p[2] + dz]), point.velocity_m_s, point.acceleration_m_s2
+        np.array([x + dx, y_m + y, z + dz]), point.velocity_m_s, point.acceleration_m_s2
     )
 
 

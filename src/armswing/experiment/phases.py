@@ -180,9 +180,15 @@ class PhaseSpec:
     may_release: ReleaseFn = refs.never_release
     records_switch: bool = True
 
+    def __post_init__(self) -> None:
+        # Each check's exits, gathered once: the loop asks for them twice a tick.
+        by_check = {check: tuple(e for e in self.exits if e.check is check) for check in Check}
+        object.__setattr__(self, "_exits_by_check", by_check)
+
     def exits_checked(self, check: Check) -> tuple[Exit, ...]:
         """Its own exits checked at ``check``, in order."""
-        return tuple(e for e in self.exits if e.check is check)
+        exits: tuple[Exit, ...] = self._exits_by_check[check]  # type: ignore[attr-defined]
+        return exits
 
     def unseen_switch_to(self, other: PhaseSpec) -> bool:
         """Whether a switch to ``other`` changes nothing the controller or the log sees (then,

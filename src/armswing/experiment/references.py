@@ -8,6 +8,7 @@ The references of each phase are built from them and the plan's samples in
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from armswing.wbc import PointReference
@@ -39,9 +40,9 @@ def blend_reference(
 
 
 def posture_blend_rad(start_rad: np.ndarray, end_rad: np.ndarray, fraction: float) -> np.ndarray:
-    """Joint posture between two postures, ``fraction`` in [0, 1] (clipped)."""
-    f = min(max(fraction, 0.0), 1.0)
-    return start_rad + f * (end_rad - start_rad)
+    """Joint posture between two postures, ``fraction`` in [0, 1] (clipped):
+    ``start + f (end - start)`` per joint (a new array)."""
+    return _posture_blend(start_rad, end_rad, float(fraction))
 
 
 def arm_reference_rad(
@@ -50,8 +51,34 @@ def arm_reference_rad(
     """Posture with the swing joints turned by the flywheel angle theta (eq. 3).
 
     ``sign`` is +1 when a positive common swing-joint rotation gives positive pitch momentum
-    (:func:`armswing.fslip.params.swing_joint_sign`).
+    (:func:`armswing.fslip.params.swing_joint_sign`). A new array.
     """
-    out = np.array(posture_rad, dtype=float)
-    out[swing_mask] += sign * flywheel_angle_rad
+    return _turn_joints(
+        np.asarray(posture_rad, dtype=float),
+        np.asarray(swing_mask, dtype=np.bool_),
+        sign * flywheel_angle_rad,
+    )
+
+
+@numba.njit(cache=True, nogil=True)
+def _posture_blend(start_rad: np.ndarray, end_rad: np.ndarray, fraction: float) -> np.ndarray:
+    """:func:`posture_blend_rad`'s values, one joint at a time (the clip keeps NaN)."""
+    f = fraction
+    if 0.0 > f:
+        f = 0.0
+    if 1.0 < f:
+        f = 1.0
+    out = np.empty(start_rad.shape[0])
+    for i in range(out.shape[0]):
+        out[i] = start_rad[i] + f * (end_rad[i] - start_rad[i])
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _turn_joints(posture_rad: np.ndarray, mask: np.ndarray, turn_rad: float) -> np.ndarray:
+    """A copy of ``posture_rad`` with ``turn_rad`` added to the joints of ``mask``."""
+    out = posture_rad.copy()
+    for i in range(out.shape[0]):
+        if mask[i]:
+            out[i] += turn_rad
     return out

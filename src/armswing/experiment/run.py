@@ -319,8 +319,9 @@ class JumpRun:
 
     def _watch_apex(self, loop: LoopState, phase: Phase, t_s: float) -> None:
         """The flight's apex (the CoM's vertical velocity turns down): a push may be set there."""
-        falling = self.state.com_velocity_in_world_m_s[2] <= 0.0
-        if phase is Phase.FLIGHT and not loop.apex_seen and falling:
+        if phase is not Phase.FLIGHT or loop.apex_seen:
+            return
+        if self.state.com_velocity_in_world_m_s[2] <= 0.0:
             loop.apex_seen = True
             push = self.config.perturbation.push
             if push.enabled and push.at == "apex":

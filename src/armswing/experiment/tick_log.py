@@ -17,7 +17,7 @@ from armswing.wbc import SOLVED_STATUSES, References, RobotState
 
 def _torso_rotation(state: RobotState) -> np.ndarray:
     """(3, 3) the torso frame's rotation to world (read from the state's frame placements)."""
-    return state.frame_placement_in_world(state.robot.torso_frame_id).rotation
+    return state.frame_rotation_to_world(state.robot.torso_frame_id)
 
 
 def torso_tilt_rad(state: RobotState) -> float:

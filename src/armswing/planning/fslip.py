@@ -5,10 +5,11 @@
 :func:`armswing.fslip.planner.plan_jump`, and a series through
 :class:`~armswing.fslip.planner.JumpPlanner`'s rebounds.
 
-The samplers run once per control tick, so they sample the plan at their one time with the
-plan's single-time paths (:meth:`~armswing.fslip.plan.StanceTrajectory.sample_at`,
-:meth:`~armswing.fslip.flight.FlightPhase.foot_from_com_at`) on Python floats: the same
-arithmetic in the same order as the whole-array samples, so the same bits.
+The samplers run once per control tick, so they sample the plan at their one time: a stance
+in one compiled pass over its knot arrays (:func:`~armswing.planning.stance_sampling.sample_stance`,
+the arithmetic of :meth:`~armswing.fslip.plan.StanceTrajectory.sample_at` in its order),
+the flight with :meth:`~armswing.fslip.flight.FlightPhase.foot_from_com_at` on Python
+floats: the same arithmetic in the same order as the whole-array samples, so the same bits.
 
 - Stance CoM (push-off, landing): the plan's (x, z) at the (clipped) time; past the phase's
   end the acceleration is zero (the reference holds the end state).
@@ -25,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -32,9 +34,10 @@ import numpy as np
 
 from armswing.fslip.flight import FlightPhase
 from armswing.fslip.params import FslipParams, fslip_params_from_robot
-from armswing.fslip.plan import Plan, StanceTrajectory
+from armswing.fslip.plan import Plan
 from armswing.fslip.planner import JumpPlanner, JumpTarget, plan_jump
 from armswing.planning.interface import FlightSample, JumpPlan, PlanTarget, StanceSample
+from armswing.planning.stance_sampling import StanceKnots, sample_stance, stance_knots
 from armswing.wbc import PointReference
 
 FINITE_DIFFERENCE_S = 1e-3
@@ -153,32 +156,31 @@ class FslipJumpPlan:
         return {k: v["iterations"] for k, v in self.fslip.solver.items() if isinstance(v, dict)}
 
     # ---------------------------------------------------------------- the samplers
-    def _stance(self, stance: StanceTrajectory, t_s: float, torque_past_end: bool) -> StanceSample:
-        point = stance.sample_at(t_s)
-        acc = (
-            np.zeros(3)
-            if t_s > stance.end_s
-            else np.array([point.com_ax_m_s2, 0.0, point.com_az_m_s2])
-        )
-        com = PointReference(
-            position_m=np.array([point.com_x_m, 0.0, point.com_z_m]),
-            velocity_m_s=np.array([point.com_vx_m_s, 0.0, point.com_vz_m_s]),
-            acceleration_m_s2=acc,
-        )
+    @cached_property
+    def _stance_knots(self) -> dict[str, StanceKnots]:
+        """Each stance phase's knot arrays for :func:`sample_stance` (built on first use)."""
         p = self.fslip.params
-        r = point.leg_length_m
-        extension = (r - p.leg_length_crouch_m) / (p.leg_length_extended_m - p.leg_length_crouch_m)
-        torque = point.flywheel_torque_nm if torque_past_end or t_s <= stance.end_s else 0.0
+        return {
+            phase: stance_knots(
+                stance, p.flywheel_inertia_kg_m2, p.leg_length_crouch_m, p.leg_length_extended_m
+            )
+            for phase, stance in (("jumping", self.fslip.jumping), ("landing", self.fslip.landing))
+        }
+
+    def _stance(self, phase: str, t_s: float, torque_past_end: bool) -> StanceSample:
+        position, velocity, acceleration, momentum, torque, angle, extension = sample_stance(
+            self._stance_knots[phase], float(t_s), torque_past_end
+        )
         return StanceSample(
-            com=com,
-            pitch_momentum_nms=p.flywheel_inertia_kg_m2 * point.flywheel_rate_rad_s,
+            com=PointReference(position, velocity, acceleration),
+            pitch_momentum_nms=momentum,
             pitch_momentum_rate_nm=torque,
-            swing_angle_rad=point.flywheel_angle_rad,
+            swing_angle_rad=angle,
             leg_extension=extension,
         )
 
     def push_off(self, t_s: float) -> StanceSample:
-        return self._stance(self.fslip.jumping, t_s, torque_past_end=True)
+        return self._stance("jumping", t_s, torque_past_end=True)
 
     def flight(self, t_s: float) -> FlightSample:
         return FlightSample(
@@ -187,7 +189,7 @@ class FslipJumpPlan:
         )
 
     def landing(self, t_s: float) -> StanceSample:
-        return self._stance(self.fslip.landing, t_s, torque_past_end=False)
+        return self._stance("landing", t_s, torque_past_end=False)
 
     # ---------------------------------------------------------------------- files
     def to_json(self) -> dict[str, Any]:

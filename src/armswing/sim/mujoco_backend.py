@@ -104,11 +104,11 @@ class MujocoBackend(Backend):
         self._foot_of_geom, self._corner_of_geom = _sole_corner_lookup(
             self.model.ngeom, self.imap.corner_geom_ids
         )
-        self._foot_bodies = np.array(self.imap.foot_body_ids)
-        # (2, 3, 1): each sole frame origin in its MuJoCo body, a column for batched matmul.
+        self._foot_bodies = np.array(self.imap.foot_body_ids, dtype=np.intp)
+        # (2, 3): each sole frame origin in its MuJoCo body.
         self._sole_in_body = np.array(
             [robot.model.frames[fid].placement.translation for fid in robot.foot_frame_ids]
-        )[:, :, None]
+        )
         self._q_from_qpos, self._v_from_qvel = _pin_state_gathers(self.imap)
         self._corners_shape = self.imap.corner_geom_ids.shape
         self._pyramidal = bool(self.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL)
@@ -260,7 +260,10 @@ class MujocoBackend(Backend):
             con.friction,
             d.efc_force,
             self._pyramidal,
-            self._sole_origins_in_world_m(),
+            d.xpos,
+            d.xmat,
+            self._foot_bodies,
+            self._sole_in_body,
             self._foot_of_geom,
             self._corner_of_geom,
             contacts,
@@ -268,12 +271,6 @@ class MujocoBackend(Backend):
             feet,
         )
         return contacts, wrenches, feet
-
-    def _sole_origins_in_world_m(self) -> np.ndarray:
-        """(2, 3) each sole frame origin in world, from its MuJoCo body's pose."""
-        d, bodies = self.data, self._foot_bodies
-        rotations = d.xmat[bodies].reshape(2, 3, 3)
-        return d.xpos[bodies] + np.matmul(rotations, self._sole_in_body)[:, :, 0]
 
 
 def _pin_state_gathers(imap: IndexMap) -> tuple[np.ndarray, np.ndarray]:

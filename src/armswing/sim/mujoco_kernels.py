@@ -64,7 +64,10 @@ def sole_contacts_and_wrenches(
     friction: np.ndarray,
     efc_force: np.ndarray,
     pyramidal: bool,
-    sole_origins_in_world_m: np.ndarray,
+    body_pos_in_world_m: np.ndarray,
+    body_rotation_to_world: np.ndarray,
+    foot_bodies: np.ndarray,
+    sole_in_body_m: np.ndarray,
     foot_of_geom: np.ndarray,
     corner_of_geom: np.ndarray,
     contacts: np.ndarray,
@@ -78,8 +81,19 @@ def sole_contacts_and_wrenches(
     Each contact's force on geom2 in world axes is ``frame^T f`` with ``f`` the first three
     of ``mj_contactForce`` (see the module docstring). A corner that is geom1 takes minus
     that force (checked first), one that is geom2 the force itself; contacts of no sole
-    corner are skipped. The torque is ``r x f``, each component one product minus another.
+    corner are skipped. The torque is ``r x f``, each component one product minus another,
+    with ``r`` from the sole origin, ``xpos + xmat s`` of the foot's body (``s`` its
+    ``sole_in_body_m`` row, dot products in index order).
     """
+    origins = np.empty((2, 3))
+    for foot in range(2):
+        b = foot_bodies[foot]
+        s = sole_in_body_m[foot]
+        for r in range(3):
+            rot = body_rotation_to_world[b, 3 * r : 3 * r + 3]
+            origins[foot, r] = body_pos_in_world_m[b, r] + (
+                rot[0] * s[0] + rot[1] * s[1] + rot[2] * s[2]
+            )
     for k in range(geom1.shape[0]):
         foot = foot_of_geom[geom1[k]]
         if foot >= 0:
@@ -111,9 +125,9 @@ def sole_contacts_and_wrenches(
         fx = sign * (fr[0] * f0 + fr[3] * f1 + fr[6] * f2)
         fy = sign * (fr[1] * f0 + fr[4] * f1 + fr[7] * f2)
         fz = sign * (fr[2] * f0 + fr[5] * f1 + fr[8] * f2)
-        rx = contact_pos_in_world_m[k, 0] - sole_origins_in_world_m[foot, 0]
-        ry = contact_pos_in_world_m[k, 1] - sole_origins_in_world_m[foot, 1]
-        rz = contact_pos_in_world_m[k, 2] - sole_origins_in_world_m[foot, 2]
+        rx = contact_pos_in_world_m[k, 0] - origins[foot, 0]
+        ry = contact_pos_in_world_m[k, 1] - origins[foot, 1]
+        rz = contact_pos_in_world_m[k, 2] - origins[foot, 2]
         wrenches[foot, 0] += fx
         wrenches[foot, 1] += fy
         wrenches[foot, 2] += fz

@@ -74,6 +74,7 @@ class RobotState:
         self.v = np.zeros(robot.nv)
         self._frames: dict[int, tuple[np.ndarray, np.ndarray, pin.SE3]] = {}
         self._velocities: dict[int, np.ndarray] = {}
+        self._rotations: dict[int, np.ndarray] = {}
         self._derived: dict[str, np.ndarray] = {}
         self._shapes = ((robot.model.nq,), (robot.model.nv,))
         self._inverse_mass = 1.0 / robot.mass_kg
@@ -116,6 +117,7 @@ class RobotState:
         self._derived.clear()
         self._frames.clear()
         self._velocities.clear()
+        self._rotations.clear()
         return self
 
     # --------------------------------------------------------------- centroidal
@@ -146,7 +148,10 @@ class RobotState:
     @property
     def com_velocity_in_world_m_s(self) -> np.ndarray:
         """CoM velocity (3,) [m/s]."""
-        return self.centroidal_momentum[:3] * self._inverse_mass
+        vel = self._derived.get("vcom")
+        if vel is None:
+            vel = self._derived["vcom"] = self.centroidal_momentum[:3] * self._inverse_mass
+        return vel
 
     @property
     def com_drift_in_world_m_s2(self) -> np.ndarray:
@@ -213,6 +218,14 @@ class RobotState:
         if placement is None:
             placement = self._placements[frame_id] = self._oMf[frame_id]
         return placement
+
+    def frame_rotation_to_world(self, frame_id: int) -> np.ndarray:
+        """(3, 3) the frame's rotation to world (``oMf``'s, from :meth:`update`), read once
+        per update (the array is the state's until the next one: do not write to it)."""
+        rotation = self._rotations.get(frame_id)
+        if rotation is None:
+            rotation = self._rotations[frame_id] = self.frame_placement_in_world(frame_id).rotation
+        return rotation
 
     def frame_velocity_in_world(self, frame_id: int) -> np.ndarray:
         """Velocity (6,) [linear of the origin; angular] in world axes, ``J v``."""
