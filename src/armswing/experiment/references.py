@@ -64,9 +64,9 @@ def arm_reference_rad(
 def _posture_blend(start_rad: np.ndarray, end_rad: np.ndarray, fraction: float) -> np.ndarray:
     """:func:`posture_blend_rad`'s values, one joint at a time (the clip keeps NaN)."""
     f = fraction
-    if 0.0 > f:
+    if f < 0.0:
         f = 0.0
-    if 1.0 < f:
+    if f > 1.0:
         f = 1.0
     out = np.empty(start_rad.shape[0])
     for i in range(out.shape[0]):

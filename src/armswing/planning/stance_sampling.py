@@ -89,7 +89,9 @@ def stance_knots(
 
 
 @numba.njit(cache=True, nogil=True)
-def quadratic_at(t: float, i: int, knots_s: np.ndarray, value: np.ndarray, rate: np.ndarray) -> float:
+def quadratic_at(
+    t: float, i: int, knots_s: np.ndarray, value: np.ndarray, rate: np.ndarray
+) -> float:
     """The trapezoidal-collocation quadratic of ``value`` with knot ``rate`` at ``t`` in
     interval ``i``."""
     h = knots_s[i + 1] - knots_s[i]
@@ -128,7 +130,7 @@ def sample_stance(
         t = start
     if end < t:
         t = end
-    j = np.searchsorted(ts, t, side="right") - 1
+    j = int(np.searchsorted(ts, t, side="right")) - 1
     i = min(max(j, 0), ts.shape[0] - 2)
     com_x = quadratic_at(t, i, ts, k.com_x_m, k.com_vx_m_s)
     com_z = quadratic_at(t, i, ts, k.com_z_m, k.com_vz_m_s)

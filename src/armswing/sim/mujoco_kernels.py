@@ -172,10 +172,4 @@ def command_to_ctrl(
 @numba.njit(cache=True, nogil=True)
 def state_finite(qpos: np.ndarray, qvel: np.ndarray) -> bool:
     """Whether every entry of ``qpos`` and ``qvel`` is finite."""
-    for i in range(qpos.shape[0]):
-        if not math.isfinite(qpos[i]):
-            return False
-    for i in range(qvel.shape[0]):
-        if not math.isfinite(qvel[i]):
-            return False
-    return True
+    return bool(np.isfinite(qpos).all() and np.isfinite(qvel).all())
