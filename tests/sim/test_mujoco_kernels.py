@@ -92,7 +92,9 @@ def test_command_goes_through_the_actuator_model(purple: Robot) -> None:
     sim = _settled(purple)
     rng = np.random.default_rng(2)
     d = sim.data
-    d.qvel[:] = rng.normal(scale=10.0, size=sim.model.nv)
+    d.qvel[:] = rng.normal(size=sim.model.nv)
+    # Joint speeds on both sides of the torque-speed knee, motoring and braking.
+    d.qvel[sim.imap.joint_dof_adr] = rng.normal(scale=sim.actuators.no_load_speed_rad_s)
     tau = rng.normal(scale=2.0 * sim.actuators.peak_torque_nm)
     applied = np.zeros(purple.nu)
     ok = command_to_ctrl(
