@@ -24,6 +24,10 @@ SOURCES: tuple[str, ...] = (
     "robot/actuator.py",
     "robot/info.py",
     "sim/mujoco_backend.py",
+    "sim/mujoco_kernels.py",
+    "experiment/tick_log.py",
+    "experiment/references.py",
+    "planning/stance_sampling.py",
 )
 """The sources of the cached functions and of what they call or read (the task kernels read
 ``wbc/tasks/base.py``'s and ``robot/info.py``'s constants), relative to the package; a
