@@ -11,6 +11,7 @@ phase that follows (None: the exit's own).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -22,6 +23,9 @@ from armswing.robot.info import ANGULAR_ROWS
 
 FELL_TILT_RAD = 1.0  # torso tilt beyond which the robot has fallen
 FELL_COM_FRACTION = 0.5  # CoM below this fraction of its standing height: fallen
+_COS_FELL_TILT_CLEAR = math.cos(FELL_TILT_RAD) + 1e-9
+"""A torso z axis whose vertical component exceeds this is tilted less than FELL_TILT_RAD
+whatever the arccos' rounding (the fall check's shortcut; it decides as the full check)."""
 
 EventCheck = Callable[[PhaseContext, LoopState, float, tuple[bool, bool]], "float | None"]
 EventAction = Callable[[RunActions, LoopState, float, float], "str | None"]
@@ -36,9 +40,11 @@ def at_rest(
     """Whether one tick is still: each of the CoM velocity's three components below
     ``speed_threshold_m_per_s`` and each of the centroidal angular momentum's three below
     ``momentum_threshold_n_m_s``, in absolute value."""
-    return bool(
-        np.max(np.abs(com_velocity_m_s)) < speed_threshold_m_per_s
-        and np.max(np.abs(angular_momentum_n_m_s)) < momentum_threshold_n_m_s
+    # Each component below its threshold: max(|x|) < threshold, NaN never still.
+    return all(
+        abs(x) < speed_threshold_m_per_s for x in np.asarray(com_velocity_m_s).tolist()
+    ) and all(
+        abs(x) < momentum_threshold_n_m_s for x in np.asarray(angular_momentum_n_m_s).tolist()
     )
 
 
@@ -130,12 +136,13 @@ def landing_timed_out(
 def fall_record(ctx: PhaseContext, t_s: float, phase_label: str) -> dict[str, Any] | None:
     """The fall's record (run.json ``result.fall``) if the robot has fallen, else None."""
     cfg, state = ctx.config, ctx.state
-    tilt = torso_tilt_rad(state)
     com_height = state.com_position_in_world_m[2] - cfg.ground_height_m
-    if not (
-        tilt > FELL_TILT_RAD
-        or com_height < FELL_COM_FRACTION * (ctx.standing_com_m[2] - cfg.ground_height_m)
-    ):
+    lowest_m = FELL_COM_FRACTION * (ctx.standing_com_m[2] - cfg.ground_height_m)
+    cos_tilt = state.frame_rotation_to_world(state.robot.torso_frame_id)[2, 2]
+    if cos_tilt > _COS_FELL_TILT_CLEAR and com_height >= lowest_m:
+        return None  # clearly upright and high: the checks below would find neither
+    tilt = torso_tilt_rad(state)
+    if not (tilt > FELL_TILT_RAD or com_height < lowest_m):
         return None
     return {
         "time_s": t_s,
