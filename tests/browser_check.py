@@ -51,12 +51,15 @@ class PageCheck:
             resource loads, as text.
         screenshot: Path of the full-page PNG screenshot.
         title: The page's ``<title>``.
+        first_table: The text of the page's first ``<table>`` as Chromium lays it out:
+            its caption, then its rows of cells (header first); empty if it has none.
     """
 
     images: tuple[tuple[str, bool], ...]
     console_errors: tuple[str, ...]
     screenshot: Path
     title: str
+    first_table: tuple[tuple[str, ...], ...] = ()
 
     @property
     def broken_images(self) -> tuple[str, ...]:
@@ -65,6 +68,11 @@ class PageCheck:
 
 _IMAGES_JS = (
     "Array.from(document.images).map(i => [i.src.slice(0, 80), i.complete && i.naturalWidth > 0])"
+)
+_FIRST_TABLE_JS = (
+    "(() => { const t = document.querySelector('table'); if (!t) return []; "
+    "return [[t.caption ? t.caption.innerText : '']].concat(Array.from(t.rows).map("
+    "r => Array.from(r.cells).map(c => c.innerText.trim()))); })()"
 )
 _SIZE_JS = (
     "[document.documentElement.scrollWidth, "
@@ -166,6 +174,7 @@ def check_page(
                     page.goto(page_file.as_uri(), wait_until="load", timeout=left_ms())
                     images = page.evaluate(_IMAGES_JS)
                     title = page.title()
+                    first_table = page.evaluate(_FIRST_TABLE_JS)
                     width, height = page.evaluate(_SIZE_JS)
                     screenshot_path.parent.mkdir(parents=True, exist_ok=True)
                     page.screenshot(
@@ -189,4 +198,5 @@ def check_page(
         console_errors=errors.all(),
         screenshot=screenshot_path,
         title=str(title),
+        first_table=tuple(tuple(str(c) for c in row) for row in first_table),
     )

@@ -21,7 +21,6 @@ ROOT = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = ROOT / "armswing"
 MAX_LINES = 600
 STILL_LONG: dict[str, int] = {
-    "src/armswing/evaluation/report.py": 863,
     "src/armswing/experiment/run.py": 753,
     "src/armswing/fslip/planner.py": 679,
     "src/armswing/robot/check.py": 635,

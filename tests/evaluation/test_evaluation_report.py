@@ -14,8 +14,8 @@ import pytest
 from armswing import cli
 from armswing.evaluation import evaluate_run, load_run, write_report
 from armswing.evaluation import report as report_module
+from armswing.evaluation.claims import disagreements, paper_claims
 from armswing.evaluation.figures import FIGURES
-from armswing.evaluation.report import markdown_to_html, paper_claims
 from armswing.evaluation.summary import relative_changes
 from armswing.evaluation.synthetic import paper_like_synthetic_jumps, write_synthetic_run
 from armswing.experiment.config import JumpConfig
@@ -162,7 +162,7 @@ def test_claims_state_disagreements_plainly(runs: dict[str, Path]) -> None:
     # swap the scenarios: every direction flips, and the report says it contradicts
     flipped = paper_claims(results["NAS"], results["AS"])
     assert all(c.direction_agrees is False for c in flipped)
-    text = report_module.disagreements(flipped)
+    text = disagreements(flipped)
     assert text[0].startswith("Our result contradicts 'Agility: HDMA of AS")
 
 
@@ -190,14 +190,6 @@ def test_write_report_needs_both_scenarios_of_the_right_kind(
     with pytest.raises(RunLogError, match=r"run.json says scenario 'NAS', given as 'AS'"):
         write_report({"AS": runs["NAS"], "NAS": runs["NAS"]}, tmp_path, None)
     assert not (tmp_path / "report.html").exists()
-
-
-def test_markdown_subset() -> None:
-    out = markdown_to_html("## Title\n\ntext with `code` and **bold**\n\n- a\n- b\n")
-    assert out == (
-        "<h4>Title</h4>\n<p>text with <code>code</code> and <strong>bold</strong></p>"
-        "\n<ul><li>a</li><li>b</li></ul>"
-    )
 
 
 def test_armswing_compare_calls_the_jump_run_and_writes_the_report(

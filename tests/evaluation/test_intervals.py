@@ -11,6 +11,12 @@ import math
 
 import pytest
 
+from armswing.evaluation.claims import (
+    Claim,
+    claims_table,
+    disagreements,
+    with_seeds,
+)
 from armswing.evaluation.intervals import (
     NO_CLEAR_DIFFERENCE,
     Interval,
@@ -19,13 +25,7 @@ from armswing.evaluation.intervals import (
     paired_relative_changes,
     seed_interval,
 )
-from armswing.evaluation.report import (
-    Claim,
-    claims_table,
-    disagreements,
-    with_seeds,
-    with_spread_json,
-)
+from armswing.evaluation.report import with_spread_json
 from armswing.evaluation.spread import SeedsSetup, profile_spread, spread_table
 
 

@@ -91,10 +91,19 @@ def _status_text(status: str) -> str:
     return status.replace("_", " ")
 
 
+def run_status(pair: Mapping[str, Any], scenario: str) -> str:
+    """The status of a pair's run: its ``status``, or ``failed`` where the pair lists it
+    among its failed runs though its status says ok (a fall seen in the log)."""
+    status = str(pair.get("status", {}).get(scenario, "ok"))
+    if status == "ok" and scenario in pair.get("failed", ()):
+        return "failed"
+    return status
+
+
 def scenario_cell(pair: Mapping[str, Any], scenario: str, key: str, decimals: int) -> str:
     """The nominal value of ``key`` and the seeds' interval ``[low, high]``; the run's
     status instead when it is not ok."""
-    status = pair.get("status", {}).get(scenario, "ok")
+    status = run_status(pair, scenario)
     if status != "ok":
         return _status_text(status)
     value = _number(pair.get(scenario, {}).get(key))
@@ -113,9 +122,9 @@ def change_cell(pair: Mapping[str, Any], row: HeadlineRow) -> str:
     """AS vs NAS: the nominal change (relative, or the difference in the row's unit), and
     over the seeds its interval, or "no clear difference" where the interval of the paired
     difference contains 0."""
-    failed = [s for s in SCENARIOS if pair.get("status", {}).get(s, "ok") != "ok"]
+    failed = [s for s in SCENARIOS if run_status(pair, s) != "ok"]
     if failed:
-        return "n/a: " + ", ".join(f"{s} {_status_text(pair['status'][s])}" for s in failed)
+        return "n/a: " + ", ".join(f"{s} {_status_text(run_status(pair, s))}" for s in failed)
     relative = row.unit == "%"
     scale, unit, decimals = (100.0, "%", 1) if relative else (1.0, row.unit, row.decimals)
     if relative:
@@ -139,9 +148,25 @@ def change_cell(pair: Mapping[str, Any], row: HeadlineRow) -> str:
     return text
 
 
-def headline_markdown(
+@dataclass(frozen=True)
+class HeadlineTable:
+    """The headline table as data: what :func:`headline_markdown` writes and the compare
+    report shows first.
+
+    Attributes:
+        columns: The header (Markdown: the profiles' names in backticks).
+        rows: One row per :data:`HEADLINE_ROWS` entry, its label first.
+        note: How the seeds were run (empty: no seeds).
+    """
+
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    note: str = ""
+
+
+def headline_table(
     metrics: Mapping[str, Any], extra: Mapping[str, Mapping[str, Any]] | None = None
-) -> str:
+) -> HeadlineTable:
     """The headline table of a compare's ``metrics.json`` (see the module docstring), with
     ``extra`` column groups after its profiles: ``{label: pair}``, a profile's entry of
     another compare's metrics.json (the `paper` profile under its best tuning, say)."""
@@ -149,23 +174,35 @@ def headline_markdown(
     groups.update(extra or {})
     header = ["", *[f"{g} {c}" for g in groups for c in (*SCENARIOS, "AS vs NAS")]]
     header.append("the paper says")
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    rows = []
     for row in HEADLINE_ROWS:
         cells = [row.label]
         for pair in groups.values():
             cells += [scenario_cell(pair, s, row.key, row.decimals) for s in SCENARIOS]
             cells.append(change_cell(pair, row))
         cells.append(row.paper)
-        lines.append("| " + " | ".join(cells) + " |")
+        rows.append(tuple(cells))
+    note = ""
     seeds = metrics.get("seeds")
     if seeds:
         noise = ", ".join(f"{k} {v:g}" for k, v in seeds["noise"].items() if v and k != "seed")
-        lines.append("")
-        lines.append(
+        note = (
             f"Nominal run, and in brackets the {seeds['n_seeds']} noise seeds' "
             f"{100 * seeds['level']:g} % interval ({seeds['interval']}; noise: {noise}); "
             f"AS vs NAS over the seeds is {seeds['pairing']}."
         )
+    return HeadlineTable(tuple(header), tuple(rows), note)
+
+
+def headline_markdown(
+    metrics: Mapping[str, Any], extra: Mapping[str, Mapping[str, Any]] | None = None
+) -> str:
+    """:func:`headline_table` as one Markdown table (and its note under it)."""
+    table = headline_table(metrics, extra)
+    lines = ["| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
+    lines += ["| " + " | ".join(cells) + " |" for cells in table.rows]
+    if table.note:
+        lines += ["", table.note]
     return "\n".join(lines) + "\n"
 
 

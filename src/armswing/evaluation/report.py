@@ -6,9 +6,12 @@ and NAS logs, evaluates them, and writes into ``out_dir``
 * ``metrics.json``: every metric per scenario, the AS-vs-NAS relative change, reasons;
 * ``tables.md`` and ``table*.csv``: Tables I-III beside the paper's values;
 * ``figures/``: Figs. 4-12 as PNG and SVG;
-* ``report.html``: one page with the claims of the paper against ours, the tables, the
-  figures (embedded as base64), the filmstrips and videos of the runs when present, and
-  the interpretation notes.
+* ``report.html``: one page (:mod:`armswing.evaluation.report_kit`) that opens with its
+  answer, the headline table of both profiles (:mod:`armswing.evaluation.headline`, as
+  the README and the terminal summary show it), then the paper's claims per profile
+  (:mod:`armswing.evaluation.claims`), the figures (embedded as base64) with the
+  filmstrips and videos of the runs when present, Tables I-III, what each extra task
+  does (:mod:`armswing.evaluation.ablation`), and the interpretation notes.
 
 Everything is first written to a temporary folder inside ``out_dir`` and then moved
 into place, so an error leaves the previous outputs untouched and no half-written ones.
@@ -16,24 +19,23 @@ into place, so an error leaves the previous outputs untouched and no half-writte
 
 from __future__ import annotations
 
-import base64
-import html
 import json
 import math
 import os
-import re
 import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from armswing import __version__
 from armswing.evaluation import paper
+from armswing.evaluation import report_kit as kit
+from armswing.evaluation.ablation import ablation_table
+from armswing.evaluation.claims import Claim, claims_table, disagreements, paper_claims, with_seeds
 from armswing.evaluation.figures import FigureFile, write_figures
-from armswing.evaluation.intervals import NO_CLEAR_DIFFERENCE
-from armswing.evaluation.metrics import relative_change
-from armswing.evaluation.spread import ProfileSpread, SeedsSetup, claim_spread, spread_table
+from armswing.evaluation.headline import HeadlineTable, headline_table
+from armswing.evaluation.report_kit import Markup, Section
+from armswing.evaluation.spread import ProfileSpread, SeedsSetup, spread_table
 from armswing.evaluation.summary import (
     EvaluationConfig,
     ScenarioMetrics,
@@ -52,366 +54,68 @@ REPORT_FILE = "report.html"
 FIGURES_DIR = "figures"
 FILMSTRIP_FILE = "filmstrip.png"
 VIDEO_FILE = "jump.mp4"
-
-
-@dataclass(frozen=True)
-class Claim:
-    """One claim of the paper against our result.
-
-    Attributes:
-        claim: The claim, with where the paper makes it.
-        paper_value: What the paper reports.
-        ours: What our runs give.
-        direction_agrees: Whether our change goes the paper's way (``None``: cannot tell).
-        magnitude_reached: Whether it is at least as large as claimed (``None``: n/a).
-        seeds: Its AS - NAS over the noise seeds (empty: no seeds were run).
-        clear: Whether that interval excludes 0 (``None``: no seeds); when False the
-            table says "no clear difference" instead of a direction. With seeds,
-            ``direction_agrees`` is the seeds' direction (one nominal run decides nothing
-            the noise can turn round).
-    """
-
-    claim: str
-    paper_value: str
-    ours: str
-    direction_agrees: bool | None
-    magnitude_reached: bool | None
-    seeds: str = ""
-    clear: bool | None = None
-
-
-def _pct(x: float) -> str:
-    return f"{100.0 * x:+.1f} %" if math.isfinite(x) else "n/a"
-
-
-def _num(x: float, unit: str, digits: int = 4) -> str:
-    return f"{x:.{digits}g} {unit}" if math.isfinite(x) else "n/a"
-
-
-def _agree(ok: bool, *values: float) -> bool | None:
-    return ok if all(math.isfinite(v) for v in values) else None
-
-
-def paper_claims(as_m: ScenarioMetrics, nas_m: ScenarioMetrics) -> list[Claim]:
-    """The paper's claims (abstract, sec. V) checked against our AS and NAS metrics.
-
-    When a run failed (fell, no take-off, not at rest, off target) no claim is decided from
-    it: each says which run failed, and how, instead of a percentage. The stabilization time
-    compared is the paper's (vx, vz and pitch moment at rest, Table III).
-    """
-    failed = [f"{r.scenario} {failure_label(r)}" for r in (as_m, nas_m) if fell(r)]
-    if failed:
-        return [
-            Claim(text, paper_value, f"n/a: {', '.join(failed)}", None, None)
-            for text, paper_value in PAPER_CLAIM_TEXTS
-        ]
-    claims: list[Claim] = []
-    hdma = relative_change(as_m.get("hdma_m_per_s"), nas_m.get("hdma_m_per_s"))
-    table_hdma = relative_change(paper.PAPER_HDMA_M_PER_S["AS"], paper.PAPER_HDMA_M_PER_S["NAS"])
-    claims.append(
-        Claim(
-            "Agility: HDMA of AS about 10 % higher than NAS (abstract, sec. V-A)",
-            f"+10 % in the text; Table I gives {_pct(table_hdma)}",
-            f"{_pct(hdma)} ({_num(as_m.get('hdma_m_per_s'), 'm/s', 3)} vs "
-            f"{_num(nas_m.get('hdma_m_per_s'), 'm/s', 3)})",
-            _agree(hdma > 0.0, hdma),
-            _agree(hdma >= paper.PAPER_AGILITY_GAIN, hdma),
-        )
-    )
-    t_as = as_m.get("stabilization_time_sagittal_s")
-    t_nas = nas_m.get("stabilization_time_sagittal_s")
-    ratio = t_nas / t_as if math.isfinite(t_as) and t_as > 0.0 else math.nan
-    table_ratio = paper.PAPER_STABILIZATION_TIME_S["NAS"] / paper.PAPER_STABILIZATION_TIME_S["AS"]
-    claims.append(
-        Claim(
-            "Stability: stabilization time of AS reduced by a factor of two (abstract, sec. V-B)",
-            f"factor 2 in the text; Table III gives {table_ratio:.2f} (1.582 s vs 4.526 s)",
-            f"factor {ratio:.2f} ({_num(t_as, 's')} vs {_num(t_nas, 's')})"
-            if math.isfinite(ratio)
-            else f"n/a ({_num(t_as, 's')} vs {_num(t_nas, 's')})",
-            _agree(t_as < t_nas, t_as, t_nas),
-            _agree(ratio >= paper.PAPER_STABILIZATION_FACTOR, ratio),
-        )
-    )
-    for name, label in (("vx", "vx"), ("vz", "vz"), ("pitch", "pitch moment")):
-        key = {
-            "vx": "tlse_vx_sum_m_per_s",
-            "vz": "tlse_vz_sum_m_per_s",
-            "pitch": "tlse_pitch_sum_n_m_s",
-        }[name]
-        change = relative_change(as_m.get(key), nas_m.get(key))
-        p = paper.PAPER_TLSE[name]
-        claims.append(
-            Claim(
-                f"Stability: TLSE of {label} lower with AS (Table II)",
-                f"{_pct(relative_change(p['AS'], p['NAS']))} ({p['AS']:g} vs {p['NAS']:g} "
-                f"{paper.PAPER_TLSE_UNITS[name]})",
-                _pct(change),
-                _agree(change < 0.0, change),
-                None,
-            )
-        )
-    energy = relative_change(as_m.get("energy_total_j"), nas_m.get("energy_total_j"))
-    claims.append(
-        Claim(
-            "Energy: total joint work of AS reduced by more than 20 % (abstract, sec. V-C)",
-            "-20 % or more",
-            f"{_pct(energy)} ({_num(as_m.get('energy_total_j'), 'J')} vs "
-            f"{_num(nas_m.get('energy_total_j'), 'J')})",
-            _agree(energy < 0.0, energy),
-            _agree(energy <= -paper.PAPER_ENERGY_REDUCTION, energy),
-        )
-    )
-    saved = nas_m.get("energy_legs_trunk_j") - as_m.get("energy_legs_trunk_j")
-    spent = as_m.get("energy_arms_j") - nas_m.get("energy_arms_j")
-    claims.append(
-        Claim(
-            "Energy: legs and trunk save more than the arms spend with AS (sec. V-C)",
-            f"legs + trunk save {paper.PAPER_LEGS_SAVED_J} J, arms spend "
-            f"{paper.PAPER_ARMS_SPENT_J} J",
-            f"legs + trunk save {_num(saved, 'J')}, arms spend {_num(spent, 'J')}",
-            _agree(saved > spent and saved > 0.0, saved, spent),
-            None,
-        )
-    )
-    return claims
-
-
-PAPER_CLAIM_TEXTS: tuple[tuple[str, str], ...] = (
-    ("Agility: HDMA of AS about 10 % higher than NAS (abstract, sec. V-A)", "+10 %"),
-    (
-        "Stability: stabilization time of AS reduced by a factor of two (abstract, sec. V-B)",
-        "factor 2",
-    ),
-    ("Stability: TLSE of vx, vz and pitch moment lower with AS (Table II)", "lower with AS"),
-    (
-        "Energy: total joint work of AS reduced by more than 20 % (abstract, sec. V-C)",
-        "-20 % or more",
-    ),
-    ("Energy: legs and trunk save more than the arms spend with AS (sec. V-C)", "50.4 J vs 12.5 J"),
-)
-"""The claims, for a pair whose runs cannot be compared."""
-
-
-def with_seeds(claims: Sequence[Claim], spread: ProfileSpread) -> list[Claim]:
-    """The claims with their AS - NAS over the noise seeds (:func:`claim_spread`): where
-    its interval excludes 0, the direction is the seeds'."""
-    out = []
-    for c in claims:
-        found = claim_spread(c.claim, spread)
-        if found is None:
-            out.append(c)
-            continue
-        agrees = found.agrees if found.clear else c.direction_agrees
-        out.append(replace(c, seeds=found.text, clear=found.clear, direction_agrees=agrees))
-    return out
-
-
-def claims_table(claims: Sequence[Claim], profile: str = "") -> Table:
-    """The claims as a table (paper, ours, direction agrees, magnitude reached, and over
-    the noise seeds when they were run: "no clear difference" where its interval holds 0)."""
-
-    def yes(x: bool | None) -> str:
-        return "n/a" if x is None else ("yes" if x else "NO")
-
-    def direction(c: Claim) -> str:
-        return NO_CLEAR_DIFFERENCE if c.clear is False else yes(c.direction_agrees)
-
-    seeded = any(c.seeds for c in claims)
-    return Table(
-        key=f"claims_{profile}" if profile else "claims",
-        title="The paper's claims against our runs"
-        + (f" [controller: {profile}]" if profile else ""),
-        columns=(
-            "Claim",
-            "Paper",
-            "Ours",
-            "Direction agrees",
-            "Magnitude reached",
-            *(("Over the noise seeds",) if seeded else ()),
-        ),
-        rows=tuple(
-            (
-                c.claim,
-                c.paper_value,
-                c.ours,
-                direction(c),
-                yes(c.magnitude_reached),
-                *((c.seeds or "n/a",) if seeded else ()),
-            )
-            for c in claims
-        ),
-    )
-
-
-def disagreements(claims: Sequence[Claim]) -> list[str]:
-    """Plain sentences for every claim our runs do not reproduce."""
-    out = []
-    for c in claims:
-        if c.clear is False:
-            out.append(
-                f"Over the noise seeds '{c.claim}' shows no clear difference: {c.seeds} "
-                f"(the nominal run gives {c.ours})."
-            )
-        elif c.direction_agrees is None:
-            out.append(f"We cannot test '{c.claim}': ours is {c.ours}.")
-        elif not c.direction_agrees:
-            out.append(
-                f"Our result contradicts '{c.claim}': the paper reports "
-                f"{c.paper_value}, we get {c.ours}."
-            )
-        elif c.magnitude_reached is False:
-            out.append(
-                f"Our result goes the paper's way but falls short of '{c.claim}': "
-                f"the paper reports {c.paper_value}, we get {c.ours}."
-            )
-    return out
-
-
-# --------------------------------------------------------------------------- notes
-
-
-def _inline_markdown(text: str) -> str:
-    out = html.escape(text, quote=False)
-    out = re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
-    out = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", out)
-    out = re.sub(r"(?<![*\w])\*([^*\s][^*]*)\*(?!\w)", r"<em>\1</em>", out)
-    return out
-
-
-def markdown_to_html(text: str) -> str:
-    """A small Markdown subset (headings, lists, paragraphs, code blocks, inline code,
-    bold, italics) as HTML, enough for the project's notes; everything else is escaped."""
-    blocks: list[str] = []
-    paragraph: list[str] = []
-    items: list[str] = []
-    code: list[str] | None = None
-
-    def flush() -> None:
-        if paragraph:
-            blocks.append("<p>" + _inline_markdown(" ".join(paragraph)) + "</p>")
-            paragraph.clear()
-        if items:
-            blocks.append(
-                "<ul>" + "".join(f"<li>{_inline_markdown(i)}</li>" for i in items) + "</ul>"
-            )
-            items.clear()
-
-    for raw in text.splitlines():
-        line = raw.rstrip()
-        if code is not None:
-            if line.startswith("```"):
-                blocks.append("<pre><code>" + html.escape("\n".join(code)) + "</code></pre>")
-                code = None
-            else:
-                code.append(raw)
-            continue
-        stripped = line.strip()
-        if stripped.startswith("```"):
-            flush()
-            code = []
-        elif not stripped:
-            flush()
-        elif heading := re.match(r"^(#{1,6})\s+(.*)$", stripped):
-            flush()
-            level = min(len(heading.group(1)) + 2, 6)  # below the report's own headings
-            blocks.append(f"<h{level}>{_inline_markdown(heading.group(2))}</h{level}>")
-        elif item := re.match(r"^[-*+]\s+(.*)$", stripped):
-            if paragraph:
-                flush()
-            items.append(item.group(1))
-        elif items and raw.startswith((" ", "\t")):
-            items[-1] += " " + stripped
-        else:
-            if items:
-                flush()
-            paragraph.append(stripped)
-    if code is not None:
-        blocks.append("<pre><code>" + html.escape("\n".join(code)) + "</code></pre>")
-    flush()
-    return "\n".join(blocks)
+TITLE = "armswing: AS vs NAS against the paper"
 
 
 # --------------------------------------------------------------------------- HTML
 
-_CSS = """
-body { font-family: Georgia, 'DejaVu Serif', serif; max-width: 60rem; margin: 2rem auto;
-       padding: 0 1rem; color: #222; line-height: 1.45; }
-h1 { font-size: 1.6rem; } h2 { font-size: 1.25rem; border-bottom: 1px solid #ccc; }
-table { border-collapse: collapse; margin: 0.8rem 0; font-size: 0.88rem; }
-caption { text-align: left; font-weight: bold; padding-bottom: 0.3rem; }
-th, td { border: 1px solid #bbb; padding: 0.25rem 0.5rem; vertical-align: top; }
-th { background: #f2f2f2; }
-ul.notes { font-size: 0.8rem; color: #555; }
-figure { display: inline-block; width: 28rem; margin: 0.5rem; vertical-align: top; }
-figure img { width: 100%; } figcaption { font-size: 0.85rem; }
-.banner { background: #fff3cd; border: 1px solid #e0c36b; padding: 0.6rem; }
-.disagree { background: #fdecea; border: 1px solid #e6a19a; padding: 0.6rem; }
-td.no { color: #b00020; font-weight: bold; } code { font-size: 0.85em; }
-video { width: 28rem; }
-"""
 
-
-def _data_uri(path: Path, mime: str) -> str:
-    return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
-
-
-def _claims_html(table: Table) -> str:
-    text = table.html()
-    return text.replace("<td>NO</td>", '<td class="no">NO</td>')
-
-
-def _run_description(runs: Mapping[str, Run]) -> str:
-    rows = []
+def _run_description(runs: Mapping[str, Run]) -> Markup:
+    items = []
     for scenario, run in runs.items():
         meta = run.metadata
         config = meta.get("config") or {}
-        rows.append(
-            f"<li><strong>{html.escape(scenario)}</strong>: robot "
-            f"{html.escape(str(meta.get('robot', '?')))}, mass {run.mass_kg:.4g} kg, standing "
-            f"CoM height {run.com_height_standing_m:.4g} m, armswing "
-            f"{html.escape(str(meta.get('armswing_version', '?')))}, target height "
-            f"{html.escape(str(config.get('height_m', '?')))} m, distance "
-            f"{html.escape(str(config.get('distance_m', '?')))} m, "
-            f"{len(run.time_s)} samples; run directory <code>"
-            f"{html.escape(str(run.path) if run.path else '-')}</code></li>"
+        items.append(
+            Markup(
+                "<strong>{}</strong>: robot {}, mass {:.4g} kg, standing CoM height {:.4g} m, "
+                "armswing {}, target height {} m, distance {} m, {} samples; run directory "
+                "<code>{}</code>"
+            ).format(
+                scenario,
+                meta.get("robot", "?"),
+                run.mass_kg,
+                run.com_height_standing_m,
+                meta.get("armswing_version", "?"),
+                config.get("height_m", "?"),
+                config.get("distance_m", "?"),
+                len(run.time_s),
+                str(run.path) if run.path else "-",
+            )
         )
-    return "<ul>" + "".join(rows) + "</ul>"
+    return kit.bullets(items)
 
 
-def _media_html(run_dirs: Mapping[str, Path], out_dir: Path) -> str:
+def _media_html(run_dirs: Mapping[str, Path], out_dir: Path) -> Markup:
     parts = []
     for scenario, run_dir in run_dirs.items():
         strip = run_dir / FILMSTRIP_FILE
         if strip.is_file():
             parts.append(
-                f'<figure><img alt="Fig. 3 {scenario} filmstrip" '
-                f'src="{_data_uri(strip, "image/png")}"><figcaption>Fig. 3 '
-                f"({html.escape(scenario)}). Images of the simulated jump.</figcaption></figure>"
+                kit.figure_html(
+                    kit.data_uri(strip, "image/png"),
+                    f"Fig. 3 ({scenario}). Images of the simulated jump.",
+                    alt=f"Fig. 3 {scenario} filmstrip",
+                )
             )
         video = run_dir / VIDEO_FILE
         if video.is_file():
             rel = Path(os.path.relpath(video.resolve(), out_dir.resolve())).as_posix()
-            parts.append(
-                f'<figure><video controls preload="metadata" src="{html.escape(rel)}"></video>'
-                f"<figcaption>{html.escape(scenario)}: video of the jump "
-                f"(<code>{html.escape(rel)}</code>).</figcaption></figure>"
-            )
+            parts.append(kit.video_html(rel, f"{scenario}: video of the jump"))
     if not parts:
-        return "<p>No filmstrip or video was rendered for these runs.</p>"
-    return "\n".join(parts)
+        return kit.paragraph("No filmstrip or video was rendered for these runs.")
+    return kit.join(parts)
 
 
-def _figures_html(figures: Sequence[FigureFile], profile: str) -> str:
-    parts = []
-    for f in figures:
-        svg = f"{FIGURES_DIR}/{profile}/{f.svg.name}"
-        parts.append(
-            f'<figure id="fig{f.number}-{profile}"><img alt="{html.escape(f.caption)}" '
-            f'src="{_data_uri(f.png, "image/png")}"><figcaption>{html.escape(f.caption)} '
-            f'<a href="{svg}">SVG</a></figcaption></figure>'
+def _figures_html(figures: Sequence[FigureFile], profile: str) -> Markup:
+    return kit.join(
+        kit.figure_html(
+            kit.data_uri(f.png, "image/png"),
+            f.caption,
+            figure_id=f"fig{f.number}-{profile}",
+            link=f"{FIGURES_DIR}/{profile}/{f.svg.name}",
         )
-    return "\n".join(parts)
+        for f in figures
+    )
 
 
 def _key_table(results: Mapping[str, ScenarioMetrics], keys: Sequence[tuple[str, str]]) -> Table:
@@ -483,7 +187,7 @@ OTHER_METRICS: tuple[tuple[str, str], ...] = (
 )
 
 
-def _definitions_html(config: EvaluationConfig) -> str:
+def _definitions_html(config: EvaluationConfig) -> Markup:
     cfg = asdict(config)
     items = [
         "HDMA (eq. 37) = sqrt(h² + d²) / (t_stance + t_flight): h is the CoM apex above "
@@ -504,29 +208,24 @@ def _definitions_html(config: EvaluationConfig) -> str:
         "(touch-down + the plan's landing duration).",
         "Parameters: " + ", ".join(f"{k} = {v}" for k, v in sorted(cfg.items())) + ".",
     ]
-    return "<ul>" + "".join(f"<li>{html.escape(i)}</li>" for i in items) + "</ul>"
+    return kit.bullets(items)
 
 
-def _inconsistencies_html() -> str:
-    return (
-        "<ul>"
-        + "".join(
-            f"<li><strong>{html.escape(t)}.</strong> {html.escape(x)}</li>"
-            for t, x in paper.PAPER_INCONSISTENCIES
-        )
-        + "</ul>"
+def _inconsistencies_html() -> Markup:
+    return kit.bullets(
+        Markup("<strong>{}.</strong> {}").format(t, x) for t, x in paper.PAPER_INCONSISTENCIES
     )
 
 
-def _notes_html(notes_paths: Sequence[Path]) -> str:
+def _notes_html(notes_paths: Sequence[Path]) -> Markup:
     found = [p for p in notes_paths if p.is_file()]
     if not found:
-        return "<p>No interpretation notes were given (docs/paper-notes.md not found).</p>"
+        return kit.paragraph("No interpretation notes were given (docs/paper-notes.md not found).")
     parts = []
     for path in found:
-        parts.append(f'<p class="source">From <code>{html.escape(path.name)}</code>:</p>')
-        parts.append(markdown_to_html(path.read_text(encoding="utf-8")))
-    return "\n".join(parts)
+        parts.append(kit.paragraph(Markup("From <code>{}</code>:").format(path.name), "source"))
+        parts.append(kit.markdown_html(path.read_text(encoding="utf-8")))
+    return kit.join(parts)
 
 
 @dataclass(frozen=True)
@@ -548,52 +247,6 @@ class ProfileResult:
         return with_seeds(claims, self.spread) if self.spread is not None else claims
 
 
-def _profile_html(p: ProfileResult, out_dir: Path) -> str:
-    """The section of one profile: claims, Tables I-III, Fig. 3, Figs. 4-12, more quantities."""
-    claims = p.claims()
-    issues = disagreements(claims)
-    if issues:
-        verdict = (
-            '<div class="disagree"><p><strong>Where our runs disagree with the paper:'
-            "</strong></p><ul>"
-            + "".join(f"<li>{html.escape(x)}</li>" for x in issues)
-            + "</ul></div>"
-        )
-    else:
-        verdict = "<p>Every claim of the paper goes the same way in our runs.</p>"
-    failed = [f"{s} ({failure_label(r)})" for s, r in p.results.items() if fell(r)]
-    if failed:
-        verdict += (
-            f'<p class="disagree">Failed jump(s): {html.escape(", ".join(failed))}; no '
-            "AS-vs-NAS change is computed from them.</p>"
-        )
-    return "\n".join(
-        [
-            f'<h2 id="profile-{html.escape(p.name)}">Controller profile '
-            f"<code>{html.escape(p.name)}</code></h2>",
-            f"<p>{html.escape(PROFILE_TEXT.get(p.name, ''))}</p>",
-            _run_description(p.runs),
-            "<h3>Summary</h3>",
-            verdict,
-            _claims_html(claims_table(claims, p.name)),
-            "<h3>Tables I-III</h3>",
-            *(t.html() for t in p.tables),
-            *(
-                ("<h3>Over the noise seeds</h3>", p.spread_table.html())
-                if p.spread_table is not None
-                else ()
-            ),
-            "<h3>Fig. 3: the jumps</h3>",
-            _media_html(p.run_dirs, out_dir),
-            "<h3>Figs. 4-12</h3>",
-            _figures_html(p.figures, p.name),
-            "<h3>More quantities</h3>",
-            _key_table(labelled(p.results), OTHER_METRICS).html(),
-            _per_joint_table(labelled(p.results)).html(),
-        ]
-    )
-
-
 PROFILE_TEXT = {
     "paper": "The paper's tasks per phase as written (sec. IV): jumping CoM + pitch momentum "
     "rate to 0, flight foot trajectory + foot level, landing CoM + torso level; nothing else "
@@ -602,53 +255,86 @@ PROFILE_TEXT = {
     "task in flight), each a named switch; the table 'What each extra task does' measures them.",
 }
 
-ABLATION_KEYS: tuple[tuple[str, str, str], ...] = (
-    ("hdma_m_per_s", "HDMA, AS vs NAS", "relative"),
-    ("stabilization_time_s", "stabilization time, AS - NAS [s]", "difference"),
-    ("peak_grf_landing_per_weight", "peak landing force, AS - NAS [body weights]", "difference"),
-    ("energy_total_j", "joint work, AS vs NAS", "relative"),
-)
-"""The key metrics of the per-extra-task table: a relative change, or a difference (for
-times that can be near zero, where a ratio says little)."""
+
+def headline_html(table: HeadlineTable) -> Markup:
+    """The headline table (both profiles, every headline metric): the report's answer."""
+    return kit.join(
+        [
+            kit.table_html(
+                [kit.markdown_inline(c) for c in table.columns],
+                table.rows,
+                caption="Headline: AS, NAS and AS vs NAS per controller profile",
+                table_id="headline",
+                answer=True,
+            ),
+            kit.paragraph(table.note, "note") if table.note else "",
+            kit.paragraph(
+                "A run that did not end ok shows its status, never its numbers, and no AS vs "
+                "NAS change is computed from it.",
+                "note",
+            ),
+        ]
+    )
 
 
-def ablation_table(
-    base: Mapping[str, ScenarioMetrics],
-    ablation: Mapping[str, Mapping[str, ScenarioMetrics]],
-    switches: Mapping[str, bool],
-) -> Table:
-    """What each extra task of the ``armswing`` profile does to the AS-vs-NAS difference.
-
-    One row per switch: the ``armswing`` profile with that one switch flipped, its AS-vs-NAS
-    change of each key metric beside the profile's own (``base``); a failed run is named.
-    """
-
-    def change(results: Mapping[str, ScenarioMetrics], key: str, kind: str) -> str:
-        failed = [s for s, r in results.items() if fell(r)]
-        if failed:
-            return f"{', '.join(failed)} failed"
-        a, b = results["AS"].get(key), results["NAS"].get(key)
-        if kind == "difference":
-            return f"{a - b:+.3f}" if math.isfinite(a - b) else "n/a"
-        return _pct(relative_change(a, b))
-
-    rows: list[tuple[str, ...]] = [
-        ("armswing profile as is", "-", *(change(base, k, c) for k, _, c in ABLATION_KEYS))
-    ]
-    for name, results in ablation.items():
-        was = "on" if switches.get(name, False) else "off"
-        now = "off" if was == "on" else "on"
-        rows.append(
-            (name, f"{was} -> {now}", *(change(results, k, c) for k, _, c in ABLATION_KEYS))
+def _verdict_html(p: ProfileResult, claims: Sequence[Claim]) -> Markup:
+    issues = disagreements(claims)
+    if issues:
+        verdict = Markup('<div class="disagree"><p><strong>{}</strong></p>{}</div>').format(
+            "Where our runs disagree with the paper:", kit.bullets(issues)
         )
-    return Table(
-        key="ablation",
-        title="What each extra task does: AS vs NAS with one switch of the armswing profile flipped",
-        columns=("Switch", "Flipped", *(label for _, label, _ in ABLATION_KEYS)),
-        rows=tuple(rows),
-        notes=(
-            "Each row: the armswing profile with only that switch flipped, AS and NAS run again.",
-        ),
+    else:
+        verdict = kit.paragraph("Every claim of the paper goes the same way in our runs.")
+    failed = [f"{s} ({failure_label(r)})" for s, r in p.results.items() if fell(r)]
+    if failed and not issues[0].startswith("No claim"):
+        verdict += kit.paragraph(
+            f"Failed jump(s): {', '.join(failed)}; no AS-vs-NAS change is computed from them.",
+            "disagree",
+        )
+    return verdict
+
+
+def _claims_html(p: ProfileResult) -> Markup:
+    """One profile's claims: what it is, the verdict, the claims table."""
+    claims = p.claims()
+    return kit.join(
+        [
+            kit.heading(3, Markup("Controller profile <code>{}</code>").format(p.name)),
+            kit.paragraph(PROFILE_TEXT.get(p.name, "")),
+            _verdict_html(p, claims),
+            kit.kit_table(claims_table(claims, p.name)),
+        ]
+    )
+
+
+def _figures_section(p: ProfileResult, out_dir: Path) -> Markup:
+    return kit.join(
+        [
+            kit.heading(3, Markup("Controller profile <code>{}</code>").format(p.name)),
+            kit.heading(4, "Fig. 3: the jumps"),
+            _media_html(p.run_dirs, out_dir),
+            kit.heading(4, "Figs. 4-12"),
+            _figures_html(p.figures, p.name),
+        ]
+    )
+
+
+def _details_html(p: ProfileResult) -> Markup:
+    """One profile's runs, Tables I-III, the seeds' table and more quantities."""
+    return kit.join(
+        [
+            kit.heading(3, Markup("Controller profile <code>{}</code>").format(p.name)),
+            _run_description(p.runs),
+            *(kit.kit_table(t) for t in p.tables),
+            *(
+                (kit.heading(4, "Over the noise seeds"), kit.kit_table(p.spread_table))
+                if p.spread_table is not None
+                else ()
+            ),
+            kit.heading(4, "More quantities"),
+            kit.kit_table(_key_table(labelled(p.results), OTHER_METRICS)),
+            kit.kit_table(_per_joint_table(labelled(p.results))),
+        ]
     )
 
 
@@ -658,49 +344,51 @@ def report_html(
     notes_paths: Sequence[Path],
     config: EvaluationConfig,
     ablation: Table | None = None,
+    headline: HeadlineTable | None = None,
 ) -> str:
-    """The report page as one HTML string (figures embedded as base64 PNG)."""
+    """The report page as one HTML string (figures embedded as base64 PNG): the headline
+    table first, then the claims per profile, the figures, the tables and the notes."""
     synthetic = any(
         bool((r.metadata.get("config") or {}).get("synthetic"))
         for p in profiles
         for r in p.runs.values()
     )
     banner = (
-        '<p class="banner"><strong>These runs are synthetic test logs, not simulations.'
-        "</strong> Their numbers say nothing about the paper.</p>"
+        Markup("<strong>{}</strong> {}").format(
+            "These runs are synthetic test logs, not simulations.",
+            "Their numbers say nothing about the paper.",
+        )
         if synthetic
         else ""
     )
-    body = [
-        "<h1>Swing arms for a dynamic biped jump: our runs against the paper</h1>",
-        banner,
-        "<p>AS: with arm swing, NAS: without (the arm joints held by an equality of the QP). "
-        "Each controller profile has its own section: "
-        + ", ".join(
-            f'<a href="#profile-{html.escape(p.name)}">{html.escape(p.name)}</a>' for p in profiles
-        )
-        + ".</p>",
-        *(_profile_html(p, out_dir) for p in profiles),
+    answer = kit.join(
+        [
+            headline_html(headline) if headline is not None else "",
+            kit.paragraph(
+                "AS: with arm swing, NAS: without (the arm joints held by an equality of the "
+                "QP). Profiles: " + ", ".join(p.name for p in profiles) + "."
+            ),
+        ]
+    )
+    sections = [
+        Section("The paper's claims, per profile", kit.join(_claims_html(p) for p in profiles)),
+        Section("Figures", kit.join(_figures_section(p, out_dir) for p in profiles)),
+        Section("Tables I-III and more, per profile", kit.join(_details_html(p) for p in profiles)),
     ]
     if ablation is not None:
-        body += ["<h2>What each extra task does</h2>", ablation.html()]
-    body += [
-        "<h2>How the metrics are computed</h2>",
-        _definitions_html(config),
-        "<h2>The paper's inconsistencies</h2>",
-        _inconsistencies_html(),
-        "<h2>Interpretation choices</h2>",
-        _notes_html(notes_paths),
-        f"<p><small>armswing {html.escape(__version__)}; all numbers in "
-        f"<code>{METRICS_FILE}</code>.</small></p>",
+        sections.append(Section("What each extra task does", kit.kit_table(ablation)))
+    sections += [
+        Section("How the metrics are computed", _definitions_html(config)),
+        Section("The paper's inconsistencies", _inconsistencies_html()),
+        Section("Interpretation choices", _notes_html(notes_paths)),
     ]
-    return (
-        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-        '<meta name="viewport" content="width=device-width, initial-scale=1">'
-        "<title>armswing: AS vs NAS against the paper</title>"
-        f"<style>{_CSS}</style></head><body>\n"
-        + "\n".join(b for b in body if b)
-        + "\n</body></html>\n"
+    return kit.render_page(
+        title=TITLE,
+        heading="Swing arms for a dynamic biped jump: our runs against the paper",
+        banner=banner,
+        answer=answer,
+        sections=sections,
+        footer=Markup("all numbers in <code>{}</code>").format(METRICS_FILE),
     )
 
 
@@ -813,9 +501,10 @@ def write_report(
         name: {s: evaluate_run(run, cfg) for s, run in runs.items()}
         for name, runs in loaded.items()
     }
+    ablation_runs = {name: _load_pair(pair) for name, pair in (ablation or {}).items()}
     ablation_results = {
-        name: {s: evaluate_run(run, cfg) for s, run in _load_pair(pair).items()}
-        for name, pair in (ablation or {}).items()
+        name: {s: evaluate_run(run, cfg) for s, run in runs.items()}
+        for name, runs in ablation_runs.items()
     }
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".armswing-report-", dir=out))
@@ -851,12 +540,17 @@ def write_report(
         ablation_tab = None
         if ablation_results and "armswing" in results:
             switches = loaded["armswing"]["AS"].metadata.get("controller", {}).get("switches", {})
-            ablation_tab = ablation_table(results["armswing"], ablation_results, switches)
+            activity = {
+                name: {s: run.metadata.get("result") or {} for s, run in runs.items()}
+                for name, runs in {"": loaded["armswing"], **ablation_runs}.items()
+            }
+            ablation_tab = ablation_table(results["armswing"], ablation_results, switches, activity)
             all_tables_.append(ablation_tab)
         (tmp / TABLES_FILE).write_text(tables_markdown(all_tables_), encoding="utf-8")
         for table in all_tables_:
             (tmp / f"{table.key}.csv").write_text(table.csv(), encoding="utf-8")
-        page = report_html(sections, out, _as_paths(notes_path), cfg, ablation_tab)
+        headline = headline_table(json.loads(text))
+        page = report_html(sections, out, _as_paths(notes_path), cfg, ablation_tab, headline)
         (tmp / REPORT_FILE).write_text(page, encoding="utf-8")
         _publish(tmp, out)
     finally:

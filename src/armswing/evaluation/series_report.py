@@ -6,12 +6,13 @@ jump), the joint work of the jump (|tau qd| over its rows, ``jump_index``), the 
 (base yaw) and CoM height at its touch-down (their drift over the series), and for the
 series: the time from the last touch-down to rest. AS minus NAS is given jump by jump
 where both series reached that jump. Pure functions of the logs; :func:`write_series_report`
-draws the figure and writes ``series.json`` and ``report.html``.
+draws the figure and writes ``series.json`` and ``report.html`` (the report kit's page,
+:mod:`armswing.evaluation.report_kit`), which opens with the jump-by-jump AS vs NAS
+table (:func:`answer_table`).
 """
 
 from __future__ import annotations
 
-import html
 import json
 import math
 from pathlib import Path
@@ -23,6 +24,7 @@ from matplotlib.figure import Figure
 
 from armswing import __version__
 from armswing.errors import OutputError
+from armswing.evaluation import report_kit as kit
 from armswing.evaluation.figures import PAPER_STYLE, PNG_DPI, SCENARIO_COLORS
 from armswing.evaluation.metrics import absolute_joint_work_j
 from armswing.experiment.run_log import Run, load_run
@@ -145,12 +147,49 @@ def _draw(runs: dict[str, Run], path_png: Path, path_svg: Path) -> None:
         fig.savefig(path_svg, metadata={"Date": None, "Creator": None})
 
 
-def _table(evaluation: dict[str, Any]) -> str:
-    head = (
-        "<tr><th>jump</th><th>height [m] (target)</th><th>distance [m] (target)</th>"
-        "<th>HDMA [m/s]</th><th>joint work [J]</th><th>yaw at touch-down [rad]</th>"
-        "<th>replan [ms] / budget [ms]</th></tr>"
-    )
+ANSWER_QUANTITIES: tuple[tuple[str, str, str], ...] = (
+    ("height_m", "height [m]", ".3f"),
+    ("distance_m", "distance [m]", ".3f"),
+    ("hdma_m_per_s", "HDMA [m/s]", ".3f"),
+    ("energy_j", "joint work [J]", ".1f"),
+)
+"""The quantities of the answer table: key, label, format."""
+
+
+def series_status(evaluation: dict[str, Any]) -> str:
+    """A series' outcome in words: fell, fallback landing, or ok."""
+    if evaluation["fell"]:
+        return "fell"
+    return "fallback landing" if evaluation["fallback"] else "ok"
+
+
+def answer_table(evaluations: dict[str, dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
+    """The report's answer, jump by jump: per quantity each series' value and AS - NAS
+    (where both reached the jump; ``-`` where a series did not reach it)."""
+    scenarios = [s for s in ("AS", "NAS") if s in evaluations]
+    both = len(scenarios) == 2
+    by_jump = {s: {j["jump"]: j for j in evaluations[s]["jumps"]} for s in scenarios}
+    jumps = sorted({k for s in scenarios for k in by_jump[s]})
+    columns = ["jump", "target height / distance [m]"]
+    for _, label, _ in ANSWER_QUANTITIES:
+        columns += [f"{s} {label}" for s in scenarios]
+        if both:
+            columns.append(f"AS - NAS {label}")
+    rows = []
+    for k in jumps:
+        reached = [by_jump[s].get(k) for s in scenarios]
+        target = next(j for j in reached if j is not None)
+        row = [str(k), f"{target['target_height_m']:.3f} / {target['target_distance_m']:.3f}"]
+        for key, _, fmt in ANSWER_QUANTITIES:
+            row += [format(j[key], fmt) if j is not None else "-" for j in reached]
+            if both:
+                a, n = reached
+                row.append(format(a[key] - n[key], "+" + fmt) if a and n else "-")
+        rows.append(row)
+    return columns, rows
+
+
+def _per_series_table(scenario: str, evaluation: dict[str, Any]) -> kit.Markup:
     rows = []
     for j in evaluation["jumps"]:
         replan = (
@@ -159,12 +198,85 @@ def _table(evaluation: dict[str, Any]) -> str:
             else "-"
         )
         rows.append(
-            f"<tr><td>{j['jump']}</td><td>{j['height_m']:.3f} ({j['target_height_m']:.3f})</td>"
-            f"<td>{j['distance_m']:.3f} ({j['target_distance_m']:.3f})</td>"
-            f"<td>{j['hdma_m_per_s']:.3f}</td><td>{j['energy_j']:.1f}</td>"
-            f"<td>{j['touchdown_yaw_rad']:+.3f}</td><td>{replan}</td></tr>"
+            (
+                str(j["jump"]),
+                f"{j['height_m']:.3f} ({j['target_height_m']:.3f})",
+                f"{j['distance_m']:.3f} ({j['target_distance_m']:.3f})",
+                f"{j['hdma_m_per_s']:.3f}",
+                f"{j['energy_j']:.1f}",
+                f"{j['touchdown_yaw_rad']:+.3f}",
+                replan,
+            )
         )
-    return "<table>" + head + "".join(rows) + "</table>"
+    return kit.table_html(
+        (
+            "jump",
+            "height [m] (target)",
+            "distance [m] (target)",
+            "HDMA [m/s]",
+            "joint work [J]",
+            "yaw at touch-down [rad]",
+            "replan [ms] / budget [ms]",
+        ),
+        rows,
+        caption=f"{scenario}: each jump",
+        table_id=f"series-{scenario}",
+    )
+
+
+def _outcome_text(evaluation: dict[str, Any]) -> str:
+    rest = evaluation["time_last_touchdown_to_rest_s"]
+    heading = evaluation["heading_drift_rad"]
+    drift = evaluation["com_height_drift_m"]
+    return (
+        f"{evaluation['jumps_done']} of {len(evaluation['targets'])} jumps "
+        f"({series_status(evaluation)}); from the last touch-down to rest: "
+        f"{f'{rest:.3f} s' if rest is not None else 'not at rest'}; heading drift "
+        f"{f'{heading:+.3f} rad' if heading is not None else 'n/a'}; CoM height drift at "
+        f"touch-down {f'{drift:+.3f} m' if drift is not None else 'n/a'}."
+    )
+
+
+def series_report_html(evaluations: dict[str, dict[str, Any]], figure: str) -> str:
+    """The page: the jump-by-jump AS vs NAS answer table first, then each series."""
+    columns, rows = answer_table(evaluations)
+    answer = kit.join(
+        [
+            kit.table_html(
+                columns,
+                rows,
+                caption="Jump by jump: " + " vs ".join(evaluations) + " (AS - NAS where both "
+                "reached the jump)",
+                table_id="answer",
+                answer=True,
+            ),
+            kit.bullets(f"{s}: {_outcome_text(e)}" for s, e in evaluations.items()),
+        ]
+    )
+    sections = [
+        kit.Section(
+            f"{scenario}: {evaluation['jumps_done']} of {len(evaluation['targets'])} jumps "
+            f"({series_status(evaluation)})",
+            _per_series_table(scenario, evaluation),
+            f"series-{scenario}-section",
+        )
+        for scenario, evaluation in evaluations.items()
+    ]
+    sections.append(
+        kit.Section(
+            "The CoM paths",
+            kit.figure_html(
+                figure, "CoM path (x, z) of each series", alt="CoM path of the series", wide=True
+            ),
+        )
+    )
+    return kit.render_page(
+        title="armswing: jump series",
+        heading="armswing: jump series, AS beside NAS",
+        answer=answer,
+        sections=sections,
+        footer=kit.Markup("all numbers in <code>{}</code>").format(SERIES_FILE),
+    )
 
 
 def write_series_report(run_dirs: dict[str, Path], out: Path) -> Path:
@@ -179,44 +291,7 @@ def write_series_report(run_dirs: dict[str, Path], out: Path) -> Path:
         (tmp / SERIES_FILE).write_text(
             json.dumps(document, indent=2, sort_keys=True, default=float) + "\n"
         )
-        body = ["<h1>armswing: jump series, AS beside NAS</h1>"]
-        for scenario, evaluation in evaluations.items():
-            done = evaluation["jumps_done"]
-            status = (
-                "fell"
-                if evaluation["fell"]
-                else "fallback landing"
-                if evaluation["fallback"]
-                else "ok"
-            )
-            rest = evaluation["time_last_touchdown_to_rest_s"]
-            body.append(
-                f"<h2>{html.escape(scenario)}: {done} of {len(evaluation['targets'])} jumps "
-                f"({status})</h2>" + _table(evaluation) + f"<p>From the last touch-down to rest: "
-                f"{f'{rest:.3f} s' if rest is not None else 'not at rest'}; heading drift "
-                f"{evaluation['heading_drift_rad']:+.3f} rad; CoM height drift at touch-down "
-                f"{evaluation['com_height_drift_m']:+.3f} m.</p>"
-            )
-        if "as_minus_nas" in document:
-            rows = "".join(
-                f"<tr><td>{d['jump']}</td><td>{d['height_m']:+.3f}</td><td>{d['distance_m']:+.3f}</td>"
-                f"<td>{d['hdma_m_per_s']:+.3f}</td><td>{d['energy_j']:+.1f}</td></tr>"
-                for d in document["as_minus_nas"]
-            )
-            body.append(
-                "<h2>AS minus NAS, jump by jump</h2><table><tr><th>jump</th><th>height [m]</th>"
-                "<th>distance [m]</th><th>HDMA [m/s]</th><th>joint work [J]</th></tr>"
-                + rows
-                + "</table>"
-            )
-        body.append(
-            '<figure><img src="series_com.png" alt="CoM path of the series">'
-            "<figcaption>CoM path (x, z) of each series</figcaption></figure>"
-        )
         (tmp / "report.html").write_text(
-            '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            "<title>armswing: jump series</title></head><body>\n"
-            + "\n".join(body)
-            + "\n</body></html>\n"
+            series_report_html(evaluations, "series_com.png"), encoding="utf-8"
         )
     return out / "report.html"

@@ -15,12 +15,12 @@ From a sweep's rows (:mod:`armswing.sweep.engine`), for each metric:
 A numeric factor with more than :data:`MAX_LEVELS` distinct values (a Latin-hypercube
 sweep) is cut into :data:`LHS_BINS` equal bins, labelled by their centres. Pure functions
 of the rows; :func:`write_sweep_report` draws the figures (PNG and SVG) and
-``report.html``.
+``report.html`` (the report kit's page, :mod:`armswing.evaluation.report_kit`), which
+opens with its answer: the overall AS-minus-NAS table (:func:`summary_table`).
 """
 
 from __future__ import annotations
 
-import html
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,7 +31,7 @@ import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
 
-from armswing import __version__
+from armswing.evaluation import report_kit as kit
 from armswing.evaluation.figures import PAPER_STYLE, PNG_DPI, SCENARIO_COLORS
 from armswing.evaluation.intervals import METHOD, PAIRING
 from armswing.sweep.pairs import Row, paired_differences
@@ -329,14 +329,30 @@ def effect_summary(rows: Sequence[Row], factors: Sequence[str]) -> list[dict[str
     return out
 
 
-_CSS = """
-body { font-family: Georgia, 'DejaVu Serif', serif; max-width: 70rem; margin: 2rem auto;
-       padding: 0 1rem; color: #222; line-height: 1.45; }
-h1 { font-size: 1.6rem; } h2 { font-size: 1.25rem; border-bottom: 1px solid #ccc; }
-table { border-collapse: collapse; margin: 0.8rem 0; font-size: 0.88rem; }
-th, td { border: 1px solid #bbb; padding: 0.25rem 0.5rem; } th { background: #f2f2f2; }
-figure { margin: 1rem 0; } figure img { max-width: 100%; } figcaption { font-size: 0.85rem; }
-"""
+def summary_table(rows: Sequence[Row], factors: Sequence[str]) -> kit.Markup:
+    """The report's answer: per main metric, the pairs, the mean AS - NAS, which way is
+    better, and in how many pairs AS is better."""
+    senses = {metric: larger for metric, _, larger in MAIN_METRICS}
+    cells = [
+        (
+            s["label"],
+            "higher" if senses[s["metric"]] else "lower",
+            str(s["pairs"]),
+            *(
+                (f"{s['mean_difference']:+.4g}", f"{s['as_better_fraction']:.0%}")
+                if s["pairs"]
+                else ("n/a", "n/a")
+            ),
+        )
+        for s in effect_summary(rows, factors)
+    ]
+    return kit.table_html(
+        ("metric", "better is", "pairs", "mean AS - NAS", "AS better in"),
+        cells,
+        caption="Where arm swing helps: AS minus NAS over every pair of the sweep",
+        table_id="answer",
+        answer=True,
+    )
 
 
 def sweep_report_html(
@@ -348,66 +364,77 @@ def sweep_report_html(
     base_dir: Path,
     sections: Sequence[str] = (),
 ) -> str:
-    """The report page (figures linked relative to ``base_dir``); ``sections``: HTML of
-    further sections, placed before the figures."""
+    """The report page (figures linked relative to ``base_dir``), opening with its answer
+    (:func:`summary_table`); ``sections``: HTML of further sections, placed before the
+    figures."""
     statuses: dict[str, int] = {}
     for r in rows:
         statuses[r["status"]] = statuses.get(r["status"], 0) + 1
-    status_text = ", ".join(f"{n} {html.escape(s)}" for s, n in sorted(statuses.items()))
-    summary_rows = "".join(
-        f"<tr><td>{html.escape(s['label'])}</td><td>{s['pairs']}</td>"
-        + (
-            f"<td>{s['mean_difference']:+.4g}</td><td>{s['as_better_fraction']:.0%}</td>"
-            if s["pairs"]
-            else "<td>n/a</td><td>n/a</td>"
-        )
-        + "</tr>"
-        for s in effect_summary(rows, factors)
-    )
-    body = [
-        f"<h1>Sweep {html.escape(name)}: when does arm swing help?</h1>",
-        f"<p>{len(rows)} of {total_cells} cells done ({status_text}). Factors: "
-        + ", ".join(f"<code>{html.escape(f)}</code>" for f in factors)
-        + ".</p>",
-        "<p>AS minus NAS pairs an AS jump with the NAS jump of the same factors and seed; a "
-        "pair counts only when both jumps worked. Maps pool the other factors and the seeds; "
-        "a hatched cell (<code>~</code>) is one where the pooled differences do not all have "
-        "the same sign.</p>",
-        "<h2>Overall</h2>",
-        "<table><tr><th>metric</th><th>pairs</th><th>mean AS &minus; NAS</th>"
-        "<th>AS better in</th></tr>" + summary_rows + "</table>",
-    ]
-    if has_seeds(rows, factors):
-        body += [
-            "<h2>Over the seeds, per factor combination</h2>",
-            "<p>AS &minus; NAS of the cells that differ only by their seed: median [95 % "
-            f"interval] ({html.escape(METHOD)}; {html.escape(PAIRING)}); &ldquo;no clear "
-            "difference&rdquo; where the interval holds 0.</p>",
-            combinations_html(rows, factors, [m for m, _, _ in MAIN_METRICS]),
+    status_text = ", ".join(f"{n} {s}" for s, n in sorted(statuses.items()))
+    answer = kit.join(
+        [
+            summary_table(rows, factors),
+            kit.paragraph(
+                kit.Markup("{} of {} cells done ({}). Factors: {}.").format(
+                    len(rows),
+                    total_cells,
+                    status_text,
+                    kit.Markup(", ").join(kit.Markup("<code>{}</code>").format(f) for f in factors),
+                )
+            ),
+            kit.paragraph(
+                "AS minus NAS pairs an AS jump with the NAS jump of the same factors and seed; "
+                "a pair counts only when both jumps worked. Maps pool the other factors and the "
+                "seeds; a hatched cell (~) is one where the pooled differences do not all have "
+                "the same sign.",
+                "note",
+            ),
         ]
-    body += list(sections)
-    body += [
-        "<h2>Figures</h2>",
-    ]
+    )
+    parts: list[kit.Section] = []
+    if has_seeds(rows, factors):
+        parts.append(
+            kit.Section(
+                "Over the seeds, per factor combination",
+                kit.join(
+                    [
+                        kit.paragraph(
+                            f"AS - NAS of the cells that differ only by their seed: median "
+                            f"[95 % interval] ({METHOD}; {PAIRING}); \u201cno clear "
+                            "difference\u201d where the interval holds 0."
+                        ),
+                        kit.Markup(
+                            combinations_html(rows, factors, [m for m, _, _ in MAIN_METRICS])
+                        ),
+                    ]
+                ),
+            )
+        )
+    parts += [kit.Section("", kit.Markup(section)) for section in sections]
+    figure_parts: list[str | kit.Markup] = []
     if len(factors) > MAX_PAIR_FACTORS:
-        body.append(
-            f"<p>{len(factors)} factors: the maps over pairs of factors are drawn for at most "
-            f"{MAX_PAIR_FACTORS}; the one-factor lines are below.</p>"
+        figure_parts.append(
+            kit.paragraph(
+                f"{len(factors)} factors: the maps over pairs of factors are drawn for at most "
+                f"{MAX_PAIR_FACTORS}; the one-factor lines are below."
+            )
         )
-    for f in figures:
-        rel = f.png.relative_to(base_dir).as_posix()
-        svg = f.svg.relative_to(base_dir).as_posix()
-        body.append(
-            f'<figure><img src="{html.escape(rel)}" alt="{html.escape(f.caption)}">'
-            f'<figcaption>{html.escape(f.caption)} (<a href="{html.escape(svg)}">SVG</a>)'
-            "</figcaption></figure>"
+    figure_parts += [
+        kit.figure_html(
+            f.png.relative_to(base_dir).as_posix(),
+            f.caption,
+            link=f.svg.relative_to(base_dir).as_posix(),
+            wide=True,
         )
-    body.append(f"<p><small>armswing {html.escape(__version__)}</small></p>")
-    return (
-        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-        f"<title>armswing sweep: {html.escape(name)}</title><style>{_CSS}</style></head><body>\n"
-        + "\n".join(body)
-        + "\n</body></html>\n"
+        for f in figures
+    ]
+    parts.append(kit.Section("Figures", kit.join(figure_parts)))
+    return kit.render_page(
+        title=f"armswing sweep: {name}",
+        heading=f"Sweep {name}: when does arm swing help?",
+        answer_heading="Overall",
+        answer=answer,
+        sections=parts,
     )
 
 
@@ -452,5 +479,6 @@ __all__ = [
     "one_factor_lines",
     "paired_differences",
     "success_rate",
+    "summary_table",
     "sweep_report_html",
 ]

@@ -8,13 +8,13 @@ rate of each outcome over five groups of tunings in the order of its value.
 
 from __future__ import annotations
 
-import html
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from armswing.evaluation import report_kit as kit
 from armswing.sweep.tunings import (
     BEST_TUNING_CRITERION,
     OUTCOMES,
@@ -58,7 +58,7 @@ def _signed_pct(x: float) -> str:
     return f"{x:+.1%}" if math.isfinite(x) else "n/a"
 
 
-def _fractions_html(f: Fractions) -> str:
+def _fractions_html(f: Fractions) -> kit.Markup:
     cells = [
         ("AS lands", f.as_lands),
         ("NAS lands", f.nas_lands),
@@ -67,68 +67,71 @@ def _fractions_html(f: Fractions) -> str:
         ("NAS comes to rest", f.nas_rests),
         ("both come to rest", f.both_rest),
     ]
-    head = "".join(f"<th>{html.escape(k)}</th>" for k, _ in cells)
-    body = "".join(f"<td>{_pct(v)}</td>" for _, v in cells)
-    return f"<table><tr><th>tunings</th>{head}</tr><tr><td>{f.tunings}</td>{body}</tr></table>"
-
-
-def _claims_html(summaries: Sequence[ClaimSummary]) -> str:
-    head = (
-        "<tr><th>quantity</th><th>paper</th><th>n</th><th>min</th><th>Q1</th><th>median</th>"
-        "<th>Q3</th><th>max</th><th>holds in direction</th><th>reaches the size</th></tr>"
+    return kit.table_html(
+        ("tunings", *(k for k, _ in cells)), [(str(f.tunings), *(_pct(v) for _, v in cells))]
     )
-    body = ""
+
+
+def _claims_html(summaries: Sequence[ClaimSummary]) -> kit.Markup:
+    rows = []
     for s in summaries:
         d = s.values
-        body += (
-            f"<tr><td>{html.escape(s.claim.label)}</td><td>{html.escape(s.claim.paper)}</td>"
-            f"<td>{d.n}</td>"
-            + "".join(
-                f"<td>{_signed_pct(v) if s.claim.relative else _num(v)}</td>"
-                for v in (d.minimum, d.q1, d.median, d.q3, d.maximum)
+        rows.append(
+            (
+                s.claim.label,
+                s.claim.paper,
+                str(d.n),
+                *(
+                    _signed_pct(v) if s.claim.relative else _num(v)
+                    for v in (d.minimum, d.q1, d.median, d.q3, d.maximum)
+                ),
+                _pct(s.direction_fraction),
+                _pct(s.magnitude_fraction),
             )
-            + f"<td>{_pct(s.direction_fraction)}</td><td>{_pct(s.magnitude_fraction)}</td></tr>"
         )
-    return f"<table>{head}{body}</table>"
+    columns = ("quantity", "paper", "n", "min", "Q1", "median", "Q3", "max")
+    return kit.table_html((*columns, "holds in direction", "reaches the size"), rows)
 
 
-def _importance_html(ranked: Mapping[str, Sequence[Importance]]) -> str:
-    head = "<tr><th>outcome</th><th>factor</th><th>lower half</th><th>upper half</th>"
-    head += "<th>upper &minus; lower</th></tr>"
-    body = ""
-    for outcome, items in ranked.items():
-        for i in items[:5]:
-            diff = f"{i.difference:+.0%}" if math.isfinite(i.difference) else "n/a"
-            body += (
-                f"<tr><td>{html.escape(outcome)}</td><td><code>{html.escape(i.factor)}</code>"
-                f"</td><td>{_pct(i.low_rate)} ({i.low_n})</td><td>{_pct(i.high_rate)} "
-                f"({i.high_n})</td><td>{diff}</td></tr>"
-            )
-    return f"<table>{head}{body}</table>"
+def _importance_html(ranked: Mapping[str, Sequence[Importance]]) -> kit.Markup:
+    rows = [
+        (
+            outcome,
+            kit.Markup("<code>{}</code>").format(i.factor),
+            f"{_pct(i.low_rate)} ({i.low_n})",
+            f"{_pct(i.high_rate)} ({i.high_n})",
+            f"{i.difference:+.0%}" if math.isfinite(i.difference) else "n/a",
+        )
+        for outcome, items in ranked.items()
+        for i in items[:5]
+    ]
+    return kit.table_html(("outcome", "factor", "lower half", "upper half", "upper - lower"), rows)
 
 
-def _best_html(best: Tuning | None) -> str:
-    text = (
-        "<p>Best tuning for the NAS jump, by the criterion stated before the study: "
-        f"{html.escape(BEST_TUNING_CRITERION)}.</p>"
+def _best_html(best: Tuning | None) -> kit.Markup:
+    text = kit.paragraph(
+        "Best tuning for the NAS jump, by the criterion stated before the study: "
+        f"{BEST_TUNING_CRITERION}."
     )
     if best is None:
-        return text + "<p>No tuning qualifies: none came to rest in both scenarios.</p>"
+        return text + kit.paragraph("No tuning qualifies: none came to rest in both scenarios.")
     key = "stabilization_time_sagittal_s"
-    values = "".join(
-        f"<tr><td><code>{html.escape(f)}</code></td><td>{v:.4g}</td></tr>"
-        if isinstance(v, float)
-        else f"<tr><td><code>{html.escape(f)}</code></td><td>{html.escape(str(v))}</td></tr>"
+    values = [
+        (kit.Markup("<code>{}</code>").format(f), f"{v:.4g}" if isinstance(v, float) else str(v))
         for f, v in best.factors.items()
+    ]
+    sample = kit.Markup(
+        'Sample {}: NAS {:.4g} s, AS {:.4g} s; written to <a href="{}">{}</a> (a jump config: '
+        "<code>armswing compare --config {}</code>)."
+    ).format(
+        best.index,
+        best.mean("NAS", key),
+        best.mean("AS", key),
+        BEST_TUNING_FILE,
+        BEST_TUNING_FILE,
+        BEST_TUNING_FILE,
     )
-    return (
-        text + f"<p>Sample {best.index}: NAS {best.mean('NAS', key):.4g} s, AS "
-        f'{best.mean("AS", key):.4g} s; written to <a href="{BEST_TUNING_FILE}">'
-        f"{BEST_TUNING_FILE}</a> (a jump config: <code>armswing compare --config "
-        f"{BEST_TUNING_FILE}</code>).</p><table><tr><th>setting</th><th>value</th></tr>"
-        + values
-        + "</table>"
-    )
+    return kit.join([text, kit.paragraph(sample), kit.table_html(("setting", "value"), values)])
 
 
 def draw_outcome_rates(
@@ -178,30 +181,42 @@ def tunings_report(
     seeds = sorted({len(t.nas_rows) for t in tunings})
     figure = draw_outcome_rates(tunings, factors, figures_dir) if figures_dir else None
     body = [
-        "<h2>The paper's controller, over every tuning</h2>",
-        f"<p>{fractions.tunings} tunings (samples) of the paper profile's settings, each run "
-        f"in AS and NAS with {'/'.join(map(str, seeds)) or 0} seed(s). Per scenario a tuning "
-        "<em>lands</em> when every seed took off and did not fall (status ok, not_at_rest or "
-        "off_target) and <em>comes to rest</em> when every seed is ok.</p>",
+        kit.heading(2, "The paper's controller, over every tuning"),
+        kit.paragraph(
+            kit.Markup(
+                "{} tunings (samples) of the paper profile's settings, each run in AS and NAS "
+                "with {} seed(s). Per scenario a tuning <em>lands</em> when every seed took off "
+                "and did not fall (status ok, not_at_rest or off_target) and <em>comes to "
+                "rest</em> when every seed is ok."
+            ).format(fractions.tunings, "/".join(map(str, seeds)) or 0)
+        ),
         _fractions_html(fractions),
-        "<h3>The paper's claims, within the tunings where both come to rest</h3>",
-        "<p>Each tuning's value is computed from its AS and NAS means over its seeds; "
-        "relative changes are (AS &minus; NAS) / NAS.</p>",
+        kit.heading(3, "The paper's claims, within the tunings where both come to rest"),
+        kit.paragraph(
+            "Each tuning's value is computed from its AS and NAS means over its seeds; "
+            "relative changes are (AS - NAS) / NAS."
+        ),
         _claims_html(claims),
-        "<h3>Which settings decide landing and rest</h3>",
-        "<p>Per factor, an outcome's rate over the tunings with the factor below and above "
-        "the median of its values (the counts in brackets); the five factors with the "
-        "largest difference per outcome.</p>",
+        kit.heading(3, "Which settings decide landing and rest"),
+        kit.paragraph(
+            "Per factor, an outcome's rate over the tunings with the factor below and above "
+            "the median of its values (the counts in brackets); the five factors with the "
+            "largest difference per outcome."
+        ),
         _importance_html(ranked),
-        "<h3>The best tuning found</h3>",
+        kit.heading(3, "The best tuning found"),
         _best_html(best),
     ]
     if figure is not None:
         body.append(
-            f'<figure><img src="figures/{figure[0].name}" alt="outcome rates per factor">'
-            "<figcaption>Per factor, the fraction of tunings that land / come to rest, over "
-            f'five equal groups of tunings in the order of its value (<a href="figures/'
-            f'{figure[1].name}">SVG</a>)</figcaption></figure>'
+            kit.figure_html(
+                f"figures/{figure[0].name}",
+                "Per factor, the fraction of tunings that land / come to rest, over five "
+                "equal groups of tunings in the order of its value",
+                alt="outcome rates per factor",
+                link=f"figures/{figure[1].name}",
+                wide=True,
+            )
         )
     summary = {
         "fractions": asdict(fractions),
@@ -224,7 +239,7 @@ def tunings_report(
         "best_tuning": None if best is None else {"sample": best.index, "factors": best.factors},
     }
     toml = best_tuning_toml(best, base_wbc, sweep_name) if best is not None else None
-    return TuningsReport("\n".join(body), summary, toml, figure)
+    return TuningsReport(kit.join(body), summary, toml, figure)
 
 
 def tunings_section(
