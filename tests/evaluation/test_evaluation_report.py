@@ -348,3 +348,152 @@ def test_a_failed_run_is_flagged_and_no_change_is_computed_from_it(
     with (out / "claims_armswing.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert rows and all(row["Ours"] == f"n/a: NAS {label}" for row in rows), rows
+
+
+def _seed_rows(runs: dict[str, Path], keys: list[str]) -> list[dict]:
+    """Three noise seeds per scenario: the synthetic run's metrics scaled by 1 + 0.01 k."""
+    base = {s: evaluate_run(load_run(runs[s])) for s in ("AS", "NAS")}
+    return [
+        {
+            "seed": k,
+            "scenario": s,
+            "status": "ok",
+            **{m: base[s].get(m) * (1 + 0.01 * k) for m in keys},
+        }
+        for k in range(3)
+        for s in ("AS", "NAS")
+    ]
+
+
+@pytest.fixture(scope="module")
+def two_profiles(runs: dict[str, Path], tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Both profiles, with noise seeds; the paper profile's NAS run fell."""
+    import shutil
+
+    from armswing.evaluation.headline import HEADLINE_ROWS
+    from armswing.evaluation.spread import SeedsSetup, profile_spread
+
+    root = tmp_path_factory.mktemp("two_profiles")
+    fallen = root / "NAS_fell"
+    shutil.copytree(runs["NAS"], fallen)
+    meta = json.loads((fallen / "run.json").read_text())
+    meta["result"].update(status="fell", fell=True, end="fell", fall={"time_s": 2.0})
+    (fallen / "run.json").write_text(json.dumps(meta))
+    keys = [row.key for row in HEADLINE_ROWS]
+    spread = {p: profile_spread(_seed_rows(runs, keys), keys) for p in ("paper", "armswing")}
+    out = root / "report"
+    write_report(
+        {"paper": {"AS": runs["AS"], "NAS": fallen}, "armswing": runs},
+        out,
+        None,
+        spread=spread,
+        seeds=SeedsSetup(3, {"joint_position_rad": 1e-4}),
+    )
+    return out
+
+
+def test_the_compare_report_opens_with_the_headline_table_in_chromium(
+    two_profiles: Path, tmp_path: Path
+) -> None:
+    """The first table Chromium shows is the README's headline table of this metrics.json:
+    both profiles, every headline metric, the seeds' intervals, and the fallen run's
+    status where its numbers would be."""
+    from armswing.evaluation.headline import HEADLINE_ROWS, headline_table
+
+    metrics = json.loads((two_profiles / "metrics.json").read_text())
+    expected = headline_table(metrics)
+    result = check_page(two_profiles / "report.html", tmp_path / "shot.png")
+    assert result.console_errors == () and result.broken_images == ()
+    (caption,), header, *rows = result.first_table
+    assert caption.startswith("Headline")
+    assert header == tuple(c.replace("`", "") for c in expected.columns)
+    for profile in ("paper", "armswing"):
+        for column in ("AS", "NAS", "AS vs NAS"):
+            assert f"{profile} {column}" in header
+    assert [r[0] for r in rows] == [row.label for row in HEADLINE_ROWS]
+    assert tuple(rows) == expected.rows
+    armswing = metrics["profiles"]["armswing"]
+    hdma = armswing["AS"]["hdma_m_per_s"]
+    low = armswing["spread"]["AS"]["hdma_m_per_s"]["low"]
+    high = armswing["spread"]["AS"]["hdma_m_per_s"]["high"]
+    cell = rows[0][header.index("armswing AS")]
+    assert cell == f"{hdma:.3f} [{low:.3f}, {high:.3f}]"
+    assert low == pytest.approx(hdma) and high == pytest.approx(1.02 * hdma)
+    fallen = [r[header.index("paper NAS")] for r in rows]
+    assert fallen == ["fell"] * len(HEADLINE_ROWS)
+    assert {r[header.index("paper AS vs NAS")] for r in rows} == {"n/a: NAS fell"}
+
+
+def test_the_compare_report_puts_the_claims_after_the_headline_and_the_figures_last(
+    two_profiles: Path,
+) -> None:
+    page = (two_profiles / "report.html").read_text()
+    order = [
+        page.index('id="headline"'),
+        page.index('id="claims_paper"'),
+        page.index('id="claims_armswing"'),
+        page.index('id="fig4-paper"'),
+        page.index('id="table1_hdma_paper"'),
+    ]
+    assert order == sorted(order)
+    assert page.index("<table") == order[0] - len("<table ")
+    assert "n/a: NAS fell" in page[order[1] : order[2]]  # the paper profile's claims
+
+
+def test_a_failed_pair_is_one_sentence_not_one_per_claim(runs: dict[str, Path]) -> None:
+    """Without seeds, no claim can be tested on a pair with a fallen run: the report says
+    so once (the issue's five "We cannot test" bullets at the top of the page)."""
+    from dataclasses import replace
+
+    results = {s: evaluate_run(load_run(runs[s])) for s in ("AS", "NAS")}
+    fallen = replace(results["NAS"], status="fell")
+    claims = paper_claims(results["AS"], fallen)
+    assert len(claims) == 5 and all(c.ours == "n/a: NAS fell" for c in claims)
+    assert disagreements(claims) == ["No claim of the paper can be tested on these runs: NAS fell."]
+    # one claim decided by other means (the seeds): the others are named one by one
+    mixed = [replace(claims[0], direction_agrees=True, ours="+3 %"), *claims[1:]]
+    assert [d.startswith("We cannot test") for d in disagreements(mixed)] == [True] * 4
+
+
+def test_the_compare_summary_prints_the_headline_table_and_no_metric_of_a_fallen_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The terminal summary is headline.md (every headline metric of both profiles); the
+    `paper` NAS run fell, and none of its numbers is printed."""
+    from dataclasses import replace
+
+    from armswing.evaluation.headline import HEADLINE_ROWS
+
+    jumps = paper_like_synthetic_jumps()
+    fallen_jump = replace(jumps["NAS"], leg_torque_nm=31.0, takeoff_vx_m_per_s=0.21)
+
+    def run_config_to_dir(config: JumpConfig, out_dir: Path, video: bool) -> tuple[Path, bool]:
+        falls = config.controller == "paper" and config.scenario == "NAS"
+        write_synthetic_run(out_dir, fallen_jump if falls else jumps[config.scenario])
+        if falls:
+            meta = json.loads((out_dir / "run.json").read_text())
+            meta["result"].update(status="fell", fell=True, end="fell", fall={"time_s": 1.9})
+            (out_dir / "run.json").write_text(json.dumps(meta))
+        return out_dir, False
+
+    fake = types.ModuleType("armswing.experiment.runner")
+    fake.run_config_to_dir = run_config_to_dir  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "armswing.experiment.runner", fake)
+    out = tmp_path / "cmp"
+    args = ["compare", "--out", str(out), "--no-video", "--no-ablation", "--seeds", "0"]
+    assert cli.main(args) == 0
+    printed = capsys.readouterr().out
+    table = (out / "headline.md").read_text()
+    assert table in printed
+    lines = [line for line in printed.splitlines() if line.startswith("|")]
+    assert len(lines) == 2 + len(HEADLINE_ROWS)
+    header = [c.strip() for c in lines[0].strip("|").split("|")]
+    for profile in ("paper", "armswing"):
+        assert f"`{profile}` AS" in header and f"`{profile}` AS vs NAS" in header
+    column = header.index("`paper` NAS")
+    for line, row in zip(lines[2:], HEADLINE_ROWS, strict=True):
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        assert cells[0] == row.label and cells[column] == "fell"
+    fallen = evaluate_run(load_run(out / "paper" / "NAS"))
+    for key, decimals in (("hdma_m_per_s", 3), ("energy_total_j", 1), ("energy_legs_trunk_j", 1)):
+        assert f"{fallen.get(key):.{decimals}f}" not in printed, key

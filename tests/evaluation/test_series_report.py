@@ -113,4 +113,23 @@ def test_the_series_report_of_two_short_series(tmp_path: Path) -> None:
     check = check_page(out / "report.html", tmp_path / "report.png")
     assert check.broken_images == () and check.console_errors == ()
     assert check.title == "armswing: jump series"
+    # the first table is the answer: jump by jump, AS, NAS and AS - NAS
+    (caption,), header, *rows = check.first_table
+    assert caption.startswith("Jump by jump: AS vs NAS")
+    for label in ("height [m]", "distance [m]", "HDMA [m/s]", "joint work [J]"):
+        assert [f"AS {label}", f"NAS {label}", f"AS - NAS {label}"] == [
+            h for h in header if h.endswith(label)
+        ]
+    jumps = {j["jump"]: j for j in doc["as_minus_nas"]}
+    assert sorted(jumps) == [int(r[0]) for r in rows if int(r[0]) in jumps]
+    for r in rows:
+        if int(r[0]) not in jumps:
+            assert "-" in r  # a jump one series did not reach
+            continue
+        d, cell = jumps[int(r[0])], dict(zip(header, r, strict=True))
+        assert cell["AS - NAS height [m]"] == f"{d['height_m']:+.3f}"
+        assert cell["AS - NAS distance [m]"] == f"{d['distance_m']:+.3f}"
+        assert cell["AS - NAS joint work [J]"] == f"{d['energy_j']:+.1f}"
+        as_jump = doc["series"]["AS"]["jumps"][int(r[0]) - 1]
+        assert cell["AS height [m]"] == f"{as_jump['height_m']:.3f}"
     assert main(["series-report", "--as", str(tmp_path), "--out", str(tmp_path / "x")]) == 2

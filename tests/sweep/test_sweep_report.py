@@ -103,6 +103,13 @@ def test_the_report_page_loads_in_chromium(tmp_path: Path) -> None:
     assert check.title == "armswing sweep: synthetic"
     assert check.broken_images == () and check.console_errors == ()
     assert len(check.images) >= 3  # HDMA and height maps, success rate, lines
+    # the first table is the answer: where AS helps, over every pair
+    (caption,), header, *table = check.first_table
+    assert caption.startswith("Where arm swing helps")
+    assert header == ("metric", "better is", "pairs", "mean AS - NAS", "AS better in")
+    row = next(r for r in table if r[0] == "HDMA [m/s]")
+    assert row == ("HDMA [m/s]", "higher", "7", f"{hdma['mean_difference']:+.4g}", "71%")
+    assert hdma["as_better_fraction"] == pytest.approx(5 / 7)  # 2 of 7 pairs are -0.01
     pngs = sorted(p.name for p in (sweep / "report" / "figures").glob("*.png"))
     assert "effect_hdma_m_per_s.png" in pngs and "success_rate.png" in pngs
 

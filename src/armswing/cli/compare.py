@@ -111,7 +111,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="all",
         metavar="SWITCHES",
         help="the extra-task switches to flip one at a time in the armswing profile, for the "
-        "table 'What each extra task does': 'all' (default: 14 more runs, no video), 'none', "
+        "table 'What each extra task does': 'all' (default: two more runs per switch, no "
+        "video), 'none', "
         "or names separated by commas, e.g. flight_torso_level,landing_posture",
     )
     parser.add_argument(

@@ -170,7 +170,7 @@ def answer_table(evaluations: dict[str, dict[str, Any]]) -> tuple[list[str], lis
     both = len(scenarios) == 2
     by_jump = {s: {j["jump"]: j for j in evaluations[s]["jumps"]} for s in scenarios}
     jumps = sorted({k for s in scenarios for k in by_jump[s]})
-    columns = ["jump", "target height / distance [m]"]
+    columns = ["jump", "target (height / distance) [m]"]
     for _, label, _ in ANSWER_QUANTITIES:
         columns += [f"{s} {label}" for s in scenarios]
         if both:

@@ -241,8 +241,8 @@ def render_page(
         .get_template("page.html.j2")
         .render(
             title=title,
-            heading=heading,
-            banner=banner,
+            heading=text_html(heading),
+            banner=text_html(banner),
             answer_heading=text_html(answer_heading),
             answer=answer,
             sections=[Section(text_html(x.heading), x.body, x.id) for x in sections],
