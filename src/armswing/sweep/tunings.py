@@ -253,7 +253,7 @@ CLAIMS: tuple[Claim, ...] = (
         None,
     ),
 )
-"""The paper's claims (as :func:`armswing.evaluation.report.paper_claims` checks them),
+"""The paper's claims (as :func:`armswing.evaluation.claims.paper_claims` checks them),
 plus the legs' saving and the arms' cost on their own."""
 
 
