@@ -23,8 +23,6 @@ MAX_LINES = 600
 STILL_LONG: dict[str, int] = {
     "src/armswing/evaluation/report.py": 863,
     "src/armswing/experiment/run.py": 753,
-    "src/armswing/fslip/planner.py": 679,
-    "src/armswing/robot/check.py": 635,
     "src/armswing/wbc/qp.py": 749,
 }
 """The files over :data:`MAX_LINES` still to be split (issue "The first hour", item 4), at

@@ -14,38 +14,37 @@ distance d (CoM travel from the crouched rest to the final rest). The jumping NL
 carries the take-off velocity as variables with the ballistic flight and the
 capture-point touchdown (eqs. 12-13) as constraints, so the take-off velocity of
 eqs. (6)-(7) is the one that reaches the apex and puts the landing foot at ``x0 + d``.
+
+The planner asks the transcription for each stance phase once, through one contract
+(:mod:`armswing.fslip.stance`: a :class:`~armswing.fslip.stance.StanceRequest` in, a
+:class:`~armswing.fslip.stance.StanceSolution` out); the first guesses are
+:mod:`armswing.fslip.guesses`'. What stays here: the target and its reachable range, the
+sequence stance -> flight -> landing, the fallback to the legs' speed limits, the errors.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from armswing.errors import ArmswingError, InfeasibleJumpError
-from armswing.fslip.flight import (
-    FlightPhase,
-    capture_point_m,
-    landing_leg_angle_rad,
-    solve_flight,
-)
-from armswing.fslip.model import (
-    NU,
-    NX,
-    fslip_accelerations,
-    leg_geometry,
-    spring_force_n,
-)
+from armswing.fslip.flight import FlightPhase, capture_point_m, landing_leg_angle_rad
+from armswing.fslip.guesses import crouched_rest_state, jump_guess, landing_guess, rebound_guess
+from armswing.fslip.model import NU, NX, fslip_accelerations, leg_geometry, spring_force_n
 from armswing.fslip.params import FslipParams, PlannerSettings
 from armswing.fslip.plan import Plan, StanceTrajectory
-from armswing.fslip.transcription import NlpResult, StanceNlp, StancePhase, stance_nlp
-
-SPEED_BOUND_M_S = 20.0  # box bound on CoM velocities in the NLP (far from any active value)
-MAX_FLIGHT_S = 3.0
+from armswing.fslip.stance import (
+    StanceRequest,
+    StanceSolution,
+    build_solvers,
+    foot_range_m,
+    solve_stance,
+)
+from armswing.fslip.transcription import NlpResult, StancePhase
 
 
 class InvalidJumpTargetError(ArmswingError, ValueError):
@@ -142,14 +141,9 @@ class JumpPlanner:
         self.params = params
         self.settings = settings if settings is not None else PlannerSettings()
 
-    def nlp(self, phase: StancePhase, speed_limited: bool = False) -> StanceNlp:
-        return stance_nlp(phase, self.params, self.settings, speed_limited)
-
     def build(self) -> None:
         """Build both NLPs and their solvers now (otherwise done on the first plan)."""
-        for phase in StancePhase:
-            self.nlp(phase).solver(False)
-            self.nlp(phase).solver(True)
+        build_solvers(tuple(StancePhase), self.params, self.settings)
 
     # ---------------------------------------------------------------- checks
     def check_reachable(self, target: JumpTarget) -> None:
@@ -224,135 +218,14 @@ class JumpPlanner:
             f"{reach.height_max_m:.3f} m, distance <= {reach.distance_max_m:.3f} m"
         )
 
-    # ---------------------------------------------------------------- bounds
-    def _state_box(self, nlp: StanceNlp, arm_swing: bool) -> tuple[np.ndarray, np.ndarray]:
-        """Variable bounds of a stance phase: eq. (8) on thetad, eq. (9) on tau (0 for NAS),
-        the flywheel angle range, the CoP within the soles."""
-        p, r_e = self.params, self.params.leg_length_extended_m
-        lo_state = [
-            -np.inf,
-            0.0,
-            -SPEED_BOUND_M_S,
-            -SPEED_BOUND_M_S,
-            p.flywheel_angle_lower_rad,
-            -p.flywheel_rate_limit_rad_s,
-        ]
-        hi_state = [
-            np.inf,
-            r_e,
-            SPEED_BOUND_M_S,
-            SPEED_BOUND_M_S,
-            p.flywheel_angle_upper_rad,
-            p.flywheel_rate_limit_rad_s,
-        ]
-        tau = p.flywheel_torque_limit_nm if arm_swing else 0.0  # NAS: the flywheel is locked
-        cop_lo, cop_hi = self.foot_range_m()
-        lbx = np.concatenate(
-            [np.tile(lo_state, nlp.knots), np.tile([-np.inf, -tau, cop_lo], nlp.knots)]
-        )
-        ubx = np.concatenate(
-            [np.tile(hi_state, nlp.knots), np.tile([np.inf, tau, cop_hi], nlp.knots)]
-        )
-        return lbx, ubx
-
     def foot_range_m(self) -> tuple[float, float]:
         """Where the foot (centre of pressure) may lie relative to the feet's midpoint, x [m]."""
-        margin = self.settings.sole_margin_m
-        lo, hi = self.params.sole_x_min_m + margin, self.params.sole_x_max_m - margin
-        return (lo, hi) if lo <= hi else (0.0, 0.0)
+        return foot_range_m(self.params, self.settings)
 
     def start_state(self) -> np.ndarray:
         """Crouched rest in world x (foot midpoint at x = 0): CoM at the crouch leg length and
         angle, at rest; theta at crouch."""
-        p = self.params
-        r, b = p.leg_length_crouch_m, p.leg_angle_crouch_rad
-        return np.array(
-            [r * math.sin(b), r * math.cos(b), 0.0, 0.0, p.flywheel_angle_crouch_rad, 0.0]
-        )
-
-    # ---------------------------------------------------------------- guesses
-    def _controls_for(self, states: np.ndarray, acc_xz: np.ndarray, cop: float) -> np.ndarray:
-        """Rest lengths that give the leg force closest to a wanted CoM acceleration (tau = 0)."""
-        p, k = self.params, self.settings.spring_stiffness_n_m
-        leg = leg_geometry(states[:, 0] - cop, states[:, 1])
-        force = p.mass_kg * (
-            acc_xz[:, 0] * leg.sin_beta + (acc_xz[:, 1] + p.gravity_m_s2) * leg.cos_beta
-        )
-        force = np.clip(force, 0.0, p.leg_force_limit_n)
-        n = len(states)
-        return np.stack([leg.length_m + force / k, np.zeros(n), np.full(n, cop)], axis=-1)
-
-    def _jump_guess(self, nlp: StanceNlp, target: JumpTarget) -> np.ndarray:
-        p = self.params
-        start = self.start_state()
-        foot = float(
-            np.clip(start[0] + math.copysign(0.05, target.distance_m), *self.foot_range_m())
-        )
-        x0 = start.copy()
-        x0[0] -= foot  # relative to the foot (CoP); back to world below
-        r_e, T = p.leg_length_extended_m, nlp.duration_s
-        apex = p.com_height_standing_m + target.height_m
-        land_x = start[0] + target.distance_m - foot
-        fl = solve_flight((x0[0], r_e), apex, land_x, r_e, p.gravity_m_s2)
-        push = min(2.0 * (r_e - x0[1]) / max(fl.vz_m_s, 0.1), 0.9 * T)
-        x_tf = float(np.clip(x0[0] + 0.5 * fl.vx_m_s * push, -0.3 * r_e, 0.3 * r_e))
-        z_tf = math.sqrt(r_e**2 - x_tf**2)
-        fl = solve_flight((x_tf, z_tf), apex, land_x, r_e, p.gravity_m_s2)
-        push = min(2.0 * (z_tf - x0[1]) / max(fl.vz_m_s, 0.1), 0.9 * T)
-        t = np.linspace(0.0, T, nlp.knots)
-        s = np.clip(t - (T - push), 0.0, None)
-        on = (s > 0).astype(float)
-        states = np.zeros((nlp.knots, NX))
-        acc = np.zeros((nlp.knots, 2))
-        for j, (a, b) in enumerate(((x0[0], x_tf), (x0[1], z_tf))):
-            states[:, j] = a + (b - a) * (s / push) ** 2
-            states[:, 2 + j] = 2.0 * (b - a) * s / push**2
-            acc[:, j] = on * 2.0 * (b - a) / push**2
-        states[:, 4] = x0[4]
-        states[:, 0] += foot
-        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m, r_e])
-        extras = extras[: len(nlp.extra_names)]
-        return nlp.pack(states, self._controls_for(states, acc, foot), extras)
-
-    def _landing_guess(self, nlp: StanceNlp, start: np.ndarray) -> np.ndarray:
-        p, T = self.params, nlp.duration_s
-        t = np.linspace(0.0, T, nlp.knots)
-        brake = 0.6 * T
-        s = np.clip(t / brake, 0.0, 1.0)
-        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-        h01 = -2 * s**3 + 3 * s**2
-        d00, d10, d01 = (
-            (6 * s**2 - 6 * s) / brake,
-            (3 * s**2 - 4 * s + 1),
-            (-6 * s**2 + 6 * s) / brake,
-        )
-        dd00, dd10 = (12 * s - 6) / brake**2, (6 * s - 4) / brake
-        dd01 = (-12 * s + 6) / brake**2
-        states = np.zeros((nlp.knots, NX))
-        acc = np.zeros((nlp.knots, 2))
-        for j, end in enumerate((0.0, p.com_height_standing_m)):
-            q0, v0 = start[j], start[2 + j]
-            states[:, j] = h00 * q0 + h10 * brake * v0 + h01 * end
-            states[:, 2 + j] = d00 * q0 + d10 * v0 + d01 * end
-            acc[:, j] = np.where(s < 1.0, dd00 * q0 + dd10 * v0 + dd01 * end, 0.0)
-        states[:, 5] = start[5] * (1.0 - s)
-        states[:, 4] = start[4] + start[5] * brake * (s - 0.5 * s * s)
-        states[:, 4] = np.clip(states[:, 4], p.flywheel_angle_lower_rad, p.flywheel_angle_upper_rad)
-        return nlp.pack(states, self._controls_for(states, acc, 0.0), np.zeros(0))
-
-    # ---------------------------------------------------------------- solve
-    def _solve(
-        self,
-        nlp: StanceNlp,
-        w0: np.ndarray,
-        lbx: np.ndarray,
-        ubx: np.ndarray,
-        p: np.ndarray,
-        warm: dict[str, np.ndarray] | None,
-    ) -> tuple[NlpResult, float]:
-        start = time.perf_counter()
-        result = nlp.solve(w0, lbx, ubx, p, warm)
-        return result, time.perf_counter() - start
+        return crouched_rest_state(self.params)
 
     def plan(
         self, target: JumpTarget, arm_swing: bool = True, warm_start: Plan | None = None
@@ -395,15 +268,15 @@ class JumpPlanner:
                 arm_swing,
                 warm,
                 start_com_x_m=float(x0[0]) if from_com else 0.0,
-                guess=lambda nlp: self._jump_guess(nlp, target),
+                guess=lambda grid: jump_guess(
+                    self.params, self.settings, grid, target.height_m, target.distance_m
+                ),
             )
         )
 
     def build_rebound(self) -> None:
         """Build the rebound and landing solvers now, so that no replan pays for it."""
-        for phase in (StancePhase.REBOUND, StancePhase.LANDING):
-            self.nlp(phase).solver(False)
-            self.nlp(phase).solver(True)
+        build_solvers((StancePhase.REBOUND, StancePhase.LANDING), self.params, self.settings)
 
     def plan_rebound(
         self,
@@ -455,7 +328,9 @@ class JumpPlanner:
                 arm_swing,
                 warm,
                 start_com_x_m=0.0,
-                guess=lambda nlp: self._rebound_guess(nlp, x0, target),
+                guess=lambda grid: rebound_guess(
+                    self.params, self.settings, grid, x0, target.height_m, target.distance_m
+                ),
             )
         )
 
@@ -492,38 +367,38 @@ class JumpPlanner:
         return self._plan_stances(stance, speed_limited=True)
 
     def _plan_stances(self, stance: _Stance, speed_limited: bool) -> Plan:
-        """:meth:`_plan_from` in one mode: with or without the legs' speed limits."""
-        prm = self.params
-        phase, x0, target, arm_swing = stance.phase, stance.x0, stance.target, stance.arm_swing
-        warm, start_com_x_m, guess = stance.warm, stance.start_com_x_m, stance.guess
+        """:meth:`_plan_from` in one mode: with or without the legs' speed limits.
+
+        The transcription is asked once per stance phase (:func:`solve_stance`): the stance
+        to take-off, then, from the touch-down of its flight, the landing to rest.
+        """
+        prm, settings = self.params, self.settings
+        phase, target, arm_swing, warm = stance.phase, stance.target, stance.arm_swing, stance.warm
 
         # ---- jumping phase (or a series' rebound stance)
-        jn = self.nlp(phase, speed_limited)
-        lbx, ubx = self._state_box(jn, arm_swing)
-        lbx[:NX], ubx[:NX] = x0, x0
-        r_c, r_e = prm.leg_length_crouch_m, prm.leg_length_extended_m
-        lbx = np.concatenate(
-            [lbx, [-SPEED_BOUND_M_S, 0.0, 0.0, 0.05 * r_e, r_c][: len(jn.extra_names)]]
+        pj = np.array([target.height_m, target.distance_m, stance.start_com_x_m])
+        jump = solve_stance(
+            prm,
+            settings,
+            StanceRequest(
+                phase, speed_limited, stance.x0, arm_swing, pj, stance.guess, warm.get(phase.value)
+            ),
         )
-        ubx = np.concatenate(
-            [ubx, [SPEED_BOUND_M_S, SPEED_BOUND_M_S, MAX_FLIGHT_S, r_e, r_e][: len(jn.extra_names)]]
-        )
-        pj = np.array([target.height_m, target.distance_m, start_com_x_m])
-        jr, jt = self._solve(jn, guess(jn), lbx, ubx, pj, warm.get(phase.value))
-        if jr.max_violation > self.settings.constraint_check_tol:
+        jr = jump.result
+        if jr.max_violation > settings.constraint_check_tol:
             self._fail(phase, target, jr, speed_limited)
-        js, ju, je = jn.split(jr.w)
+        js, ju, je = jump.states, jump.controls, jump.extras
         vx, vz, t_flight, z_td = (float(v) for v in je[:4])
-        r_to = float(je[4]) if jn.speed_limited else r_e
+        r_to = float(je[4]) if jump.speed_limited else prm.leg_length_extended_m
 
         # ---- flight phase
         g = prm.gravity_m_s2
         x_cp = float(capture_point_m(vx, z_td, g))  # eq. (13)
         beta_land = landing_leg_angle_rad(x_cp, r_to)  # eq. (12), consistent form
-        landing_foot_x = start_com_x_m + target.distance_m
+        landing_foot_x = stance.start_com_x_m + target.distance_m
         takeoff = js[-1]
         flight = FlightPhase(
-            start_s=jn.duration_s,
+            start_s=jump.grid.duration_s,
             duration_s=t_flight,
             takeoff_com_in_world_m=(float(takeoff[0]), float(takeoff[1])),
             takeoff_com_velocity_in_world_m_s=(float(takeoff[2]), float(takeoff[3])),
@@ -535,115 +410,57 @@ class JumpPlanner:
             gravity_m_s2=g,
         )
 
-        # ---- landing phase
-        ln = self.nlp(StancePhase.LANDING, speed_limited)
+        # ---- landing phase: from the touch-down to the rest of eqs. (14)-(16)
         touchdown = np.array(
             [-x_cp, z_td, vx, vz - g * t_flight, takeoff[4] + takeoff[5] * t_flight, takeoff[5]]
         )
-        lbx, ubx = self._state_box(ln, arm_swing)
-        lbx[:NX], ubx[:NX] = touchdown, touchdown
-        last = (ln.knots - 1) * NX
-        final_lo = [0.0, prm.com_height_standing_m, 0.0, 0.0, prm.flywheel_angle_lower_rad, 0.0]
-        final_hi = [0.0, prm.com_height_standing_m, 0.0, 0.0, prm.flywheel_angle_upper_rad, 0.0]
-        # eq. (14): z_N = z^d; eq. (15): zd_N = x_N = xd_N = thetad_N = 0
-        lbx[last : last + NX], ubx[last : last + NX] = final_lo, final_hi
-        tau_last = ln.control_index(ln.knots - 1, 1)
-        cop_last = ln.control_index(ln.knots - 1, 2)
-        lbx[tau_last] = ubx[tau_last] = 0.0  # rest: no flywheel torque
-        lbx[cop_last] = ubx[cop_last] = 0.0  # rest: CoP under the CoM, at the feet's midpoint
-        lr, lt = self._solve(
-            ln, self._landing_guess(ln, touchdown), lbx, ubx, np.zeros(1), warm.get("landing")
+        landing = solve_stance(
+            prm,
+            settings,
+            StanceRequest(
+                StancePhase.LANDING,
+                speed_limited,
+                touchdown,
+                arm_swing,
+                np.zeros(1),
+                lambda grid: landing_guess(prm, settings, grid, touchdown),
+                warm.get("landing"),
+            ),
         )
-        if lr.max_violation > self.settings.constraint_check_tol:
+        lr = landing.result
+        if lr.max_violation > settings.constraint_check_tol:
             self._fail(StancePhase.LANDING, target, lr, speed_limited)
-        ls, lu, _ = ln.split(lr.w)
 
         solver: dict[str, Any] = {
-            "jumping": {
-                "status": jr.status,
-                "iterations": jr.iterations,
-                "wall_s": jt,
-                "max_violation": jr.max_violation,
-            },
-            "landing": {
-                "status": lr.status,
-                "iterations": lr.iterations,
-                "wall_s": lt,
-                "max_violation": lr.max_violation,
-            },
+            "jumping": _solver_record(jump),
+            "landing": _solver_record(landing),
             "warm_started": bool(warm),
-            "speed_limited": jn.speed_limited,
-            "leg_speed_violation": max(
-                jn.speed_violation(jr.w, pj), ln.speed_violation(lr.w, np.zeros(1))
-            ),
+            "speed_limited": jump.speed_limited,
+            "leg_speed_violation": max(jump.speed_violation, landing.speed_violation),
         }
         return Plan(
             height_m=float(target.height_m),
             distance_m=float(target.distance_m),
             arm_swing=bool(arm_swing),
-            jumping=self._trajectory("jumping", jn, js, ju, t0=0.0, foot_x=0.0),
+            jumping=self._trajectory("jumping", jump, t0=0.0, foot_x=0.0),
             flight=flight,
             landing=self._trajectory(
-                "landing", ln, ls, lu, t0=jn.duration_s + t_flight, foot_x=landing_foot_x
+                "landing", landing, t0=jump.grid.duration_s + t_flight, foot_x=landing_foot_x
             ),
             params=prm,
-            settings=self.settings,
+            settings=settings,
             cost_jumping=jr.cost,
             cost_landing=lr.cost,
             solver=solver,
             warm_start={phase.value: jr.raw, "landing": lr.raw},
         )
 
-    def _rebound_guess(self, nlp: StanceNlp, x0: np.ndarray, target: JumpTarget) -> np.ndarray:
-        """A rebound from the touch-down state: the CoM follows a cubic from (x0, v0) to the
-        take-off of a ballistic flight to the target (velocity matched at both ends)."""
-        p, T = self.params, nlp.duration_s
-        r_e = p.leg_length_extended_m
-        apex = p.com_height_standing_m + target.height_m
-        x_tf = float(np.clip(-x0[0], -0.3 * r_e, 0.3 * r_e))  # mirror of the touch-down
-        z_tf = math.sqrt(r_e**2 - x_tf**2)
-        fl = solve_flight((x_tf, z_tf), apex, target.distance_m, r_e, p.gravity_m_s2)
-        t = np.linspace(0.0, T, nlp.knots)
-        s = t / T
-        h00, h10, h01, h11 = (
-            2 * s**3 - 3 * s**2 + 1,
-            s**3 - 2 * s**2 + s,
-            -2 * s**3 + 3 * s**2,
-            s**3 - s**2,
-        )
-        d00, d10, d01, d11 = (
-            6 * s**2 - 6 * s,
-            3 * s**2 - 4 * s + 1,
-            -6 * s**2 + 6 * s,
-            3 * s**2 - 2 * s,
-        )
-        a00, a10, a01, a11 = 12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2
-        states = np.zeros((nlp.knots, NX))
-        acc = np.zeros((nlp.knots, 2))
-        for j, (a, va, b, vb) in enumerate(
-            ((x0[0], x0[2], x_tf, fl.vx_m_s), (x0[1], x0[3], z_tf, fl.vz_m_s))
-        ):
-            states[:, j] = h00 * a + h10 * T * va + h01 * b + h11 * T * vb
-            states[:, 2 + j] = (d00 * a + d10 * T * va + d01 * b + d11 * T * vb) / T
-            acc[:, j] = (a00 * a + a10 * T * va + a01 * b + a11 * T * vb) / T**2
-        states[:, 4] = np.clip(
-            x0[4] + x0[5] * t, p.flywheel_angle_lower_rad, p.flywheel_angle_upper_rad
-        )
-        states[:, 5] = x0[5]
-        extras = np.array([fl.vx_m_s, fl.vz_m_s, fl.duration_s, fl.touchdown_height_m, r_e])
-        extras = extras[: len(nlp.extra_names)]
-        return nlp.pack(states, self._controls_for(states, acc, 0.0), extras)
-
     def _trajectory(
-        self,
-        phase: str,
-        nlp: StanceNlp,
-        states: np.ndarray,
-        controls: np.ndarray,
-        t0: float,
-        foot_x: float,
+        self, phase: str, solution: StanceSolution, t0: float, foot_x: float
     ) -> StanceTrajectory:
+        """The stance phase's trajectory in world x (its frame's origin at ``foot_x``)."""
         p, k = self.params, self.settings.spring_stiffness_n_m
+        states, controls, grid = solution.states, solution.controls, solution.grid
         leg = leg_geometry(states[:, 0] - controls[:, 2], states[:, 1])
         force = spring_force_n(k, controls[:, 0], leg.length_m)
         acc = fslip_accelerations(
@@ -653,7 +470,7 @@ class JumpPlanner:
         assert controls.shape[1] == NU
         return StanceTrajectory(
             phase=phase,
-            time_s=t0 + np.linspace(0.0, nlp.duration_s, nlp.knots),
+            time_s=t0 + np.linspace(0.0, grid.duration_s, grid.knots),
             com_position_in_world_m=pos,
             com_velocity_in_world_m_s=states[:, 2:4].copy(),
             com_acceleration_in_world_m_s2=np.stack([acc.xdd_m_s2, acc.zdd_m_s2], axis=-1),
@@ -662,10 +479,21 @@ class JumpPlanner:
             flywheel_torque_nm=controls[:, 1].copy(),
             rest_length_m=controls[:, 0].copy(),
             leg_force_n=np.asarray(force, dtype=float),
-            cop_in_world_m=np.stack([controls[:, 2] + foot_x, np.zeros(nlp.knots)], axis=-1),
+            cop_in_world_m=np.stack([controls[:, 2] + foot_x, np.zeros(grid.knots)], axis=-1),
             feet_midpoint_in_world_m=np.array([foot_x, 0.0]),
             flywheel_inertia_kg_m2=p.flywheel_inertia_kg_m2,
         )
+
+
+def _solver_record(solution: StanceSolution) -> dict[str, Any]:
+    """What a plan records of a stance phase's solve."""
+    result = solution.result
+    return {
+        "status": result.status,
+        "iterations": result.iterations,
+        "wall_s": solution.wall_s,
+        "max_violation": result.max_violation,
+    }
 
 
 def plan_jump(

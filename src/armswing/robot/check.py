@@ -51,19 +51,29 @@ import argparse
 import dataclasses
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
-from functools import cached_property
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pinocchio as pin
 
 from armswing.errors import ArmswingError, ConfigError, RobotModelError
-from armswing.robot.config import RobotConfig, read_robot_config, resolve_robot
+from armswing.robot.check_model import (
+    CORNER_Z_TOL_M,
+    FLYWHEEL_CANCEL_FRACTION,
+    FOOT_FIELDS,
+    FOOTPRINT_TOL_M,
+    SAME_TILT_TOL,
+    SOLE_HEIGHT_TOL_M,
+    TORSO_AXES_TOL_RAD,
+    CheckedRobot,
+    FootGeometry,
+    Problem,
+    mesh_files_of,
+    tilt_rad,
+)
+from armswing.robot.config import read_robot_config, resolve_robot
 from armswing.robot.info import ANGULAR_PITCH_ROW, BASE_NV, JOINTS_Q, JOINTS_V
-from armswing.robot.mujoco_model import build_mujoco_spec, foot_body_and_placement
-from armswing.robot.packages import MeshFile, describe_unresolved, mesh_files, package_search_dirs
+from armswing.robot.packages import MeshFile, describe_unresolved
 from armswing.robot.robot import (
     FLAT_FOOT_TOL_RAD,
     Robot,
@@ -73,164 +83,9 @@ from armswing.robot.robot import (
     name_problems,
 )
 
-SOLE_HEIGHT_TOL_M = 0.005
-FOOTPRINT_TOL_M = 0.01
-CORNER_Z_TOL_M = 1e-6
-FLYWHEEL_CANCEL_FRACTION = 0.05
-SAME_TILT_TOL = 1e-6
-FOOT_FIELDS = ("frames.left_foot", "frames.right_foot")
-TORSO_AXES_TOL_RAD = 0.1
-
-
-@dataclass(frozen=True)
-class Problem:
-    """One thing a jump would trip over.
-
-    Attributes:
-        field: The robot config field to fix (``frames.left_foot``, ``postures.crouch``,
-            ``model`` for the model file itself, ...).
-        message: What is wrong and what would be right.
-    """
-
-    field: str
-    message: str
-
-    def line(self, config: str) -> str:
-        return f"armswing: {config}: {self.field}: {self.message}"
-
-
-@dataclass(frozen=True)
-class FootGeometry:
-    """The bounding box of a foot body's geoms in the foot frame [m]."""
-
-    lower: np.ndarray
-    upper: np.ndarray
-    geoms: int
-
-
-@dataclass
-class _Robot:
-    """What the checks share: the config, the robot and, on demand, its MuJoCo model."""
-
-    config: RobotConfig
-    robot: Robot
-    model_torque_nm: np.ndarray
-    model_speed_rad_s: np.ndarray
-    bad_fields: frozenset[str] = frozenset()
-
-    def reported(self, prefix: str) -> bool:
-        """Whether the loader already reported a field at or below ``prefix`` (whose value
-        is then a stand-in that the checks must not judge)."""
-        return any(f == prefix or f.startswith(f"{prefix}.") for f in self.bad_fields)
-
-    @cached_property
-    def meshes(self) -> list[MeshFile]:
-        return _mesh_files(self.config)
-
-    @cached_property
-    def simulated(self) -> tuple[mujoco.MjModel | None, list[FootGeometry | None], str]:
-        """The compiled simulation model, each foot's geometry, or why it did not compile."""
-        if any(m.resolved is None for m in self.meshes):
-            return None, [None, None], ""
-        try:
-            spec = build_mujoco_spec(self.robot, floor=False)
-            feet = [foot_body_and_placement(self.robot, spec, f) for f in range(2)]
-            model = spec.compile()
-        except Exception as e:  # MuJoCo raises ValueError; a missing name, None
-            text = str(e).strip().splitlines()
-            return None, [None, None], text[0] if text else type(e).__name__
-        data = mujoco.MjData(model)
-        mujoco.mj_kinematics(model, data)
-        geometry = [
-            _foot_geometry(model, data, model.body(body.name).id, placement)
-            for body, placement in feet
-        ]
-        return model, geometry, ""
-
-    def posture_q(self, name: str) -> np.ndarray:
-        """``q`` of a posture (unknown joints left out), base at the origin, upright."""
-        robot = self.robot
-        q = pin.neutral(robot.model)
-        known = {j: v for j, v in self.config.postures[name].items() if j in robot.joint_names}
-        q[JOINTS_Q] = robot.joint_vector(known)
-        return q
-
-    def sole_z_axes(self, name: str) -> list[np.ndarray]:
-        """World z axis of each foot frame at a posture."""
-        data = self.robot.model.createData()
-        pin.framesForwardKinematics(self.robot.model, data, self.posture_q(name))
-        return [np.array(data.oMf[f].rotation[:, 2]) for f in self.robot.foot_frame_ids]
-
-
-def _mesh_files(config: RobotConfig) -> list[MeshFile]:
-    """The model's mesh files, resolved where they exist."""
-    try:
-        spec = mujoco.MjSpec.from_file(str(config.model_path))
-    except Exception:
-        return []  # the ``mujoco`` check reports an unreadable model
-    return mesh_files(spec, package_search_dirs(config.package_dirs))
-
-
-def _tilt_rad(z_axis: np.ndarray) -> float:
-    return float(np.arccos(np.clip(z_axis[2], -1.0, 1.0)))
-
-
-def _foot_geometry(
-    model: mujoco.MjModel, data: mujoco.MjData, foot_body: int, foot_in_body: pin.SE3
-) -> FootGeometry | None:
-    """Bounding box, in the foot frame, of the geoms rigidly on ``foot_body`` (its own and
-    those of jointless bodies below it), armswing's contact spheres left out."""
-    rb = data.xmat[foot_body].reshape(3, 3)
-    pb = data.xpos[foot_body]
-    rf = foot_in_body.rotation
-    pf = foot_in_body.translation
-    lows, highs = [], []
-    for g in range(model.ngeom):
-        if model.geom(g).name.startswith("armswing_"):
-            continue
-        b = int(model.geom_bodyid[g])
-        while b != foot_body and b > 0 and model.body_jntnum[b] == 0:
-            b = int(model.body_parentid[b])
-        if b != foot_body:
-            continue
-        # Geom pose in the foot frame.
-        R = rf.T @ rb.T @ data.geom_xmat[g].reshape(3, 3)
-        p = rf.T @ (rb.T @ (data.geom_xpos[g] - pb) - pf)
-        size = model.geom_size[g]
-        kind = model.geom_type[g]
-        if kind == mujoco.mjtGeom.mjGEOM_PLANE:
-            continue
-        if kind == mujoco.mjtGeom.mjGEOM_MESH:
-            adr = model.mesh_vertadr[model.geom_dataid[g]]
-            num = model.mesh_vertnum[model.geom_dataid[g]]
-            points = p + model.mesh_vert[adr : adr + num] @ R.T
-            lows.append(points.min(axis=0))
-            highs.append(points.max(axis=0))
-            continue
-        if kind == mujoco.mjtGeom.mjGEOM_BOX:
-            half = np.abs(R) @ size
-        elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-            half = np.full(3, size[0])
-        elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            half = np.abs(R[:, 2]) * size[1] + size[0]
-        elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
-            a = R[:, 2]
-            half = np.abs(a) * size[1] + size[0] * np.sqrt(np.clip(1.0 - a**2, 0.0, 1.0))
-        elif kind == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
-            half = np.sqrt(((R * size) ** 2).sum(axis=1))
-        else:  # MuJoCo's own box of the geom, in the geom frame
-            centre, box = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
-            p = p + R @ centre
-            half = np.abs(R) @ box
-        lows.append(p - half)
-        highs.append(p + half)
-    if not lows:
-        return None
-    return FootGeometry(np.min(lows, axis=0), np.max(highs, axis=0), len(lows))
-
 
 # ---------------------------------------------------------------------------- the checks
-def check_meshes(r: _Robot) -> list[Problem]:
+def check_meshes(r: CheckedRobot) -> list[Problem]:
     """(1) Every mesh file of the model exists (``package://`` through the package dirs)."""
     return _mesh_problems(r.meshes)
 
@@ -244,7 +99,7 @@ def _mesh_problems(meshes: list[MeshFile]) -> list[Problem]:
     return out
 
 
-def check_mujoco_compiles(r: _Robot) -> list[Problem]:
+def check_mujoco_compiles(r: CheckedRobot) -> list[Problem]:
     """(2) MuJoCo compiles the simulated model (skipped while a mesh is missing)."""
     _, _, error = r.simulated
     if error:
@@ -252,7 +107,7 @@ def check_mujoco_compiles(r: _Robot) -> list[Problem]:
     return []
 
 
-def check_sole_plane(r: _Robot) -> list[Problem]:
+def check_sole_plane(r: CheckedRobot) -> list[Problem]:
     """(3) Corners at z = 0; the foot frame at the sole (lowest point of the foot's geometry)
     with its z axis along the sole normal."""
     cfg = r.config
@@ -271,7 +126,7 @@ def check_sole_plane(r: _Robot) -> list[Problem]:
     axes = {name: r.sole_z_axes(name) for name in names}
     for foot in range(2):
         standing = axes["standing"][foot]
-        tilt = _tilt_rad(standing)
+        tilt = tilt_rad(standing)
         same = all(np.linalg.norm(axes[n][foot] - standing) < SAME_TILT_TOL for n in names)
         if tilt > FLAT_FOOT_TOL_RAD and same:
             out.append(
@@ -310,7 +165,7 @@ def check_sole_plane(r: _Robot) -> list[Problem]:
     return out
 
 
-def check_corners_in_foot(r: _Robot) -> list[Problem]:
+def check_corners_in_foot(r: CheckedRobot) -> list[Problem]:
     """(4) Every corner lies within the foot geometry's footprint (x-y box in the foot frame)."""
     cfg = r.config
     _, geometry, _ = r.simulated
@@ -339,7 +194,7 @@ def check_corners_in_foot(r: _Robot) -> list[Problem]:
     return out
 
 
-def check_flywheel(r: _Robot) -> list[Problem]:
+def check_flywheel(r: CheckedRobot) -> list[Problem]:
     """(5) The swing joints add up to a flywheel: their axes point the same way and their
     pitch momenta, moving together in the standing posture, do not cancel."""
     if r.reported("arms"):
@@ -397,7 +252,7 @@ def check_flywheel(r: _Robot) -> list[Problem]:
     ]
 
 
-def check_actuator_limits(r: _Robot) -> list[Problem]:
+def check_actuator_limits(r: CheckedRobot) -> list[Problem]:
     """(6) Every joint has a peak torque and a no-load speed > 0 and finite."""
     cfg = r.config
     names = r.robot.joint_names
@@ -431,7 +286,7 @@ def check_actuator_limits(r: _Robot) -> list[Problem]:
     return out
 
 
-def check_postures(r: _Robot) -> list[Problem]:
+def check_postures(r: CheckedRobot) -> list[Problem]:
     """(7) Postures keep every joint within its limits and the soles flat (their unknown
     joints are the loader's problems, :func:`armswing.robot.robot.name_problems`)."""
     cfg = r.config
@@ -467,7 +322,7 @@ def check_postures(r: _Robot) -> list[Problem]:
         if all(np.linalg.norm(axes[n][foot] - standing) < SAME_TILT_TOL for n in names):
             continue  # the same tilt everywhere: the frame's, reported by check_sole_plane
         for name in judged:
-            tilt = _tilt_rad(axes[name][foot])
+            tilt = tilt_rad(axes[name][foot])
             if tilt > FLAT_FOOT_TOL_RAD:
                 out.append(
                     Problem(
@@ -481,7 +336,7 @@ def check_postures(r: _Robot) -> list[Problem]:
     return out
 
 
-def check_frame_axes(r: _Robot) -> list[Problem]:
+def check_frame_axes(r: CheckedRobot) -> list[Problem]:
     """(8) The robot faces +x with its left foot at +y; the feet's x axes forward; the torso
     frame at the world's axes; all in the standing posture."""
     cfg, robot = r.config, r.robot
@@ -527,7 +382,7 @@ def check_frame_axes(r: _Robot) -> list[Problem]:
     return out
 
 
-CHECKS: tuple[tuple[str, Callable[[_Robot], list[Problem]]], ...] = (
+CHECKS: tuple[tuple[str, Callable[[CheckedRobot], list[Problem]]], ...] = (
     ("meshes", check_meshes),
     ("mujoco", check_mujoco_compiles),
     ("sole plane", check_sole_plane),
@@ -552,7 +407,7 @@ def _problem_of_error(error: ArmswingError) -> Problem:
     return Problem("frames" if "foot frames" in text else "model", text)
 
 
-def _load(path: Path) -> tuple[_Robot | None, list[Problem]]:
+def _load(path: Path) -> tuple[CheckedRobot | None, list[Problem]]:
     """The config and a Robot of it that the checks can look at, and the problems found on
     the way: every bad field of the config, every name the model lacks. The Robot is built
     without its postures, with stand-in actuator limits (the checks look at both
@@ -571,7 +426,7 @@ def _load(path: Path) -> tuple[_Robot | None, list[Problem]]:
     if not all((config.torso_frame, *config.foot_frames)) or any(
         f.startswith("frames.") for f in bad
     ):
-        return None, problems + _mesh_problems(_mesh_files(config))
+        return None, problems + _mesh_problems(mesh_files_of(config))
     known = set(model.names)
 
     def stand_in(override: dict[str, float]) -> dict[str, float]:
@@ -594,8 +449,8 @@ def _load(path: Path) -> tuple[_Robot | None, list[Problem]]:
             )
         )
     except RobotModelError as e:  # not a biped, or a joint that is not revolute
-        return None, [*problems, _problem_of_error(e), *_mesh_problems(_mesh_files(config))]
-    checked = _Robot(
+        return None, [*problems, _problem_of_error(e), *_mesh_problems(mesh_files_of(config))]
+    checked = CheckedRobot(
         config=config,
         robot=robot,
         model_torque_nm=np.array(model.effortLimit[JOINTS_V]),
@@ -633,3 +488,19 @@ def run_robot_check(args: argparse.Namespace) -> int:
     for problem in problems:
         print(problem.line(args.config))
     return 2
+
+
+__all__ = [
+    "CHECKS",
+    "CORNER_Z_TOL_M",
+    "FLYWHEEL_CANCEL_FRACTION",
+    "FOOTPRINT_TOL_M",
+    "SAME_TILT_TOL",
+    "SOLE_HEIGHT_TOL_M",
+    "TORSO_AXES_TOL_RAD",
+    "CheckedRobot",
+    "FootGeometry",
+    "Problem",
+    "check_robot_config",
+    "run_robot_check",
+]
