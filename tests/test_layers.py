@@ -23,7 +23,6 @@ MAX_LINES = 600
 STILL_LONG: dict[str, int] = {
     "src/armswing/evaluation/report.py": 863,
     "src/armswing/experiment/run.py": 753,
-    "src/armswing/wbc/qp.py": 749,
 }
 """The files over :data:`MAX_LINES` still to be split (issue "The first hour", item 4), at
 their present length: none may grow, and one brought under the limit leaves the table."""

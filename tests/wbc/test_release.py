@@ -45,9 +45,9 @@ def test_a_controller_builds_every_contact_sets_table_before_its_first_tick(
     built: list[tuple[bool, ...]] = []
     real_init = qp_module.TaskTable.__init__
 
-    def counting_init(self, robot, tasks, contacts):  # type: ignore[no-untyped-def]
+    def counting_init(self, robot, tasks, contacts, *constraints):  # type: ignore[no-untyped-def]
         built.append(tuple(contacts))
-        real_init(self, robot, tasks, contacts)
+        real_init(self, robot, tasks, contacts, *constraints)
 
     monkeypatch.setattr(qp_module.TaskTable, "__init__", counting_init)
     controller = JumpingController(purple)

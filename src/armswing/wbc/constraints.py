@@ -6,18 +6,30 @@ which leaves the underactuated (floating-base) rows as the dynamics equality. Th
 same problem as keeping tau as a variable (tau is an affine function of the other
 variables), with 16 fewer variables and 16 fewer equalities.
 
-Each constraint's rows are written once, here, in a compiled function that both QPs call:
-the full one of :meth:`~armswing.wbc.qp.WholeBodyQp.build` and the equality-reduced one of
-the tick (:mod:`armswing.wbc.solvers.reduced_qp`, which keeps only the linear algebra):
-:func:`floating_base_rows` and :func:`torque_rows` (eq. 5), :func:`stance_rows`, the
-friction pyramid (:meth:`FrictionConstraint.inequality`, reduced by
-:func:`friction_reduced_rows`), :func:`joint_acceleration_bounds` and
-:func:`joint_hold_bounds`. The classes give the same rows to Python, ``(A, b)`` for
-``A x = b``, ``(C, l, u)`` for ``l <= C x <= u`` or bounds ``(lower, upper)`` on a block of
-``x``, and the residuals of a solution.
+Two kinds of constraint:
+
+- the structure of the problem, written once here in compiled functions that both QPs
+  call (the full one of :meth:`~armswing.wbc.qp.WholeBodyQp.build` and the
+  equality-reduced one of the tick, :mod:`armswing.wbc.solvers.reduced_qp`):
+  :func:`floating_base_rows` and :func:`torque_rows` (eq. 5), :func:`stance_rows`,
+  :func:`joint_acceleration_bounds` and :func:`joint_hold_bounds` (bounds on qdd);
+- rows on ``x`` given by a :class:`Constraint`: a small class naming its compiled
+  ``kernel`` (the rows, their bounds), its dimension for a robot and contact set, and
+  whether it is an equality or an inequality. The QP takes them as a table
+  (:class:`armswing.wbc.constraint_table.ConstraintTable`, the way it takes the tasks) and
+  both solvers read that table; the friction pyramid (:class:`FrictionConstraint`) is one.
+  A new constraint is one module (docs/adding-a-constraint.md).
+
+The classes give the same rows to Python, ``(A, b)`` for ``A x = b``, ``(C, l, u)`` for
+``l <= C x <= u`` or bounds ``(lower, upper)`` on a block of ``x``, and the residuals of a
+solution.
 """
 
 from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from typing import ClassVar, Literal, NamedTuple
 
 import numba
 import numpy as np
@@ -26,7 +38,7 @@ from armswing.robot.actuator import ActuatorModel
 from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc.config import ContactConfig, JointHoldConfig, JointLimitConfig
-from armswing.wbc.contacts import ContactGeometry
+from armswing.wbc.contacts import ContactGeometry, ContactSet
 from armswing.wbc.state import RobotState
 
 # error_model="numpy": the divisions do not test their divisor (the joint-limit horizon is
@@ -94,48 +106,6 @@ def stance_rows(
 
 
 @_jit
-def friction_reduced_rows(
-    columns: np.ndarray,
-    coefficients: np.ndarray,
-    row_lower: np.ndarray,
-    row_upper: np.ndarray,
-    position: np.ndarray,
-    is_basic: np.ndarray,
-    W: np.ndarray,
-    x0: np.ndarray,
-    infinity: float,
-    first: int,
-    rows: np.ndarray,
-    upper: np.ndarray,
-    lower: np.ndarray,
-) -> int:
-    """The friction pyramid's rows (:meth:`FrictionConstraint.inequality`, given by their
-    non-zero ``columns`` and ``coefficients``, (m, k) each) in the reduced variables y of
-    ``x = x0 + Z y``: ``l - C x0 <= C Z y <= u - C x0``, from row ``first`` on (``upper``,
-    ``lower`` stacked as daqp reads them, the nn bounds of y first). Returns the next row.
-    ``Z``'s row j is ``-W[position[j]]`` for a basic j, the unit row ``position[j]`` else.
-    """
-    nn = W.shape[1]
-    r = first
-    for i in range(columns.shape[0]):
-        s = 0.0
-        for c in range(columns.shape[1]):
-            j = columns[i, c]
-            a = coefficients[i, c]
-            if is_basic[j]:
-                b = position[j]
-                for jj in range(nn):
-                    rows[r, jj] -= a * W[b, jj]
-            else:
-                rows[r, position[j]] += a
-            s += a * x0[j]
-        upper[nn + r] = -(s - row_upper[i])
-        lower[nn + r] = -infinity if row_lower[i] <= -infinity else row_lower[i] - s
-        r += 1
-    return r
-
-
-@_jit
 def joint_acceleration_bounds(
     q: np.ndarray,
     v: np.ndarray,
@@ -182,6 +152,178 @@ def joint_hold_bounds(
             a = kp * (reference[i] - q[i]) - kd * v[i]
             lower[i] = a
             upper[i] = a
+
+
+# ------------------------------------------------------------------ the constraint protocol
+ConstraintKind = Literal["equality", "inequality"]
+
+constraint_kernel = numba.njit(cache=True, nogil=True)
+"""The decorator of a constraint kernel (compiled, cached on disk, reproducible: no fastmath)."""
+
+
+class ConstraintKinematics(NamedTuple):
+    """What a constraint kernel reads: the robot quantities of one tick, in world axes.
+
+    Attributes:
+        q: Configuration (nq,).
+        v: Generalised velocity (nv,).
+        mass_matrix: M (nv, nv) of eq. (5).
+        nonlinear_effects: h (nv,) of eq. (5).
+        foot_jacobians: (n_feet, 6, nv) of the soles in contact (rows [linear; angular]).
+        foot_drifts: (n_feet, 6), their classical acceleration at qdd = 0.
+        foot_placements: (n_feet, 4, 4), in world.
+        corners_in_foot_m: (n_c, 3) the sole corners: the forces' columns of ``x`` are
+            ``nv + 3 (n_c foot + corner) + axis`` (world axes).
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    mass_matrix: np.ndarray
+    nonlinear_effects: np.ndarray
+    foot_jacobians: np.ndarray
+    foot_drifts: np.ndarray
+    foot_placements: np.ndarray
+    corners_in_foot_m: np.ndarray
+
+
+class ConstraintRows(NamedTuple):
+    """What a constraint kernel writes, on ``x = [qdd (nv), F (3 n_forces)]``.
+
+    Attributes:
+        rows: C (dim, nv + 3 n_forces), zero on entry: write the non-zero entries.
+        lower: (dim,) ``l`` of ``l <= C x <= u``; for an equality, its ``b`` of ``C x = b``.
+        upper: (dim,) ``u`` (:data:`INFINITY` for none); an equality's is set to ``b``.
+    """
+
+    rows: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+ConstraintKernel = Callable[..., None]
+"""``kernel(kin, p, out)``: the rows of a constraint (see :class:`Constraint`)."""
+
+CONSTRAINT_KERNELS: list[ConstraintKernel] = []
+"""Every constraint kernel, in the order the classes defining them were made (the QP's
+table of constraints is composed of these; :mod:`armswing.wbc.constraint_table`)."""
+
+
+class Constraint(ABC):
+    """One constraint of the whole-body QP: rows on ``x = [qdd, F]`` written by a kernel.
+
+    A subclass sets :attr:`name`, :attr:`kind` and its compiled ``kernel``, with the
+    signature ``kernel(kin, p, out)``: from ``kin`` (:class:`ConstraintKinematics`) and its
+    parameter row ``p`` (:attr:`parameters`) it writes its rows into ``out``
+    (:class:`ConstraintRows`); and it gives its row count for a robot and contact set
+    (:meth:`dim`). The class registers its kernel when it is made; the QP composes the
+    registered kernels into one compiled call, as it does the tasks'.
+
+    Attributes:
+        name: Short name, the key of its residual (:meth:`WholeBodyQp.residuals`).
+        kind: ``"equality"`` (``C x = b``) or ``"inequality"`` (``l <= C x <= u``).
+        constant: Whether the rows depend on nothing of the tick (the friction pyramid):
+            they are written once, when the QP's table is made, not every tick.
+    """
+
+    name: ClassVar[str] = "constraint"
+    kind: ClassVar[ConstraintKind] = "inequality"
+    constant: ClassVar[bool] = False
+    kernel: ClassVar[ConstraintKernel]
+    kernel_index: ClassVar[int]
+    """Position of :attr:`kernel` in :data:`CONSTRAINT_KERNELS` (set when the class is made)."""
+
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.kind not in ("equality", "inequality"):
+            raise TypeError(
+                f"{cls.__name__}.kind = {cls.kind!r}: a constraint is an 'equality' or an "
+                "'inequality'"
+            )
+        if "kernel" in cls.__dict__:
+            kernel = cls.__dict__["kernel"]
+            kernel = kernel.__func__ if isinstance(kernel, staticmethod) else kernel
+            cls.kernel = staticmethod(kernel)
+            if kernel not in CONSTRAINT_KERNELS:
+                CONSTRAINT_KERNELS.append(kernel)
+            cls.kernel_index = CONSTRAINT_KERNELS.index(kernel)
+
+    def __init__(self, parameters: np.ndarray) -> None:
+        if not hasattr(type(self), "kernel"):
+            raise TypeError(
+                f"{type(self).__name__} names no kernel: set `kernel = <compiled function>` "
+                "(see armswing.wbc.constraints.Constraint)"
+            )
+        self.parameters = np.ascontiguousarray(parameters, dtype=float)
+        """The kernel's parameter row ``p`` (read when the QP's table is made: clear the
+        QP's tables after changing it, :meth:`WholeBodyQp.clear_tables`)."""
+
+    @abstractmethod
+    def dim(self, robot: Robot, contacts: ContactSet) -> int:
+        """The constraint's row count for this robot in this contact set (0: none)."""
+
+    def rows(
+        self, state: RobotState, contacts: ContactSet
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(C (dim, nv + 3 n_forces), lower (dim,), upper (dim,))``: the kernel at
+        ``state`` (the Python API; the QP's table calls the same kernel)."""
+        robot = state.robot
+        kin = constraint_kinematics(state, contacts)
+        n_forces = kin.foot_jacobians.shape[0] * kin.corners_in_foot_m.shape[0]
+        d = self.dim(robot, contacts)
+        out = ConstraintRows(np.zeros((d, robot.nv + 3 * n_forces)), np.zeros(d), np.zeros(d))
+        type(self).kernel(kin, self.parameters, out)
+        if self.kind == "equality":
+            out.upper[:] = out.lower
+        return out
+
+    def violation_of(self, state: RobotState, contacts: ContactSet, x: np.ndarray) -> float:
+        """The largest violation of the rows at ``x`` (0: satisfied): ``|C x - b|`` for an
+        equality, the excess over ``[l, u]`` for an inequality."""
+        C, lower, upper = self.rows(state, contacts)
+        if C.shape[0] == 0:
+            return 0.0
+        value = C @ x
+        return float(max(np.max(value - upper), np.max(lower - value), 0.0))
+
+
+def constraint_kinematics(state: RobotState, contacts: ContactSet) -> ConstraintKinematics:
+    """The :class:`ConstraintKinematics` of ``state`` with these feet in contact (new arrays)."""
+    robot = state.robot
+    feet = [robot.foot_frame_ids[k] for k, c in enumerate(contacts) if c]
+    n, nv = len(feet), robot.nv
+    kin = ConstraintKinematics(
+        q=state.q,
+        v=state.v,
+        mass_matrix=state.mass_matrix,
+        nonlinear_effects=state.nonlinear_effects,
+        foot_jacobians=np.empty((n, 6, nv)),
+        foot_drifts=np.empty((n, 6)),
+        foot_placements=np.empty((n, 4, 4)),
+        corners_in_foot_m=np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float),
+    )
+    state.fill_frames(feet, kin.foot_jacobians, kin.foot_drifts, kin.foot_placements)
+    return kin
+
+
+MU = 0
+"""Index of the friction coefficient in :class:`FrictionConstraint`'s parameter row."""
+
+
+@constraint_kernel
+def friction_pyramid_rows(kin: ConstraintKinematics, p: np.ndarray, out: ConstraintRows) -> None:
+    """The pyramid of eq. (10) per corner: ``s_x f_x + s_y f_y - mu f_z <= 0`` for the four
+    signs ``(s_x, s_y)`` of :attr:`FrictionConstraint.SIGNS`, in that order."""
+    nv = kin.v.shape[0]
+    n_forces = kin.foot_jacobians.shape[0] * kin.corners_in_foot_m.shape[0]
+    for i in range(n_forces):
+        col = nv + 3 * i
+        for j in range(4):
+            r = 4 * i + j
+            out.rows[r, col] = 1.0 if j < 2 else -1.0
+            out.rows[r, col + 1] = 1.0 if j % 2 == 0 else -1.0
+            out.rows[r, col + 2] = -p[MU]
+            out.lower[r] = -INFINITY
+            out.upper[r] = 0.0
 
 
 class DynamicsConstraint:
@@ -233,7 +375,7 @@ class ContactConstraint:
         return A[:, : state.robot.nv] @ qdd - b
 
 
-class FrictionConstraint:
+class FrictionConstraint(Constraint):
     """Friction (eq. 10) and unilateral, bounded normal force per corner, inscribed in the cone.
 
     ``+-f_x +- f_y <= mu f_z`` (four rows; world axes: the ground is the plane z = const) and
@@ -241,15 +383,27 @@ class FrictionConstraint:
     elliptic cone ``|f_xy| <= mu f_z`` whose edges lie on the x and y axes: every force it
     admits also sticks in the simulator, and along x (the sagittal plane of the F-SLIP plan)
     it admits exactly eq. (10)'s ``|F_x| <= mu F_z`` (docs/paper-notes.md, "One contact model").
+    The pyramid's rows are a :class:`Constraint` (:func:`friction_pyramid_rows`); the normal
+    force's bounds are bounds on ``x`` (:meth:`bounds`).
     """
+
+    name = "friction"
+    kind = "inequality"
+    constant = True
+    kernel = friction_pyramid_rows
 
     SIGNS = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))
     """``(s_x, s_y)`` of the four rows ``s_x f_x + s_y f_y - mu f_z <= 0``, in row order."""
 
     def __init__(self, friction: float, config: ContactConfig) -> None:
         self.mu = friction * config.friction_scale
+        super().__init__(np.array([self.mu]))
         self.max_normal_force_n = config.max_normal_force_n
         self._bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def dim(self, robot: Robot, contacts: ContactSet) -> int:
+        """Four rows per corner in contact."""
+        return 4 * robot.config.corners_in_foot_m.shape[0] * sum(map(bool, contacts))
 
     def inequality(self, nv: int, n_forces: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(C, l, u)``, C (4 n_forces, nv + 3 n_forces): ``s_x f_x + s_y f_y - mu f_z <= 0``."""
@@ -261,25 +415,6 @@ class FrictionConstraint:
                 C[4 * i + j, col + 1] = sy
                 C[4 * i + j, col + 2] = -self.mu
         return C, np.full(4 * n_forces, -INFINITY), np.zeros(4 * n_forces)
-
-    def sparse_rows(self, nv: int, n_forces: int) -> dict[str, np.ndarray]:
-        """:meth:`inequality`'s rows by their non-zero entries, as the reduced QP reads them
-        (:func:`friction_reduced_rows`): ``friction_columns``, ``friction_coefficients``
-        (4 n_forces, 3) each, ``friction_lower``, ``friction_upper`` (4 n_forces,)."""
-        C, lower, upper = self.inequality(nv, n_forces)
-        width = 3
-        columns = np.zeros((C.shape[0], width), dtype=np.int64)
-        coefficients = np.zeros((C.shape[0], width))
-        for i, row in enumerate(C):
-            (nonzero,) = np.nonzero(row)
-            columns[i, : nonzero.size] = nonzero
-            coefficients[i, : nonzero.size] = row[nonzero]
-        return {
-            "friction_columns": columns,
-            "friction_coefficients": coefficients,
-            "friction_lower": lower,
-            "friction_upper": upper,
-        }
 
     def bounds(self, n_forces: int) -> tuple[np.ndarray, np.ndarray]:
         """Bounds on F (3 n_forces,): tangential free, normal in [0, f_max]."""
@@ -302,6 +437,10 @@ class FrictionConstraint:
         return float(
             max(tangential.max(), (-f[:, 2]).max(), (f[:, 2] - self.max_normal_force_n).max(), 0.0)
         )
+
+    def violation_of(self, state: RobotState, contacts: ContactSet, x: np.ndarray) -> float:
+        """:meth:`violation` of the forces of ``x`` (the pyramid and the normal bounds)."""
+        return self.violation(x[state.robot.nv :])
 
 
 class TorqueLimitConstraint:
@@ -352,7 +491,7 @@ class JointHoldConstraint:
     (its lower and upper bounds on ``qdd_j`` are equal), so no task can use these joints and
     they stay at their posture ``q0`` up to impacts; their torque still follows from eq. (5).
     Written into the joint-acceleration bounds after :class:`JointLimitConstraint`, by the
-    same compiled function the tick calls (:func:`armswing.wbc.solvers.reduced_qp.joint_hold_bounds`).
+    same compiled function the tick calls (:func:`joint_hold_bounds`).
 
     Args:
         held_mask: (nu,) boolean mask of the held joints (may be all False: nothing held).

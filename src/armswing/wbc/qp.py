@@ -3,8 +3,13 @@
 Variables ``x = [qdd (nv), F (3 n_forces)]`` (corner forces of the feet in contact, world
 axes); the torques follow from the actuated rows of eq. (5) (see
 :mod:`armswing.wbc.constraints`). Cost: the tasks' weighted least squares (eqs. 22-23,
-30-31, 35-36) plus small regularisations of qdd, F and tau. Building is separate from
-solving, so tests can inspect :class:`QpProblem` and check a :class:`WbcSolution`'s residuals.
+30-31, 35-36) plus small regularisations of qdd, F and tau. Constraints: the structure of
+eq. (5), the stance contact, the torque and joint bounds, and the rows of the QP's
+:attr:`WholeBodyQp.constraints` (the friction pyramid, any other
+:class:`~armswing.wbc.constraints.Constraint`), taken as a table
+(:mod:`armswing.wbc.constraint_table`). Building is separate from solving, so tests can
+inspect :class:`QpProblem` and check a :class:`WbcSolution`'s residuals. The tick's table
+of tasks and frames is :class:`~armswing.wbc.task_table.TaskTable`.
 """
 
 from __future__ import annotations
@@ -13,7 +18,6 @@ import operator
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -21,8 +25,10 @@ from armswing.robot.actuator import ActuatorModel
 from armswing.robot.info import BASE_NV
 from armswing.robot.robot import Robot
 from armswing.wbc.config import WbcConfig
+from armswing.wbc.constraint_table import ConstraintTable
 from armswing.wbc.constraints import (
     INFINITY,
+    Constraint,
     ContactConstraint,
     DynamicsConstraint,
     FrictionConstraint,
@@ -41,19 +47,14 @@ from armswing.wbc.solvers import (
 )
 from armswing.wbc.solvers.reduced_qp import (
     Bounds,
-    CostTerms,
-    FootFrames,
     QpConstants,
     assemble_qp,
     expand_with_torques,
-    make_cost_terms,
-    reduced_buffers,
     tick_core,
-    tick_table_struct,
 )
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.base import WEIGHT, Task, TaskKinematics, bindings
-from armswing.wbc.tasks.compose import TaskArrays, TaskTableArrays, evaluator, task_table_struct
+from armswing.wbc.task_table import TaskTable
+from armswing.wbc.tasks.base import Task
 
 
 @dataclass
@@ -115,271 +116,33 @@ def _problem(
     )
 
 
-def _bound_rows(tasks: Sequence[Task]) -> np.ndarray | None:
-    """The array whose rows the tasks' parameters are, in order (bound by a table of the same
-    tasks, for another contact set), or None."""
-    if not tasks:
-        return None
-    base = tasks[0].parameters.base
-    if not isinstance(base, np.ndarray) or base.ndim != 2 or base.shape[0] != len(tasks):
-        return None
-    start = base.__array_interface__["data"][0]
-    for i, task in enumerate(tasks):
-        p = task.parameters
-        if p.base is not base or p.__array_interface__["data"][0] != start + i * base.strides[0]:
-            return None
-    return base
-
-
-class TaskTable:
-    """The tasks and frames of one tick, as the compiled tick reads them.
-
-    The tasks move their parameters into the rows of one array (``Task.bind_parameters``),
-    so that a reference set between ticks is read in place; the tables of the same tasks in
-    other contact sets share that array (a push-off's released tick switches sets and back
-    without binding anew). The frames are the feet in
-    contact, then the frames the tasks use; their Jacobians, drifts and placements
-    (Pinocchio's) are written each tick into the arrays of :attr:`kinematics`'s frames.
-    :meth:`evaluate` composes the tasks' kernels (:mod:`armswing.wbc.tasks.compose`) into
-    the cost's terms.
-    """
-
-    def __init__(self, robot: Robot, tasks: Sequence[Task], contacts: ContactSet) -> None:
-        self.tasks = list(tasks)
-        nv = robot.nv
-        shared = _bound_rows(tasks)
-        if shared is None:
-            width = max((t.parameters.shape[0] for t in tasks), default=3)
-            self.parameters = np.zeros((len(tasks), width))
-            self._bindings = [
-                (t, t.bind_parameters(self.parameters[i])) for i, t in enumerate(tasks)
-            ]
-        else:  # the same tasks' table of another contact set: share its parameters
-            self.parameters = shared
-            self._bindings = [(t, t.parameters) for t in tasks]
-        self._bound_at = -1  # the bindings() count when bound() last held
-        self.prepared = [t for t in tasks if type(t).prepare is not Task.prepare]
-        feet = [robot.foot_frame_ids[k] for k, c in enumerate(contacts) if c]
-        self.n_feet = len(feet)
-        self.frame_ids: list[int] = list(feet)
-        for task in tasks:
-            if task.frame_id >= 0 and task.frame_id not in self.frame_ids:
-                self.frame_ids.append(task.frame_id)
-        slot = {fid: i for i, fid in enumerate(self.frame_ids)}
-        # The frames beyond the feet, each with the tasks that read it: a frame is fetched
-        # only in a tick where one of them weighs something.
-        self._feet_slots = list(range(self.n_feet))
-        weight = self.parameters[:, WEIGHT]  # a view: the tasks write their weights there
-        task_rows = {id(t): i for i, t in enumerate(tasks)}
-        self._task_frames = [
-            (slot, weight, [task_rows[id(t)] for t in tasks if t.frame_id == fid])
-            for slot, fid in enumerate(self.frame_ids)
-            if slot >= self.n_feet
-        ]
-        self.evaluate_tasks = evaluator()
-        n_frames = len(self.frame_ids)
-        self.frame_jacobians = np.zeros((n_frames, 6, nv))
-        self.frame_drifts = np.zeros((n_frames, 6))
-        self.frame_placements = np.zeros((n_frames, 4, 4))
-        self.centroidal_momentum = np.zeros(6)
-        self.centroidal_drift = np.zeros(6)
-        self.inverse_mass = 1.0 / robot.mass_kg
-        self.corners = np.ascontiguousarray(robot.config.corners_in_foot_m, dtype=float)
-        self.n_forces = len(feet) * self.corners.shape[0]
-        n = nv + 3 * self.n_forces
-        k_max = int(sum(t.dim for t in tasks if not type(t).diagonal))
-        d_max = max((t.dim for t in tasks), default=0)
-        self.rows = np.zeros((k_max, nv))
-        self.residual = np.zeros(k_max)
-        self.sqrt_weight = np.zeros(k_max)
-        self.diagonal = np.zeros(n)
-        self.gradient = np.zeros(n)
-        self.arrays = TaskArrays(
-            kernel_index=np.array([type(t).kernel_index for t in tasks], dtype=np.int64),
-            frame_slot=np.array([slot.get(t.frame_id, -1) for t in tasks], dtype=np.int64),
-            dim=np.array([t.dim for t in tasks], dtype=np.int64),
-            diagonal_form=np.array([type(t).diagonal for t in tasks], dtype=np.bool_),
-            parameters=self.parameters,
-            scratch_rows=np.zeros((d_max, nv)),
-            scratch_drift=np.zeros(d_max),
-            scratch_command=np.zeros(d_max),
-        )
-        self.cost = CostTerms(
-            self.rows, self.residual, self.sqrt_weight, self.diagonal, self.gradient
-        )
-        feet_slots = slice(0, self.n_feet)
-        self.feet = FootFrames(
-            self.frame_jacobians[feet_slots],
-            self.frame_drifts[feet_slots],
-            self.frame_placements[feet_slots],
-        )
-        self.out = reduced_buffers(nv, len(feet), self.corners.shape[0])
-        self.y = np.zeros(n)
-        # The structures as the compiled functions take them: one StructRef per call.
-        self._cost_struct = make_cost_terms(*self.cost)
-        self.task_struct = task_table_struct(
-            TaskTableArrays(
-                self.arrays,
-                self._cost_struct,  # its StructRef: the same arrays
-                TaskKinematics(  # the tick's state is copied in by evaluate_tasks
-                    np.zeros(robot.model.nq),
-                    np.zeros(nv),
-                    np.zeros(3),
-                    np.zeros((6, nv)),
-                    np.zeros((6, nv)),
-                    self.centroidal_momentum,
-                    self.centroidal_drift,
-                    self.inverse_mass,
-                    self.frame_jacobians,
-                    self.frame_drifts,
-                    self.frame_placements,
-                ),
-            )
-        )
-        self._constants: QpConstants | None = None
-        self.tick_struct: Any = None
-        self.corner_jacobian = self.out.corner_jacobian
-        self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
-        self._nv_nf = (nv, n - nv)
-
-    @property
-    def constants(self) -> QpConstants:
-        """The QP's constants (set by the :class:`WholeBodyQp` that made the table)."""
-        if self._constants is None:
-            raise RuntimeError("the table has no QP constants: make it with WholeBodyQp.task_table")
-        return self._constants
-
-    @constants.setter
-    def constants(self, constants: QpConstants) -> None:
-        self._constants = constants
-        self.tick_struct = tick_table_struct(
-            self.feet, self._cost_struct, constants, self.out, self.y
-        )
-
-    def prepare(self, state: RobotState) -> None:
-        """Run the tasks' :meth:`Task.prepare` (those that have one and weigh something)."""
-        for task in self.prepared:
-            if task.parameters[WEIGHT] != 0.0:
-                task.prepare(state)
-
-    def frame_slots(self) -> list[int]:
-        """The slots of :attr:`frame_ids` that this tick fills: the feet in contact and the
-        frames of the tasks that weigh something (no kernel reads the others)."""
-        slots = list(self._feet_slots)
-        for slot, weight, rows in self._task_frames:
-            for row in rows:
-                if weight[row] != 0.0:
-                    slots.append(slot)
-                    break
-        return slots
-
-    def fill_frames(self, state: RobotState) -> None:
-        """Fill the table's frames of :meth:`frame_slots` from ``state`` (Pinocchio's
-        Jacobians, drifts and placements); the others keep their last values."""
-        state.fill_frames(
-            self.frame_ids,
-            self.frame_jacobians,
-            self.frame_drifts,
-            self.frame_placements,
-            self.frame_slots(),
-        )
-
-    def evaluate(
-        self,
-        state: RobotState,
-        acceleration_regularisation: float,
-        force_regularisation: float,
-        stamps: list[int] | None = None,
-    ) -> int:
-        """Fill the cost's terms for ``state``; returns the stacked row count k (``stamps``:
-        the clock [ns] is appended after the tasks' prepare, the frames and the kernels).
-
-        ``rows[:k]``, ``residual[:k]`` and ``sqrt_weight[:k]`` are the row tasks' J,
-        ``Jdot v - a_c`` and ``sqrt(w)``; ``diagonal`` and ``gradient`` (n,) the
-        regularisations and the diagonal tasks.
-        """
-        self.prepare(state)
-        if stamps is not None:
-            stamps.append(time.perf_counter_ns())
-        self.fill_frames(state)
-        if stamps is not None:
-            stamps.append(time.perf_counter_ns())
-        k = self.evaluate_tasks(
-            state.q,
-            state.v,
-            state.com_position_in_world_m,
-            state.centroidal_momentum_matrix,
-            state.centroidal_momentum_matrix_derivative,
-            self.task_struct,
-            acceleration_regularisation,
-            force_regularisation,
-        )
-        if stamps is not None:
-            stamps.append(time.perf_counter_ns())
-        return int(k)
-
-    def reduced_views(self, nn: int, p: int) -> tuple[np.ndarray, ...]:
-        """The reduced problem in ``out`` as arrays of its sizes (views, kept per size)."""
-        views = self._views.get((nn, p))
-        if views is None:
-            out = self.out
-            H, g, rows, upper, lower = out.H, out.g, out.rows, out.upper, out.lower
-            basic, nonbasic, W, t = out.basic, out.nonbasic, out.W, out.t
-            rank = sum(self._nv_nf) - nn
-            views = (
-                H[: nn * nn].reshape(nn, nn),
-                g[:nn],
-                rows[: p * nn].reshape(p, nn),
-                upper[: nn + p],
-                lower[: nn + p],
-                basic[:rank],
-                nonbasic[:nn],
-                W[: rank * nn].reshape(rank, nn),
-                t[:rank],
-            )
-            self._views[(nn, p)] = views
-        return views
-
-    def bound(self) -> bool:
-        """Whether every task still writes into this table (not rebound elsewhere)."""
-        count = bindings()
-        if count == self._bound_at:  # no task was rebound since the last check held
-            return True
-        for task, view in self._bindings:
-            if task.parameters is not view:
-                return False
-        self._bound_at = count
-        return True
-
-
 class _QpWorkspace:
     """Preallocated arrays of the QP of one contact set, filled in place every tick.
 
-    Layout (``n = nv + 3 n_forces``, ``m_eq = 6 + 6 n_feet``, ``m_in = nu + 4 n_forces``):
-    ``rows = [dynamics (6); contact (6 n_feet); torque (nu); friction (4 n_forces)]``, (m, n);
-    ``upper = [x_upper (n); b (m_eq); u (m_in)]`` and ``lower = [x_lower; b; l]``. The constant
-    parts (friction rows and bounds, the free base and tangential-force bounds, the zero
-    force columns of the contact rows) are written once here.
+    Layout (``n = nv + 3 n_forces``; the table of constraints has ``m_te`` equality and
+    ``m_ti`` inequality rows, the friction pyramid's ``4 n_forces`` among the latter;
+    ``m_eq = 6 + 6 n_feet + m_te``, ``m_in = nu + m_ti``): ``rows = [dynamics (6); contact
+    (6 n_feet); the table's equalities (m_te); torque (nu); the table's inequalities
+    (m_ti)]``, (m, n); ``upper = [x_upper (n); b (m_eq); u (m_in)]`` and ``lower = [x_lower;
+    b; l]``. The constant parts (the free base and tangential-force bounds, the zero force
+    columns of the contact rows) are written once here.
     """
 
     def __init__(self, qp: WholeBodyQp, contacts: ContactSet) -> None:
         nv, nu = qp.robot.nv, qp.robot.nu
         self.contact = ContactGeometry(qp.robot, None, contacts)
-        n_forces, n_feet = self.contact.n_forces, len(self.contact.feet)
+        n_forces = self.contact.n_forces
         n = nv + 3 * n_forces
         self.n, self.nv, self.nu = n, nv, nu
-        self.m_eq = BASE_NV + 6 * n_feet
-        m = self.m_eq + nu + 4 * n_forces
+        table = qp.constraint_table(contacts)
+        self.m_eq = BASE_NV + 6 * len(self.contact.feet) + table.n_equalities
+        m = self.m_eq + nu + table.n_inequalities
         self.H = np.zeros((n, n))
         self.g = np.zeros(n)
         self.rows = np.zeros((m, n))
         self.upper = np.zeros(n + m)
         self.lower = np.zeros(n + m)
         # Constant parts.
-        C_fr, l_fr, u_fr = qp.friction.inequality(nv, n_forces)
-        self.rows[self.m_eq + nu :] = C_fr
-        self.lower[n + self.m_eq + nu :] = l_fr
-        self.upper[n + self.m_eq + nu :] = u_fr
         self.lower[:BASE_NV], self.upper[:BASE_NV] = -INFINITY, INFINITY
         self.lower[nv:n], self.upper[nv:n] = qp.friction.bounds(n_forces)
         # The in-place problem: views into these arrays, its state set by every build.
@@ -438,6 +201,10 @@ class WholeBodyQp:
         actuators: The actuator model (default: from ``robot.limits``).
         held_joints: (nu,) mask of joints held by :class:`JointHoldConstraint` (default:
             none); their posture is set with ``joint_hold.set_reference``.
+
+    Attributes:
+        constraints: The rows on ``x`` of the QP, as :class:`Constraint` objects: the
+            friction pyramid, then any added (:meth:`add_constraint`).
     """
 
     def __init__(
@@ -460,6 +227,8 @@ class WholeBodyQp:
         self.joint_limits = JointLimitConstraint(robot, self.config.joint_limits)
         held = np.zeros(robot.nu, dtype=bool) if held_joints is None else held_joints
         self.joint_hold = JointHoldConstraint(held, self.config.arm_hold)
+        self.constraints: list[Constraint] = [self.friction]
+        self._constraint_tables: dict[ContactSet, ConstraintTable] = {}
         self._solvers: dict[ContactSet, QpSolver] = {}
         self.solver_primal_tolerance = PRIMAL_TOLERANCE
         self._workspaces: dict[ContactSet, _QpWorkspace] = {}
@@ -481,6 +250,25 @@ class WholeBodyQp:
             self._workspaces[contacts] = ws
         return ws
 
+    def add_constraint(self, constraint: Constraint) -> None:
+        """Add a constraint's rows to the QP (both solvers, every contact set, from the
+        next tick on); the tables made so far are dropped."""
+        if not isinstance(constraint, Constraint):
+            raise TypeError(
+                f"add_constraint takes a Constraint (armswing.wbc.constraints), got "
+                f"{type(constraint).__name__}"
+            )
+        self.constraints.append(constraint)
+        self.clear_tables()
+
+    def constraint_table(self, contacts: ContactSet) -> ConstraintTable:
+        """The table of :attr:`constraints` for this contact set (kept until cleared)."""
+        table = self._constraint_tables.get(contacts)
+        if table is None:
+            table = ConstraintTable(self.robot, self.constraints, contacts)
+            self._constraint_tables[contacts] = table
+        return table
+
     def task_table(self, tasks: Sequence[Task], contacts: ContactSet) -> TaskTable:
         """The compiled tick's table of these tasks for this contact set (kept while valid)."""
         last = self._last_table
@@ -491,7 +279,7 @@ class WholeBodyQp:
         key = (contacts, *map(id, tasks))
         table = self._tables.get(key)
         if table is None or not table.bound():
-            table = TaskTable(self.robot, tasks, contacts)
+            table = TaskTable(self.robot, tasks, contacts, self.constraint_table(contacts))
             cfg, actuators, joint_limits = self.config, self.actuators, self.joint_limits
             table.constants = QpConstants(
                 corners_in_foot_m=table.corners,
@@ -512,7 +300,6 @@ class WholeBodyQp:
                 hold_kd_1_s=self.joint_hold.config.kd_1_s,
                 infinity=INFINITY,
                 primal_tolerance=self.solver_primal_tolerance,
-                **self.friction.sparse_rows(self.robot.nv, table.n_forces),
             )
             self._tables[key] = table
         self._last_table = (tasks, contacts, table, len(tasks))
@@ -520,10 +307,13 @@ class WholeBodyQp:
 
     def clear_tables(self) -> None:
         """Forget the compiled tick's tables. A table holds the constraints' numbers (torque
-        and joint limits, the hold gains, the friction pyramid) as they were when it was
-        built: clear the tables after changing them, and the next tick builds new ones."""
+        and joint limits, the hold gains, the friction pyramid, the parameters of
+        :attr:`constraints`) as they were when it was built: clear the tables after
+        changing them, and the next tick builds new ones."""
         self._tables.clear()
         self._last_table = None
+        self._constraint_tables.clear()
+        self._workspaces.clear()
 
     part_times_ns: list[tuple[int, ...]] | None = None
     """When a list, each compiled :meth:`solve_tick` appends its clock readings [ns] (the
@@ -647,7 +437,8 @@ class WholeBodyQp:
         cfg = self.config
         k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation)
         # Equalities (DynamicsConstraint, ContactConstraint), torque and joint limits
-        # (TorqueLimitConstraint, JointLimitConstraint) and the cost, in one compiled pass.
+        # (TorqueLimitConstraint, JointLimitConstraint), the table's rows (the friction
+        # pyramid, any added Constraint) and the cost, in one compiled pass.
         assemble_qp(
             state.mass_matrix,
             state.nonlinear_effects,
@@ -660,6 +451,7 @@ class WholeBodyQp:
             k,
             self.config.torque_regularisation,
             Bounds(tau_lower, tau_upper, qdd_lower, qdd_upper),
+            table.constraints.buffers,
             ws.H,
             ws.g,
             ws.rows,
@@ -723,9 +515,11 @@ class WholeBodyQp:
         """Constraint residuals of a solution, computed from the solution itself.
 
         Keys: ``dynamics`` (max |eq. 5 residual|), ``contact`` (max |J_c qdd + Jdot_c v + k J_c v|),
-        ``friction`` (largest pyramid / normal-force violation [N]) and ``torque`` (largest excess
-        over the actuator bounds at the current speeds [N m]) and ``hold`` (largest
-        |qdd - hold law| of the held joints [rad/s^2]); all 0 for an exact solution.
+        then one per constraint of :attr:`constraints`, by its name
+        (:meth:`Constraint.violation_of`: ``friction``, the largest pyramid / normal-force
+        violation [N], and those added), ``torque`` (largest excess over the actuator
+        bounds at the current speeds [N m]) and ``hold`` (largest |qdd - hold law| of the
+        held joints [rad/s^2]); all 0 for an exact solution.
         """
         f = solution.forces_in_world_n.ravel()
         dyn = self.dynamics.residual(
@@ -740,10 +534,13 @@ class WholeBodyQp:
             held = self.joint_hold.held_mask
             law = self.joint_hold.hold_acceleration_rad_s2(problem.state)
             hold = float(np.max(np.abs(solution.qdd[BASE_NV:][held] - law)))
+        x = np.concatenate((solution.qdd, f))
         return {
             "dynamics": float(np.max(np.abs(dyn))),
             "contact": float(np.max(np.abs(con))) if con.size else 0.0,
-            "friction": self.friction.violation(f),
+            **{
+                c.name: c.violation_of(problem.state, problem.contacts, x) for c in self.constraints
+            },
             "torque": torque_excess,
             "hold": hold,
         }

@@ -115,11 +115,13 @@ def timed_warm_up() -> WarmUp:
 
 def kernels_cached() -> bool:
     """Whether the compiled tick's on-disk cache exists (it may still be stale): the QP
-    core's and the composed tasks' index files, wherever numba keeps them."""
+    core's, the composed tasks' and the composed constraints' index files, wherever numba
+    keeps them."""
+    from armswing.wbc.constraint_table import constraint_evaluator
     from armswing.wbc.solvers import reduced_qp
     from armswing.wbc.tasks.compose import evaluator
 
-    return all(_has_index(d) for d in (reduced_qp.tick_core, evaluator()))
+    return all(_has_index(d) for d in (reduced_qp.tick_core, evaluator(), constraint_evaluator()))
 
 
 def _has_index(dispatcher: Any) -> bool:

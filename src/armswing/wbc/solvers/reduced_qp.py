@@ -1,9 +1,11 @@
 """The compiled core of the whole-body QP: its rows, equality elimination, active-set check.
 
 The tasks' cost terms come in from :mod:`armswing.wbc.tasks.compose` (each task's math
-lives in its own module); here is only the linear algebra of the QP around them: the
-constraint rows (eq. 5's floating-base and torque rows, the stance contact, the friction
-pyramid, the bounds), the elimination of the equalities by variable reduction, the KKT
+lives in its own module), the rows of the table of constraints from
+:mod:`armswing.wbc.constraint_table` (each constraint's in its own module: the friction
+pyramid, any other); here is only the linear algebra of the QP around them: the
+structural rows (eq. 5's floating-base and torque rows, the stance contact, the bounds),
+the table's rows taken in, the elimination of the equalities by variable reduction, the KKT
 check of a guessed active set, and the expansion of a reduced solution. A control tick has
 a fixed shape of work (a few dense products and loops over ~50 variables); written with
 NumPy calls it would spend most of its time in call overhead, so each function does its
@@ -26,7 +28,6 @@ from armswing.robot.actuator import torque_bounds_kernel
 from armswing.robot.info import BASE_NQ, BASE_NV  # module-global ints: numba freezes them
 from armswing.wbc.constraints import (
     floating_base_rows,
-    friction_reduced_rows,
     joint_acceleration_bounds,
     joint_hold_bounds,
     stance_rows,
@@ -39,6 +40,7 @@ from armswing.wbc.solvers.reduced.active_set import (
 )
 from armswing.wbc.solvers.reduced.assembly import (
     Bounds,
+    ConstraintBuffers,
     CostTerms,
     FootFrames,
     QpConstants,
@@ -52,6 +54,7 @@ from armswing.wbc.solvers.reduced.elimination import (
     _gauss_jordan,
     _matvec,
     _matvec_t,
+    _reduced_rows,
     _split_basis,
     eliminate_equalities,
     expand_solution,
@@ -88,12 +91,15 @@ class ReducedBuffers(NamedTuple):
     """(1,) rank of the last call."""
 
 
-def reduced_buffers(nv: int, n_feet: int, n_corners: int) -> ReducedBuffers:
-    """Output buffers of :func:`reduced_tick_qp` for a contact set (the largest sizes)."""
+def reduced_buffers(
+    nv: int, n_feet: int, n_corners: int, n_equalities: int = 0, n_inequalities: int = 0
+) -> ReducedBuffers:
+    """Output buffers of :func:`reduced_tick_qp` for a contact set (the largest sizes), with
+    the rows of a table of constraints: ``n_equalities`` and ``n_inequalities``."""
     nf = 3 * n_feet * n_corners
     n = nv + nf
-    m_eq = BASE_NV + 6 * n_feet
-    p_max = (nv - BASE_NV) + 4 * n_feet * n_corners + m_eq
+    m_eq = BASE_NV + 6 * n_feet + n_equalities
+    p_max = (nv - BASE_NV) + n_inequalities + m_eq
     return ReducedBuffers(
         H=np.zeros(n * n),
         g=np.zeros(n),
@@ -122,12 +128,15 @@ class TickTable(NamedTuple):
     out: ReducedBuffers
     solution: np.ndarray
     """The reduced problem's y (n,), written when a shortcut solves it."""
+    constraints: ConstraintBuffers
+    """The rows of the QP's table of constraints (:mod:`armswing.wbc.constraint_table`)."""
 
 
 FootFramesStruct = struct_mirror(FootFrames, globals())
 CostTermsStruct = struct_mirror(CostTerms, globals())
 QpConstantsStruct = struct_mirror(QpConstants, globals())
 ReducedBuffersStruct = struct_mirror(ReducedBuffers, globals())
+ConstraintBuffersStruct = struct_mirror(ConstraintBuffers, globals())
 TickTableStruct = struct_mirror(TickTable, globals())
 
 
@@ -139,13 +148,14 @@ def make_cost_terms(*fields):
 
 
 @_jit
-def _make_tick_table(feet, cost, constants, out, solution):
+def _make_tick_table(feet, cost, constants, out, solution, constraints):
     return TickTableStruct(
         FootFramesStruct(*feet),
         cost,
         QpConstantsStruct(*constants),
         ReducedBuffersStruct(*out),
         solution,
+        ConstraintBuffersStruct(*constraints),
     )
 
 
@@ -155,13 +165,16 @@ def tick_table_struct(
     constants: QpConstants,
     out: ReducedBuffers,
     solution: np.ndarray,
+    constraints: ConstraintBuffers,
 ) -> object:
     """The :class:`TickTable` StructRef of these structures (their arrays shared, not
     copied); ``cost`` may already be a StructRef (:func:`make_cost_terms`), shared with the
     tasks' table."""
     if isinstance(cost, CostTerms):
         cost = make_cost_terms(*cost)
-    return _make_tick_table(tuple(feet), cost, tuple(constants), tuple(out), solution)
+    return _make_tick_table(
+        tuple(feet), cost, tuple(constants), tuple(out), solution, tuple(constraints)
+    )
 
 
 @_jit
@@ -179,6 +192,7 @@ def reduced_tick_qp(
     qp: QpConstants,
     out: ReducedBuffers,
     basis_valid: bool,
+    constraints: ConstraintBuffers,
 ) -> tuple[int, int, float, bool]:
     """The equality-reduced QP of one tick, built straight from the robot quantities.
 
@@ -187,7 +201,9 @@ def reduced_tick_qp(
     Hessian: with the cost ``0.5 |S x + s|^2 + 0.5 x'Dx + d'x`` (S: the weighted task rows
     and torque rows, D: the diagonal terms), ``Hr = (SZ)'(SZ) + Z'DZ`` and
     ``gr = (SZ)'(S x0 + s) + Z'(D x0 + d)``, where ``x = x0 + Z y`` spans the equalities'
-    solutions. The friction pyramid and the bounds are applied row by row (they are sparse).
+    solutions. The table's equalities (``constraints``) join the stance and floating-base
+    rows before the elimination; its inequalities (the friction pyramid first) and the
+    bounds are applied row by row, on their non-zero entries.
 
     The results go into the flat buffers ``out`` (:func:`reduced_buffers`): ``Hr``
     (nn, nn), ``gr``, the stacked constraints ``rows`` (p, nn), ``upper``, ``lower``
@@ -218,7 +234,8 @@ def reduced_tick_qp(
     n_forces = n_feet * n_c
     nf = 3 * n_forces
     n = nv + nf
-    m_eq = BASE_NV + 6 * n_feet
+    m_te, m_ti = constraints.counts[0], constraints.counts[1]
+    m_eq = BASE_NV + 6 * n_feet + m_te
     # Corner Jacobians J_s and contact data.
     J_s = out_Js
     positions = np.empty((n_forces, 3))
@@ -239,7 +256,7 @@ def reduced_tick_qp(
     for j in range(n):
         free[j] = x_lower[j] <= -infinity and x_upper[j] >= infinity
     # [A | b]: stance contact rows first (they have no force columns, which keeps the
-    # elimination sparse), then the floating-base rows of eq. (5).
+    # elimination sparse), then the floating-base rows of eq. (5), then the table's.
     T = np.zeros((m_eq, n + 1))
     m_c = 6 * n_feet
     stance_rows(
@@ -250,7 +267,12 @@ def reduced_tick_qp(
         T[:m_c, :n],
         T[:m_c, n],
     )
-    floating_base_rows(M, h, J_s, T[m_c:, :n], T[m_c:, n])
+    m_s = m_c + BASE_NV
+    floating_base_rows(M, h, J_s, T[m_c:m_s, :n], T[m_c:m_s, n])
+    for i in range(m_te):
+        for j in range(n):
+            T[m_s + i, j] = constraints.rows[i, j]
+        T[m_s + i, n] = constraints.lower[i]
     b_scale = 1.0
     for i in range(m_eq):
         b_scale = max(b_scale, abs(T[i, n]))
@@ -340,12 +362,12 @@ def reduced_tick_qp(
             s = 0.5 * (Hr[i, j] + Hr[j, i])
             Hr[i, j] = s
             Hr[j, i] = s
-    # Constraints of y: its own bounds, torque rows, friction rows, bounded basics.
+    # Constraints of y: its own bounds, torque rows, the table's inequalities, bounded basics.
     n_bounded_basic = 0
     for b in range(rank):
         if not free[basic[b]]:
             n_bounded_basic += 1
-    p = nu + 4 * n_forces + n_bounded_basic
+    p = nu + m_ti + n_bounded_basic
     rows = out_rows[: p * nn].reshape((p, nn))
     rows[:, :] = 0.0
     upper = out_upper[: nn + p]
@@ -361,11 +383,10 @@ def reduced_tick_qp(
     x0 = np.zeros(n)
     for b in range(rank):
         x0[basic[b]] = t[b]
-    r = friction_reduced_rows(
-        qp.friction_columns,
-        qp.friction_coefficients,
-        qp.friction_lower,
-        qp.friction_upper,
+    r = _reduced_rows(
+        constraints.rows[m_te : m_te + m_ti],
+        constraints.lower[m_te : m_te + m_ti],
+        constraints.upper[m_te : m_te + m_ti],
         position,
         is_basic,
         W,
@@ -497,6 +518,7 @@ def tick_core(
         qp,
         out,
         basis_valid,
+        table.constraints,
     )
     Hr = out.H[: nn * nn].reshape((nn, nn))
     rows = out.rows[: p * nn].reshape((p, nn))
@@ -535,6 +557,7 @@ __all__ = [
     "PIVOT_THRESHOLD",
     "RANK_TOLERANCE",
     "Bounds",
+    "ConstraintBuffers",
     "CostTerms",
     "FootFrames",
     "QpConstants",

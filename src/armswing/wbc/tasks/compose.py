@@ -264,18 +264,18 @@ def _write_once(path: Path, text: str) -> None:
         raise
 
 
-def composed_text(key: str, source: str) -> str:
+def composed_text(key: str, source: str, what: str = "task kernels") -> str:
     """The composed module's text: a line naming it, then the source."""
-    return f'"""armswing\'s composed task kernels ({key}): generated, do not edit."""\n{source}'
+    return f'"""armswing\'s composed {what} ({key}): generated, do not edit."""\n{source}'
 
 
-def composed_module(key: str, text: str) -> tuple[str, Path] | None:
+def composed_module(key: str, text: str, prefix: str = COMPOSED_PREFIX) -> tuple[str, Path] | None:
     """Write ``text`` as the module file of ``key``; (module name, path), or None where no
     folder can be written."""
     folder = composed_dir()
     if folder is None:
         return None
-    name = f"{COMPOSED_PREFIX}{key}"
+    name = f"{prefix}{key}"
     path = folder / f"{name}.py"
     try:
         _write_once(path, text)
@@ -295,7 +295,34 @@ def _namespace(kernels: tuple[Callable[..., None], ...]) -> dict[str, Any]:
     }
 
 
-def _cached_evaluator(kernels: tuple[Callable[..., None], ...], source: str) -> Any | None:
+def compose_function(
+    kernels: tuple[Callable[..., None], ...],
+    source: str,
+    namespace: dict[str, Any],
+    function: str,
+    prefix: str,
+    what: str,
+) -> Any:
+    """The compiled ``function`` of ``source`` (which calls ``kernels``), from its module
+    file with numba's on-disk cache (:func:`_cached_function`), or, when it cannot be
+    cached (a kernel without a source file, no folder to write), compiled in this process.
+    The tasks' ``evaluate_tasks`` and the constraints' ``evaluate_constraints``
+    (:mod:`armswing.wbc.constraint_table`) are made so."""
+    cached = _cached_function(kernels, source, namespace, function, prefix, what)
+    if cached is not None:
+        return cached
+    exec(compile(source, f"<armswing {function}>", "exec"), namespace)
+    return numba.njit(nogil=True)(namespace[function])
+
+
+def _cached_function(
+    kernels: tuple[Callable[..., None], ...],
+    source: str,
+    namespace: dict[str, Any],
+    function: str,
+    prefix: str,
+    what: str,
+) -> Any | None:
     """The composed function from its module file, with numba's on-disk cache; None when
     it cannot be cached.
 
@@ -306,8 +333,8 @@ def _cached_evaluator(kernels: tuple[Callable[..., None], ...], source: str) -> 
     key = composition_key(kernels, source)
     if key is None:
         return None
-    text = composed_text(key, source)
-    written = composed_module(key, text)
+    text = composed_text(key, source, what)
+    written = composed_module(key, text, prefix)
     if written is None:
         return None
     name, path = written
@@ -315,17 +342,10 @@ def _cached_evaluator(kernels: tuple[Callable[..., None], ...], source: str) -> 
     if module is None:
         module = types.ModuleType(name)
         module.__file__ = str(path)
-        module.__dict__.update(_namespace(kernels))
+        module.__dict__.update(namespace)
         exec(compile(text, str(path), "exec"), module.__dict__)
         sys.modules[name] = module
-    return numba.njit(cache=True, nogil=True)(module.evaluate_tasks)
-
-
-def _uncached_evaluator(kernels: tuple[Callable[..., None], ...], source: str) -> Any:
-    """The composed function compiled in this process only (no source file to cache by)."""
-    namespace = _namespace(kernels)
-    exec(compile(source, "<armswing evaluate_tasks>", "exec"), namespace)
-    return numba.njit(nogil=True)(namespace["evaluate_tasks"])
+    return numba.njit(cache=True, nogil=True)(getattr(module, function))
 
 
 _compiled: dict[tuple[Callable[..., None], ...], Any] = {}
@@ -351,6 +371,8 @@ def evaluator(kernels: tuple[Callable[..., None], ...] | None = None) -> Any:
     compiled = _compiled.get(kernels)
     if compiled is None:
         source = composed_source(kernels)
-        compiled = _cached_evaluator(kernels, source) or _uncached_evaluator(kernels, source)
+        compiled = compose_function(
+            kernels, source, _namespace(kernels), "evaluate_tasks", COMPOSED_PREFIX, "task kernels"
+        )
         _compiled[kernels] = compiled
     return compiled

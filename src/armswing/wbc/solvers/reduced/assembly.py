@@ -1,7 +1,8 @@
 """The whole-body QP's structures (the tasks' cost terms, the soles, the bounds, the
-constants) and its assembly: the Hessian and gradient of the cost, the constraint rows
-(eq. 5's floating-base and torque rows, the stance contact, the friction pyramid, the
-bounds), in one compiled call (numba, as :mod:`armswing.wbc.solvers.reduced_qp`)."""
+constants, the table of constraints' rows) and its assembly: the Hessian and gradient of
+the cost, the constraint rows (eq. 5's floating-base and torque rows, the stance contact,
+the table's rows: the friction pyramid and any other :class:`~armswing.wbc.constraints.
+Constraint`), in one compiled call (numba, as :mod:`armswing.wbc.solvers.reduced_qp`)."""
 
 from __future__ import annotations
 
@@ -62,6 +63,23 @@ class Bounds(NamedTuple):
     qdd_upper_rad_s2: np.ndarray
 
 
+class ConstraintBuffers(NamedTuple):
+    """The rows of a table of constraints (:mod:`armswing.wbc.constraint_table`) on
+    ``x = [qdd, F]``, as the QP reads them: the equalities first, then the inequalities.
+
+    Attributes:
+        rows: (m, n) dense rows.
+        lower: (m,) ``b`` of an equality, ``l`` of an inequality.
+        upper: (m,) ``b`` of an equality, ``u`` of an inequality.
+        counts: (2,) the equalities' and the inequalities' row counts.
+    """
+
+    rows: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    counts: np.ndarray
+
+
 class QpConstants(NamedTuple):
     """What stays the same from tick to tick in a whole-body QP (its constraints' numbers).
 
@@ -78,9 +96,6 @@ class QpConstants(NamedTuple):
             (:func:`joint_hold_bounds`).
         infinity: The bound meaning "no bound".
         primal_tolerance: Feasibility tolerance of the active-set check.
-        friction_columns, friction_coefficients, friction_lower, friction_upper: The
-            friction pyramid's rows (:meth:`~armswing.wbc.constraints.FrictionConstraint.
-            inequality`) by their non-zero entries (m, k) each, and their bounds (m,).
     """
 
     corners_in_foot_m: np.ndarray
@@ -101,10 +116,6 @@ class QpConstants(NamedTuple):
     hold_kd_1_s: float
     infinity: float
     primal_tolerance: float
-    friction_columns: np.ndarray
-    friction_coefficients: np.ndarray
-    friction_lower: np.ndarray
-    friction_upper: np.ndarray
 
 
 @_jit
@@ -120,6 +131,7 @@ def assemble_qp(
     k: int,
     torque_weight: float,
     bounds: Bounds,
+    constraints: ConstraintBuffers,
     H: np.ndarray,
     g: np.ndarray,
     rows: np.ndarray,
@@ -128,10 +140,10 @@ def assemble_qp(
 ) -> None:
     """Fill the QP of :class:`~armswing.wbc.qp.WholeBodyQp` (see its ``build``) in place.
 
-    ``x = [qdd (nv), F (nf)]``. Rows ``[dynamics (6); contact (m_c); torque (nu); ...]``
-    (the friction rows after them are constant and left as they are); ``upper``/``lower``
-    are ``[x bounds (n); b (6 + m_c); torque bounds (nu); ...]``. The rows are the
-    constraints' own (:mod:`armswing.wbc.constraints`).
+    ``x = [qdd (nv), F (nf)]``. Rows ``[dynamics (6); contact (m_c); the table's
+    equalities (m_te); torque (nu); the table's inequalities (m_ti)]``; ``upper``/``lower``
+    are ``[x bounds (n); b (6 + m_c + m_te); torque bounds (nu); the table's bounds]``.
+    The rows are the constraints' own (:mod:`armswing.wbc.constraints`).
 
     Args:
         M, h, v: Mass matrix (nv, nv), nonlinear effects (nv,) of eq. (5), velocity (nv,).
@@ -141,6 +153,7 @@ def assemble_qp(
         cost: The tasks' cost terms, of which the first ``k`` stacked rows are this tick's.
         torque_weight: Weight of ``|tau|^2`` (tau = torque rows x + h_a).
         bounds: Actuator torque and joint acceleration bounds.
+        constraints: The rows of the QP's table of constraints, this tick's.
         H, g, rows, upper, lower: The workspace arrays, written.
     """
     cost_rows, cost_residual = cost.rows[:k], cost.residual[:k]
@@ -153,12 +166,23 @@ def assemble_qp(
     n = nv + nf
     nu = nv - BASE_NV
     m_c = foot_jacobian.shape[0]
-    m_eq = BASE_NV + m_c
+    m_te, m_ti = constraints.counts[0], constraints.counts[1]
+    m_eq = BASE_NV + m_c + m_te
     rhs = np.empty(m_eq)
     floating_base_rows(M, h, corner_jacobian, rows[:BASE_NV], rhs[:BASE_NV])
     stance_rows(
-        foot_jacobian, foot_drift, v, contact_damping_1_s, rows[BASE_NV:m_eq], rhs[BASE_NV:]
+        foot_jacobian,
+        foot_drift,
+        v,
+        contact_damping_1_s,
+        rows[BASE_NV : BASE_NV + m_c],
+        rhs[BASE_NV : BASE_NV + m_c],
     )
+    for i in range(m_te):
+        r = BASE_NV + m_c + i
+        for j in range(n):
+            rows[r, j] = constraints.rows[i, j]
+        rhs[r] = constraints.lower[i]
     tau_offset = np.empty(nu)
     torque_rows(M, h, corner_jacobian, rows[m_eq : m_eq + nu], tau_offset)
     for i in range(m_eq):
@@ -169,6 +193,12 @@ def assemble_qp(
         lower[n + m_eq + i] = tau_lower[i] - tau_offset[i]
         upper[BASE_NV + i] = qdd_upper[i]
         lower[BASE_NV + i] = qdd_lower[i]
+    for i in range(m_ti):
+        r = m_eq + nu + i
+        for j in range(n):
+            rows[r, j] = constraints.rows[m_te + i, j]
+        upper[n + r] = constraints.upper[m_te + i]
+        lower[n + r] = constraints.lower[m_te + i]
     # Cost: S = [sqrt(w) J, 0; sqrt(w_tau) torque rows], t = [sqrt(w) r; sqrt(w_tau) h_a];
     # H = S^T S + diag, g = S^T t + diagonal_gradient.
     k = cost_rows.shape[0]

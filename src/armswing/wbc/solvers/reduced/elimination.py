@@ -184,6 +184,49 @@ def _bounded_basic_rows(
 
 
 @_jit
+def _reduced_rows(
+    C: np.ndarray,
+    row_lower: np.ndarray,
+    row_upper: np.ndarray,
+    position: np.ndarray,
+    is_basic: np.ndarray,
+    W: np.ndarray,
+    x0: np.ndarray,
+    infinity: float,
+    first: int,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+) -> int:
+    """Rows ``l <= C x <= u`` (C (m, n) dense) in the reduced variables y of
+    ``x = x0 + Z y``: ``l - C x0 <= C Z y <= u - C x0``, from row ``first`` on (``upper``,
+    ``lower`` stacked as daqp reads them, the nn bounds of y first; an infinite bound
+    stays infinite). Returns the next row. ``Z``'s row j is ``-W[position[j]]`` for a
+    basic j, the unit row ``position[j]`` else; only C's non-zero entries are visited,
+    in column order.
+    """
+    nn = W.shape[1]
+    r = first
+    for i in range(C.shape[0]):
+        s = 0.0
+        for j in range(C.shape[1]):
+            a = C[i, j]
+            if a == 0.0:
+                continue
+            if is_basic[j]:
+                b = position[j]
+                for jj in range(nn):
+                    rows[r, jj] -= a * W[b, jj]
+            else:
+                rows[r, position[j]] += a
+            s += a * x0[j]
+        upper[nn + r] = infinity if row_upper[i] >= infinity else -(s - row_upper[i])
+        lower[nn + r] = -infinity if row_lower[i] <= -infinity else row_lower[i] - s
+        r += 1
+    return r
+
+
+@_jit
 def eliminate_equalities(
     H: np.ndarray,
     g: np.ndarray,
