@@ -252,7 +252,8 @@ class WholeBodyQp:
 
     def add_constraint(self, constraint: Constraint) -> None:
         """Add a constraint's rows to the QP (both solvers, every contact set, from the
-        next tick on); the tables made so far are dropped."""
+        next tick on); the tables made so far and the solvers' warm starts (whose active
+        sets name the rows of the problem before) are dropped."""
         if not isinstance(constraint, Constraint):
             raise TypeError(
                 f"add_constraint takes a Constraint (armswing.wbc.constraints), got "
@@ -260,6 +261,8 @@ class WholeBodyQp:
             )
         self.constraints.append(constraint)
         self.clear_tables()
+        for solver in self._solvers.values():
+            solver.reset()
 
     def constraint_table(self, contacts: ContactSet) -> ConstraintTable:
         """The table of :attr:`constraints` for this contact set (kept until cleared)."""
