@@ -21,9 +21,6 @@ ROOT = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = ROOT / "armswing"
 MAX_LINES = 600
 STILL_LONG: dict[str, int] = {
-    "src/armswing/fslip/planner.py": 679,
-    "src/armswing/robot/check.py": 635,
-    "src/armswing/wbc/qp.py": 749,
 }
 """The files over :data:`MAX_LINES` still to be split (issue "The first hour", item 4), at
 their present length: none may grow, and one brought under the limit leaves the table."""
