@@ -20,8 +20,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = ROOT / "armswing"
 MAX_LINES = 600
-STILL_LONG: dict[str, int] = {
-}
+STILL_LONG: dict[str, int] = {}
 """The files over :data:`MAX_LINES` still to be split (issue "The first hour", item 4), at
 their present length: none may grow, and one brought under the limit leaves the table."""
 
