@@ -1,8 +1,8 @@
 """The whole-body plan's tracking tasks (armswing.wbc.tasks.trajectory) against Pinocchio.
 
-The centroidal momentum task's rows are ``hdot_g = A_g qdd + Adot_g v``: ``J v`` must be
-Pinocchio's centroidal momentum, and ``J a + Jdot v`` the finite difference of it along a
-trajectory with acceleration ``a``. The joint trajectory task commands
+The centroidal angular momentum task's rows are ``kdot_g = A_k qdd + Adot_k v``: ``J v``
+must be Pinocchio's centroidal angular momentum, and ``J a + Jdot v`` the finite difference
+of it along a trajectory with acceleration ``a``. The joint trajectory task commands
 ``qddot_d + kp (q_d - q) + kd (qdot_d - qdot)``; in a QP where it is the only task on a
 joint, that joint's acceleration is the command.
 """
@@ -14,19 +14,19 @@ import pinocchio as pin
 from random_states import rng_for
 
 from armswing.robot.info import BASE_NQ, BASE_NV
-from armswing.robot.robot import load_robot
+from armswing.robot.robot import Robot, load_robot
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
-from armswing.wbc.tasks.trajectory import CentroidalMomentumTask, JointTrajectoryTask
+from armswing.wbc.tasks.trajectory import CentroidalAngularMomentumTask, JointTrajectoryTask
 
 
-def _momentum(robot, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+def _momentum(robot: Robot, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Pinocchio's centroidal angular momentum (3,) about the CoM, world axes."""
     data = robot.model.createData()
-    h = pin.computeCentroidalMomentum(robot.model, data, q, v)
-    return np.concatenate((h.linear, h.angular))
+    return np.array(pin.computeCentroidalMomentum(robot.model, data, q, v).angular)
 
 
-def _random(robot, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _random(robot: Robot, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     q = robot.posture("standing")
     lo, hi = robot.position_lower_rad, robot.position_upper_rad
     q[BASE_NQ:] = lo + (hi - lo) * rng.uniform(0.1, 0.9, robot.nu)
@@ -39,7 +39,7 @@ def test_centroidal_momentum_rows_match_pinocchio_and_finite_differences() -> No
     rng = rng_for("centroidal_momentum")
     for _ in range(4):
         q, v, a = _random(robot, rng)
-        task = CentroidalMomentumTask(TaskGains(weight=1.0, kd=5.0))
+        task = CentroidalAngularMomentumTask(TaskGains(weight=1.0, kd=5.0))
         state = RobotState(robot, q, v)
         J, drift, _ = task.rows(state)
         np.testing.assert_allclose(J @ v, _momentum(robot, q, v), rtol=1e-10, atol=1e-10)
@@ -55,9 +55,9 @@ def test_centroidal_momentum_command_is_the_rate_plus_damped_error() -> None:
     q, v, _ = _random(robot, rng_for("centroidal_command"))
     state = RobotState(robot, q, v)
     h_now = _momentum(robot, q, v)
-    rate = np.arange(6.0) - 2.5
-    offset = np.array([1.0, -2.0, 0.5, 0.3, -0.1, 0.2])
-    task = CentroidalMomentumTask(TaskGains(weight=1.0, kd=4.0))
+    rate = np.array([-1.5, 2.0, 0.5])
+    offset = np.array([0.3, -0.1, 0.2])
+    task = CentroidalAngularMomentumTask(TaskGains(weight=1.0, kd=4.0))
     task.set_reference(rate, h_now + offset)
     np.testing.assert_allclose(task.commanded_acceleration(state), rate + 4.0 * offset, atol=1e-9)
 

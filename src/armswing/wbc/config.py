@@ -135,6 +135,11 @@ class WbcConfig:
         torso_level: Torso level task, eqs. (32)-(34), cost (36).
         posture: Joint posture task (not in the paper; the ``armswing`` profile's extra).
         torso_bound: The push-off's torso pitch bound (the ``armswing`` profile's extra).
+        angular_momentum: Centroidal angular momentum task (not in the paper: tracking a
+            whole-body plan, :mod:`armswing.wbc.tasks.trajectory`); ``kd`` corrects the
+            momentum error [1/s].
+        joint_trajectory: Joint trajectory task with feed-forward (tracking a whole-body
+            plan's joints).
         arm_hold: Hold law of the arm joints when arm swing is off (an equality, not a task).
         force_regularisation: Weight of ``|F|^2`` [1/N^2, relative].
         torque_regularisation: Weight of ``|tau|^2`` [1/(N m)^2, relative].
@@ -153,6 +158,10 @@ class WbcConfig:
     posture: TaskGains = field(default_factory=lambda: TaskGains(weight=0.1, kp=50.0, kd=14.0))
     torso_bound: TorsoBoundGains = field(
         default_factory=lambda: TorsoBoundGains(weight=30.0, kp=200.0, kd=30.0)
+    )
+    angular_momentum: TaskGains = field(default_factory=lambda: TaskGains(weight=10.0, kd=20.0))
+    joint_trajectory: TaskGains = field(
+        default_factory=lambda: TaskGains(weight=1.0, kp=100.0, kd=20.0)
     )
     arm_hold: JointHoldConfig = field(default_factory=JointHoldConfig)
     force_regularisation: float = 1e-5

@@ -58,6 +58,7 @@ from armswing.wbc.tasks import (
     TorsoLevelTask,
     TorsoPitchBoundTask,
 )
+from armswing.wbc.tasks.trajectory import CentroidalAngularMomentumTask, JointTrajectoryTask
 
 LOG = logging.getLogger("armswing.wbc")
 HOLD_DAMPING_NM_S = 2.0  # joint damping [N m s/rad] of the hold fallback
@@ -94,7 +95,13 @@ class References:
             task only when its phase tracks the planned flywheel
             (``PhaseWbc.track_planned_flywheel``).
         pitch_momentum_nms: Planned flywheel momentum, idem.
-        posture_rad: (nu,) joint reference of the posture task.
+        posture_rad: (nu,) joint reference of the posture task (and of the joint
+            trajectory task).
+        joint_velocity_rad_s: (nu,) the joints' planned velocity (joint trajectory task).
+        joint_acceleration_rad_s2: (nu,) their planned acceleration (idem).
+        angular_momentum_nms: (3,) planned centroidal angular momentum (angular momentum
+            task; a whole-body plan's).
+        angular_momentum_rate_nm: (3,) its planned rate (idem).
     """
 
     com: PointReference | None = None
@@ -104,6 +111,10 @@ class References:
     pitch_momentum_rate_nm: float = 0.0
     pitch_momentum_nms: float = 0.0
     posture_rad: np.ndarray | None = None
+    joint_velocity_rad_s: np.ndarray | None = None
+    joint_acceleration_rad_s2: np.ndarray | None = None
+    angular_momentum_nms: np.ndarray | None = None
+    angular_momentum_rate_nm: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -162,6 +173,8 @@ class PhaseController:
         self.torso: TorsoLevelTask | None = None
         self.torso_bound: TorsoPitchBoundTask | None = None
         self.posture: PostureTask | None = None
+        self.angular_momentum: CentroidalAngularMomentumTask | None = None
+        self.joint_trajectory: JointTrajectoryTask | None = None
         self.tasks: list[Task] = []
         self.task_names: list[str] = []
         for name in phase_wbc.tasks:
@@ -170,6 +183,8 @@ class PhaseController:
                 self.task_names.append(name)
         if self.posture is not None:
             self.posture.set_reference(robot.posture("standing")[JOINTS_Q])
+        if self.joint_trajectory is not None:
+            self.joint_trajectory.set_reference(robot.posture("standing")[JOINTS_Q])
         self.events: list[ControllerEvent] = []
         self._last_tick: tuple[RobotState, ContactSet] | None = None
         self.last_solution: WbcSolution | None = None
@@ -211,6 +226,13 @@ class PhaseController:
         if name == "torso_bound":
             self.torso_bound = TorsoPitchBoundTask(cfg.torso_bound, robot.torso_frame_id)
             return [self.torso_bound]
+        if name == "angular_momentum":
+            self.angular_momentum = CentroidalAngularMomentumTask(cfg.angular_momentum)
+            return [self.angular_momentum]
+        if name == "joint_trajectory":
+            every_joint = np.ones(robot.nu, dtype=bool)
+            self.joint_trajectory = JointTrajectoryTask(cfg.joint_trajectory, robot.nv, every_joint)
+            return [self.joint_trajectory]
         raise ConfigError(f"unknown task {name!r}: expected one of {TASK_NAMES}")
 
     def reset(self) -> None:
@@ -249,6 +271,18 @@ class PhaseController:
                 level.set_reference(R)
         if references.torso_rotation_to_world is not None and self.torso is not None:
             self.torso.set_reference(references.torso_rotation_to_world)
+        if self.angular_momentum is not None:
+            rate, momentum = references.angular_momentum_rate_nm, references.angular_momentum_nms
+            self.angular_momentum.set_reference(
+                np.zeros(3) if rate is None else rate,
+                np.zeros(3) if momentum is None else momentum,
+            )
+        if references.posture_rad is not None and self.joint_trajectory is not None:
+            self.joint_trajectory.set_reference(
+                references.posture_rad,
+                references.joint_velocity_rad_s,
+                references.joint_acceleration_rad_s2,
+            )
 
     def compute(
         self,

@@ -49,6 +49,8 @@ TASK_NAMES = (
     "torso_level",
     "posture",
     "torso_bound",
+    "angular_momentum",
+    "joint_trajectory",
 )
 """Task names a :class:`PhaseWbc` may list (``feet`` and ``foot_level``: one task per foot)."""
 
@@ -206,6 +208,31 @@ class ControllerProfile:
         )
 
 
+WHOLE_BODY_SWAPS = {"pitch_momentum": "angular_momentum", "posture": "joint_trajectory"}
+"""The tasks a whole-body plan's references replace (:func:`whole_body_tracking`)."""
+
+
+def whole_body_tracking(phase: PhaseWbc) -> PhaseWbc:
+    """A jump phase's controller made to track a whole-body plan (not in the paper).
+
+    The plan gives what the F-SLIP plan cannot: the centroidal angular momentum about every
+    axis and every joint's trajectory. In the push-off and the landing the pitch-momentum
+    task becomes the angular-momentum task (the plan's momentum and rate, corrected at
+    ``kd``) and the posture task the joint-trajectory task (the plan's joints with their
+    velocities and accelerations as feed-forward); each of the two is added where the phase
+    lacks it, in flight the joint-trajectory task alone. The CoM task tracks the plan's CoM
+    with its velocity and acceleration, which is the linear centroidal momentum and its
+    rate (``p = m cdot``). Standing is unchanged (docs/paper-notes.md, "Tracking a
+    whole-body plan").
+    """
+    if phase.phase not in ("jumping", "flight", "landing"):
+        return phase
+    tasks = tuple(WHOLE_BODY_SWAPS.get(t, t) for t in phase.tasks)
+    wanted = ("joint_trajectory",) if phase.phase == "flight" else tuple(WHOLE_BODY_SWAPS.values())
+    tasks += tuple(t for t in wanted if t not in tasks)
+    return replace(phase, tasks=tasks, track_planned_flywheel=False)
+
+
 def _tracking(cfg: WbcConfig, on: bool) -> WbcConfig:
     """With tracking on, the pitch-momentum task also corrects the momentum error (kd)."""
     if not on:
@@ -228,6 +255,8 @@ def regularisation_ratio(phase: PhaseWbc) -> float:
         "torso_level": cfg.torso_level.weight,
         "posture": cfg.posture.weight,
         "torso_bound": cfg.torso_bound.weight,
+        "angular_momentum": cfg.angular_momentum.weight,
+        "joint_trajectory": cfg.joint_trajectory.weight,
     }
     lightest = min(weights[t] for t in phase.tasks)
     heaviest_regularisation = max(
@@ -245,4 +274,5 @@ __all__ = [
     "ControllerProfile",
     "PhaseWbc",
     "regularisation_ratio",
+    "whole_body_tracking",
 ]

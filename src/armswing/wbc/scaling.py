@@ -77,6 +77,13 @@ def scale_wbc(config: WbcConfig, scale: RobotScale) -> WbcConfig:
         torso_level=_gains(config.torso_level, scale),
         posture=_gains(config.posture, scale),
         torso_bound=_gains(config.torso_bound, scale),
+        joint_trajectory=_gains(config.joint_trajectory, scale),
+        angular_momentum=replace(
+            config.angular_momentum,
+            weight=config.angular_momentum.weight * moment,
+            kp=config.angular_momentum.kp * r * r,
+            kd=config.angular_momentum.kd * r,
+        ),
         pitch_momentum=replace(
             pitch, weight=pitch.weight * moment, kp=pitch.kp * r * r, kd=pitch.kd * r
         ),

@@ -1,4 +1,5 @@
-"""Tasks that track a whole-body plan: the centroidal momentum and the joints' trajectories.
+"""Tasks that track a whole-body plan: the centroidal angular momentum and the joints'
+trajectories.
 
 Not in the paper: the paper's controller tracks an F-SLIP plan (a CoM and a flywheel), so
 its tasks take a point and one momentum. A whole-body plan (:mod:`armswing.wholebody`) gives
@@ -11,68 +12,72 @@ from __future__ import annotations
 import numpy as np
 
 from armswing.errors import ConfigError
-from armswing.robot.info import BASE_NQ, BASE_NV
+from armswing.robot.info import ANGULAR_ROWS, BASE_NQ, BASE_NV
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
 
-# The centroidal momentum task's parameter row: [weight, kp, kd, hdot_d (6), h_d (6)].
+ANGULAR = ANGULAR_ROWS.start  # first angular row of A_g
+
+# The centroidal angular momentum task's parameter row: [weight, kp, kd, kdot_d (3), k_d (3)].
 MOMENTUM_RATE = REFERENCES
-MOMENTUM = MOMENTUM_RATE + 6
+MOMENTUM = MOMENTUM_RATE + 3
 
 
 @task_kernel
-def centroidal_momentum_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
-    """The six rows ``hdot_g = A_g qdd + Adot_g v`` (linear [N], angular [N m] about the
-    CoM, world axes) and the commanded rate ``hdot_d + kd (h_d - h_g)``."""
+def angular_momentum_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
+    """The three rows ``kdot_g = A_k qdd + Adot_k v`` (the angular rows of ``A_g``, about the
+    CoM, world axes) and the commanded rate ``kdot_d + kd (k_d - k_g)`` [N m]."""
     Ag = kin.centroidal_momentum_matrix
-    for a in range(6):
+    for a in range(3):
         for j in range(kin.v.shape[0]):
-            out.jacobian[a, j] = Ag[a, j]
-        out.drift[a] = kin.centroidal_drift[a]
+            out.jacobian[a, j] = Ag[ANGULAR + a, j]
+        out.drift[a] = kin.centroidal_drift[ANGULAR + a]
         out.command[a] = p[MOMENTUM_RATE + a] + p[KD] * (
-            p[MOMENTUM + a] - kin.centroidal_momentum[a]
+            p[MOMENTUM + a] - kin.centroidal_momentum[ANGULAR + a]
         )
 
 
-class CentroidalMomentumTask(Task):
-    """Drive the centroidal momentum ``h_g = A_g v`` (linear; angular about the CoM).
+class CentroidalAngularMomentumTask(Task):
+    """Drive the centroidal angular momentum ``k_g`` (the angular rows of ``h_g = A_g v``).
 
-    The whole-body analogue of the paper's attitude task (eqs. 20-21), over all six rows:
-    ``hdot_g = A_g qdd + Adot_g v`` driven to ``hdot_d + kd (h_d - h_g)``, with ``hdot_d``
-    the plan's rate of change of momentum (its net contact wrench less gravity) and ``h_d``
-    its momentum.
+    The whole-body analogue of the paper's attitude task (eqs. 20-21), over the three axes:
+    ``kdot_g = A_k qdd + Adot_k v`` driven to ``kdot_d + kd (k_d - k_g)``, with ``kdot_d``
+    the plan's rate (the moment of its contact forces about the CoM) and ``k_d`` its
+    momentum (the pitch axis; roll and yaw 0 for a sagittal plan). The linear rows of the
+    centroidal momentum are the CoM's (``p = m cdot``, ``pdot = m cddot``): a whole-body plan
+    tracks them through the CoM task with the plan's velocity and acceleration.
 
     Attributes:
-        rate: Reference rate hdot_d (6,) [N; N m].
-        momentum: Reference momentum h_d (6,) [N s; N m s].
+        rate_nm: Reference rate kdot_d (3,) [N m].
+        momentum_nms: Reference momentum k_d (3,) [N m s].
     """
 
-    name = "centroidal_momentum"
-    dim = 6
+    name = "angular_momentum"
+    dim = 3
     kind = "rate"
-    kernel = centroidal_momentum_rows
-    parameter_width = MOMENTUM + 6
+    kernel = angular_momentum_rows
+    parameter_width = MOMENTUM + 3
 
     @property
-    def rate(self) -> np.ndarray:
+    def rate_nm(self) -> np.ndarray:
         return self._parameters[MOMENTUM_RATE:MOMENTUM].copy()
 
     @property
-    def momentum(self) -> np.ndarray:
-        return self._parameters[MOMENTUM : MOMENTUM + 6].copy()
+    def momentum_nms(self) -> np.ndarray:
+        return self._parameters[MOMENTUM : MOMENTUM + 3].copy()
 
-    def set_reference(self, rate: np.ndarray, momentum: np.ndarray) -> None:
-        """Set hdot_d (6,) [N; N m] and h_d (6,) [N s; N m s], rows [linear; angular]."""
-        self._parameters[MOMENTUM_RATE:MOMENTUM] = _six(rate, "rate")
-        self._parameters[MOMENTUM : MOMENTUM + 6] = _six(momentum, "momentum")
+    def set_reference(self, rate_nm: np.ndarray, momentum_nms: np.ndarray) -> None:
+        """Set kdot_d (3,) [N m] and k_d (3,) [N m s], world axes."""
+        self._parameters[MOMENTUM_RATE:MOMENTUM] = _three(rate_nm, "rate")
+        self._parameters[MOMENTUM : MOMENTUM + 3] = _three(momentum_nms, "momentum")
 
 
-def _six(values: np.ndarray, what: str) -> np.ndarray:
+def _three(values: np.ndarray, what: str) -> np.ndarray:
     array = np.asarray(values, dtype=float)
-    if array.shape != (6,):
+    if array.shape != (3,):
         raise ConfigError(
-            f"centroidal momentum {what} must have shape (6,) (linear; angular), got {array.shape}"
+            f"centroidal angular momentum {what} must have shape (3,) (x, y, z), got {array.shape}"
         )
     return array
 
