@@ -16,6 +16,8 @@ from random_states import rng_for
 from armswing.robot.info import BASE_NQ, BASE_NV
 from armswing.robot.robot import Robot, load_robot
 from armswing.wbc.config import TaskGains
+from armswing.wbc.controllers import PhaseController, References
+from armswing.wbc.profiles import ControllerProfile, whole_body_tracking
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.trajectory import CentroidalAngularMomentumTask, JointTrajectoryTask
 
@@ -81,3 +83,36 @@ def test_joint_trajectory_command_is_feed_forward_plus_pd() -> None:
     np.testing.assert_array_equal(drift, 0.0)
     expected = a_d + 100.0 * (q_d - q[BASE_NQ:]) + 20.0 * (v_d - v[BASE_NV:])
     np.testing.assert_allclose(command, expected[idx], rtol=1e-12, atol=1e-12)
+
+
+def test_whole_body_tracking_swaps_the_flywheel_and_posture_tasks_and_takes_references() -> None:
+    """The push-off tracking a whole-body plan: the angular momentum and joint trajectory
+    tasks take the place of the pitch momentum and posture tasks, and the tick's references
+    reach them (the plan's momentum, joints and their velocities)."""
+    robot = load_robot()
+    profile = ControllerProfile.named("armswing")
+    jumping = whole_body_tracking(profile.phase("jumping"))
+    assert "pitch_momentum" not in jumping.tasks and "posture" not in jumping.tasks
+    assert {"com", "angular_momentum", "joint_trajectory"} <= set(jumping.tasks)
+    assert whole_body_tracking(profile.phase("flight")).tasks[-1] == "joint_trajectory"
+    assert whole_body_tracking(profile.phase("stand")) == profile.phase("stand")
+    controller = PhaseController(robot, jumping)
+    q, v, _ = _random(robot, rng_for("whole_body_tracking"))
+    posture = q[BASE_NQ:] + 0.05
+    velocity = np.linspace(-1.0, 1.0, robot.nu)
+    momentum = np.array([0.1, -2.0, 0.3])
+    refs = References(
+        posture_rad=posture,
+        joint_velocity_rad_s=velocity,
+        angular_momentum_nms=momentum,
+        angular_momentum_rate_nm=np.array([0.0, 5.0, 0.0]),
+    )
+    controller.compute(RobotState(robot, q, v), refs)
+    assert controller.angular_momentum is not None and controller.joint_trajectory is not None
+    np.testing.assert_array_equal(controller.angular_momentum.momentum_nms, momentum)
+    state = RobotState(robot, q, v)
+    gains = controller.joint_trajectory.gains
+    expected = gains.kp * (posture - q[BASE_NQ:]) + gains.kd * (velocity - v[BASE_NV:])
+    np.testing.assert_allclose(
+        controller.joint_trajectory.commanded_acceleration(state), expected, atol=1e-9
+    )
