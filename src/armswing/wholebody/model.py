@@ -361,6 +361,14 @@ class SagittalModel:
                 q3[7 + j.partner_index] = qs_k + j.partner_ratio * dq
         return q3
 
+    def from_3d(self, q3: np.ndarray) -> np.ndarray:
+        """The planar configuration (nq,) of a sagittal Pinocchio one (base x, z, pitch and
+        the left joints' angles; the right joints and the frozen ones are not read)."""
+        rot = pin.Quaternion(np.asarray(q3[3:7], dtype=float)).toRotationMatrix()
+        pitch = float(pin.rpy.matrixToRpy(rot)[1])
+        joints = [q3[7 + j.joint_index] for j in self.joints]
+        return np.concatenate([[q3[0], q3[2], pitch], joints])
+
     def velocity_map(self, q: np.ndarray) -> np.ndarray:
         """S(q) (nv_3d, nq): Pinocchio's velocity (base twist in the base frame) of a planar
         velocity, ``v_3d = S(q) v``."""
