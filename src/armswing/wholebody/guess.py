@@ -94,7 +94,6 @@ def initial_guess(
     v = np.gradient(q, t_knots, axis=0)
     v[0] = 0.0
     v[-1] = 0.0
-    acc = np.gradient(v, t_knots, axis=0)
     w = np.zeros(nlp.n_w)
     w[nlp.index["T"]] = durations
     mg = nlp.weight_n
@@ -102,11 +101,18 @@ def initial_guess(
         w[nlp.index[f"q{k}"]] = q[k]
         w[nlp.index[f"v{k}"]] = v[k]
     for p, phase in enumerate(PHASES):
-        for i in range(nlp.intervals[p] + 1):
+        for i in [*range(nlp.intervals[p]), -1] if phase == "landing" else range(nlp.intervals[p]):
             k = nlp.starts[p] + i
-            a = acc[k]
-            w[nlp.index[f"a_{phase}_{i}"]] = np.clip(a, -400.0, 400.0)
-            id_k = np.array(model.inverse_dynamics(q[k], v[k], a)).ravel()
+            if i < 0:  # the final rest's hold
+                qm, vm, a = q[-1], np.zeros(nlp.nq), np.zeros(nlp.nq)
+                names = {c: f"f_{c}_hold" for c in CONTACTS[phase]}
+                u_name = "u_hold"
+            else:
+                qm, vm = 0.5 * (q[k] + q[k + 1]), 0.5 * (v[k] + v[k + 1])
+                a = (v[k + 1] - v[k]) / max(t_knots[k + 1] - t_knots[k], 1e-6)
+                names = {c: f"f_{c}_{phase}_{i}" for c in CONTACTS[phase]}
+                u_name = f"u_{phase}_{i}"
+            id_k = np.array(model.inverse_dynamics(qm, vm, a)).ravel()
             contacts = CONTACTS[phase]
             base_force = id_k[0:2] / mg
             rhs = np.zeros(nlp.nq)
@@ -114,15 +120,15 @@ def initial_guess(
                 f = base_force / len(contacts)
                 f[1] = max(f[1], 0.0)
                 f[0] = float(np.clip(f[0], -nlp.friction * f[1], nlp.friction * f[1]))
-                w[nlp.index[f"f_{c}_{phase}_{i}"]] = f
+                w[nlp.index[names[c]]] = f
                 jac = np.array(
-                    (model.toe_jacobian_fn if c == "toe" else model.heel_jacobian_fn)(q[k])
+                    (model.toe_jacobian_fn if c == "toe" else model.heel_jacobian_fn)(qm)
                 )
                 rhs += jac.T @ (mg * f)
             tau = (id_k - rhs)[N_BASE:]
             u = np.clip(tau / nlp.peaks, -0.99, 0.99) if nlp.nj else np.zeros(0)
-            w[nlp.index[f"u_{phase}_{i}"]] = u
-            if nlp.objective is Objective.WORK:
-                power = nlp.peaks * u * v[k, N_BASE:]
-                w[nlp.index[f"s_{phase}_{i}"]] = np.maximum(power, 0.0) + 1e-3
+            w[nlp.index[u_name]] = u
+            if nlp.objective is Objective.WORK and i >= 0:
+                work = nlp.peaks * u * (q[k + 1] - q[k])[N_BASE:]
+                w[nlp.index[f"s_{phase}_{i}"]] = np.maximum(work, 0.0) + 1e-4
     return w

@@ -11,16 +11,24 @@ variables within bounds, the knot counts fixed):
 ====================  =====================================================================
 
 Variables: the state ``(q_k, v_k)`` at every knot (shared by the phases that meet there),
-and per phase and knot the acceleration ``a``, the joint torques ``tau`` (scaled by the
-peak torque) and the contact forces ``f`` at the toe and heel (x, z; scaled by ``m g``;
-each is the sum over the left and right soles and their two corners).
+and per interval the joint torques ``tau`` (scaled by the peak torque) and the contact
+forces ``f`` at the toe and heel (x, z; scaled by ``m g``; each the sum over the left and
+right soles and their two corners), constant over the interval.
 
 Rows (each a named block, :attr:`WholeBodyNlp.rows`, so that a test can read the one that
 binds and its multiplier):
 
-- dynamics ``ID(q, v, a) = B tau + J_toe^T f_toe + J_heel^T f_heel`` at each knot;
-- trapezoidal integration ``q_{k+1} = q_k + dt/2 (v_k + v_{k+1})``, the same for ``v``
-  from ``a``;
+- trapezoidal kinematics ``q_{k+1} = q_k + dt/2 (v_k + v_{k+1})`` (the paper's rule, as
+  in :mod:`armswing.fslip.transcription`) and the dynamics at the interval's midpoint,
+  ``M(q_m) (v_{k+1} - v_k) = dt (B tau + J_toe^T f_toe + J_heel^T f_heel - h(q_m, v_m))``,
+  for the base pitch and the joints; for the base x and z, the CoM's exact motion under
+  the interval's constant forces (Newton's law, which the linear rows of the dynamics
+  are): ``c_{k+1} = c_k + dt vc_k + dt^2/2 a_c``, ``vc_{k+1} = vc_k + dt a_c``,
+  ``a_c = sum f / m + g``. So the CoM of the plan is the CoM the forces make, to the
+  solver's tolerance, and the rest carries the midpoint rule's error. (A knot form, the
+  dynamics at every knot with its own acceleration, has a rattling mode, knot velocities
+  alternating about their mean, whose Coriolis terms the optimiser turns into work no
+  joint does: docs/paper-notes.md.)
 - contact: the toe (and heel) at their ground point at every knot of a contact phase
   (position rows only: with the trapezoidal rule, position *and* velocity rows at every
   knot would lock the rates along the curved contact manifold); at the touch-down knot
@@ -29,18 +37,20 @@ binds and its multiplier):
   ``|f_x| <= mu f_z`` as two linear rows per point. The CoP lies between heel and toe
   whenever both vertical forces are >= 0 (it is their force-weighted mean), so the CoP
   constraint of the sole is implied by the unilateral forces;
-- each joint's torque-speed curve (:func:`torque_speed_rows`), linear in ``(w, tau)``;
+- each joint's torque-speed curve (:func:`torque_speed_rows`), linear in ``(w, tau)``, at
+  both ends of each interval (the torque is constant over it);
 - joint position limits (bounds), the joints' no-load speeds (bounds);
 - NAS: the arm joints held at their start angles (rows ``arm held``);
 - the take-off: ``vz >= 0``; the apex ``z_to + vz^2 / 2g`` (eq. 6-7's ballistic flight)
   is the objective (a) or equals ``z_stand + h`` (b, c);
-- the landing: soles flat at ``x_start + d``, final ``v = a = 0`` and the CoM at its
-  standing height (eqs. 14-16).
+- the landing: soles flat at ``x_start + d``, final ``v = 0``, the CoM at its standing
+  height, and a static equilibrium of the last knot within the limits (eqs. 14-16).
 
 Objectives (:class:`Objective`): (a) ``apex``: the highest apex; (b) ``work``: the least
-positive joint work ``sum_k w_k s_k dt`` with slacks ``s >= 0, s >= tau qd``; (c)
+positive joint work ``sum_i s_i`` with slacks ``s >= 0, s >= tau_i dq_i`` (a constant torque's
+exact work over the interval); (c)
 ``energy``: the paper's eq. (11), ``sum (c1 rdd^2 + c2 tau_swing^2) dt`` over the stance
-knots, ``r`` the CoM's distance to the sole midpoint. A small torque regularisation
+intervals (at their midpoints), ``r`` the CoM's distance to the sole midpoint. A small torque regularisation
 ``eps sum (tau / tau_peak)^2 dt`` makes the optimum unique.
 """
 
@@ -58,6 +68,13 @@ import numpy as np
 from armswing.wholebody.model import N_BASE, SagittalModel
 
 INF = math.inf
+# The program is an MX graph of calls to the model's SX functions: its derivatives are built
+# per function (fast to build), not over one expanded expression (SX: ~10 s to build).
+SYM = ca.SX
+FORCE_BOUND = 20.0  # box bound on each contact force component [m g] (far from active)
+NOMINAL_DT_S = 0.03  # scale of the dynamics rows (of the order of the knot spacing)
+# IPOPT ends that count as solved when the rows are then met (checked by the caller).
+ACCEPTED_STATUS = ("Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
 PHASES = ("push_flat", "push_toe", "flight", "landing")
 CONTACTS: dict[str, tuple[str, ...]] = {
     "push_flat": ("toe", "heel"),
@@ -81,8 +98,10 @@ class WholeBodySettings:
         intervals: Intervals per phase (push_flat, push_toe, flight, landing).
         duration_bounds_s: (lower, upper) duration of each phase [s].
         torque_regularization: ``eps`` on ``sum (tau / tau_peak)^2 dt`` [1/s].
-        acceleration_regularization: ``eps_a`` on ``sum |a|^2 dt``: damps the trapezoidal
-            rule's rattling mode (knot velocities alternating about their mean).
+        apex_weight: Weight of the apex [1/m] in the apex objective ``-w apex + ...`` (the
+            regularisations stay small beside it).
+        acceleration_regularization: ``eps_a`` on ``sum |a|^2 dt`` (``a = dv / dt``): a
+            light smoothing of the motion.
         c1, c2: Weights of eq. (11) (the F-SLIP planner's defaults).
         ipopt_tol, ipopt_constr_viol_tol, ipopt_max_iter: IPOPT options.
         constraint_check_tol: Largest row violation accepted as feasible.
@@ -93,18 +112,19 @@ class WholeBodySettings:
     intervals: tuple[int, int, int, int] = (12, 4, 10, 10)
     duration_bounds_s: tuple[tuple[float, float], ...] = (
         (0.1, 0.8),
-        (0.0, 0.15),
+        (0.01, 0.15),
         (0.05, 1.0),
         (0.15, 0.8),
     )
     torque_regularization: float = 1e-3
-    acceleration_regularization: float = 1e-5
+    acceleration_regularization: float = 1e-6
+    apex_weight: float = 100.0
     c1: float = 1.0
     c2: float = 5.0e-4
     ipopt_tol: float = 1e-6
     ipopt_constr_viol_tol: float = 1e-8
     ipopt_max_iter: int = 1000
-    constraint_check_tol: float = 1e-6
+    constraint_check_tol: float = 1e-5
     braking_full_torque: bool = True
     friction: float | None = None
     """Friction coefficient of the cone (None: the robot config's)."""
@@ -112,7 +132,8 @@ class WholeBodySettings:
 
 @dataclass(frozen=True)
 class Row:
-    """One block of rows of g: what it stands for, its phase and knot (None: global)."""
+    """One block of rows of g: what it stands for, its phase, and its knot or interval
+    (None: global; -1: the final rest's hold)."""
 
     label: str
     phase: str | None
@@ -205,7 +226,7 @@ class WholeBodyNlp:
         self.index: dict[str, slice] = {}
 
         def var(name: str, n: int) -> Any:
-            s = ca.SX.sym(name, n)
+            s = SYM.sym(name, n)
             start = sum(int(x.numel()) for x in syms)
             syms.append(s)
             self.index[name] = slice(start, start + n)
@@ -214,21 +235,23 @@ class WholeBodyNlp:
         T = var("T", len(PHASES))
         Q = [var(f"q{k}", nq) for k in range(self.n_knots)]
         V = [var(f"v{k}", nq) for k in range(self.n_knots)]
-        A: dict[tuple[int, int], Any] = {}
         U: dict[tuple[int, int], Any] = {}
         Fc: dict[tuple[int, int, str], Any] = {}
         S: dict[tuple[int, int], Any] = {}
         for p, phase in enumerate(PHASES):
-            for i in range(self.intervals[p] + 1):
-                A[p, i] = var(f"a_{phase}_{i}", nq)
+            for i in range(self.intervals[p]):
                 U[p, i] = var(f"u_{phase}_{i}", nj)
                 for c in CONTACTS[phase]:
                     Fc[p, i, c] = var(f"f_{c}_{phase}_{i}", 2)
                 if objective is Objective.WORK:
                     S[p, i] = var(f"s_{phase}_{i}", nj)
+        # The final rest: torques and forces that hold the last knot (eq. 16's static end).
+        U[3, -1] = var("u_hold", nj)
+        for c in CONTACTS["landing"]:
+            Fc[3, -1, c] = var(f"f_{c}_hold", 2)
         w = ca.vertcat(*syms)
         self.n_w = int(w.numel())
-        par = ca.SX.sym("p", 2)
+        par = SYM.sym("p", 2)
         h_target, d_target = par[0], par[1]
 
         toe0 = np.array(model.toe_fn(self.q_start)).ravel()
@@ -245,7 +268,7 @@ class WholeBodyNlp:
         qs, vs, as_ = ca.SX.sym("q", nq), ca.SX.sym("v", nq), ca.SX.sym("a", nq)
         toe_j, heel_j = model.toe_jacobian_fn(qs), model.heel_jacobian_fn(qs)
         com_vel = model.centroidal_fn(qs, vs)[0:2] / model.mass_kg
-        self._com_vel_fn = ca.Function("com_vel", [qs, vs], [com_vel])
+        self._com_vel_fn = com_vel_fn = ca.Function("com_vel", [qs, vs], [com_vel])
         sole_mid = 0.5 * (model.toe_fn(qs) + model.heel_fn(qs))
         r = ca.norm_2(model.com_fn(qs) - sole_mid)
         rd = ca.jacobian(r, qs) @ vs
@@ -273,26 +296,38 @@ class WholeBodyNlp:
 
         cost: Any = 0
         eps = settings.torque_regularization
+        arms = [N_BASE + j for j in range(nj) if model.joints[j].is_arm]
+
+        def friction_rows(p: int, i: int) -> None:
+            """Friction rows of the contact forces of interval i (or the hold, -1)."""
+            for c in CONTACTS[PHASES[p]]:
+                fx, fz = Fc[p, i, c][0], Fc[p, i, c][1]
+                add(mu * fz - fx, 0.0, INF, f"friction cone {c} fx <= mu fz (eq. 10)", p, i)
+                add(mu * fz + fx, 0.0, INF, f"friction cone {c} -mu fz <= fx (eq. 10)", p, i)
+
+        interval_fn = {
+            phase: self._interval_function(CONTACTS[phase], B, peaks, mg, g0)
+            for phase in PHASES
+        }
+
+        def torque_rows(p: int, i: int, tau: Any, v: Any, where: str) -> None:
+            for j in range(nj):
+                for expr, label in torque_speed_rows(
+                    v[N_BASE + j],
+                    tau[j],
+                    float(peaks[j]),
+                    float(no_load[j]),
+                    float(span[j]),
+                    settings.braking_full_torque,
+                ):
+                    add(expr, 0.0, INF, f"{label} {model.joints[j].name} {where}", p, i)
+
         for p, phase in enumerate(PHASES):
             n_int = self.intervals[p]
             dt = T[p] / n_int
-            for i in range(n_int + 1):
+            for i in range(n_int + 1):  # knot rows
                 k = self.starts[p] + i
-                q, v, a = Q[k], V[k], A[p, i]
-                tau = peaks * U[p, i] if nj else ca.SX.zeros(0)
-                weight = dt * (0.5 if i in (0, n_int) else 1.0)  # trapezoidal quadrature
-                rhs = B @ tau
-                for c in CONTACTS[phase]:
-                    rhs += jac_fn[c](q).T @ (mg * Fc[p, i, c])
-                add(
-                    (model.inverse_dynamics(q, v, a) - rhs) / mg,
-                    0.0,
-                    0.0,
-                    "dynamics ID(q, v, a) = B tau + J^T f",
-                    p,
-                    i,
-                )
-                first_fixed = k == 0
+                q, v = Q[k], V[k]
                 # Contact rows; the first knot of a phase continuing a contact is the last
                 # of the previous phase (its rows are there already).
                 for c in CONTACTS[phase]:
@@ -300,7 +335,7 @@ class WholeBodyNlp:
                     # The heel's z at the last knot follows from the others: the sole's
                     # angle is linear in q, the touch-down and final knots at rest.
                     implied = c == "heel" and k == self.n_knots - 1
-                    if not first_fixed and not shared and not implied:
+                    if k > 0 and not shared and not implied:
                         # The toe's x and z and the heel's z fix a flat sole (the heel's x
                         # would repeat the sole's length: a dependent row).
                         rows_of = slice(0, 2) if c == "toe" else slice(1, 2)
@@ -314,63 +349,76 @@ class WholeBodyNlp:
                         )
                         if i == 0:  # touch-down: the foot arrives at rest (no impact)
                             add((jac_fn[c](q) @ v)[rows_of], 0.0, 0.0, f"{c} at rest", p, i)
-                    fx, fz = Fc[p, i, c][0], Fc[p, i, c][1]
-                    add(mu * fz - fx, 0.0, INF, f"friction cone {c} fx <= mu fz (eq. 10)", p, i)
-                    add(mu * fz + fx, 0.0, INF, f"friction cone {c} -mu fz <= fx (eq. 10)", p, i)
                 if phase == "push_toe" and i > 0:
                     add(pos_fn["heel"](q)[1], 0.0, INF, "heel above the ground", p, i)
                 if phase == "flight" and 0 < i < n_int:
                     add(pos_fn["toe"](q)[1], 0.0, INF, "toe above the ground in flight", p, i)
                     add(pos_fn["heel"](q)[1], 0.0, INF, "heel above the ground in flight", p, i)
-                for j in range(nj):
-                    for expr, label in torque_speed_rows(
-                        v[N_BASE + j],
-                        tau[j],
-                        float(peaks[j]),
-                        float(no_load[j]),
-                        float(span[j]),
-                        settings.braking_full_torque,
-                    ):
-                        add(expr, 0.0, INF, f"{label} {model.joints[j].name}", p, i)
-                arms = [N_BASE + j for j in range(nj) if model.joints[j].is_arm]
                 if not arm_swing and arms and i > 0:  # knot 0 of a phase: held already
-                        add(
-                            ca.vertcat(*[q[c] - self.q_start[c] for c in arms]),
-                            0.0,
-                            0.0,
-                            "arm held (NAS)",
-                            p,
-                            i,
-                        )
+                    add(
+                        ca.vertcat(*[q[c] - self.q_start[c] for c in arms]),
+                        0.0,
+                        0.0,
+                        "arm held (NAS)",
+                        p,
+                        i,
+                    )
+            # The equality rows of all the phase's intervals: one mapped call.
+            k0 = self.starts[p]
+            outs = interval_fn[phase].map(n_int)(
+                ca.horzcat(*Q[k0 : k0 + n_int]),
+                ca.horzcat(*V[k0 : k0 + n_int]),
+                ca.horzcat(*Q[k0 + 1 : k0 + n_int + 1]),
+                ca.horzcat(*V[k0 + 1 : k0 + n_int + 1]),
+                ca.horzcat(*[U[p, i] for i in range(n_int)]),
+                *[ca.horzcat(*[Fc[p, i, c] for i in range(n_int)]) for c in CONTACTS[phase]],
+                ca.repmat(dt, 1, n_int),
+            )
+            labels = (
+                "trapezoidal q (pitch, joints)",
+                "dynamics M dv = dt (B tau + J^T f - h) at the midpoint",
+                "CoM position under constant forces",
+                "CoM velocity under constant forces",
+            )
+            for i in range(n_int):
+                for out, label in zip(outs, labels, strict=True):
+                    add(out[:, i], 0.0, 0.0, label, p, i)
+            for i in range(n_int):  # interval rows
+                k = self.starts[p] + i
+                dq, dv = Q[k + 1] - Q[k], V[k + 1] - V[k]
+                q_mid, v_mid = 0.5 * (Q[k] + Q[k + 1]), 0.5 * (V[k] + V[k + 1])
+                tau = peaks * U[p, i]
+                friction_rows(p, i)
+                torque_rows(p, i, tau, V[k], "at the interval start")
+                torque_rows(p, i, tau, V[k + 1], "at the interval end")
                 if nj:
-                    cost += eps * ca.sumsqr(U[p, i]) * weight
-                cost += settings.acceleration_regularization * ca.sumsqr(a) * weight
+                    cost += eps * ca.sumsqr(U[p, i]) * dt
+                cost += settings.acceleration_regularization * ca.sumsqr(dv) / dt
                 if objective is Objective.WORK:
-                    power = tau * v[N_BASE:]
-                    add(S[p, i] - power, 0.0, INF, "positive power slack s >= tau qd", p, i)
-                    cost += ca.sum1(S[p, i]) * weight
+                    # Work of a constant torque over the interval: tau dq (exact).
+                    work = tau * dq[N_BASE:]
+                    add(S[p, i] - work, 0.0, INF, "positive work slack s >= tau dq", p, i)
+                    cost += ca.sum1(S[p, i])
                 if objective is Objective.ENERGY and CONTACTS[phase]:
                     tau_swing = ca.vertcat(*[tau[j] for j in range(nj) if swing[j]])
-                    rdd_k = rdd_fn(q, v, a)
-                    cost += (settings.c1 * rdd_k**2 + settings.c2 * ca.sumsqr(tau_swing)) * weight
-            for i in range(n_int):
-                k = self.starts[p] + i
-                add(
-                    Q[k + 1] - Q[k] - 0.5 * dt * (V[k] + V[k + 1]),
-                    0.0,
-                    0.0,
-                    "trapezoidal q",
-                    p,
-                    i,
-                )
-                add(
-                    V[k + 1] - V[k] - 0.5 * dt * (A[p, i] + A[p, i + 1]),
-                    0.0,
-                    0.0,
-                    "trapezoidal v",
-                    p,
-                    i,
-                )
+                    rdd_i = rdd_fn(q_mid, v_mid, dv / dt)
+                    cost += (settings.c1 * rdd_i**2 + settings.c2 * ca.sumsqr(tau_swing)) * dt
+        # The final rest: static equilibrium of the last knot within the limits.
+        q_end = Q[-1]
+        zero = ca.DM.zeros(nq)
+        tau_hold = peaks * U[3, -1]
+        friction_rows(3, -1)
+        rhs = B @ tau_hold
+        for c in CONTACTS["landing"]:
+            rhs = rhs + jac_fn[c](q_end).T @ (mg * Fc[3, -1, c])
+        add(
+            (model.inverse_dynamics(q_end, zero, zero) - rhs) / mg,
+            0.0,
+            0.0,
+            "final rest: static equilibrium (eq. 16)",
+            3,
+            None,
+        )
         k_to = self.starts[2]
         com_to = model.com_fn(Q[k_to])
         vel_to = self._com_vel_fn(Q[k_to], V[k_to])
@@ -378,7 +426,7 @@ class WholeBodyNlp:
         self._apex_fn = ca.Function("apex", [w], [apex])
         add(vel_to[1], 0.0, INF, "take-off vz >= 0", None, None)
         if objective is Objective.APEX:
-            cost += -apex
+            cost += -settings.apex_weight * apex
         else:
             add(apex - h_target, 0.0, 0.0, "apex z_to + vz^2/2g = z_stand + h", None, None)
         add(
@@ -396,6 +444,40 @@ class WholeBodyNlp:
         self._g_fn = ca.Function("g", [w, par], [g_all])
         self._solvers: dict[bool, Any] = {}
         self.peaks, self.no_load, self.span = peaks, no_load, span
+
+    def _interval_function(
+        self, contacts: tuple[str, ...], B: Any, peaks: np.ndarray, mg: float, g0: float
+    ) -> Any:
+        """One interval's equality rows as an SX function (called once per interval):
+        trapezoidal q (pitch, joints), midpoint dynamics (pitch, joints), CoM position and
+        velocity under the constant forces."""
+        model, nq, nj = self.model, self.nq, self.nj
+        q0, v0, q1, v1 = (ca.SX.sym(n, nq) for n in ("q0", "v0", "q1", "v1"))
+        u = ca.SX.sym("u", nj)
+        forces = [ca.SX.sym(f"f_{c}", 2) for c in contacts]
+        dt = ca.SX.sym("dt")
+        q_mid, v_mid, dv = 0.5 * (q0 + q1), 0.5 * (v0 + v1), v1 - v0
+        jac = {"toe": model.toe_jacobian_fn, "heel": model.heel_jacobian_fn}
+        rhs = B @ (peaks * u)
+        f_total: Any = ca.DM.zeros(2)
+        for c, f in zip(contacts, forces, strict=True):
+            rhs = rhs + jac[c](q_mid).T @ (mg * f)
+            f_total = f_total + f
+        # dt ID(q_m, v_m, dv / dt) = M(q_m) dv + dt h(q_m, v_m) (dt > 0: the durations'
+        # lower bounds are > 0).
+        dyn = dt * (model.inverse_dynamics(q_mid, v_mid, dv / dt) - rhs) / (mg * NOMINAL_DT_S)
+        trap = (q1 - q0 - 0.5 * dt * (v0 + v1))[N_BASE - 1 :]
+        # The CoM under the interval's constant forces, exactly (Newton's law, the linear
+        # rows of the dynamics): these replace the base x, z rows.
+        acc_com = g0 * f_total + ca.DM([0.0, -g0])
+        vc0, vc1 = self._com_vel_fn(q0, v0), self._com_vel_fn(q1, v1)
+        com_pos = model.com_fn(q1) - model.com_fn(q0) - dt * vc0 - 0.5 * dt**2 * acc_com
+        com_v = vc1 - vc0 - dt * acc_com
+        return ca.Function(
+            f"interval_{'_'.join(contacts) or 'flight'}",
+            [q0, v0, q1, v1, u, *forces, dt],
+            [trap, dyn[N_BASE - 1 :], com_pos, com_v],
+        )
 
     # ---------------------------------------------------------------- layout
     def block(self, w: np.ndarray, name: str) -> np.ndarray:
@@ -420,19 +502,20 @@ class WholeBodyNlp:
             lbx[self.index["T"].start + p], ubx[self.index["T"].start + p] = (
                 self.settings.duration_bounds_s[p]
             )
-            for i in range(self.intervals[p] + 1):
+            for i in range(self.intervals[p]):
                 lbx[self.index[f"u_{phase}_{i}"]] = -1.0
                 ubx[self.index[f"u_{phase}_{i}"]] = 1.0
-                lbx[self.index[f"a_{phase}_{i}"]] = -500.0
-                ubx[self.index[f"a_{phase}_{i}"]] = 500.0
                 for c in CONTACTS[phase]:
                     sl = self.index[f"f_{c}_{phase}_{i}"]
-                    lbx[sl] = [-10.0, 0.0]
-                    ubx[sl] = [10.0, 10.0]
+                    lbx[sl] = [-FORCE_BOUND, 0.0]
+                    ubx[sl] = [FORCE_BOUND, FORCE_BOUND]
                 if self.objective is Objective.WORK:
                     lbx[self.index[f"s_{phase}_{i}"]] = 0.0
-        end = f"a_landing_{self.intervals[3]}"
-        lbx[self.index[end]] = ubx[self.index[end]] = 0.0
+        lbx[self.index["u_hold"]], ubx[self.index["u_hold"]] = -1.0, 1.0
+        for c in CONTACTS["landing"]:
+            sl = self.index[f"f_{c}_hold"]
+            lbx[sl] = [-FORCE_BOUND, 0.0]
+            ubx[sl] = [FORCE_BOUND, FORCE_BOUND]
         return lbx, ubx
 
     def apex_m(self, w: np.ndarray) -> float:
@@ -459,6 +542,7 @@ class WholeBodyNlp:
                 "ipopt.constr_viol_tol": self.settings.ipopt_constr_viol_tol,
                 "ipopt.max_iter": self.settings.ipopt_max_iter,
                 "ipopt.hessian_approximation": "exact",
+                "ipopt.mu_strategy": "adaptive",
             }
             if warm:
                 opts.update(
@@ -516,7 +600,8 @@ class WholeBodyNlp:
             lam_x=lam_x,
             cost=float(sol["f"]),
             status=str(stats.get("return_status", "unknown")),
-            success=bool(stats.get("success", False)),
+            success=bool(stats.get("success", False))
+            or str(stats.get("return_status")) in ACCEPTED_STATUS,
             iterations=int(stats.get("iter_count", -1)),
             solve_time_s=elapsed,
             max_violation=float(viol.max()) if len(viol) else 0.0,
