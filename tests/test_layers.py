@@ -45,6 +45,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("robots", ("armswing.robots",)),  # the bundled models and their generators
     ("robot", ("armswing.robot",)),  # a robot config, its model, limits, checks
     ("fslip", ("armswing.fslip",)),  # the F-SLIP model and the jump planner
+    ("wholebody", ("armswing.wholebody",)),  # the whole-body jump optimiser (planar model)
     ("wbc", ("armswing.wbc",)),  # the QP whole-body controller
     ("sim", ("armswing.sim",)),  # the simulation backends and loop
     ("render", ("armswing.render",)),  # video and filmstrip of a robot's motion

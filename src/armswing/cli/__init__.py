@@ -157,6 +157,10 @@ def _robot_reach(args: argparse.Namespace) -> int:
     from armswing.robot.robot import load_robot
 
     robot = load_robot(args.robot)
+    if args.planner == "wholebody":
+        from armswing.wholebody.reach import print_wholebody_reach
+
+        return print_wholebody_reach(robot, args.distance)
     planner = JumpPlanner(fslip_params_from_robot(robot))
     bound = reachable_range(planner.params, planner.settings, 1e-3).height_max_m
     print(
@@ -194,6 +198,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_robot_argument(reach)
     reach.add_argument(
         "--distance", type=float, default=0.0, metavar="M", help="jump distance d [m]"
+    )
+    reach.add_argument(
+        "--planner",
+        choices=("fslip", "wholebody"),
+        default="fslip",
+        help="fslip: bisect the F-SLIP planner's height; wholebody: the whole-body "
+        "optimiser's highest apex, with the AS - NAS decomposition",
     )
     reach.set_defaults(handler=_robot_reach)
     check = robot_sub.add_parser(

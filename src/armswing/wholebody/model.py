@@ -316,6 +316,11 @@ class SagittalModel:
         toe = self.point_in_world(q, self.foot_body, self.toe_in_foot_m)
         heel = self.point_in_world(q, self.foot_body, self.heel_in_foot_m)
         self.inverse_dynamics = ca.Function("id", [q, v, a], [tau], ["q", "v", "a"], ["tau"])
+        self.body_momentum_fn = ca.Function(
+            "body_momentum",
+            [q, v],
+            [ca.horzcat(*[b.mass_kg * vc for b, vc in zip(self.bodies, vels, strict=True)])],
+        )  # (2, n_bodies): each body's linear momentum (x, z)
         self.com_fn = ca.Function("com", [q], [com])
         self.centroidal_fn = ca.Function(
             "centroidal", [q, v], [ca.vertcat(momentum_lin, ang)], ["q", "v"], ["h"]
@@ -342,6 +347,14 @@ class SagittalModel:
         """B (nq, nj): maps the planar joint torques to generalized forces."""
         out = np.zeros((self.nq, len(self.joints)))
         out[N_BASE:, :] = np.eye(len(self.joints))
+        return out
+
+    def arm_body_mask(self) -> np.ndarray:
+        """(n_bodies,) booleans: the bodies an arm joint carries (and those below them)."""
+        out = np.zeros(len(self.bodies), dtype=bool)
+        for i, b in enumerate(self.bodies):
+            own = b.parent >= 0 and self.joints[b.coordinate - N_BASE].is_arm
+            out[i] = own or (b.parent >= 0 and out[b.parent])
         return out
 
     def arm_mask(self) -> np.ndarray:

@@ -8,11 +8,25 @@ result, against the plan's CoM at its knots, measures the transcription's error.
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from armswing.wholebody.model import SagittalModel
 from armswing.wholebody.plan import PHASE_NAMES, WholeBodyPlan
+
+
+def forward_dynamics_function(model: SagittalModel) -> ca.Function:
+    """``qdd(q, v, tau, f_toe, f_heel)`` of the planar model (CasADi, SX): M from the
+    inverse dynamics' Jacobian in ``a`` (exact, ID is linear in ``a``)."""
+    nq, nj = model.nq, len(model.joints)
+    q, v, a = ca.SX.sym("q", nq), ca.SX.sym("v", nq), ca.SX.sym("a", nq)
+    tau, f_toe, f_heel = ca.SX.sym("tau", nj), ca.SX.sym("f_toe", 2), ca.SX.sym("f_heel", 2)
+    zero = ca.DM.zeros(nq)
+    mass = ca.jacobian(model.inverse_dynamics(q, zero, a), a)
+    force = ca.DM(model.actuation()) @ tau - model.inverse_dynamics(q, v, zero)
+    force += model.toe_jacobian_fn(q).T @ f_toe + model.heel_jacobian_fn(q).T @ f_heel
+    return ca.Function("qdd", [q, v, tau, f_toe, f_heel], [ca.solve(mass, force)])
 
 
 def reintegrated_com_m(
@@ -22,7 +36,7 @@ def reintegrated_com_m(
     each other): re-integrated (n, 2), and as planned (n, 2)."""
     wanted = {PHASE_NAMES.index(p) for p in phases}
     intervals = [j for j in range(len(plan.interval_phase)) if plan.interval_phase[j] in wanted]
-    b = model.actuation()
+    qdd = forward_dynamics_function(model)
     nq = model.nq
     x = np.concatenate([plan.q[0], plan.v[0]])
     out = [np.array(model.com_fn(plan.q[0])).ravel()]
@@ -30,12 +44,8 @@ def reintegrated_com_m(
         tau, f_toe, f_heel = plan.tau_nm[j], plan.toe_force_n[j], plan.heel_force_n[j]
 
         def rhs(_t: float, y: np.ndarray, tau=tau, f_toe=f_toe, f_heel=f_heel) -> np.ndarray:
-            q, v = y[:nq], y[nq:]
-            m = model.mass_matrix(q)
-            force = b @ tau - model.bias(q, v)
-            force += np.array(model.toe_jacobian_fn(q)).T @ f_toe
-            force += np.array(model.heel_jacobian_fn(q)).T @ f_heel
-            return np.concatenate([v, np.linalg.solve(m, force)])
+            acc = np.array(qdd(y[:nq], y[nq:], tau, f_toe, f_heel)).ravel()
+            return np.concatenate([y[nq:], acc])
 
         t0, t1 = float(plan.time_s[j]), float(plan.time_s[j + 1])
         if t1 > t0:

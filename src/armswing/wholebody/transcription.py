@@ -152,7 +152,8 @@ def torque_speed_rows(
     ``P -+ tau >= 0``, ``P (w0 -+ w) / span -+ tau >= 0`` (both signs of each);
     with full braking torque only the driving side falls: ``P -+ tau >= 0``,
     ``P (w0 - w) / span - tau >= 0``, ``P (w0 + w) / span + tau >= 0``.
-    Rows are divided by ``P`` (O(1)).
+    Rows are divided by ``P`` (O(1)). They equal the model for ``|w| <= w0`` (the
+    program bounds the joint speeds there; beyond, the model clips its torque to 0).
     """
     rows = [
         (1.0 - tau / peak, "torque <= peak"),
