@@ -26,11 +26,11 @@ from typing import Any
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from armswing.errors import ArmswingError  # noqa: E402
-from armswing.machine import machine  # noqa: E402
-from armswing.robot.config import ROBOTS_DIR  # noqa: E402
-from armswing.robot.robot import load_robot  # noqa: E402
-from armswing.wholebody import Objective, WholeBodyPlanner  # noqa: E402
+from armswing.errors import ArmswingError
+from armswing.machine import machine
+from armswing.robot.config import ROBOTS_DIR
+from armswing.robot.robot import load_robot
+from armswing.wholebody import Objective, WholeBodyPlanner
 
 ROBOTS = ("purple", "minibiped", "icub", "romeo")
 

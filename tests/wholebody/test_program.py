@@ -51,7 +51,10 @@ def highest_nas(planner: WholeBodyPlanner) -> WholeBodyPlan:
 
 def _active(nlp: WholeBodyNlp, plan: WholeBodyPlan, label: str) -> list[tuple[int, float]]:
     """Rows of the blocks starting with ``label`` at their bound with a multiplier."""
-    g, lam = nlp.row_values(plan.warm_start["w"], np.array([0.0, plan.distance_m])), plan.warm_start["lam_g"]
+    g, lam = (
+        nlp.row_values(plan.warm_start["w"], np.array([0.0, plan.distance_m])),
+        plan.warm_start["lam_g"],
+    )
     out = []
     for row in nlp.find_rows(label):
         for r in range(row.start, row.stop):
@@ -67,7 +70,9 @@ def test_energy_plan_reaches_its_target_and_reintegrates_within_1_mm(
     assert plan.apex_m == pytest.approx(0.15, abs=1e-6)
     model = planner.model
     toe0 = np.array(model.toe_fn(planner.q_start)).ravel()
-    np.testing.assert_allclose(plan.toe_position_in_world_m[-1], toe0 + [0.1, 0.0], atol=1e-6)
+    np.testing.assert_allclose(
+        plan.toe_position_in_world_m[-1], toe0 + np.array([0.1, 0.0]), atol=1e-6
+    )
     np.testing.assert_allclose(plan.v[-1], 0.0, atol=1e-12)
     # The apex from the take-off CoM state, by the ballistic flight.
     k_to = int(np.searchsorted(plan.time_s, plan.takeoff_s - 1e-12))
@@ -80,7 +85,9 @@ def test_energy_plan_reaches_its_target_and_reintegrates_within_1_mm(
     # The sampling interpolates the knots exactly at the knots.
     mid = plan.sample(float(plan.time_s[5]))
     np.testing.assert_allclose(mid.q, plan.q[5], atol=1e-12)
-    np.testing.assert_allclose(mid.com_position_in_world_m, plan.com_position_in_world_m[5], atol=1e-12)
+    np.testing.assert_allclose(
+        mid.com_position_in_world_m, plan.com_position_in_world_m[5], atol=1e-12
+    )
 
 
 def test_the_torque_speed_curve_binds_at_the_highest_jump(
@@ -134,11 +141,17 @@ def test_the_heel_lifts_and_the_cop_stays_within_the_sole(
     fz = highest_as.toe_force_n[stance, 1] + highest_as.heel_force_n[stance, 1]
     loaded = fz > 1.0
     # CoP in the sole frame: toe at toe_x, heel at heel_x (the soles are flat in stance).
-    cop = (toe_x * highest_as.toe_force_n[stance, 1] + heel_x * highest_as.heel_force_n[stance, 1])[loaded] / fz[loaded]
+    cop = (toe_x * highest_as.toe_force_n[stance, 1] + heel_x * highest_as.heel_force_n[stance, 1])[
+        loaded
+    ] / fz[loaded]
     assert np.all((cop >= heel_x - 1e-9) & (cop <= toe_x + 1e-9))
     assert np.any(np.isclose(cop, toe_x, atol=1e-6))
     heel_z = highest_as.heel_position_in_world_m[highest_as.knots_of("push_toe"), 1]
     assert heel_z.max() > 1e-3
+    assert heel_z.min() >= -1e-8
+    flight = highest_as.knots_of("flight")
+    assert highest_as.toe_position_in_world_m[flight, 1].min() >= -1e-8
+    assert highest_as.heel_position_in_world_m[flight, 1].min() >= -1e-8
 
 
 def test_nas_holds_the_arm_joints_and_jumps_lower(
@@ -155,9 +168,13 @@ def test_nas_holds_the_arm_joints_and_jumps_lower(
 
 
 def test_bad_targets_fail_by_name(planner: WholeBodyPlanner) -> None:
-    with pytest.raises(InvalidWholeBodyTargetError, match=r"jump distance_m = nan must be a finite number"):
+    with pytest.raises(
+        InvalidWholeBodyTargetError, match=r"jump distance_m = nan must be a finite number"
+    ):
         planner.plan(float("nan"), 0.1)
-    with pytest.raises(InvalidWholeBodyTargetError, match="the energy objective needs a target height_m"):
+    with pytest.raises(
+        InvalidWholeBodyTargetError, match="the energy objective needs a target height_m"
+    ):
         planner.plan(0.1, None, Objective.ENERGY)
     with pytest.raises(InvalidWholeBodyTargetError, match=r"jump height_m = -0.1 must be > 0"):
         planner.plan(0.1, -0.1, Objective.WORK)
@@ -165,7 +182,10 @@ def test_bad_targets_fail_by_name(planner: WholeBodyPlanner) -> None:
 
 def test_an_unreachable_target_raises_one_line(purple: Robot) -> None:
     planner = WholeBodyPlanner(purple, dataclasses.replace(SETTINGS, ipopt_max_iter=150))
-    with pytest.raises(InfeasibleJumpError, match=r"^no whole-body jump for height 30 m, distance 0.1 m \(AS, purple\) within the limits: ") as err:
+    with pytest.raises(
+        InfeasibleJumpError,
+        match=r"^no whole-body jump for height 30 m, distance 0.1 m \(AS, purple\) within the limits: ",
+    ) as err:
         planner.plan(0.1, 30.0, Objective.ENERGY)
     assert "\n" not in str(err.value)
 

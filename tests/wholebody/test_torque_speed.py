@@ -25,11 +25,16 @@ def test_rows_hold_exactly_where_the_actuator_model_allows(braking_full_torque: 
     torques = rng.uniform(-1.2 * peak, 1.2 * peak, 4000)
     for w, tau in zip(speeds, torques, strict=True):
         lower, upper = actuator.torque_bounds_nm(np.array([w]))
-        rows = [float(e) for e, _ in torque_speed_rows(w, tau, peak, no_load, span, braking_full_torque)]
+        rows = [
+            float(e) for e, _ in torque_speed_rows(w, tau, peak, no_load, span, braking_full_torque)
+        ]
         inside = bool(lower[0] <= tau <= upper[0])
         assert (min(rows) >= 0.0) == inside, (w, tau, lower, upper, rows)
     # On the curve: the binding row is 0 exactly.
     for w in (0.5 * no_load + 1.0, 0.9 * no_load):
         upper = actuator.torque_bounds_nm(np.array([w]))[1][0]
-        rows = [float(e) for e, _ in torque_speed_rows(w, upper, peak, no_load, span, braking_full_torque)]
+        rows = [
+            float(e)
+            for e, _ in torque_speed_rows(w, upper, peak, no_load, span, braking_full_torque)
+        ]
         assert min(rows) == pytest.approx(0.0, abs=1e-12)

@@ -2,6 +2,7 @@
 
 - :mod:`armswing.wholebody.model`: :class:`SagittalModel`, the planar merged model of a
   robot's Pinocchio model, in CasADi (why planar: its docstring).
+- :mod:`armswing.wholebody.rows`: phases, objectives, settings, the torque-speed rows.
 - :mod:`armswing.wholebody.transcription`: the trapezoidal program (push-off flat and on
   the toe, flight, landing), its constraints as named row blocks, IPOPT.
 - :mod:`armswing.wholebody.guess`: the first guess from the F-SLIP plan.

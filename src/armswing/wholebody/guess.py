@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from armswing.errors import ArmswingError
-from armswing.fslip import fslip_params_from_robot, plan_jump
+from armswing.fslip import Plan, fslip_params_from_robot, plan_jump
 from armswing.wholebody.model import N_BASE
 from armswing.wholebody.transcription import CONTACTS, PHASES, Objective, WholeBodyNlp
 
@@ -28,11 +28,13 @@ def _smoothstep(s: np.ndarray) -> np.ndarray:
     return s * s * (3.0 - 2.0 * s)
 
 
-def phase_times(nlp: WholeBodyNlp, height_m: float, distance_m: float, arm_swing: bool) -> tuple[np.ndarray, object | None]:
+def phase_times(
+    nlp: WholeBodyNlp, height_m: float, distance_m: float, arm_swing: bool
+) -> tuple[np.ndarray, Plan | None]:
     """Guessed phase durations (4,) [s] from the F-SLIP plan (or a ballistic estimate if
     the F-SLIP planner finds none), and that plan (or None)."""
     robot = nlp.model.robot
-    plan = None
+    plan: Plan | None = None
     try:
         plan = plan_jump(fslip_params_from_robot(robot), height_m, distance_m, arm_swing)
         push = plan.takeoff_s

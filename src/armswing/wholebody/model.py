@@ -156,7 +156,9 @@ class SagittalModel:
                 mirror[j] = None
                 continue
             want = p * np.array([1.0, -1.0, 1.0]) + np.array([0.0, 2.0 * origin[1][1], 0.0])
-            found = [k for k in axis_y if k != j and np.linalg.norm(origin[k] - want) < MIRROR_TOL_M]
+            found = [
+                k for k in axis_y if k != j and np.linalg.norm(origin[k] - want) < MIRROR_TOL_M
+            ]
             if not found:
                 raise RobotModelError(
                     f"{robot.config.source_path}: joint '{model.names[j]}' turns about y but "
@@ -245,7 +247,10 @@ class SagittalModel:
             ratio = axis_y[rep] * axis_y[partner]
             # q_k - qs_k = ratio (q_i - qs_i): the partner's range seen from q_i.
             qs_i, qs_k = q_stand[JOINTS_Q][i], q_stand[JOINTS_Q][k]
-            ends = sorted(qs_i + ratio * (b - qs_k) for b in (robot.position_lower_rad[k], robot.position_upper_rad[k]))
+            ends = sorted(
+                qs_i + ratio * (b - qs_k)
+                for b in (robot.position_lower_rad[k], robot.position_upper_rad[k])
+            )
             lo, hi = max(lo, ends[0]), min(hi, ends[1])
             peak = peak + robot.limits.torque_nm[k]
             w0 = min(w0, robot.limits.speed_rad_s[k])

@@ -144,7 +144,11 @@ class WholeBodyPlanner:
             return self.plan(distance_m, None, Objective.APEX, arm_swing, warm_start=warm_start)
         seed = self.plan(distance_m, SEED_HEIGHT_M, Objective.ENERGY, arm_swing)
         return self.plan(
-            distance_m, None, Objective.APEX, arm_swing, guess=self._primal(seed, Objective.APEX, arm_swing)
+            distance_m,
+            None,
+            Objective.APEX,
+            arm_swing,
+            guess=self._primal(seed, Objective.APEX, arm_swing),
         )
 
     def _primal(self, plan: WholeBodyPlan, objective: Objective, arm_swing: bool) -> np.ndarray:
@@ -166,7 +170,9 @@ class WholeBodyPlanner:
         q = np.array([nlp.block(w, f"q{k}") for k in range(nlp.n_knots)])
         v = np.array([nlp.block(w, f"v{k}") for k in range(nlp.n_knots)])
         times = [0.0]
-        phase_of, tau, forces = [], [], {"toe": [], "heel": []}
+        phase_of: list[int] = []
+        tau: list[np.ndarray] = []
+        forces: dict[str, list[np.ndarray]] = {"toe": [], "heel": []}
         for p, phase in enumerate(PHASES):
             n = nlp.intervals[p]
             t0 = times[-1]

@@ -59,13 +59,31 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from enum import Enum
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from armswing.wholebody.model import N_BASE, SagittalModel
+from armswing.wholebody.rows import (
+    CONTACTS,
+    PHASES,
+    Objective,
+    Row,
+    WholeBodySettings,
+    torque_speed_rows,
+)
+
+__all__ = [
+    "CONTACTS",
+    "PHASES",
+    "NlpSolution",
+    "Objective",
+    "Row",
+    "WholeBodyNlp",
+    "WholeBodySettings",
+    "torque_speed_rows",
+]
 
 INF = math.inf
 # The program is an MX graph of calls to the model's SX functions: its derivatives are built
@@ -75,98 +93,6 @@ FORCE_BOUND = 20.0  # box bound on each contact force component [m g] (far from 
 NOMINAL_DT_S = 0.03  # scale of the dynamics rows (of the order of the knot spacing)
 # IPOPT ends that count as solved when the rows are then met (checked by the caller).
 ACCEPTED_STATUS = ("Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
-PHASES = ("push_flat", "push_toe", "flight", "landing")
-CONTACTS: dict[str, tuple[str, ...]] = {
-    "push_flat": ("toe", "heel"),
-    "push_toe": ("toe",),
-    "flight": (),
-    "landing": ("toe", "heel"),
-}
-
-
-class Objective(Enum):
-    APEX = "apex"
-    WORK = "work"
-    ENERGY = "energy"
-
-
-@dataclass(frozen=True)
-class WholeBodySettings:
-    """Settings of the whole-body program.
-
-    Attributes:
-        intervals: Intervals per phase (push_flat, push_toe, flight, landing).
-        duration_bounds_s: (lower, upper) duration of each phase [s].
-        torque_regularization: ``eps`` on ``sum (tau / tau_peak)^2 dt`` [1/s].
-        apex_weight: Weight of the apex [1/m] in the apex objective ``-w apex + ...`` (the
-            regularisations stay small beside it).
-        acceleration_regularization: ``eps_a`` on ``sum |a|^2 dt`` (``a = dv / dt``): a
-            light smoothing of the motion.
-        c1, c2: Weights of eq. (11) (the F-SLIP planner's defaults).
-        ipopt_tol, ipopt_constr_viol_tol, ipopt_max_iter: IPOPT options.
-        constraint_check_tol: Largest row violation accepted as feasible.
-        braking_full_torque: The actuator model's braking rule
-            (:class:`armswing.robot.actuator.ActuatorConfig`).
-    """
-
-    intervals: tuple[int, int, int, int] = (12, 4, 10, 10)
-    duration_bounds_s: tuple[tuple[float, float], ...] = (
-        (0.1, 0.8),
-        (0.01, 0.15),
-        (0.05, 1.0),
-        (0.15, 0.8),
-    )
-    torque_regularization: float = 1e-3
-    acceleration_regularization: float = 1e-6
-    apex_weight: float = 100.0
-    c1: float = 1.0
-    c2: float = 5.0e-4
-    ipopt_tol: float = 1e-6
-    ipopt_constr_viol_tol: float = 1e-8
-    ipopt_max_iter: int = 1000
-    constraint_check_tol: float = 1e-5
-    braking_full_torque: bool = True
-    friction: float | None = None
-    """Friction coefficient of the cone (None: the robot config's)."""
-
-
-@dataclass(frozen=True)
-class Row:
-    """One block of rows of g: what it stands for, its phase, and its knot or interval
-    (None: global; -1: the final rest's hold)."""
-
-    label: str
-    phase: str | None
-    knot: int | None
-    start: int
-    stop: int
-
-
-def torque_speed_rows(
-    w: Any, tau: Any, peak: float, no_load: float, span: float, braking_full_torque: bool
-) -> list[tuple[Any, str]]:
-    """The torque-speed curve of :class:`armswing.robot.actuator.ActuatorModel` as linear
-    rows ``>= 0`` in ``(w, tau)`` (exact; no ``abs``):
-
-    ``|tau| <= P min(1, (w0 - |w|) / span)`` when braking is limited too, is the hexagon
-    ``P -+ tau >= 0``, ``P (w0 -+ w) / span -+ tau >= 0`` (both signs of each);
-    with full braking torque only the driving side falls: ``P -+ tau >= 0``,
-    ``P (w0 - w) / span - tau >= 0``, ``P (w0 + w) / span + tau >= 0``.
-    Rows are divided by ``P`` (O(1)). They equal the model for ``|w| <= w0`` (the
-    program bounds the joint speeds there; beyond, the model clips its torque to 0).
-    """
-    rows = [
-        (1.0 - tau / peak, "torque <= peak"),
-        (1.0 + tau / peak, "torque >= -peak"),
-        ((no_load - w) / span - tau / peak, "torque-speed curve, driving forward"),
-        ((no_load + w) / span + tau / peak, "torque-speed curve, driving backward"),
-    ]
-    if not braking_full_torque:
-        rows += [
-            ((no_load + w) / span - tau / peak, "torque-speed curve, braking backward"),
-            ((no_load - w) / span + tau / peak, "torque-speed curve, braking forward"),
-        ]
-    return rows
 
 
 @dataclass
@@ -269,7 +195,7 @@ class WholeBodyNlp:
         qs, vs, as_ = ca.SX.sym("q", nq), ca.SX.sym("v", nq), ca.SX.sym("a", nq)
         toe_j, heel_j = model.toe_jacobian_fn(qs), model.heel_jacobian_fn(qs)
         com_vel = model.centroidal_fn(qs, vs)[0:2] / model.mass_kg
-        self._com_vel_fn = com_vel_fn = ca.Function("com_vel", [qs, vs], [com_vel])
+        self._com_vel_fn = ca.Function("com_vel", [qs, vs], [com_vel])
         sole_mid = 0.5 * (model.toe_fn(qs) + model.heel_fn(qs))
         r = ca.norm_2(model.com_fn(qs) - sole_mid)
         rd = ca.jacobian(r, qs) @ vs
@@ -286,7 +212,9 @@ class WholeBodyNlp:
         ubg: list[float] = []
         rows: list[Row] = []
 
-        def add(exprs: list[Any] | Any, lo: float, hi: float, label: str, p: int | None, k: int | None) -> None:
+        def add(
+            exprs: list[Any] | Any, lo: float, hi: float, label: str, p: int | None, k: int | None
+        ) -> None:
             e = ca.vertcat(*exprs) if isinstance(exprs, list) else exprs
             start = len(lbg)
             g_rows.append(e)
@@ -307,8 +235,7 @@ class WholeBodyNlp:
                 add(mu * fz + fx, 0.0, INF, f"friction cone {c} -mu fz <= fx (eq. 10)", p, i)
 
         interval_fn = {
-            phase: self._interval_function(CONTACTS[phase], B, peaks, mg, g0)
-            for phase in PHASES
+            phase: self._interval_function(CONTACTS[phase], B, peaks, mg, g0) for phase in PHASES
         }
 
         def torque_rows(p: int, i: int, tau: Any, v: Any, where: str) -> None:
@@ -487,7 +414,7 @@ class WholeBodyNlp:
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Variable bounds: start state fixed, joint ranges and no-load speeds, torques
         within peak, f_z >= 0, durations, landing at rest."""
-        model, nq = self.model, self.nq
+        model = self.model
         lbx, ubx = np.full(self.n_w, -INF), np.full(self.n_w, INF)
         lo_q = np.concatenate([[-INF, 0.0, -math.pi / 2], [j.lower_rad for j in model.joints]])
         hi_q = np.concatenate([[INF, INF, math.pi / 2], [j.upper_rad for j in model.joints]])
@@ -528,7 +455,9 @@ class WholeBodyNlp:
     def find_rows(self, label: str, phase: str | None = None) -> list[Row]:
         """The row blocks whose label starts with ``label`` (in ``phase`` if given)."""
         return [
-            r for r in self.rows if r.label.startswith(label) and (phase is None or r.phase == phase)
+            r
+            for r in self.rows
+            if r.label.startswith(label) and (phase is None or r.phase == phase)
         ]
 
     # ---------------------------------------------------------------- solve
@@ -587,7 +516,8 @@ class WholeBodyNlp:
         worst_i = int(np.argmax(viol)) if len(viol) else 0
         worst = next((r for r in self.rows if r.start <= worst_i < r.stop), None)
         worst_text = (
-            f"'{worst.label}'" + (f" in {worst.phase}" if worst.phase else "")
+            f"'{worst.label}'"
+            + (f" in {worst.phase}" if worst.phase else "")
             + (f" at knot {worst.knot}" if worst.knot is not None else "")
             if worst
             else ""

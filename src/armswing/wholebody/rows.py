@@ -1,0 +1,104 @@
+"""The pieces of the whole-body program that are data: phases and their contacts, the
+objectives, the settings, the named row blocks, and the actuator's torque-speed rows."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+INF = math.inf
+
+PHASES = ("push_flat", "push_toe", "flight", "landing")
+CONTACTS: dict[str, tuple[str, ...]] = {
+    "push_flat": ("toe", "heel"),
+    "push_toe": ("toe",),
+    "flight": (),
+    "landing": ("toe", "heel"),
+}
+
+
+class Objective(Enum):
+    APEX = "apex"
+    WORK = "work"
+    ENERGY = "energy"
+
+
+@dataclass(frozen=True)
+class WholeBodySettings:
+    """Settings of the whole-body program.
+
+    Attributes:
+        intervals: Intervals per phase (push_flat, push_toe, flight, landing).
+        duration_bounds_s: (lower, upper) duration of each phase [s].
+        torque_regularization: ``eps`` on ``sum (tau / tau_peak)^2 dt`` [1/s].
+        apex_weight: Weight of the apex [1/m] in the apex objective ``-w apex + ...`` (the
+            regularisations stay small beside it).
+        acceleration_regularization: ``eps_a`` on ``sum |a|^2 dt`` (``a = dv / dt``): a
+            light smoothing of the motion.
+        c1, c2: Weights of eq. (11) (the F-SLIP planner's defaults).
+        ipopt_tol, ipopt_constr_viol_tol, ipopt_max_iter: IPOPT options.
+        constraint_check_tol: Largest row violation accepted as feasible.
+        braking_full_torque: The actuator model's braking rule
+            (:class:`armswing.robot.actuator.ActuatorConfig`).
+    """
+
+    intervals: tuple[int, int, int, int] = (12, 4, 10, 10)
+    duration_bounds_s: tuple[tuple[float, float], ...] = (
+        (0.1, 0.8),
+        (0.01, 0.15),
+        (0.05, 1.0),
+        (0.15, 0.8),
+    )
+    torque_regularization: float = 1e-3
+    acceleration_regularization: float = 1e-6
+    apex_weight: float = 100.0
+    c1: float = 1.0
+    c2: float = 5.0e-4
+    ipopt_tol: float = 1e-6
+    ipopt_constr_viol_tol: float = 1e-8
+    ipopt_max_iter: int = 1000
+    constraint_check_tol: float = 1e-5
+    braking_full_torque: bool = True
+    friction: float | None = None
+    """Friction coefficient of the cone (None: the robot config's)."""
+
+
+@dataclass(frozen=True)
+class Row:
+    """One block of rows of g: what it stands for, its phase, and its knot or interval
+    (None: global; -1: the final rest's hold)."""
+
+    label: str
+    phase: str | None
+    knot: int | None
+    start: int
+    stop: int
+
+
+def torque_speed_rows(
+    w: Any, tau: Any, peak: float, no_load: float, span: float, braking_full_torque: bool
+) -> list[tuple[Any, str]]:
+    """The torque-speed curve of :class:`armswing.robot.actuator.ActuatorModel` as linear
+    rows ``>= 0`` in ``(w, tau)`` (exact; no ``abs``):
+
+    ``|tau| <= P min(1, (w0 - |w|) / span)`` when braking is limited too, is the hexagon
+    ``P -+ tau >= 0``, ``P (w0 -+ w) / span -+ tau >= 0`` (both signs of each);
+    with full braking torque only the driving side falls: ``P -+ tau >= 0``,
+    ``P (w0 - w) / span - tau >= 0``, ``P (w0 + w) / span + tau >= 0``.
+    Rows are divided by ``P`` (O(1)). They equal the model for ``|w| <= w0`` (the
+    program bounds the joint speeds there; beyond, the model clips its torque to 0).
+    """
+    rows = [
+        (1.0 - tau / peak, "torque <= peak"),
+        (1.0 + tau / peak, "torque >= -peak"),
+        ((no_load - w) / span - tau / peak, "torque-speed curve, driving forward"),
+        ((no_load + w) / span + tau / peak, "torque-speed curve, driving backward"),
+    ]
+    if not braking_full_torque:
+        rows += [
+            ((no_load + w) / span - tau / peak, "torque-speed curve, braking backward"),
+            ((no_load - w) / span + tau / peak, "torque-speed curve, braking forward"),
+        ]
+    return rows
