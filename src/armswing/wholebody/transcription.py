@@ -50,7 +50,8 @@ Objectives (:class:`Objective`): (a) ``apex``: the highest apex; (b) ``work``: t
 positive joint work ``sum_i s_i`` with slacks ``s >= 0, s >= tau_i dq_i`` (a constant torque's
 exact work over the interval); (c)
 ``energy``: the paper's eq. (11), ``sum (c1 rdd^2 + c2 tau_swing^2) dt`` over the stance
-intervals (at their midpoints), ``r`` the CoM's distance to the sole midpoint. A small torque regularisation
+intervals (at their midpoints), ``r`` the CoM's distance to the soles' midpoint (taken at
+rest: ``rdd`` from the CoM's velocity and its acceleration ``sum f / m + g``). A small torque regularisation
 ``eps sum (tau / tau_peak)^2 dt`` makes the optimum unique.
 """
 
@@ -192,15 +193,18 @@ class WholeBodyNlp:
             (3, "toe"): ca.vertcat(toe0[0] + d_target, 0.0),
             (3, "heel"): ca.vertcat(heel0[0] + d_target, 0.0),
         }
-        qs, vs, as_ = ca.SX.sym("q", nq), ca.SX.sym("v", nq), ca.SX.sym("a", nq)
+        qs, vs = ca.SX.sym("q", nq), ca.SX.sym("v", nq)
         toe_j, heel_j = model.toe_jacobian_fn(qs), model.heel_jacobian_fn(qs)
         com_vel = model.centroidal_fn(qs, vs)[0:2] / model.mass_kg
         self._com_vel_fn = ca.Function("com_vel", [qs, vs], [com_vel])
-        sole_mid = 0.5 * (model.toe_fn(qs) + model.heel_fn(qs))
-        r = ca.norm_2(model.com_fn(qs) - sole_mid)
-        rd = ca.jacobian(r, qs) @ vs
-        rdd = ca.jacobian(rd, qs) @ vs + ca.jacobian(rd, vs) @ as_
-        rdd_fn = ca.Function("rdd", [qs, vs, as_], [rdd])
+        # Eq. (11)'s leg: from the soles' midpoint (at rest in stance) to the CoM,
+        # r = |c - p|, rdd = e . a_c + (|vc|^2 - (e . vc)^2) / r with e = (c - p) / r.
+        vc_s, ac_s = ca.SX.sym("vc", 2), ca.SX.sym("ac", 2)
+        leg = model.com_fn(qs) - 0.5 * (model.toe_fn(qs) + model.heel_fn(qs))
+        r = ca.norm_2(leg)
+        e = leg / r
+        rdd = ca.dot(e, ac_s) + (ca.dot(vc_s, vc_s) - ca.dot(e, vc_s) ** 2) / r
+        rdd_fn = ca.Function("rdd", [qs, vc_s, ac_s], [rdd])
         jac = {"toe": toe_j, "heel": heel_j}
         jac_fn = {c: ca.Function(f"J{c}", [qs], [jac[c]]) for c in jac}
         pos_fn = {"toe": model.toe_fn, "heel": model.heel_fn}
@@ -314,7 +318,7 @@ class WholeBodyNlp:
             for i in range(n_int):  # interval rows
                 k = self.starts[p] + i
                 dq, dv = Q[k + 1] - Q[k], V[k + 1] - V[k]
-                q_mid, v_mid = 0.5 * (Q[k] + Q[k + 1]), 0.5 * (V[k] + V[k + 1])
+                q_mid = 0.5 * (Q[k] + Q[k + 1])
                 tau = peaks * U[p, i]
                 friction_rows(p, i)
                 torque_rows(p, i, tau, V[k], "at the interval start")
@@ -329,7 +333,12 @@ class WholeBodyNlp:
                     cost += ca.sum1(S[p, i])
                 if objective is Objective.ENERGY and CONTACTS[phase]:
                     tau_swing = ca.vertcat(*[tau[j] for j in range(nj) if swing[j]])
-                    rdd_i = rdd_fn(q_mid, v_mid, dv / dt)
+                    f_total = sum((Fc[p, i, c] for c in CONTACTS[phase]), ca.DM.zeros(2))
+                    acc_com = g0 * f_total + ca.DM([0.0, -g0])
+                    vc_mid = 0.5 * (
+                        self._com_vel_fn(Q[k], V[k]) + self._com_vel_fn(Q[k + 1], V[k + 1])
+                    )
+                    rdd_i = rdd_fn(q_mid, vc_mid, acc_com)
                     cost += (settings.c1 * rdd_i**2 + settings.c2 * ca.sumsqr(tau_swing)) * dt
         # The final rest: static equilibrium of the last knot within the limits.
         q_end = Q[-1]
