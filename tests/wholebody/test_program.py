@@ -82,6 +82,11 @@ def test_energy_plan_reaches_its_target_and_reintegrates_within_1_mm(
     integrated, planned = reintegrated_com_m(model, plan)
     assert len(planned) == sum(SETTINGS.intervals[:2]) + 1
     assert np.abs(integrated - planned).max() < 1e-3
+    # The sampling is continuous: just before a knot it reaches the knot's state.
+    for k in (3, 10, 20):
+        before = plan.sample(float(plan.time_s[k]) - 1e-9)
+        np.testing.assert_allclose(before.q, plan.q[k], atol=1e-7)
+        np.testing.assert_allclose(before.v, plan.v[k], atol=1e-6)
     # The sampling interpolates the knots exactly at the knots.
     mid = plan.sample(float(plan.time_s[5]))
     np.testing.assert_allclose(mid.q, plan.q[5], atol=1e-12)

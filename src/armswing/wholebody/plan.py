@@ -11,7 +11,8 @@ Knots and intervals: the states ``q``, ``v`` are at the knots (a knot shared by 
 once); the torques and contact forces are constant over each interval (the program's
 controls), with the acceleration ``a = (v_{k+1} - v_k) / dt``. Between the knots ``v`` is
 linear and ``q`` quadratic, ``q(t) = q_k + v_k s + a s^2 / 2``, which is exactly the
-trapezoidal rule of the program. The CoM is interpolated as the trapezoidal rule implies
+trapezoidal rule of the program (for the base x and z, which the program moves by the
+CoM's rows instead, the small remainder to the next knot is added linearly). The CoM is interpolated as the trapezoidal rule implies
 from its knot velocities, ``c(t) = c_k + vc_k s + (vc_{k+1} - vc_k) s^2 / (2 dt)``, its
 velocity linearly (an approximation within the discretisation error); the centroidal
 momentum and the sole points linearly. After the landing the plan holds its last knot
@@ -169,6 +170,9 @@ class WholeBodyPlan:
         def lin(y: np.ndarray) -> np.ndarray:
             return np.asarray(y[j] + (y[j + 1] - y[j]) * frac)
 
+        # The base x, z follow the CoM rows, not the trapezoidal rule: what the quadratic
+        # leaves of the next knot is closed linearly (0 for the trapezoidal coordinates).
+        closing = self.q[j + 1] - (self.q[j] + 0.5 * h * (self.v[j] + self.v[j + 1]))
         hold = (self.hold_tau_nm, self.hold_toe_force_n, self.hold_heel_force_n)
         tau, toe_f, heel_f = (
             hold if at_end else (self.tau_nm[j], self.toe_force_n[j], self.heel_force_n[j])
@@ -176,7 +180,7 @@ class WholeBodyPlan:
         return WholeBodySample(
             t_s=t,
             phase=self.phase_at(t),
-            q=self.q[j] + self.v[j] * s + 0.5 * a * s * s,
+            q=self.q[j] + self.v[j] * s + 0.5 * a * s * s + closing * frac,
             v=self.v[j] + a * s,
             a=np.zeros_like(a) if at_end else a.copy(),
             tau_nm=np.array(tau),
