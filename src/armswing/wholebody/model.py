@@ -41,7 +41,15 @@ import numpy as np
 import pinocchio as pin
 
 from armswing.errors import RobotModelError
-from armswing.robot.info import BASE_NV, JOINTS_Q
+from armswing.robot.info import (
+    BASE_ANGULAR_V,
+    BASE_LINEAR_V,
+    BASE_NQ,
+    BASE_NV,
+    BASE_QUATERNION_Q,
+    JOINTS_Q,
+    PITCH,
+)
 from armswing.robot.robot import Robot
 
 AXIS_TOL = 1e-9  # |axis . e_y| within this of 1: a joint about the world y axis
@@ -370,21 +378,23 @@ class SagittalModel:
         """The Pinocchio configuration (nq_3d,) of a planar one (frozen joints standing)."""
         q3 = self._q3_standing.copy()
         q3[0], q3[2] = q[0], q[1]
-        q3[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0.0, float(q[2]), 0.0)).coeffs()
+        q3[BASE_QUATERNION_Q] = pin.Quaternion(
+            pin.utils.rpyToMatrix(0.0, float(q[2]), 0.0)
+        ).coeffs()
         for c, j in enumerate(self.joints):
             dq = q[N_BASE + c] - j.standing_rad
-            q3[7 + j.joint_index] = j.standing_rad + dq
+            q3[BASE_NQ + j.joint_index] = j.standing_rad + dq
             if j.partner_index >= 0:
-                qs_k = self._q3_standing[7 + j.partner_index]
-                q3[7 + j.partner_index] = qs_k + j.partner_ratio * dq
+                qs_k = self._q3_standing[BASE_NQ + j.partner_index]
+                q3[BASE_NQ + j.partner_index] = qs_k + j.partner_ratio * dq
         return q3
 
     def from_3d(self, q3: np.ndarray) -> np.ndarray:
         """The planar configuration (nq,) of a sagittal Pinocchio one (base x, z, pitch and
         the left joints' angles; the right joints and the frozen ones are not read)."""
-        rot = pin.Quaternion(np.asarray(q3[3:7], dtype=float)).toRotationMatrix()
+        rot = pin.Quaternion(np.asarray(q3[BASE_QUATERNION_Q], dtype=float)).toRotationMatrix()
         pitch = float(pin.rpy.matrixToRpy(rot)[1])
-        joints = [q3[7 + j.joint_index] for j in self.joints]
+        joints = [q3[BASE_NQ + j.joint_index] for j in self.joints]
         return np.concatenate([[q3[0], q3[2], pitch], joints])
 
     def velocity_map(self, q: np.ndarray) -> np.ndarray:
@@ -392,9 +402,9 @@ class SagittalModel:
         velocity, ``v_3d = S(q) v``."""
         s_map = np.zeros((self.robot.nv, self.nq))
         rot_t = pin.utils.rpyToMatrix(0.0, float(q[2]), 0.0).T
-        s_map[0:3, 0] = rot_t[:, 0]
-        s_map[0:3, 1] = rot_t[:, 2]
-        s_map[4, 2] = 1.0
+        s_map[BASE_LINEAR_V, 0] = rot_t[:, 0]
+        s_map[BASE_LINEAR_V, 1] = rot_t[:, 2]
+        s_map[BASE_ANGULAR_V.start + PITCH, 2] = 1.0
         for c, j in enumerate(self.joints):
             s_map[BASE_NV + j.joint_index, N_BASE + c] = 1.0
             if j.partner_index >= 0:
@@ -406,5 +416,5 @@ class SagittalModel:
         c, s = np.cos(q[2]), np.sin(q[2])
         drot_t = np.array([[-s, 0.0, -c], [0.0, 0.0, 0.0], [c, 0.0, -s]])  # d(R^T)/dpitch
         out = np.zeros(self.robot.nv)
-        out[0:3] = v[2] * drot_t @ np.array([v[0], 0.0, v[1]])
+        out[BASE_LINEAR_V] = v[2] * drot_t @ np.array([v[0], 0.0, v[1]])
         return out
