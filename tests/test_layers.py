@@ -20,12 +20,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = ROOT / "armswing"
 MAX_LINES = 600
-STILL_LONG: dict[str, int] = {
-    "src/armswing/evaluation/report.py": 863,
-    "src/armswing/fslip/planner.py": 679,
-    "src/armswing/robot/check.py": 635,
-    "src/armswing/wbc/qp.py": 749,
-}
+STILL_LONG: dict[str, int] = {}
 """The files over :data:`MAX_LINES` still to be split (issue "The first hour", item 4), at
 their present length: none may grow, and one brought under the limit leaves the table."""
 
@@ -44,6 +39,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("robots", ("armswing.robots",)),  # the bundled models and their generators
     ("robot", ("armswing.robot",)),  # a robot config, its model, limits, checks
     ("fslip", ("armswing.fslip",)),  # the F-SLIP model and the jump planner
+    ("wholebody", ("armswing.wholebody",)),  # the whole-body jump optimiser (planar model)
     ("wbc", ("armswing.wbc",)),  # the QP whole-body controller
     ("sim", ("armswing.sim",)),  # the simulation backends and loop
     ("planning", ("armswing.planning",)),  # the planners behind one interface, by name
