@@ -11,6 +11,7 @@ import numpy as np
 
 from armswing.experiment.log import LogWriter
 from armswing.robot.actuator import ActuatorModel
+from armswing.robot.info import BASE_NQ, BASE_NV
 from armswing.sim.backend import Observation
 from armswing.wbc import SOLVED_STATUSES, References, RobotState
 
@@ -146,14 +147,14 @@ def write_tick_row(
     numeric[layout[4], i] = momentum[3]  # roll
     numeric[layout[5], i] = momentum[5]  # yaw
     base = layout[6]
-    for k in range(7):
+    for k in range(BASE_NQ):
         numeric[base + k, i] = q[k]
-    numeric[base + 7, i] = torso_pitch
+    numeric[base + BASE_NQ, i] = torso_pitch
     joints = layout[7]
     for j in range(peak.shape[0]):
         row = joints + 5 * j
-        w = v[6 + j]
-        numeric[row, i] = q[7 + j]
+        w = v[BASE_NV + j]
+        numeric[row, i] = q[BASE_NQ + j]
         numeric[row + 1, i] = w
         numeric[row + 2, i] = tau_cmd[j]
         fraction = min(max((no_load[j] - abs(w)) / slope_span[j], 0.0), 1.0)
@@ -164,7 +165,7 @@ def write_tick_row(
             upper = available if w > 0.0 else peak[j]
             lower = -available if w < 0.0 else -peak[j]
         numeric[row + 3, i] = min(max(tau_sent[j], lower), upper)
-        numeric[row + 4, i] = qdd_cmd[6 + j]
+        numeric[row + 4, i] = qdd_cmd[BASE_NV + j]
     feet = layout[8]
     for k in range(3):
         numeric[feet + k, i] = wrenches[0, k]
