@@ -46,6 +46,7 @@ from armswing.evaluation.summary import (
 )
 from armswing.evaluation.summary import _clean as clean_json
 from armswing.evaluation.tables import Table, all_tables, labelled, tables_markdown
+from armswing.evaluation.takeoff import takeoff_document, takeoff_table
 from armswing.experiment.run_log import SCENARIOS, Run, RunLogError, load_run
 
 METRICS_FILE = "metrics.json"
@@ -463,6 +464,16 @@ def with_spread_json(
     return json.dumps(clean_json(document), indent=2, sort_keys=True) + "\n"
 
 
+def with_takeoff_json(text: str, takeoff: Mapping[str, Mapping[str, object]]) -> str:
+    """metrics.json's text with each profile's ``takeoff`` entry (its AS and NAS take-off
+    budgets and their difference, :func:`armswing.evaluation.takeoff.takeoff_document`)."""
+    document = json.loads(text)
+    for name, doc in takeoff.items():
+        if name in document["profiles"]:
+            document["profiles"][name]["takeoff"] = doc
+    return json.dumps(clean_json(document), indent=2, sort_keys=True) + "\n"
+
+
 def write_report(
     run_dirs: Mapping[str, Path] | Mapping[str, Mapping[str, Path]],
     out_dir: Path,
@@ -510,13 +521,16 @@ def write_report(
     tmp = Path(tempfile.mkdtemp(prefix=".armswing-report-", dir=out))
     try:
         text = metrics_json_text(results, cfg, ablation_results)
+        takeoff = {name: takeoff_document(runs) for name, runs in loaded.items()}
+        text = with_takeoff_json(text, takeoff)
         if spread is not None:
             text = with_spread_json(text, spread, seeds)
         (tmp / METRICS_FILE).write_text(text, encoding="utf-8")
         sections: list[ProfileResult] = []
         all_tables_: list[Table] = []
         for name, runs in loaded.items():
-            tables = all_tables(results[name], name)
+            work = {s: r.values for s, r in results[name].items()}
+            tables = (*all_tables(results[name], name), takeoff_table(takeoff[name], work, name))
             own = (spread or {}).get(name)
             seeds_table = (
                 spread_table(own, seeds, name) if own is not None and seeds is not None else None
