@@ -56,6 +56,7 @@ COMPARE_OUTPUTS = (
     "ablation",
     "table*.csv",
     "claims*.csv",
+    "takeoff_budget*.csv",
     "ablation.csv",
     "seeds",
     "seeds*.csv",

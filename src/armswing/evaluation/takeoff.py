@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -185,15 +186,25 @@ def takeoff_budget_of_run(
     )
 
 
-def takeoff_document(runs: Mapping[str, Run]) -> dict[str, dict[str, float]]:
-    """``{"AS": budget, "NAS": budget, "difference": AS - NAS}`` of a pair, as plain dicts
-    (a scenario that never took off is left out, and so is the difference)."""
+def takeoff_document(runs: Mapping[str, Run]) -> dict[str, dict[str, Any]]:
+    """``{"AS": budget, "NAS": budget, "difference": AS - NAS}`` of a pair, as plain dicts;
+    a scenario that never took off (or whose log is not of its robot) is left out, and so is
+    the difference, and ``reasons`` says why."""
     budgets = {}
+    reasons = {}
     for scenario, run in runs.items():
-        budget = takeoff_budget_of_run(run, robot_of_run(run))
-        if budget is not None:
+        robot = robot_of_run(run)
+        if set(run.joint_names) != set(robot.joint_names):
+            reasons[scenario] = f"the log's joints are not those of the robot '{robot.config.name}'"
+            continue
+        budget = takeoff_budget_of_run(run, robot)
+        if budget is None:
+            reasons[scenario] = "no push-off and take-off in the log"
+        else:
             budgets[scenario] = budget
-    doc = {s: dataclasses.asdict(b) for s, b in budgets.items()}
+    doc: dict[str, dict[str, Any]] = {s: dataclasses.asdict(b) for s, b in budgets.items()}
+    if reasons:
+        doc["reasons"] = reasons
     if "AS" in budgets and "NAS" in budgets:
         doc["difference"] = arm_swing_difference(budgets["AS"], budgets["NAS"])
     return doc
@@ -226,7 +237,7 @@ _WORK_ROWS: tuple[tuple[str, str], ...] = (
 
 
 def takeoff_table(
-    doc: Mapping[str, Mapping[str, float]],
+    doc: Mapping[str, Mapping[str, Any]],
     work: Mapping[str, Mapping[str, object]] | None = None,
     profile: str = "",
 ) -> Table:
