@@ -30,6 +30,18 @@ STATUSES = (*RUN_STATUSES, "error")
 """A row's status: the run's (:mod:`armswing.experiment.status`: ok, fell, no_takeoff,
 not_at_rest, off_target), or ``error`` for a cell that raised."""
 ID_COLUMNS = ("cell_index", "cell_id", "scenario", "seed", "status", "message")
+
+
+@cache
+def reach_columns() -> tuple[str, ...]:
+    """The columns of a ``[sweep] reach`` cell: the highest jump the cell's planner plans for
+    its robot at its distance and scenario (:mod:`armswing.planning.reach`), and the jump's
+    take-off budget (:mod:`armswing.evaluation.takeoff`), each term prefixed ``takeoff_``."""
+    from armswing.wholebody.decomposition import TAKEOFF_TERMS
+
+    return ("planned_highest_jump_m", *(f"takeoff_{f}" for f in TAKEOFF_TERMS))
+
+
 RUN_COLUMNS = ("wall_s", "simulated_s", "armswing_version")
 
 
@@ -69,7 +81,30 @@ def error_row(cell: Cell, message: str) -> dict[str, Any]:
         "armswing_version": __version__,
     }
     row.update(dict.fromkeys(metric_columns()))
+    if cell.reach:
+        row.update(dict.fromkeys(reach_columns()))
     return row
+
+
+def reach_values(cell: Cell, run_dir: Path) -> dict[str, float | None]:
+    """The ``reach`` columns of a finished cell (None where the jump never took off)."""
+    from armswing.evaluation.takeoff import robot_of_run, takeoff_budget_of_run
+    from armswing.experiment.run_log import load_run
+    from armswing.planning.reach import highest_planned_jump_m
+
+    run = load_run(run_dir)
+    robot = robot_of_run(run)
+    c = cell.config
+    out: dict[str, float | None] = {
+        "planned_highest_jump_m": highest_planned_jump_m(
+            robot, c.planner, c.distance_m, c.arm_swing
+        )
+    }
+    budget = takeoff_budget_of_run(run, robot)
+    for column in reach_columns()[1:]:
+        term = column.removeprefix("takeoff_")
+        out[column] = None if budget is None else float(getattr(budget, term))
+    return out
 
 
 def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
@@ -92,6 +127,8 @@ def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
             )
             save_outcome(outcome, run_dir)
             metrics = evaluate_run(load_run(run_dir)).values
+            if cell.reach:
+                metrics = {**metrics, **reach_values(cell, run_dir)}
         row["simulated_s"] = float(result["simulated_s"])
         row["status"], row["message"] = row_status(result)
     except Exception as e:  # a cell's failure is a result of the sweep, not its end
@@ -101,7 +138,7 @@ def run_cell(cell: Cell, keep_runs_dir: str | None = None) -> dict[str, Any]:
         if frames:
             row["message"] += f" (at {Path(frames[-1].filename).name}:{frames[-1].lineno})"
     row["wall_s"] = time.perf_counter() - start
-    for name in metric_columns():
+    for name in (*metric_columns(), *(reach_columns() if cell.reach else ())):
         row[name] = _scalar(metrics.get(name))
     return row
 
@@ -146,6 +183,7 @@ def row_schema(cell: Cell) -> pa.Schema:
             pa.field("simulated_s", pa.float64()),
             pa.field("armswing_version", pa.string()),
             *[pa.field(name, pa.float64()) for name in metric_columns()],
+            *[pa.field(name, pa.float64()) for name in (reach_columns() if cell.reach else ())],
         ]
     )
 
@@ -165,6 +203,8 @@ __all__ = [
     "STATUSES",
     "error_row",
     "metric_columns",
+    "reach_columns",
+    "reach_values",
     "row_schema",
     "row_status",
     "row_table",

@@ -9,6 +9,7 @@
     sample_seed = 0               # lhs only
     scenarios = ["AS", "NAS"]     # each sample is run in each scenario
     seeds = [0, 1, 2]             # perturbation.noise.seed of each cell (needs noise)
+    reach = false                 # also each cell's planned highest jump and take-off budget
 
     [base]                        # the jump config every cell starts from
     config = "jump.toml"          # optional file (relative to the spec), then the tables:
@@ -21,6 +22,8 @@
     "perturbation.push.impulse_n_s" = [0.0, 5.0]
     "wbc.landing.torso_level.weight" = [10.0, 30.0, 100.0]
     # lhs: a range per factor: height_m = { min = 0.10, max = 0.20 }
+    # grid: cases, each a named set of factor values varied together, e.g. a robot and
+    # its own target: case = [{ name = "purple", robot = "purple", height_m = 0.15 }, ...]
     # on a log scale: "wbc.com.kp" = { min = 15.0, max = 1500.0, scale = "log" }
 
 A factor is a field of the ``[jump]`` table (``height_m``, ``controller``,
@@ -76,7 +79,9 @@ from armswing.wbc.profiles import EXTRA_TASKS
 DESIGNS = ("grid", "lhs")
 SCALES = ("linear", "log")
 SPEC_FORMAT = "armswing-sweep/1"
-SWEEP_KEYS = ("name", "design", "samples", "sample_seed", "scenarios", "seeds")
+SWEEP_KEYS = ("name", "design", "samples", "sample_seed", "scenarios", "seeds", "reach")
+CASE = "case"
+"""The grid factor whose values are named sets of factor values (module doc)."""
 NOT_FACTORS = ("scenario", "wbc", "perturbation", "controller_switches", "planner_overrides")
 """Fields of ``[jump]`` that are not factors (the scenario has its own key)."""
 
@@ -125,11 +130,15 @@ class Cell:
     scenario: str
     seed: int | None
     config: JumpConfig
+    reach: bool = False
+    """Also record the planned highest jump and the take-off budget (``[sweep] reach``)."""
 
     @property
     def cell_id(self) -> str:
         """A name of the cell from its full config (the same config, the same id)."""
         text = json.dumps(self.config.to_dict(), sort_keys=True, default=str)
+        if self.reach:  # another row: the same jump with its reach and budget
+            text += "+reach"
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -148,6 +157,7 @@ class SweepSpec:
     source: str = "<spec>"
     text: str = ""
     cells: tuple[Cell, ...] = field(default=(), compare=False)
+    reach: bool = False
 
     @property
     def factor_names(self) -> tuple[str, ...]:
@@ -166,7 +176,48 @@ def _where(source: str, key: str) -> str:
     return f"{source}: '{key}'"
 
 
+def _case_factor(source: str, value: Any, design: str) -> Factor:
+    """The ``case`` factor: a list of tables, each with a distinct ``name`` and known
+    factors (not ``case``) as its other keys."""
+    where = _where(source, "factors." + CASE)
+    if design != "grid" or not isinstance(value, list) or not value:
+        raise ConfigError(
+            f"{where} must be a non-empty list of tables {{ name = ..., <factor> = ... }} "
+            f"in a grid sweep, got {value!r}"
+        )
+    names: list[str] = []
+    for case in value:
+        if not isinstance(case, dict) or not isinstance(case.get("name"), str):
+            raise ConfigError(f"{where}: each case is a table with a 'name', got {case!r}")
+        if case["name"] in names:
+            raise ConfigError(f"{where} names the case {case['name']!r} twice")
+        names.append(case["name"])
+        for key in case:
+            known = is_wbc_factor(key) or key in known_factors()
+            if key != "name" and (key == CASE or not known):
+                raise ConfigError(
+                    f"{where}: case {case['name']!r} sets {key!r}, not a factor (see "
+                    "'factors.<name>' of the spec's doc)"
+                )
+    return Factor(CASE, values=tuple(value))
+
+
+def _flat(combo: dict[str, Any]) -> dict[str, Any]:
+    """A combination with its case (if any) replaced by the case's factor values."""
+    out = {k: v for k, v in combo.items() if k != CASE}
+    if CASE in combo:
+        out.update({k: v for k, v in combo[CASE].items() if k != "name"})
+    return out
+
+
+def _labels(combo: dict[str, Any]) -> dict[str, Any]:
+    """A combination as a row shows it: a case by its name."""
+    return {k: (v["name"] if k == CASE else v) for k, v in combo.items()}
+
+
 def _factor_from(source: str, name: str, value: Any, design: str) -> Factor:
+    if name == CASE:
+        return _case_factor(source, value, design)
     if is_wbc_factor(name):
         check_wbc_factor(source, name)
     elif name not in known_factors():
@@ -312,10 +363,10 @@ def _expand(spec: SweepSpec) -> tuple[Cell, ...]:
         for scenario in spec.scenarios:
             for seed in seeds:
                 try:
-                    config = cell_config(spec.base, combo, scenario, seed)
+                    config = cell_config(spec.base, _flat(combo), scenario, seed)
                 except ConfigError as e:
-                    raise ConfigError(f"{spec.source}: cell {combo}: {e}") from None
-                cells.append(Cell(len(cells), dict(combo), scenario, seed, config))
+                    raise ConfigError(f"{spec.source}: cell {_labels(combo)}: {e}") from None
+                cells.append(Cell(len(cells), _labels(combo), scenario, seed, config, spec.reach))
     ids = [c.cell_id for c in cells]
     if len(set(ids)) != len(ids):
         raise ConfigError(
@@ -429,6 +480,9 @@ def sweep_spec_from_table(
             raise ConfigError(
                 f"{_where(source, 'sweep.' + key)} must be an integer >= 0, got {value!r}"
             )
+    reach = sweep.get("reach", False)
+    if not isinstance(reach, bool):
+        raise ConfigError(f"{_where(source, 'sweep.reach')} must be true or false, got {reach!r}")
     if design == "lhs" and samples < 1:
         raise ConfigError(
             f"{_where(source, 'sweep.samples')} must be >= 1 for a Latin-hypercube sweep"
@@ -445,7 +499,9 @@ def sweep_spec_from_table(
     factors = tuple(_factor_from(source, k, v, design) for k, v in factors_table.items())
     if design == "lhs":
         for f in factors:
-            if f.name in ("controller", "robot") or f.name.startswith("controller_switches."):
+            if f.name in ("controller", "robot", "planner", CASE) or f.name.startswith(
+                "controller_switches."
+            ):
                 raise ConfigError(
                     f"{_where(source, 'factors.' + f.name)} is not a number: a Latin-hypercube "
                     "sweep varies numbers; use a grid"
@@ -461,6 +517,7 @@ def sweep_spec_from_table(
         base=base,
         source=source,
         text=text,
+        reach=reach,
     )
     return SweepSpec(**{**spec.__dict__, "cells": _expand(spec)})
 

@@ -45,6 +45,10 @@ class TakeoffBudget:
     arms_momentum_share_z: float
 
 
+TAKEOFF_TERMS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(TakeoffBudget))
+"""The terms of a :class:`TakeoffBudget`, in order."""
+
+
 def _push_off_intervals(plan: WholeBodyPlan) -> np.ndarray:
     push = {PHASE_NAMES.index("push_flat"), PHASE_NAMES.index("push_toe")}
     return np.flatnonzero(np.isin(plan.interval_phase, list(push)))
