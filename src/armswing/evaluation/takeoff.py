@@ -33,7 +33,7 @@ import pinocchio as pin
 from armswing.evaluation.tables import Table
 from armswing.experiment.run_log import Run
 from armswing.fslip.model import GRAVITY_M_S2
-from armswing.robot.info import BASE_NV, JOINTS_Q, JOINTS_V
+from armswing.robot.info import BASE_NV, BASE_Q, JOINTS_Q, JOINTS_V
 from armswing.robot.robot import Robot, load_robot
 from armswing.wholebody.decomposition import TakeoffBudget, arm_swing_difference
 
@@ -111,7 +111,7 @@ def state_at(run: Run, robot: Robot, row: int) -> tuple[np.ndarray, np.ndarray]:
     base = [c[k][row] for k in ("base_x_m", "base_y_m", "base_z_m")]
     quaternion = [c[k][row] for k in ("base_qx", "base_qy", "base_qz", "base_qw")]
     q = np.zeros(robot.nq)
-    q[:7] = np.array(base + quaternion, dtype=float)
+    q[BASE_Q] = np.array(base + quaternion, dtype=float)
     q[JOINTS_Q] = [c[f"q_{n}_rad"][row] for n in robot.joint_names]
     qd = np.array([c[f"qd_{n}_rad_s"][row] for n in robot.joint_names], dtype=float)
     com_v = np.array([c[f"com_v{a}_m_per_s"][row] for a in "xyz"], dtype=float)
