@@ -31,6 +31,7 @@ def write_sweep_report(directory: Path, out: Path | None = None) -> Path:
     from armswing.errors import OutputError
     from armswing.outputs import atomic_directory
     from armswing.sweep.engine import SWEEP_FILE, read_dataset
+    from armswing.sweep.reach_report import reach_section
     from armswing.sweep.report import (
         MAIN_METRICS,
         draw_report_figures,
@@ -52,6 +53,9 @@ def write_sweep_report(directory: Path, out: Path | None = None) -> Path:
         figures = draw_report_figures(rows, factors, tmp / "figures")
         tunings = tunings_section(rows, factors, record, tmp)
         sections = [tunings.html] if tunings is not None else []
+        reach = reach_section(rows, factors)
+        if reach is not None:
+            sections.insert(0, reach)
         text = sweep_report_html(
             record["name"], rows, factors, record["cells"], figures, tmp, sections
         )
