@@ -14,6 +14,19 @@ from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, Ta
 POSITIONS = REFERENCES
 
 
+def checked_joint_mask(joint_mask: np.ndarray, nv: int, what: str) -> tuple[np.ndarray, int]:
+    """``(mask, nu)``: ``joint_mask`` as a boolean array, checked to be a non-empty (nu,)
+    mask of a robot with ``nv`` velocities; else a one-line :class:`ConfigError`."""
+    mask = np.asarray(joint_mask, dtype=bool)
+    nu = nv - BASE_NV
+    if mask.shape != (nu,) or not mask.any():
+        raise ConfigError(
+            f"{what} mask must be a non-empty boolean (nu,) = ({nu},) array, "
+            f"got shape {mask.shape} with {int(mask.sum())} joints"
+        )
+    return mask, nu
+
+
 @task_kernel
 def joint_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     """A joint task's rows, one per selected joint: ``J`` selects its velocity column, the
@@ -50,13 +63,7 @@ class JointTask(Task):
     diagonal = True
 
     def __init__(self, gains: TaskGains, nv: int, joint_mask: np.ndarray) -> None:
-        mask = np.asarray(joint_mask, dtype=bool)
-        nu = nv - BASE_NV
-        if mask.shape != (nu,) or not mask.any():
-            raise ConfigError(
-                f"joint task mask must be a non-empty boolean (nu,) = ({nu},) array, "
-                f"got shape {mask.shape} with {int(mask.sum())} joints"
-            )
+        mask, nu = checked_joint_mask(joint_mask, nv, "joint task")
         self.parameter_width = POSITIONS + 2 * nu
         super().__init__(gains)
         self._nu = nu

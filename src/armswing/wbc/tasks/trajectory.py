@@ -16,6 +16,7 @@ from armswing.robot.info import ANGULAR_ROWS, BASE_NQ, BASE_NV
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
+from armswing.wbc.tasks.posture import checked_joint_mask
 
 ANGULAR = ANGULAR_ROWS.start  # first angular row of A_g
 
@@ -128,13 +129,7 @@ class JointTrajectoryTask(Task):
     diagonal = True
 
     def __init__(self, gains: TaskGains, nv: int, joint_mask: np.ndarray) -> None:
-        mask = np.asarray(joint_mask, dtype=bool)
-        nu = nv - BASE_NV
-        if mask.shape != (nu,) or not mask.any():
-            raise ConfigError(
-                f"joint trajectory mask must be a non-empty boolean (nu,) = ({nu},) array, "
-                f"got shape {mask.shape} with {int(mask.sum())} joints"
-            )
+        mask, nu = checked_joint_mask(joint_mask, nv, "joint trajectory")
         self.parameter_width = TRAJECTORY_POSITIONS + N_TRAJECTORY_BLOCKS * nu
         super().__init__(gains)
         self._nu = nu
