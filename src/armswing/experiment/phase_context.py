@@ -13,7 +13,7 @@ series' hooks).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, NamedTuple, Protocol
 
 import numpy as np
@@ -128,6 +128,10 @@ class PhaseContext:
             cstate.frame_placement_in_world(f).translation[1] for f in self.robot.foot_frame_ids
         ]
         self.feet_y_from_com_m = (soles_y[0] - self.com_y_m, soles_y[1] - self.com_y_m)
+        # A plan that gives every joint starts its push-off from its own crouch posture.
+        plan_crouch = self.plan.push_off(0.0).extras.posture_rad
+        if plan_crouch is not None:
+            self.postures = replace(self.postures, crouch_rad=np.array(plan_crouch))
         self.t_takeoff_s = math.nan
         self.t_touchdown_s = math.nan
         self.landing_offset_m = np.zeros(2)

@@ -18,11 +18,14 @@ feet really are (:class:`~armswing.experiment.phase_context.PhaseContext`):
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from armswing.experiment.phase_context import PhaseContext, TickReferences
 from armswing.experiment.references import arm_reference_rad, blend_reference, posture_blend_rad
 from armswing.planning import StanceSample
+from armswing.planning.interface import WholeBodyExtras
 from armswing.wbc import PointReference, References
 
 
@@ -67,13 +70,29 @@ def _stance_references(
         for turn in (tracks, rebound):
             if turn:
                 posture = arm_reference_rad(posture, p.swing_mask, theta, p.swing_sign)
+    extras = sample.extras
     refs = References(
         com=com,
         posture_rad=posture,
         pitch_momentum_rate_nm=sample.pitch_momentum_rate_nm,
         pitch_momentum_nms=sample.pitch_momentum_nms,
     )
-    return TickReferences(refs, theta, sample.pitch_momentum_nms)
+    return TickReferences(with_whole_body(refs, extras), theta, sample.pitch_momentum_nms)
+
+
+def with_whole_body(refs: References, extras: WholeBodyExtras) -> References:
+    """``refs`` with a whole-body plan's extras: the joints' velocities and the centroidal
+    angular momentum with its rate (rows 3-5 of the plan's centroidal momentum); ``refs``
+    itself from a plan without them (the F-SLIP plan's)."""
+    if extras.centroidal_momentum is None:
+        return refs
+    rate = extras.centroidal_momentum_rate
+    return replace(
+        refs,
+        joint_velocity_rad_s=extras.joint_velocity_rad_s,
+        angular_momentum_nms=np.asarray(extras.centroidal_momentum)[3:],
+        angular_momentum_rate_nm=None if rate is None else np.asarray(rate)[3:],
+    )
 
 
 def stand_references(ctx: PhaseContext, t_s: float) -> TickReferences:
@@ -120,7 +139,8 @@ def flight_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     feet = placed_feet(sample.feet_from_com, ctx.feet_y_from_com_m)
     posture = sample.extras.posture_rad
     posture = ctx.postures.extended_rad if posture is None else posture
-    return TickReferences(References(feet=feet, posture_rad=posture))
+    refs = References(feet=feet, posture_rad=posture)
+    return TickReferences(with_whole_body(refs, sample.extras))
 
 
 def landing_references(ctx: PhaseContext, t_s: float) -> TickReferences:
@@ -206,4 +226,5 @@ __all__ = [
     "push_off_may_release",
     "push_off_references",
     "stand_references",
+    "with_whole_body",
 ]

@@ -73,7 +73,7 @@ from armswing.wbc import (
     References,
     RobotState,
 )
-from armswing.wbc.profiles import PhaseWbc
+from armswing.wbc.profiles import PhaseWbc, whole_body_tracking
 from armswing.wbc.scaling import RobotScale, scale_wbc
 
 Progress = Callable[[float, float, str], None]  # (time_s, expected_end_s, phase)
@@ -102,6 +102,10 @@ def make_plan(robot: Robot, config: JumpConfig) -> JumpPlan:
     return planner_named(config.planner).plan(target)
 
 
+def _unchanged(phase: PhaseWbc) -> PhaseWbc:
+    return phase
+
+
 class JumpRun:
     """The closed loop of one jump; :meth:`run` executes it (see the module docstring).
 
@@ -127,10 +131,13 @@ class JumpRun:
         self.profile = config.controller_profile
         # The WBC's gains and weights scaled to this robot (armswing.wbc.scaling).
         self.robot_scale = RobotScale(robot.mass_kg, jump_plan.leg_length_standing_m)
+        # A plan that gives the whole-body references is tracked with the whole-body tasks.
+        whole_body = jump_plan.push_off(0.0).extras.centroidal_momentum is not None
+        tracking = whole_body_tracking if whole_body else _unchanged
         self.controllers = {
             phase: PhaseController(
                 robot,
-                self.scaled(config.phase_wbc(phase)),
+                self.scaled(tracking(config.phase_wbc(phase))),
                 arm_swing=config.arm_swing,
                 check_residuals=check_residuals,
             )

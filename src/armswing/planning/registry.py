@@ -20,11 +20,13 @@ from collections.abc import Mapping
 from armswing.errors import ConfigError
 from armswing.planning.fslip import FslipPlanner
 from armswing.planning.interface import Planner
+from armswing.planning.wholebody import WholeBodyJumpPlanner
 
 DEFAULT_PLANNER = "fslip"
 
 PLANNERS: Mapping[str, Planner] = {
     "fslip": FslipPlanner(),
+    "wholebody": WholeBodyJumpPlanner(),
 }
 """Every planner, by its name."""
 

@@ -1,0 +1,328 @@
+"""The whole-body optimiser (:mod:`armswing.wholebody`) behind the planners' interface.
+
+:class:`WholeBodyJumpPlan` turns a :class:`~armswing.wholebody.plan.WholeBodyPlan` (the
+optimum over the robot's sagittal rigid-body model, knot arrays) into the samples the run
+loop tracks, in the plan's frame (x forward, z up, the start soles' midpoint at the origin):
+
+- the CoM: the plan's position and velocity, and its acceleration ``sum f / m + g`` from the
+  plan's ground forces (zero past the landing's end);
+- the centroidal angular momentum: the plan's pitch momentum ``L_y`` and its rate, the
+  moment of the ground forces about the CoM ``sum (p - c) x f`` (its y row); roll and yaw 0;
+- every joint (:class:`~armswing.planning.interface.WholeBodyExtras`): the plan's merged
+  sagittal joints on both sides, the others at the standing posture
+  (:meth:`~armswing.wholebody.model.SagittalModel.to_3d`), with their velocities;
+- the soles in flight: each sole frame's origin from Pinocchio's forward kinematics of the
+  plan's configuration, minus the plan's CoM; velocity and acceleration by central finite
+  differences over :data:`FINITE_DIFFERENCE_S`;
+- the ground forces per foot: half the plan's toe and heel forces (the plan merges the two
+  sides), world axes.
+
+The swing angle the log keeps (``theta_ref``) is the shoulder's turn from its standing angle:
+a whole-body plan has no flywheel, and its arms are in the joint references.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from armswing.errors import ConfigError
+from armswing.fslip.params import fslip_params_from_robot
+from armswing.planning.interface import (
+    FlightSample,
+    JumpPlan,
+    PlanTarget,
+    SeriesPlanner,
+    StanceSample,
+    WholeBodyExtras,
+)
+from armswing.robot.info import BASE_NV, JOINTS_Q
+from armswing.robot.robot import Robot
+from armswing.wbc import PointReference
+from armswing.wholebody import Objective, SagittalModel, WholeBodyPlan, WholeBodyPlanner
+from armswing.wholebody.model import N_BASE
+
+NAME = "wholebody"
+FINITE_DIFFERENCE_S = 1e-3
+JUMP_OBJECTIVE = Objective.WORK
+"""What the planner minimises for a target height and distance: the least positive joint
+work (docs/paper-notes.md, "The whole-body plan a jump tracks")."""
+
+
+def _xz(vector_2: np.ndarray) -> np.ndarray:
+    """A plan (x, z) vector as a 3-vector (x, 0, z)."""
+    return np.array([float(vector_2[0]), 0.0, float(vector_2[1])])
+
+
+@dataclass(frozen=True)
+class WholeBodyJumpPlan:
+    """A :class:`~armswing.wholebody.plan.WholeBodyPlan` as a
+    :class:`~armswing.planning.interface.JumpPlan` (see the module docstring).
+
+    Attributes:
+        optimum: The whole-body plan.
+        model: The sagittal model it was planned on.
+        leg_length_standing_m: The robot's standing leg length (the WBC's scaling, as the
+            F-SLIP plan gives it).
+    """
+
+    optimum: WholeBodyPlan
+    model: SagittalModel
+    leg_length_standing_m: float
+    _data: Any = field(default=None, repr=False, compare=False)
+
+    planner = NAME
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_data", self.model.robot.model.createData())
+
+    # ------------------------------------------------------------- the plan's numbers
+    @property
+    def height_m(self) -> float:
+        return float(self.optimum.apex_m)
+
+    @property
+    def distance_m(self) -> float:
+        return float(self.optimum.distance_m)
+
+    @property
+    def arm_swing(self) -> bool:
+        return bool(self.optimum.arm_swing)
+
+    @property
+    def takeoff_s(self) -> float:
+        return self.optimum.takeoff_s
+
+    @property
+    def touchdown_s(self) -> float:
+        return self.optimum.touchdown_s
+
+    @property
+    def end_s(self) -> float:
+        return self.optimum.duration_s
+
+    @property
+    def gravity_m_s2(self) -> float:
+        return float(-self.model.robot.model.gravity.linear[2])
+
+    @property
+    def crouch_com_in_world_m(self) -> np.ndarray:
+        return np.array(self.optimum.com_position_in_world_m[0], dtype=float)
+
+    @property
+    def stance_foot_in_world_m(self) -> np.ndarray:
+        return self._soles_midpoint_xz(self.optimum.q[0])
+
+    @property
+    def landing_foot_in_world_m(self) -> np.ndarray:
+        return self._soles_midpoint_xz(self.optimum.q[-1])
+
+    @property
+    def takeoff_velocity_in_world_m_s(self) -> np.ndarray:
+        return np.array(self.optimum.sample(self.takeoff_s).com_velocity_in_world_m_s)
+
+    @property
+    def iterations(self) -> Mapping[str, int]:
+        return {"wholebody": int(self.optimum.solver.get("iterations", 0))}
+
+    # ------------------------------------------------------------------- kinematics
+    def _soles_in_world_m(self, q_planar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Both sole frames' origins (3,) in world of a planar configuration."""
+        robot = self.model.robot
+        q3 = self.model.to_3d(q_planar)
+        pin.framesForwardKinematics(robot.model, self._data, q3)
+        left, right = (self._data.oMf[f].translation.copy() for f in robot.foot_frame_ids)
+        return left, right
+
+    def _soles_midpoint_xz(self, q_planar: np.ndarray) -> np.ndarray:
+        left, right = self._soles_in_world_m(q_planar)
+        mid = 0.5 * (left + right)
+        return np.array([mid[0], mid[2]])
+
+    def _extras(self, t_s: float) -> tuple[WholeBodyExtras, float]:
+        """The whole-body extras at ``t_s`` and the shoulder's swing angle [rad]."""
+        s = self.optimum.sample(t_s)
+        q3 = self.model.to_3d(s.q)
+        v3 = self.model.velocity_map(s.q) @ s.v
+        c = s.com_position_in_world_m
+        forces = (s.toe_force_n, s.heel_force_n)
+        points = (s.toe_position_in_world_m, s.heel_position_in_world_m)
+        moment = sum(
+            (p[1] - c[1]) * f[0] - (p[0] - c[0]) * f[1] for p, f in zip(points, forces, strict=True)
+        )
+        airborne = s.phase == "flight" or t_s > self.end_s
+        rate_y = 0.0 if airborne else float(moment)
+        m = self.model.robot.mass_kg
+        vc = s.com_velocity_in_world_m_s
+        per_foot = np.array([_xz(0.5 * s.toe_force_n), _xz(0.5 * s.heel_force_n)])
+        extras = WholeBodyExtras(
+            posture_rad=np.array(q3[JOINTS_Q]),
+            joint_velocity_rad_s=np.array(v3[BASE_NV:]),
+            centroidal_momentum=np.array(
+                [m * vc[0], 0.0, m * vc[1], 0.0, float(s.centroidal_momentum[2]), 0.0]
+            ),
+            centroidal_momentum_rate=np.array(
+                [
+                    float(np.sum([f[0] for f in forces])),
+                    0.0,
+                    float(np.sum([f[1] for f in forces])) - m * self.gravity_m_s2,
+                    0.0,
+                    rate_y,
+                    0.0,
+                ]
+            ),
+            contact_forces_n=(per_foot, per_foot.copy()),
+        )
+        arms = np.flatnonzero(self.model.arm_mask())
+        swing = (
+            float(s.q[N_BASE + arms[0]] - self.model.joints[arms[0]].standing_rad)
+            if arms.size
+            else 0.0
+        )
+        return extras, swing
+
+    # ---------------------------------------------------------------- the samplers
+    def _stance(self, t_s: float, start_s: float, end_s: float) -> StanceSample:
+        t = min(max(t_s, start_s), end_s)
+        s = self.optimum.sample(t)
+        extras, swing = self._extras(t)
+        assert extras.centroidal_momentum_rate is not None
+        assert extras.centroidal_momentum is not None
+        m = self.model.robot.mass_kg
+        rate = extras.centroidal_momentum_rate
+        acc = np.zeros(3) if t_s > end_s else np.array([rate[0], 0.0, rate[2]]) / m
+        com = PointReference(
+            position_m=_xz(s.com_position_in_world_m),
+            velocity_m_s=_xz(s.com_velocity_in_world_m_s),
+            acceleration_m_s2=acc,
+        )
+        return StanceSample(
+            com=com,
+            pitch_momentum_nms=float(extras.centroidal_momentum[4]),
+            pitch_momentum_rate_nm=0.0 if t_s > end_s else float(rate[4]),
+            swing_angle_rad=swing,
+            leg_extension=0.0,
+            extras=extras,
+        )
+
+    def push_off(self, t_s: float) -> StanceSample:
+        return self._stance(t_s, 0.0, self.takeoff_s)
+
+    def landing(self, t_s: float) -> StanceSample:
+        return self._stance(t_s, self.touchdown_s, self.end_s)
+
+    def flight(self, t_s: float) -> FlightSample:
+        g = self.gravity_m_s2
+        takeoff = self.optimum.sample(self.takeoff_s)
+        x0, z0 = takeoff.com_position_in_world_m
+        vx, vz = takeoff.com_velocity_in_world_m_s
+        s = t_s - self.takeoff_s
+        com = PointReference(
+            position_m=np.array([x0 + vx * s, 0.0, z0 + vz * s - 0.5 * g * s * s]),
+            velocity_m_s=np.array([vx, 0.0, vz - g * s]),
+            acceleration_m_s2=np.array([0.0, 0.0, -g]),
+        )
+        h = FINITE_DIFFERENCE_S
+        feet = [self._feet_from_com(t_s + k * h) for k in (-1, 0, 1)]
+        references = tuple(
+            PointReference(
+                feet[1][side],
+                (feet[2][side] - feet[0][side]) / (2 * h),
+                (feet[2][side] - 2 * feet[1][side] + feet[0][side]) / (h * h),
+            )
+            for side in range(2)
+        )
+        extras, _ = self._extras(min(max(t_s, self.takeoff_s), self.touchdown_s))
+        return FlightSample(com=com, feet_from_com=references, extras=extras)  # type: ignore[arg-type]
+
+    def _feet_from_com(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Each sole minus the plan's CoM (x, 0, z) at ``t_s`` clipped to the flight."""
+        s = self.optimum.sample(min(max(t_s, self.takeoff_s), self.touchdown_s))
+        c = _xz(s.com_position_in_world_m)
+        left, right = self._soles_in_world_m(s.q)
+        return tuple(np.array([p[0] - c[0], 0.0, p[2] - c[2]]) for p in (left, right))  # type: ignore[return-value]
+
+    # ---------------------------------------------------------------------- files
+    def to_json(self) -> dict[str, Any]:
+        o = self.optimum
+        record = dict(o.summary())
+        record.update(
+            planner=NAME,
+            takeoff_s=self.takeoff_s,
+            touchdown_s=self.touchdown_s,
+            duration_s=self.end_s,
+            coordinate_names=list(o.coordinate_names),
+            time_s=[float(t) for t in o.time_s],
+            q=np.asarray(o.q).tolist(),
+            v=np.asarray(o.v).tolist(),
+            tau_nm=np.asarray(o.tau_nm).tolist(),
+            toe_force_n=np.asarray(o.toe_force_n).tolist(),
+            heel_force_n=np.asarray(o.heel_force_n).tolist(),
+            com_position_in_world_m=np.asarray(o.com_position_in_world_m).tolist(),
+            centroidal_momentum=np.asarray(o.centroidal_momentum).tolist(),
+        )
+        return record
+
+    def save(self, path: str | Path) -> Path:
+        """Write the plan as JSON (deterministic: sorted keys, full-precision floats)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_json(), sort_keys=True, indent=1) + "\n")
+        return path
+
+    def plot(self, path: str | Path) -> Path:
+        from armswing.planning.wholebody_plot import plot_whole_body_plan
+
+        return plot_whole_body_plan(self.optimum, path)
+
+    def summary(self) -> str:
+        o = self.optimum
+        vx, vz = self.takeoff_velocity_in_world_m_s
+        return (
+            f"planned whole-body {'AS' if o.arm_swing else 'NAS'} jump (least "
+            f"{o.objective}) apex {o.apex_m:.4f} m, d = {o.distance_m:g} m: take-off velocity "
+            f"({vx:.4f}, {vz:.4f}) m/s at t = {self.takeoff_s:.3f} s, flight "
+            f"{self.touchdown_s - self.takeoff_s:.3f} s, rest at t = {self.end_s:.3f} s, "
+            f"joint work {o.positive_work_j:.1f} J positive, {o.absolute_work_j:.1f} J |tau qd|; "
+            f"IPOPT {o.solver.get('iterations', '?')} iterations in "
+            f"{o.solver.get('solve_time_s', float('nan')):.2f} s"
+        )
+
+
+class WholeBodyJumpPlanner:
+    """The whole-body optimiser as a planner: the least joint work for a target
+    (:data:`JUMP_OBJECTIVE`); AS with every joint free, NAS with the arms held."""
+
+    name = NAME
+    plans_series = False
+
+    def __init__(self) -> None:
+        self._planners: dict[int, WholeBodyPlanner] = {}
+
+    def _planner(self, robot: Robot) -> WholeBodyPlanner:
+        key = id(robot)
+        if key not in self._planners:
+            self._planners = {key: WholeBodyPlanner(robot)}  # one robot's programs at a time
+        return self._planners[key]
+
+    def plan(self, target: PlanTarget) -> JumpPlan:
+        planner = self._planner(target.robot)
+        optimum = planner.plan(
+            target.distance_m, target.height_m, JUMP_OBJECTIVE, arm_swing=target.arm_swing
+        )
+        params = fslip_params_from_robot(target.robot)
+        return WholeBodyJumpPlan(optimum, planner.model, params.leg_length_standing_m)
+
+    def series(self, target: PlanTarget) -> SeriesPlanner:
+        raise ConfigError(
+            "the wholebody planner plans single jumps only; plan a series with --planner fslip"
+        )
+
+
+__all__ = ["FINITE_DIFFERENCE_S", "JUMP_OBJECTIVE", "WholeBodyJumpPlan", "WholeBodyJumpPlanner"]
