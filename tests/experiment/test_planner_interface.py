@@ -12,6 +12,7 @@ the config, its TOML file, the sweep factor and each command's ``--planner``.
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,9 @@ from armswing.sim.mock_backend import MockBackend
 from armswing.sweep.spec import cell_config, known_factors, sweep_spec_from_table
 from armswing.wbc import PointReference
 from scripted_flight import scripted_flight
+
+NAMES_RE = re.escape(str(list(PLANNERS)))
+CHOICES = ", ".join(repr(name) for name in PLANNERS)
 
 CONFIG = JumpConfig(stand_s=0.02, crouch_s=0.05, settle_s=0.02, rest_dwell_s=0.02)
 TAKEOFF_S, TOUCHDOWN_S, END_S = 0.3, 0.5, 0.9
@@ -179,13 +183,13 @@ def test_the_run_tracks_whatever_plan_the_config_names(toy: None, purple: Robot)
 
 
 def test_a_planner_without_series_is_refused_for_one(toy: None) -> None:
-    with pytest.raises(ConfigError, match=r"the planner 'toy' plans no jump series; .*\['fslip'\]"):
+    with pytest.raises(ConfigError, match=r"the planner 'toy' plans no jump series; .*\['fslip'"):
         JumpConfig(planner="toy", jump_count=2)
 
 
 def test_an_unknown_planner_is_refused_by_the_config_and_its_file(tmp_path: Path) -> None:
     with pytest.raises(
-        ConfigError, match=r"^jump config field 'planner' must be one of \['fslip'\], got 'nope'$"
+        ConfigError, match=rf"^jump config field 'planner' must be one of {NAMES_RE}, got 'nope'$"
     ):
         JumpConfig(planner="nope")
     path = tmp_path / "jump.toml"
@@ -193,7 +197,7 @@ def test_an_unknown_planner_is_refused_by_the_config_and_its_file(tmp_path: Path
     with pytest.raises(ConfigError) as error:
         load_jump_config(path)
     assert str(error.value) == (
-        f"{path}: jump config field 'planner' must be one of ['fslip'], got 'nope'"
+        f"{path}: jump config field 'planner' must be one of {list(PLANNERS)}, got 'nope'"
     )
     path.write_text('[jump]\nplanner = "fslip"\n[planner]\njump_knots = 12\n')
     config = load_jump_config(path)
@@ -208,9 +212,10 @@ def test_planner_is_a_sweep_factor_checked_against_the_registry(toy: None) -> No
     with pytest.raises(ConfigError) as error:
         sweep_spec_from_table(spec, "spec.toml")
     message = str(error.value)
-    assert (
-        message == "spec.toml: 'factors.planner' value must be one of ['fslip', 'toy'], got 'nope'"
+    assert message == (
+        f"spec.toml: 'factors.planner' value must be one of {list(PLANNERS)}, got 'nope'"
     )
+    assert list(PLANNERS)[-1] == "toy"
     assert "\n" not in message
 
 
@@ -223,7 +228,7 @@ def test_each_command_offers_the_registrys_planners(
     assert exit_info.value.code == 2
     lines = capsys.readouterr().err.splitlines()
     assert lines == [
-        f"armswing {command}: --planner: invalid choice: 'nope' (choose from 'fslip'); "
+        f"armswing {command}: --planner: invalid choice: 'nope' (choose from {CHOICES}); "
         f"see 'armswing {command} --help'"
     ]
 
