@@ -42,15 +42,34 @@ class WholeBodySettings:
         constraint_check_tol: Largest row violation accepted as feasible.
         braking_full_torque: The actuator model's braking rule
             (:class:`armswing.robot.actuator.ActuatorConfig`).
+        joint_limit_margin_rad: Every joint's planned range is its range less this margin
+            at both ends (the controller's joint-limit constraint brakes over a horizon
+            before a limit: a plan at the limit cannot be followed).
+        knee_bend_min_rad: The knees (the joints named ``*knee*``) stay at least this far
+            from straight (angle 0), on the side of their standing angle: a straight knee
+            is a singularity of the leg, and the controller loses the push there.
+        torque_fraction: The plan's joints keep within this fraction of their torque-speed
+            curve (peak and driving sides scaled by it), leaving the controller torque for
+            its feedback (the F-SLIP planner keeps its legs within 0.7 of the curve in speed,
+            :attr:`armswing.fslip.params.PlannerSettings.joint_speed_fraction`); in (0, 1].
+
+    The defaults are those of a plan the closed loop can track: the push-off at <= 20 ms an
+    interval (``push_flat`` 20 over <= 0.4 s, ``push_toe`` 5 over <= 0.1 s), its duration
+    near the F-SLIP plan's 0.25 s (0.17 - 0.5 s in all, where a free least-work push-off
+    stretches to the bound: ~0.95 s at 0.8 s), a landing of 0.4 - 0.8 s (the F-SLIP
+    plan's is 0.6 s). docs/paper-notes.md, "A trackable whole-body plan".
     """
 
-    intervals: tuple[int, int, int, int] = (12, 4, 10, 10)
+    intervals: tuple[int, int, int, int] = (20, 5, 12, 16)
     duration_bounds_s: tuple[tuple[float, float], ...] = (
-        (0.1, 0.8),
-        (0.01, 0.15),
+        (0.15, 0.4),
+        (0.02, 0.1),
         (0.05, 1.0),
-        (0.15, 0.8),
+        (0.4, 0.8),
     )
+    joint_limit_margin_rad: float = 0.05
+    knee_bend_min_rad: float = 0.2
+    torque_fraction: float = 0.85
     torque_regularization: float = 1e-3
     acceleration_regularization: float = 1e-6
     apex_weight: float = 100.0
@@ -63,6 +82,15 @@ class WholeBodySettings:
     braking_full_torque: bool = True
     friction: float | None = None
     """Friction coefficient of the cone (None: the robot config's)."""
+
+    def __post_init__(self) -> None:
+        for name in ("joint_limit_margin_rad", "knee_bend_min_rad"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"WholeBodySettings.{name} = {value!r} must be a number >= 0")
+        a = self.torque_fraction
+        if not (isinstance(a, int | float) and math.isfinite(a) and 0.0 < a <= 1.0):
+            raise ValueError(f"WholeBodySettings.torque_fraction = {a!r} must be in (0, 1]")
 
 
 @dataclass(frozen=True)
@@ -78,7 +106,13 @@ class Row:
 
 
 def torque_speed_rows(
-    w: Any, tau: Any, peak: float, no_load: float, span: float, braking_full_torque: bool
+    w: Any,
+    tau: Any,
+    peak: float,
+    no_load: float,
+    span: float,
+    braking_full_torque: bool,
+    fraction: float = 1.0,
 ) -> list[tuple[Any, str]]:
     """The torque-speed curve of :class:`armswing.robot.actuator.ActuatorModel` as linear
     rows ``>= 0`` in ``(w, tau)`` (exact; no ``abs``):
@@ -89,16 +123,18 @@ def torque_speed_rows(
     ``P (w0 - w) / span - tau >= 0``, ``P (w0 + w) / span + tau >= 0``.
     Rows are divided by ``P`` (O(1)). They equal the model for ``|w| <= w0`` (the
     program bounds the joint speeds there; beyond, the model clips its torque to 0).
+    ``fraction`` (``a``) scales the curve: ``|tau| <= a P min(1, (w0 - |w|) / span)``.
     """
+    a = fraction
     rows = [
-        (1.0 - tau / peak, "torque <= peak"),
-        (1.0 + tau / peak, "torque >= -peak"),
-        ((no_load - w) / span - tau / peak, "torque-speed curve, driving forward"),
-        ((no_load + w) / span + tau / peak, "torque-speed curve, driving backward"),
+        (a - tau / peak, "torque <= peak"),
+        (a + tau / peak, "torque >= -peak"),
+        (a * (no_load - w) / span - tau / peak, "torque-speed curve, driving forward"),
+        (a * (no_load + w) / span + tau / peak, "torque-speed curve, driving backward"),
     ]
     if not braking_full_torque:
         rows += [
-            ((no_load + w) / span - tau / peak, "torque-speed curve, braking backward"),
-            ((no_load - w) / span + tau / peak, "torque-speed curve, braking forward"),
+            (a * (no_load + w) / span - tau / peak, "torque-speed curve, braking backward"),
+            (a * (no_load - w) / span + tau / peak, "torque-speed curve, braking forward"),
         ]
     return rows

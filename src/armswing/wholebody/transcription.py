@@ -93,7 +93,11 @@ SYM = ca.SX
 FORCE_BOUND = 20.0  # box bound on each contact force component [m g] (far from active)
 NOMINAL_DT_S = 0.03  # scale of the dynamics rows (of the order of the knot spacing)
 # IPOPT ends that count as solved when the rows are then met (checked by the caller).
-ACCEPTED_STATUS = ("Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
+ACCEPTED_STATUS = (
+    "Solved_To_Acceptable_Level",
+    "Search_Direction_Becomes_Too_Small",
+    "Error_In_Step_Computation",  # a stalled step at a point whose rows are met
+)
 
 
 @dataclass
@@ -251,6 +255,7 @@ class WholeBodyNlp:
                     float(no_load[j]),
                     float(span[j]),
                     settings.braking_full_torque,
+                    settings.torque_fraction,
                 ):
                     add(expr, 0.0, INF, f"{label} {model.joints[j].name} {where}", p, i)
 
@@ -425,8 +430,9 @@ class WholeBodyNlp:
         within peak, f_z >= 0, durations, landing at rest."""
         model = self.model
         lbx, ubx = np.full(self.n_w, -INF), np.full(self.n_w, INF)
-        lo_q = np.concatenate([[-INF, 0.0, -math.pi / 2], [j.lower_rad for j in model.joints]])
-        hi_q = np.concatenate([[INF, INF, math.pi / 2], [j.upper_rad for j in model.joints]])
+        lo_j, hi_j = self.joint_bounds_rad()
+        lo_q = np.concatenate([[-INF, 0.0, -math.pi / 2], lo_j])
+        hi_q = np.concatenate([[INF, INF, math.pi / 2], hi_j])
         hi_v = np.concatenate([[20.0, 20.0, 50.0], self.no_load])
         for k in range(self.n_knots):
             lbx[self.index[f"q{k}"]], ubx[self.index[f"q{k}"]] = lo_q, hi_q
@@ -454,6 +460,24 @@ class WholeBodyNlp:
             lbx[sl] = [-FORCE_BOUND, 0.0]
             ubx[sl] = [FORCE_BOUND, FORCE_BOUND]
         return lbx, ubx
+
+    def joint_bounds_rad(self) -> tuple[np.ndarray, np.ndarray]:
+        """The planned joint ranges (nj,) each: the joint's range less
+        ``joint_limit_margin_rad`` at both ends, a knee at least ``knee_bend_min_rad``
+        from straight; each range contains the start angle (else it is left there)."""
+        s = self.settings
+        lo, hi = [], []
+        for c, j in enumerate(self.model.joints):
+            a, b = j.lower_rad + s.joint_limit_margin_rad, j.upper_rad - s.joint_limit_margin_rad
+            if "knee" in j.name and s.knee_bend_min_rad > 0.0:
+                if j.standing_rad >= 0.0:
+                    a = max(a, s.knee_bend_min_rad)
+                else:
+                    b = min(b, -s.knee_bend_min_rad)
+            q0 = float(self.q_start[N_BASE + c])
+            lo.append(min(a, q0))
+            hi.append(max(b, q0))
+        return np.array(lo), np.array(hi)
 
     def apex_m(self, w: np.ndarray) -> float:
         return float(self._apex_fn(w))
