@@ -114,6 +114,7 @@ def test_the_torque_speed_curve_binds_at_the_highest_jump(
                 speed[joint.joint_index] = w
                 lower, upper = actuator.torque_bounds_nm(speed)
                 bound = (upper if tau > 0 else lower)[joint.joint_index] * 2.0
+                bound *= SETTINGS.torque_fraction  # the plan's margin below the curve
                 assert abs(tau) <= abs(bound) + 1e-5
                 beyond_knee = abs(w) > robot.limits.torque_speed_knee * joint.no_load_speed_rad_s
                 if beyond_knee and abs(abs(tau) - abs(bound)) < 1e-4 * joint.peak_torque_nm:

@@ -69,7 +69,7 @@ class WholeBodySettings:
     )
     joint_limit_margin_rad: float = 0.05
     knee_bend_min_rad: float = 0.2
-    torque_fraction: float = 0.85
+    torque_fraction: float = 0.7
     torque_regularization: float = 1e-3
     acceleration_regularization: float = 1e-6
     apex_weight: float = 100.0
