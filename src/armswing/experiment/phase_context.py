@@ -63,6 +63,8 @@ class PhaseContext:
         postures: The postures the references use.
         t_jump_s: When the push-off's plan started [s].
         t_takeoff_s, t_touchdown_s: When the flight and the landing began [s].
+        flight_time_scale: The planned flight's duration over the one the take-off's
+            measured CoM predicts (:meth:`begin_flight`); 1 for a plan without every joint.
         jump_offset_m, landing_offset_m: (2,) (dx, dz) the measured feet's midpoint minus
             the plan's, at the push-off's and at the landing's start.
         com_y_m: The lateral CoM position held [m].
@@ -87,6 +89,7 @@ class PhaseContext:
     t_jump_s: float
     t_takeoff_s: float = math.nan
     t_touchdown_s: float = math.nan
+    flight_time_scale: float = 1.0
     jump_offset_m: np.ndarray = field(default_factory=lambda: np.zeros(2))
     landing_offset_m: np.ndarray = field(default_factory=lambda: np.zeros(2))
     com_y_m: float = 0.0
@@ -144,6 +147,31 @@ class PhaseContext:
             self.jump_offset_m = self.foot_midpoint_xz() - self.plan.stance_foot_in_world_m
         self.planted = not rebound
         self.rebound = rebound
+
+    def begin_flight(self, event_s: float, t_s: float) -> None:
+        """The flight began at ``event_s`` (seen at ``t_s``). A plan that gives every joint
+        is re-timed to the flight the measured CoM predicts: its feet are where the plan
+        has them at touch-down when the robot gets there, even after a lower or higher
+        take-off than planned. The ballistic CoM from its height ``z`` and rate ``vz`` at
+        ``t_s`` reaches the plan's touch-down height ``z_td`` (placed at the feet) after
+        ``tau = (vz + sqrt(vz^2 + 2 g (z - z_td))) / g``; the scale is ``T_plan /
+        (t_s - event_s + tau)``."""
+        self.t_takeoff_s = event_s
+        self.flight_time_scale = 1.0
+        plan = self.plan
+        if plan.push_off(0.0).extras.posture_rad is None:
+            return
+        g = plan.gravity_m_s2
+        planned_s = plan.touchdown_s - plan.takeoff_s
+        z_td = plan.flight(plan.touchdown_s).com.position_m[2] + self.jump_offset_m[1]
+        z = float(self.control_state.com_position_in_world_m[2])
+        vz = float(self.control_state.com_velocity_in_world_m_s[2])
+        disc = vz * vz + 2.0 * g * (z - z_td)
+        if planned_s <= 0.0 or disc < 0.0:
+            return
+        predicted_s = (t_s - event_s) + (vz + math.sqrt(disc)) / g
+        if predicted_s > 0.0:
+            self.flight_time_scale = planned_s / predicted_s
 
     def begin_landing(self, t_s: float) -> None:
         """The landing's plan starts now, placed where the feet are."""

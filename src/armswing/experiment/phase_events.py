@@ -174,7 +174,7 @@ def start_flight(run: RunActions, loop: LoopState, event_s: float, t_s: float) -
     first take-off (of a series) a push at take-off is set and the floor steps; then the
     run's take-off hook (a series replans)."""
     ctx, push = run.ctx, ctx_push(run)
-    ctx.t_takeoff_s = event_s
+    ctx.begin_flight(event_s, t_s)
     loop.log.relabel("phase", loop.airborne_row, loop.log.n, "flight")
     if loop.switches["flight"] is None:  # the first take-off (of a series)
         if push.enabled and push.at == "takeoff":

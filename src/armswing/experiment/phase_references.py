@@ -25,7 +25,7 @@ import numpy as np
 from armswing.experiment.phase_context import PhaseContext, TickReferences
 from armswing.experiment.references import arm_reference_rad, blend_reference, posture_blend_rad
 from armswing.planning import StanceSample
-from armswing.planning.interface import WholeBodyExtras
+from armswing.planning.interface import FlightSample, WholeBodyExtras
 from armswing.wbc import PointReference, References
 
 
@@ -131,11 +131,28 @@ def push_off_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     return _stance_references(ctx, sample, com, posture, tracks, rebound=ctx.rebound)
 
 
+def time_scaled(sample: FlightSample, k: float) -> FlightSample:
+    """A flight sample of a plan run at ``k`` times its speed: the feet's velocities times
+    ``k`` and accelerations times ``k^2``, the joints' velocities times ``k``."""
+    feet = tuple(
+        PointReference(f.position_m, k * f.velocity_m_s, k * k * f.acceleration_m_s2)
+        for f in sample.feet_from_com
+    )
+    extras = sample.extras
+    if extras.joint_velocity_rad_s is not None:
+        extras = replace(extras, joint_velocity_rad_s=k * extras.joint_velocity_rad_s)
+    return replace(sample, feet_from_com=feet, extras=extras)  # type: ignore[arg-type]
+
+
 def flight_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     """The flight: both soles from the CoM as planned, at their lateral offsets; the
-    extended posture (or the plan's)."""
-    t_plan = ctx.plan.takeoff_s + (t_s - ctx.t_takeoff_s)
+    extended posture (or the plan's). The plan's time runs at the context's
+    ``flight_time_scale`` (1 but for a plan that gives every joint)."""
+    k = ctx.flight_time_scale
+    t_plan = ctx.plan.takeoff_s + (t_s - ctx.t_takeoff_s) * k
     sample = ctx.plan.flight(t_plan)
+    if k != 1.0:
+        sample = time_scaled(sample, k)
     feet = placed_feet(sample.feet_from_com, ctx.feet_y_from_com_m)
     posture = sample.extras.posture_rad
     posture = ctx.postures.extended_rad if posture is None else posture
@@ -226,5 +243,6 @@ __all__ = [
     "push_off_may_release",
     "push_off_references",
     "stand_references",
+    "time_scaled",
     "with_whole_body",
 ]

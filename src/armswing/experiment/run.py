@@ -73,6 +73,7 @@ from armswing.wbc import (
     References,
     RobotState,
 )
+from armswing.wbc.overrides import phase_with_overrides
 from armswing.wbc.profiles import PhaseWbc, whole_body_tracking
 from armswing.wbc.scaling import RobotScale, scale_wbc
 
@@ -137,7 +138,8 @@ class JumpRun:
         self.controllers = {
             phase: PhaseController(
                 robot,
-                self.scaled(tracking(config.phase_wbc(phase))),
+                # The run's own [wbc] settings stay on top of the whole-body tracking's.
+                self.scaled(phase_with_overrides(tracking(config.phase_wbc(phase)), config.wbc)),
                 arm_swing=config.arm_swing,
                 check_residuals=check_residuals,
             )

@@ -45,7 +45,14 @@ from armswing.planning.interface import (
 from armswing.robot.info import BASE_NV, JOINTS_Q
 from armswing.robot.robot import Robot
 from armswing.wbc import PointReference
-from armswing.wholebody import Objective, SagittalModel, WholeBodyPlan, WholeBodyPlanner
+from armswing.wbc.config import TorsoBoundGains
+from armswing.wholebody import (
+    Objective,
+    SagittalModel,
+    WholeBodyPlan,
+    WholeBodyPlanner,
+    WholeBodySettings,
+)
 from armswing.wholebody.model import N_BASE
 
 NAME = "wholebody"
@@ -53,6 +60,25 @@ FINITE_DIFFERENCE_S = 1e-3
 JUMP_OBJECTIVE = Objective.WORK
 """What the planner minimises for a target height and distance: the least positive joint
 work (docs/paper-notes.md, "The whole-body plan a jump tracks")."""
+
+
+PITCH_MARGIN_RAD = 0.05
+CLOSED_LOOP_SETTINGS = WholeBodySettings(
+    heel_lift=False,
+    rest_over_soles=True,
+    rate_regularization=1.0,
+    acceleration_regularization=1e-3,
+    pitch_bound_rad=TorsoBoundGains().bound_rad - PITCH_MARGIN_RAD,
+)
+"""The program of a jump the controller tracks: the soles flat until take-off (the
+controller's push-off contacts are flat soles), the final rest's CoM above the soles (a
+CoP at the toe is an equilibrium the controller cannot hold), the controls' changes
+between intervals and the accelerations penalised (a plan's forces alternating from one
+interval to the next, and a leg swung in the flight's last 30 ms, are not followed), the
+torso's pitch :data:`PITCH_MARGIN_RAD` inside the push-off controller's torso bound (a NAS
+plan pitched to 0.36 rad woke the bound's task, which pulled the torso back against the
+plan and cost the take-off half its forward speed).
+docs/paper-notes.md, "Tracking a whole-body plan in closed loop"."""
 
 
 def _xz(vector_2: np.ndarray) -> np.ndarray:
@@ -297,7 +323,8 @@ class WholeBodyJumpPlan:
 
 class WholeBodyJumpPlanner:
     """The whole-body optimiser as a planner: the least joint work for a target
-    (:data:`JUMP_OBJECTIVE`); AS with every joint free, NAS with the arms held."""
+    (:data:`JUMP_OBJECTIVE`) under :data:`CLOSED_LOOP_SETTINGS`; AS with every joint free,
+    NAS with the arms held."""
 
     name = NAME
     plans_series = False
@@ -308,7 +335,8 @@ class WholeBodyJumpPlanner:
     def _planner(self, robot: Robot) -> WholeBodyPlanner:
         key = id(robot)
         if key not in self._planners:
-            self._planners = {key: WholeBodyPlanner(robot)}  # one robot's programs at a time
+            # one robot's programs at a time
+            self._planners = {key: WholeBodyPlanner(robot, CLOSED_LOOP_SETTINGS)}
         return self._planners[key]
 
     def plan(self, target: PlanTarget) -> JumpPlan:
@@ -325,4 +353,10 @@ class WholeBodyJumpPlanner:
         )
 
 
-__all__ = ["FINITE_DIFFERENCE_S", "JUMP_OBJECTIVE", "WholeBodyJumpPlan", "WholeBodyJumpPlanner"]
+__all__ = [
+    "CLOSED_LOOP_SETTINGS",
+    "FINITE_DIFFERENCE_S",
+    "JUMP_OBJECTIVE",
+    "WholeBodyJumpPlan",
+    "WholeBodyJumpPlanner",
+]

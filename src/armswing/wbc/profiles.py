@@ -222,15 +222,19 @@ def whole_body_tracking(phase: PhaseWbc) -> PhaseWbc:
     velocities and accelerations as feed-forward); each of the two is added where the phase
     lacks it, in flight the joint-trajectory task alone. The CoM task tracks the plan's CoM
     with its velocity and acceleration, which is the linear centroidal momentum and its
-    rate (``p = m cdot``). Standing is unchanged (docs/paper-notes.md, "Tracking a
-    whole-body plan").
+    rate (``p = m cdot``). In the push-off the joint-trajectory task is light
+    (``whole_body_jumping`` of :data:`PHASE_SETTINGS_FILE`): the CoM leads. Standing is
+    unchanged (docs/paper-notes.md, "Tracking a whole-body plan").
     """
     if phase.phase not in ("jumping", "flight", "landing"):
         return phase
     tasks = tuple(WHOLE_BODY_SWAPS.get(t, t) for t in phase.tasks)
     wanted = ("joint_trajectory",) if phase.phase == "flight" else tuple(WHOLE_BODY_SWAPS.values())
     tasks += tuple(t for t in wanted if t not in tasks)
-    return replace(phase, tasks=tasks, track_planned_flywheel=False)
+    cfg = phase.config
+    if phase.phase == "jumping":
+        cfg = with_phase_settings(cfg, "whole_body_jumping")
+    return replace(phase, tasks=tasks, config=cfg, track_planned_flywheel=False)
 
 
 def _tracking(cfg: WbcConfig, on: bool) -> WbcConfig:

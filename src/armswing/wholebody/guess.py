@@ -18,7 +18,7 @@ import numpy as np
 from armswing.errors import ArmswingError
 from armswing.fslip import Plan, fslip_params_from_robot, plan_jump
 from armswing.wholebody.model import N_BASE
-from armswing.wholebody.transcription import CONTACTS, PHASES, Objective, WholeBodyNlp
+from armswing.wholebody.transcription import PHASES, Objective, WholeBodyNlp
 
 TOE_SHARE_OF_PUSH = 0.2  # of the F-SLIP jumping phase, guessed with the heel lifted
 
@@ -107,15 +107,15 @@ def initial_guess(
             k = nlp.starts[p] + i
             if i < 0:  # the final rest's hold
                 qm, vm, a = q[-1], np.zeros(nlp.nq), np.zeros(nlp.nq)
-                names = {c: f"f_{c}_hold" for c in CONTACTS[phase]}
+                names = {c: f"f_{c}_hold" for c in nlp.contacts[phase]}
                 u_name = "u_hold"
             else:
                 qm, vm = 0.5 * (q[k] + q[k + 1]), 0.5 * (v[k] + v[k + 1])
                 a = (v[k + 1] - v[k]) / max(t_knots[k + 1] - t_knots[k], 1e-6)
-                names = {c: f"f_{c}_{phase}_{i}" for c in CONTACTS[phase]}
+                names = {c: f"f_{c}_{phase}_{i}" for c in nlp.contacts[phase]}
                 u_name = f"u_{phase}_{i}"
             id_k = np.array(model.inverse_dynamics(qm, vm, a)).ravel()
-            contacts = CONTACTS[phase]
+            contacts = nlp.contacts[phase]
             base_force = id_k[0:2] / mg
             rhs = np.zeros(nlp.nq)
             for c in contacts:

@@ -27,7 +27,6 @@ from armswing.wholebody.guess import initial_guess
 from armswing.wholebody.model import BASE_COORDS, N_BASE, SagittalModel
 from armswing.wholebody.plan import WholeBodyPlan, joint_work_j
 from armswing.wholebody.transcription import (
-    CONTACTS,
     PHASES,
     NlpSolution,
     Objective,
@@ -183,7 +182,7 @@ class WholeBodyPlanner:
                 for c in forces:
                     forces[c].append(
                         nlp.weight_n * nlp.block(w, f"f_{c}_{phase}_{i}")
-                        if c in CONTACTS[phase]
+                        if c in nlp.contacts[phase]
                         else np.zeros(2)
                     )
         t = np.array(times)

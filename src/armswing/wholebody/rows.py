@@ -17,6 +17,16 @@ CONTACTS: dict[str, tuple[str, ...]] = {
     "flight": (),
     "landing": ("toe", "heel"),
 }
+"""Each phase's contact points with the heel lift (:attr:`WholeBodySettings.heel_lift`);
+without it ``push_toe`` keeps both (:func:`phase_contacts`)."""
+
+
+def phase_contacts(heel_lift: bool) -> dict[str, tuple[str, ...]]:
+    """The contact points of each phase: :data:`CONTACTS`, or with ``heel_lift`` False
+    both soles flat through the whole push-off (``push_toe`` as ``push_flat``)."""
+    if heel_lift:
+        return dict(CONTACTS)
+    return {**CONTACTS, "push_toe": CONTACTS["push_flat"]}
 
 
 class Objective(Enum):
@@ -52,6 +62,19 @@ class WholeBodySettings:
             curve (peak and driving sides scaled by it), leaving the controller torque for
             its feedback (the F-SLIP planner keeps its legs within 0.7 of the curve in speed,
             :attr:`armswing.fslip.params.PlannerSettings.joint_speed_fraction`); in (0, 1].
+        heel_lift: The heel may lift before take-off (``push_toe`` on the toe alone); False:
+            both soles flat until take-off, as the controller holds them in the push-off
+            (its contacts are flat soles).
+        rest_over_soles: The final rest's CoM above the soles' midpoint (as the F-SLIP
+            plan's rest), its CoP mid-sole; else anywhere the static equilibrium allows (a
+            CoP at the toe is an equilibrium the controller cannot hold).
+        pitch_bound_rad: The base's pitch stays within +- this [rad] (the controller's
+            push-off bounds the torso's pitch: :class:`armswing.wbc.config.TorsoBoundGains`).
+        rate_regularization: ``eps_r`` on the changes of the controls between consecutive
+            intervals of the same contacts, ``sum (|f_{i+1} - f_i|^2 / (m g)^2 +
+            |(tau_{i+1} - tau_i) / tau_peak|^2)``: piecewise-constant controls of a
+            trapezoidal program may alternate from one interval to the next at little cost
+            (forces of 0.3 and 1.8 m g in turn), which a controller cannot follow.
 
     The defaults are those of a plan the closed loop can track: the push-off at <= 20 ms an
     interval (``push_flat`` 20 over <= 0.4 s, ``push_toe`` 5 over <= 0.1 s), its duration
@@ -70,6 +93,10 @@ class WholeBodySettings:
     joint_limit_margin_rad: float = 0.05
     knee_bend_min_rad: float = 0.2
     torque_fraction: float = 0.7
+    heel_lift: bool = True
+    rest_over_soles: bool = False
+    pitch_bound_rad: float = math.pi / 2
+    rate_regularization: float = 0.0
     torque_regularization: float = 1e-3
     acceleration_regularization: float = 1e-6
     apex_weight: float = 100.0
@@ -84,7 +111,8 @@ class WholeBodySettings:
     """Friction coefficient of the cone (None: the robot config's)."""
 
     def __post_init__(self) -> None:
-        for name in ("joint_limit_margin_rad", "knee_bend_min_rad"):
+        names = ("joint_limit_margin_rad", "knee_bend_min_rad", "rate_regularization")
+        for name in (*names, "pitch_bound_rad"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"WholeBodySettings.{name} = {value!r} must be a number >= 0")

@@ -72,6 +72,7 @@ from armswing.wholebody.rows import (
     Objective,
     Row,
     WholeBodySettings,
+    phase_contacts,
     torque_speed_rows,
 )
 
@@ -150,6 +151,7 @@ class WholeBodyNlp:
         span = np.maximum(no_load * (1.0 - knee), 1e-12)
         mu = settings.friction if settings.friction is not None else model.robot.config.friction
         self.friction = float(mu)
+        self.contacts = phase_contacts(settings.heel_lift)
         self.intervals = tuple(settings.intervals)
         self.starts = tuple(int(sum(self.intervals[:p])) for p in range(len(PHASES)))
         self.n_knots = int(sum(self.intervals)) + 1
@@ -173,13 +175,13 @@ class WholeBodyNlp:
         for p, phase in enumerate(PHASES):
             for i in range(self.intervals[p]):
                 U[p, i] = var(f"u_{phase}_{i}", nj)
-                for c in CONTACTS[phase]:
+                for c in self.contacts[phase]:
                     Fc[p, i, c] = var(f"f_{c}_{phase}_{i}", 2)
                 if objective is Objective.WORK:
                     S[p, i] = var(f"s_{phase}_{i}", nj)
         # The final rest: torques and forces that hold the last knot (eq. 16's static end).
         U[3, -1] = var("u_hold", nj)
-        for c in CONTACTS["landing"]:
+        for c in self.contacts["landing"]:
             Fc[3, -1, c] = var(f"f_{c}_hold", 2)
         w = ca.vertcat(*syms)
         self.n_w = int(w.numel())
@@ -194,6 +196,7 @@ class WholeBodyNlp:
             (0, "toe"): ca.DM([toe0[0], 0.0]),
             (0, "heel"): ca.DM([heel0[0], 0.0]),
             (1, "toe"): ca.DM([toe0[0], 0.0]),
+            (1, "heel"): ca.DM([heel0[0], 0.0]),
             (3, "toe"): ca.vertcat(toe0[0] + d_target, 0.0),
             (3, "heel"): ca.vertcat(heel0[0] + d_target, 0.0),
         }
@@ -237,13 +240,14 @@ class WholeBodyNlp:
 
         def friction_rows(p: int, i: int) -> None:
             """Friction rows of the contact forces of interval i (or the hold, -1)."""
-            for c in CONTACTS[PHASES[p]]:
+            for c in self.contacts[PHASES[p]]:
                 fx, fz = Fc[p, i, c][0], Fc[p, i, c][1]
                 add(mu * fz - fx, 0.0, INF, f"friction cone {c} fx <= mu fz (eq. 10)", p, i)
                 add(mu * fz + fx, 0.0, INF, f"friction cone {c} -mu fz <= fx (eq. 10)", p, i)
 
         interval_fn = {
-            phase: self._interval_function(CONTACTS[phase], B, peaks, mg, g0) for phase in PHASES
+            phase: self._interval_function(self.contacts[phase], B, peaks, mg, g0)
+            for phase in PHASES
         }
 
         def torque_rows(p: int, i: int, tau: Any, v: Any, where: str) -> None:
@@ -267,8 +271,8 @@ class WholeBodyNlp:
                 q, v = Q[k], V[k]
                 # Contact rows; the first knot of a phase continuing a contact is the last
                 # of the previous phase (its rows are there already).
-                for c in CONTACTS[phase]:
-                    shared = i == 0 and p > 0 and c in CONTACTS[PHASES[p - 1]]
+                for c in self.contacts[phase]:
+                    shared = i == 0 and p > 0 and c in self.contacts[PHASES[p - 1]]
                     # The heel's z at the last knot follows from the others: the sole's
                     # angle is linear in q, the touch-down and final knots at rest.
                     implied = c == "heel" and k == self.n_knots - 1
@@ -286,7 +290,7 @@ class WholeBodyNlp:
                         )
                         if i == 0:  # touch-down: the foot arrives at rest (no impact)
                             add((jac_fn[c](q) @ v)[rows_of], 0.0, 0.0, f"{c} at rest", p, i)
-                if phase == "push_toe" and i > 0:
+                if phase == "push_toe" and i > 0 and "heel" not in self.contacts[phase]:
                     add(pos_fn["heel"](q)[1], 0.0, INF, "heel above the ground", p, i)
                 if phase == "flight" and 0 < i < n_int:
                     add(pos_fn["toe"](q)[1], 0.0, INF, "toe above the ground in flight", p, i)
@@ -308,7 +312,7 @@ class WholeBodyNlp:
                 ca.horzcat(*Q[k0 + 1 : k0 + n_int + 1]),
                 ca.horzcat(*V[k0 + 1 : k0 + n_int + 1]),
                 ca.horzcat(*[U[p, i] for i in range(n_int)]),
-                *[ca.horzcat(*[Fc[p, i, c] for i in range(n_int)]) for c in CONTACTS[phase]],
+                *[ca.horzcat(*[Fc[p, i, c] for i in range(n_int)]) for c in self.contacts[phase]],
                 ca.repmat(dt, 1, n_int),
             )
             labels = (
@@ -330,15 +334,25 @@ class WholeBodyNlp:
                 torque_rows(p, i, tau, V[k + 1], "at the interval end")
                 if nj:
                     cost += eps * ca.sumsqr(U[p, i]) * dt
+                # The controls' changes to the next interval of the same contacts.
+                nxt = (p, i + 1) if i + 1 < n_int else (p + 1, 0)
+                same = nxt[0] < len(PHASES) and (
+                    nxt[0] == p or self.contacts[PHASES[nxt[0]]] == self.contacts[phase]
+                )
+                if settings.rate_regularization > 0.0 and same:
+                    change = ca.sumsqr(U[nxt] - U[p, i]) if nj else 0
+                    for c in self.contacts[phase]:
+                        change += ca.sumsqr(Fc[(*nxt, c)] - Fc[p, i, c])
+                    cost += settings.rate_regularization * change
                 cost += settings.acceleration_regularization * ca.sumsqr(dv) / dt
                 if objective is Objective.WORK:
                     # Work of a constant torque over the interval: tau dq (exact).
                     work = tau * dq[N_BASE:]
                     add(S[p, i] - work, 0.0, INF, "positive work slack s >= tau dq", p, i)
                     cost += ca.sum1(S[p, i])
-                if objective is Objective.ENERGY and CONTACTS[phase]:
+                if objective is Objective.ENERGY and self.contacts[phase]:
                     tau_swing = ca.vertcat(*[tau[j] for j in range(nj) if swing[j]])
-                    f_total = sum((Fc[p, i, c] for c in CONTACTS[phase]), ca.DM.zeros(2))
+                    f_total = sum((Fc[p, i, c] for c in self.contacts[phase]), ca.DM.zeros(2))
                     acc_com = g0 * f_total + ca.DM([0.0, -g0])
                     vc_mid = 0.5 * (
                         self._com_vel_fn(Q[k], V[k]) + self._com_vel_fn(Q[k + 1], V[k + 1])
@@ -351,7 +365,7 @@ class WholeBodyNlp:
         tau_hold = peaks * U[3, -1]
         friction_rows(3, -1)
         rhs = B @ tau_hold
-        for c in CONTACTS["landing"]:
+        for c in self.contacts["landing"]:
             rhs = rhs + jac_fn[c](q_end).T @ (mg * Fc[3, -1, c])
         add(
             (model.inverse_dynamics(q_end, zero, zero) - rhs) / mg,
@@ -379,6 +393,15 @@ class WholeBodyNlp:
             None,
             None,
         )
+        if settings.rest_over_soles:
+            add(
+                model.com_fn(Q[-1])[0] - (0.5 * (toe0[0] + heel0[0]) + d_target),
+                0.0,
+                0.0,
+                "final CoM above the soles' midpoint",
+                None,
+                None,
+            )
         self.rows = tuple(rows)
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         g_all = ca.vertcat(*g_rows)
@@ -428,11 +451,11 @@ class WholeBodyNlp:
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Variable bounds: start state fixed, joint ranges and no-load speeds, torques
         within peak, f_z >= 0, durations, landing at rest."""
-        model = self.model
         lbx, ubx = np.full(self.n_w, -INF), np.full(self.n_w, INF)
         lo_j, hi_j = self.joint_bounds_rad()
-        lo_q = np.concatenate([[-INF, 0.0, -math.pi / 2], lo_j])
-        hi_q = np.concatenate([[INF, INF, math.pi / 2], hi_j])
+        pitch = self.settings.pitch_bound_rad
+        lo_q = np.concatenate([[-INF, 0.0, -pitch], lo_j])
+        hi_q = np.concatenate([[INF, INF, pitch], hi_j])
         hi_v = np.concatenate([[20.0, 20.0, 50.0], self.no_load])
         for k in range(self.n_knots):
             lbx[self.index[f"q{k}"]], ubx[self.index[f"q{k}"]] = lo_q, hi_q
@@ -448,14 +471,14 @@ class WholeBodyNlp:
             for i in range(self.intervals[p]):
                 lbx[self.index[f"u_{phase}_{i}"]] = -1.0
                 ubx[self.index[f"u_{phase}_{i}"]] = 1.0
-                for c in CONTACTS[phase]:
+                for c in self.contacts[phase]:
                     sl = self.index[f"f_{c}_{phase}_{i}"]
                     lbx[sl] = [-FORCE_BOUND, 0.0]
                     ubx[sl] = [FORCE_BOUND, FORCE_BOUND]
                 if self.objective is Objective.WORK:
                     lbx[self.index[f"s_{phase}_{i}"]] = 0.0
         lbx[self.index["u_hold"]], ubx[self.index["u_hold"]] = -1.0, 1.0
-        for c in CONTACTS["landing"]:
+        for c in self.contacts["landing"]:
             sl = self.index[f"f_{c}_hold"]
             lbx[sl] = [-FORCE_BOUND, 0.0]
             ubx[sl] = [FORCE_BOUND, FORCE_BOUND]
