@@ -6,6 +6,7 @@ sweep's cells; an unknown or bad one is one line naming it.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,7 @@ from armswing.cli import main
 from armswing.errors import ConfigError
 from armswing.experiment.config import JumpConfig, load_jump_config
 from armswing.fslip.params import PlannerSettings
+from armswing.planning import PLANNERS
 from armswing.sweep.spec import cell_config, known_factors
 
 
@@ -42,8 +44,9 @@ def test_the_table_sets_the_planner_settings(tmp_path: Path) -> None:
         ("[planner]\njump_knots = 2\n", "jump_knots = 2 must be an integer >= 3"),
         (
             "[jump]\nplanner = { c1 = 2.0 }\n",
-            r"'jump.planner' names the planner \(one of \['fslip'\]\); its settings are set in "
-            r"their own table \[planner\]$",
+            r"'jump.planner' names the planner \(one of "
+            + re.escape(str(list(PLANNERS)))
+            + r"\); its settings are set in their own table \[planner\]$",
         ),
     ],
 )
