@@ -96,6 +96,8 @@ def test_whole_body_tracking_swaps_the_flywheel_and_posture_tasks_and_takes_refe
     assert {"com", "angular_momentum", "joint_trajectory"} <= set(jumping.tasks)
     assert whole_body_tracking(profile.phase("flight")).tasks[-1] == "joint_trajectory"
     assert whole_body_tracking(profile.phase("stand")) == profile.phase("stand")
+    # the landing keeps the paper's landing controller (CoM, torso level, posture)
+    assert whole_body_tracking(profile.phase("landing")) == profile.phase("landing")
     controller = PhaseController(robot, jumping)
     q, v, _ = _random(robot, rng_for("whole_body_tracking"))
     posture = q[BASE_NQ:] + 0.05

@@ -1,9 +1,9 @@
 """The program of a jump the controller tracks
 (:data:`armswing.planning.wholebody.CLOSED_LOOP_SETTINGS`), each of its settings where it
 binds: both soles flat until take-off (the heel's point on the ground, its force free,
-through ``push_toe``); the final rest's CoM above the soles' midpoint; the base's pitch
-inside its bound; the controls' changes between intervals penalised (the forces alternate
-less than without)."""
+through ``push_toe``); the final rest's CoM above the soles' midpoint, the torso upright;
+the base's pitch inside its bound; the controls' changes between intervals penalised (the
+forces alternate less than without)."""
 
 from __future__ import annotations
 
@@ -47,12 +47,13 @@ def test_the_soles_stay_flat_until_take_off(
     assert plan.heel_force_n[toe_phase, 1].max() > 1.0  # the heel still carries load
 
 
-def test_the_rest_is_above_the_soles_midpoint(
+def test_the_rest_is_upright_above_the_soles_midpoint(
     closed_loop: tuple[WholeBodyPlanner, WholeBodyPlan],
 ) -> None:
     _, plan = closed_loop
     mid = 0.5 * (plan.toe_position_in_world_m[-1, 0] + plan.heel_position_in_world_m[-1, 0])
     assert plan.com_position_in_world_m[-1, 0] == pytest.approx(mid, abs=1e-6)
+    assert plan.q[-1, N_BASE - 1] == pytest.approx(0.0, abs=1e-9)  # the torso upright
     # so the hold's CoP is mid-sole: the toe and the heel share the weight
     toe, heel = plan.hold_toe_force_n[1], plan.hold_heel_force_n[1]
     assert min(toe, heel) > 0.2 * (toe + heel)

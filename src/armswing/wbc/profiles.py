@@ -216,17 +216,20 @@ def whole_body_tracking(phase: PhaseWbc) -> PhaseWbc:
     """A jump phase's controller made to track a whole-body plan (not in the paper).
 
     The plan gives what the F-SLIP plan cannot: the centroidal angular momentum about every
-    axis and every joint's trajectory. In the push-off and the landing the pitch-momentum
-    task becomes the angular-momentum task (the plan's momentum and rate, corrected at
-    ``kd``) and the posture task the joint-trajectory task (the plan's joints with their
-    velocities and accelerations as feed-forward); each of the two is added where the phase
-    lacks it, in flight the joint-trajectory task alone. The CoM task tracks the plan's CoM
-    with its velocity and acceleration, which is the linear centroidal momentum and its
-    rate (``p = m cdot``). In the push-off the joint-trajectory task is light
-    (``whole_body_jumping`` of :data:`PHASE_SETTINGS_FILE`): the CoM leads. Standing is
-    unchanged (docs/paper-notes.md, "Tracking a whole-body plan").
+    axis and every joint's trajectory. In the push-off the pitch-momentum task becomes the
+    angular-momentum task (the plan's momentum and rate, corrected at ``kd``) and the
+    posture task the joint-trajectory task (the plan's joints with their velocities and
+    accelerations as feed-forward), light beside the CoM task (``whole_body_jumping`` of
+    :data:`PHASE_SETTINGS_FILE`); in flight the joint-trajectory task is added. The CoM task
+    tracks the plan's CoM with its velocity and acceleration, which is the linear
+    centroidal momentum and its rate (``p = m cdot``). The landing keeps the profile's own
+    controller, the paper's CoM and torso-level tasks (with the posture task at the plan's
+    joints): holding the plan's momentum and joints through the touch-down's impact let the
+    minibiped's torso drift to 1 rad and fall, where the paper's landing controller comes to
+    rest. Standing is unchanged (docs/paper-notes.md, "Tracking a whole-body plan in closed
+    loop").
     """
-    if phase.phase not in ("jumping", "flight", "landing"):
+    if phase.phase not in ("jumping", "flight"):
         return phase
     tasks = tuple(WHOLE_BODY_SWAPS.get(t, t) for t in phase.tasks)
     wanted = ("joint_trajectory",) if phase.phase == "flight" else tuple(WHOLE_BODY_SWAPS.values())

@@ -66,8 +66,10 @@ class WholeBodySettings:
             both soles flat until take-off, as the controller holds them in the push-off
             (its contacts are flat soles).
         rest_over_soles: The final rest's CoM above the soles' midpoint (as the F-SLIP
-            plan's rest), its CoP mid-sole; else anywhere the static equilibrium allows (a
-            CoP at the toe is an equilibrium the controller cannot hold).
+            plan's rest), its CoP mid-sole, and the torso upright (pitch 0, as the landing
+            controller's torso-level task holds it); else anywhere the static equilibrium
+            allows (a CoP at the toe, a torso leaning 0.3 rad: rests the controller cannot
+            hold).
         pitch_bound_rad: The base's pitch stays within +- this [rad] (the controller's
             push-off bounds the torso's pitch: :class:`armswing.wbc.config.TorsoBoundGains`).
         rate_regularization: ``eps_r`` on the changes of the controls between consecutive
@@ -80,7 +82,11 @@ class WholeBodySettings:
     interval (``push_flat`` 20 over <= 0.4 s, ``push_toe`` 5 over <= 0.1 s), its duration
     near the F-SLIP plan's 0.25 s (0.17 - 0.5 s in all, where a free least-work push-off
     stretches to the bound: ~0.95 s at 0.8 s), a landing of 0.4 - 0.8 s (the F-SLIP
-    plan's is 0.6 s). docs/paper-notes.md, "A trackable whole-body plan".
+    plan's is 0.6 s). The closed loop plans with more
+    (:data:`armswing.planning.wholebody.CLOSED_LOOP_SETTINGS`: flat soles, a centred and
+    upright rest, the rate, acceleration and pitch limits); the optimiser's studies keep
+    these (the heel may lift). docs/paper-notes.md, "Tracking a whole-body plan in closed
+    loop".
     """
 
     intervals: tuple[int, int, int, int] = (20, 5, 12, 16)

@@ -464,6 +464,9 @@ class WholeBodyNlp:
         lbx[self.index["v0"]] = ubx[self.index["v0"]] = 0.0
         last = f"v{self.n_knots - 1}"
         lbx[self.index[last]] = ubx[self.index[last]] = 0.0
+        if self.settings.rest_over_soles:  # and upright: the landing's torso-level task
+            pitch_end = self.index[f"q{self.n_knots - 1}"].start + N_BASE - 1
+            lbx[pitch_end] = ubx[pitch_end] = 0.0
         for p, phase in enumerate(PHASES):
             lbx[self.index["T"].start + p], ubx[self.index["T"].start + p] = (
                 self.settings.duration_bounds_s[p]
