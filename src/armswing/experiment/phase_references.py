@@ -18,11 +18,14 @@ feet really are (:class:`~armswing.experiment.phase_context.PhaseContext`):
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from armswing.experiment.phase_context import PhaseContext, TickReferences
 from armswing.experiment.references import arm_reference_rad, blend_reference, posture_blend_rad
 from armswing.planning import StanceSample
+from armswing.planning.interface import FlightSample, WholeBodyExtras
 from armswing.wbc import PointReference, References
 
 
@@ -67,13 +70,29 @@ def _stance_references(
         for turn in (tracks, rebound):
             if turn:
                 posture = arm_reference_rad(posture, p.swing_mask, theta, p.swing_sign)
+    extras = sample.extras
     refs = References(
         com=com,
         posture_rad=posture,
         pitch_momentum_rate_nm=sample.pitch_momentum_rate_nm,
         pitch_momentum_nms=sample.pitch_momentum_nms,
     )
-    return TickReferences(refs, theta, sample.pitch_momentum_nms)
+    return TickReferences(with_whole_body(refs, extras), theta, sample.pitch_momentum_nms)
+
+
+def with_whole_body(refs: References, extras: WholeBodyExtras) -> References:
+    """``refs`` with a whole-body plan's extras: the joints' velocities and the centroidal
+    angular momentum with its rate (rows 3-5 of the plan's centroidal momentum); ``refs``
+    itself from a plan without them (the F-SLIP plan's)."""
+    if extras.centroidal_momentum is None:
+        return refs
+    rate = extras.centroidal_momentum_rate
+    return replace(
+        refs,
+        joint_velocity_rad_s=extras.joint_velocity_rad_s,
+        angular_momentum_nms=np.asarray(extras.centroidal_momentum)[3:],
+        angular_momentum_rate_nm=None if rate is None else np.asarray(rate)[3:],
+    )
 
 
 def stand_references(ctx: PhaseContext, t_s: float) -> TickReferences:
@@ -112,15 +131,33 @@ def push_off_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     return _stance_references(ctx, sample, com, posture, tracks, rebound=ctx.rebound)
 
 
+def time_scaled(sample: FlightSample, k: float) -> FlightSample:
+    """A flight sample of a plan run at ``k`` times its speed: the feet's velocities times
+    ``k`` and accelerations times ``k^2``, the joints' velocities times ``k``."""
+    feet = tuple(
+        PointReference(f.position_m, k * f.velocity_m_s, k * k * f.acceleration_m_s2)
+        for f in sample.feet_from_com
+    )
+    extras = sample.extras
+    if extras.joint_velocity_rad_s is not None:
+        extras = replace(extras, joint_velocity_rad_s=k * extras.joint_velocity_rad_s)
+    return replace(sample, feet_from_com=feet, extras=extras)  # type: ignore[arg-type]
+
+
 def flight_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     """The flight: both soles from the CoM as planned, at their lateral offsets; the
-    extended posture (or the plan's)."""
-    t_plan = ctx.plan.takeoff_s + (t_s - ctx.t_takeoff_s)
+    extended posture (or the plan's). The plan's time runs at the context's
+    ``flight_time_scale`` (1 but for a plan that gives every joint)."""
+    k = ctx.flight_time_scale
+    t_plan = ctx.plan.takeoff_s + (t_s - ctx.t_takeoff_s) * k
     sample = ctx.plan.flight(t_plan)
+    if k != 1.0:
+        sample = time_scaled(sample, k)
     feet = placed_feet(sample.feet_from_com, ctx.feet_y_from_com_m)
     posture = sample.extras.posture_rad
     posture = ctx.postures.extended_rad if posture is None else posture
-    return TickReferences(References(feet=feet, posture_rad=posture))
+    refs = References(feet=feet, posture_rad=posture)
+    return TickReferences(with_whole_body(refs, sample.extras))
 
 
 def landing_references(ctx: PhaseContext, t_s: float) -> TickReferences:
@@ -206,4 +243,6 @@ __all__ = [
     "push_off_may_release",
     "push_off_references",
     "stand_references",
+    "time_scaled",
+    "with_whole_body",
 ]

@@ -17,6 +17,16 @@ CONTACTS: dict[str, tuple[str, ...]] = {
     "flight": (),
     "landing": ("toe", "heel"),
 }
+"""Each phase's contact points with the heel lift (:attr:`WholeBodySettings.heel_lift`);
+without it ``push_toe`` keeps both (:func:`phase_contacts`)."""
+
+
+def phase_contacts(heel_lift: bool) -> dict[str, tuple[str, ...]]:
+    """The contact points of each phase: :data:`CONTACTS`, or with ``heel_lift`` False
+    both soles flat through the whole push-off (``push_toe`` as ``push_flat``)."""
+    if heel_lift:
+        return dict(CONTACTS)
+    return {**CONTACTS, "push_toe": CONTACTS["push_flat"]}
 
 
 class Objective(Enum):
@@ -42,15 +52,57 @@ class WholeBodySettings:
         constraint_check_tol: Largest row violation accepted as feasible.
         braking_full_torque: The actuator model's braking rule
             (:class:`armswing.robot.actuator.ActuatorConfig`).
+        joint_limit_margin_rad: Every joint's planned range is its range less this margin
+            at both ends (the controller's joint-limit constraint brakes over a horizon
+            before a limit: a plan at the limit cannot be followed).
+        knee_bend_min_rad: The knees (the joints named ``*knee*``) stay at least this far
+            from straight (angle 0), on the side of their standing angle: a straight knee
+            is a singularity of the leg, and the controller loses the push there.
+        torque_fraction: The plan's joints keep within this fraction of their torque-speed
+            curve (peak and driving sides scaled by it), leaving the controller torque for
+            its feedback (the F-SLIP planner keeps its legs within 0.7 of the curve in speed,
+            :attr:`armswing.fslip.params.PlannerSettings.joint_speed_fraction`); in (0, 1].
+        heel_lift: The heel may lift before take-off (``push_toe`` on the toe alone); False:
+            both soles flat until take-off, as the controller holds them in the push-off
+            (its contacts are flat soles).
+        rest_over_soles: The final rest's CoM above the soles' midpoint (as the F-SLIP
+            plan's rest), its CoP mid-sole, and the torso upright (pitch 0, as the landing
+            controller's torso-level task holds it); else anywhere the static equilibrium
+            allows (a CoP at the toe, a torso leaning 0.3 rad: rests the controller cannot
+            hold).
+        pitch_bound_rad: The base's pitch stays within +- this [rad] (the controller's
+            push-off bounds the torso's pitch: :class:`armswing.wbc.config.TorsoBoundGains`).
+        rate_regularization: ``eps_r`` on the changes of the controls between consecutive
+            intervals of the same contacts, ``sum (|f_{i+1} - f_i|^2 / (m g)^2 +
+            |(tau_{i+1} - tau_i) / tau_peak|^2)``: piecewise-constant controls of a
+            trapezoidal program may alternate from one interval to the next at little cost
+            (forces of 0.3 and 1.8 m g in turn), which a controller cannot follow.
+
+    The defaults are those of a plan the closed loop can track: the push-off at <= 20 ms an
+    interval (``push_flat`` 20 over <= 0.4 s, ``push_toe`` 5 over <= 0.1 s), its duration
+    near the F-SLIP plan's 0.25 s (0.17 - 0.5 s in all, where a free least-work push-off
+    stretches to the bound: ~0.95 s at 0.8 s), a landing of 0.4 - 0.8 s (the F-SLIP
+    plan's is 0.6 s). The closed loop plans with more
+    (:data:`armswing.planning.wholebody.CLOSED_LOOP_SETTINGS`: flat soles, a centred and
+    upright rest, the rate, acceleration and pitch limits); the optimiser's studies keep
+    these (the heel may lift). docs/paper-notes.md, "Tracking a whole-body plan in closed
+    loop".
     """
 
-    intervals: tuple[int, int, int, int] = (12, 4, 10, 10)
+    intervals: tuple[int, int, int, int] = (20, 5, 12, 16)
     duration_bounds_s: tuple[tuple[float, float], ...] = (
-        (0.1, 0.8),
-        (0.01, 0.15),
+        (0.15, 0.4),
+        (0.02, 0.1),
         (0.05, 1.0),
-        (0.15, 0.8),
+        (0.4, 0.8),
     )
+    joint_limit_margin_rad: float = 0.05
+    knee_bend_min_rad: float = 0.2
+    torque_fraction: float = 0.7
+    heel_lift: bool = True
+    rest_over_soles: bool = False
+    pitch_bound_rad: float = math.pi / 2
+    rate_regularization: float = 0.0
     torque_regularization: float = 1e-3
     acceleration_regularization: float = 1e-6
     apex_weight: float = 100.0
@@ -63,6 +115,16 @@ class WholeBodySettings:
     braking_full_torque: bool = True
     friction: float | None = None
     """Friction coefficient of the cone (None: the robot config's)."""
+
+    def __post_init__(self) -> None:
+        names = ("joint_limit_margin_rad", "knee_bend_min_rad", "rate_regularization")
+        for name in (*names, "pitch_bound_rad"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"WholeBodySettings.{name} = {value!r} must be a number >= 0")
+        a = self.torque_fraction
+        if not (isinstance(a, int | float) and math.isfinite(a) and 0.0 < a <= 1.0):
+            raise ValueError(f"WholeBodySettings.torque_fraction = {a!r} must be in (0, 1]")
 
 
 @dataclass(frozen=True)
@@ -78,7 +140,13 @@ class Row:
 
 
 def torque_speed_rows(
-    w: Any, tau: Any, peak: float, no_load: float, span: float, braking_full_torque: bool
+    w: Any,
+    tau: Any,
+    peak: float,
+    no_load: float,
+    span: float,
+    braking_full_torque: bool,
+    fraction: float = 1.0,
 ) -> list[tuple[Any, str]]:
     """The torque-speed curve of :class:`armswing.robot.actuator.ActuatorModel` as linear
     rows ``>= 0`` in ``(w, tau)`` (exact; no ``abs``):
@@ -89,16 +157,18 @@ def torque_speed_rows(
     ``P (w0 - w) / span - tau >= 0``, ``P (w0 + w) / span + tau >= 0``.
     Rows are divided by ``P`` (O(1)). They equal the model for ``|w| <= w0`` (the
     program bounds the joint speeds there; beyond, the model clips its torque to 0).
+    ``fraction`` (``a``) scales the curve: ``|tau| <= a P min(1, (w0 - |w|) / span)``.
     """
+    a = fraction
     rows = [
-        (1.0 - tau / peak, "torque <= peak"),
-        (1.0 + tau / peak, "torque >= -peak"),
-        ((no_load - w) / span - tau / peak, "torque-speed curve, driving forward"),
-        ((no_load + w) / span + tau / peak, "torque-speed curve, driving backward"),
+        (a - tau / peak, "torque <= peak"),
+        (a + tau / peak, "torque >= -peak"),
+        (a * (no_load - w) / span - tau / peak, "torque-speed curve, driving forward"),
+        (a * (no_load + w) / span + tau / peak, "torque-speed curve, driving backward"),
     ]
     if not braking_full_torque:
         rows += [
-            ((no_load + w) / span - tau / peak, "torque-speed curve, braking backward"),
-            ((no_load - w) / span + tau / peak, "torque-speed curve, braking forward"),
+            (a * (no_load + w) / span - tau / peak, "torque-speed curve, braking backward"),
+            (a * (no_load - w) / span + tau / peak, "torque-speed curve, braking forward"),
         ]
     return rows
