@@ -71,3 +71,13 @@ def test_help_is_argparses_own(capsys: pytest.CaptureFixture[str]) -> None:
     text = capsys.readouterr().out
     assert text.startswith("usage: armswing jump [-h] [--arms {on,off}] [--height M]")
     assert "--height M" in text and "motion height h: CoM apex" in text
+
+
+def test_python_dash_m_armswing_is_the_command() -> None:
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "armswing", "--version"], capture_output=True, text=True
+    )
+    assert done.returncode == 0 and done.stdout.startswith("armswing ")

@@ -48,7 +48,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("evaluation", ("armswing.evaluation",)),  # metrics and the paper's report
     ("sweep", ("armswing.sweep",)),  # sweeps over factors and their report
     ("viewer", ("armswing.viewer",)),  # the robot in a browser, its screenshots
-    ("cli", ("armswing.cli",)),  # the ``armswing`` command and its subcommands
+    ("cli", ("armswing.cli", "armswing.__main__")),  # the ``armswing`` command and its subcommands
 )
 """The floors of the package, lowest first: a module may import from its own floor and
 the floors below it, never from one above."""
