@@ -96,3 +96,14 @@ height_m = 0.08
         row["takeoff_takeoff_height_m"] + row["takeoff_speed_height_m"]
     )
     assert row["takeoff_apex_m"] == pytest.approx(row["reached_height_m"], abs=0.01)
+
+
+def test_the_optimal_arm_swing_study_loads_its_cases_and_planners() -> None:
+    from armswing.sweep.spec import load_sweep_spec
+
+    spec = load_sweep_spec(Path(__file__).resolve().parents[2] / "studies/optimal_arm_swing.toml")
+    assert spec.reach and len(spec.cells) == 5 * 2 * 2
+    configs = {(c.factors["case"], c.factors["planner"], c.scenario): c.config for c in spec.cells}
+    heavy = configs[("purple arms x3", "wholebody", "AS")]
+    assert (heavy.robot, heavy.arm_mass_scale, heavy.planner) == ("purple", 3.0, "wholebody")
+    assert configs[("icub", "fslip", "NAS")].distance_m == 0.033
