@@ -37,7 +37,7 @@ from armswing.fslip.params import FslipParams, fslip_params_from_robot
 from armswing.fslip.plan import Plan
 from armswing.fslip.planner import JumpPlanner, JumpTarget, plan_jump
 from armswing.planning.interface import FlightSample, JumpPlan, PlanTarget, StanceSample
-from armswing.planning.stance_sampling import StanceKnots, sample_stance, stance_knots
+from armswing.planning.stance_sampling import sample_stance, stance_knots
 from armswing.wbc import PointReference
 
 FINITE_DIFFERENCE_S = 1e-3
@@ -157,8 +157,9 @@ class FslipJumpPlan:
 
     # ---------------------------------------------------------------- the samplers
     @cached_property
-    def _stance_knots(self) -> dict[str, StanceKnots]:
-        """Each stance phase's knot arrays for :func:`sample_stance` (built on first use)."""
+    def _stance_knots(self) -> dict[str, Any]:
+        """Each stance phase's knot arrays for :func:`sample_stance` (a StructRef of
+        :class:`~armswing.planning.stance_sampling.StanceKnots`, built on first use)."""
         p = self.fslip.params
         return {
             phase: stance_knots(
@@ -168,11 +169,11 @@ class FslipJumpPlan:
         }
 
     def _stance(self, phase: str, t_s: float, torque_past_end: bool) -> StanceSample:
-        position, velocity, acceleration, momentum, torque, angle, extension = sample_stance(
+        com, momentum, torque, angle, extension = sample_stance(
             self._stance_knots[phase], float(t_s), torque_past_end
         )
         return StanceSample(
-            com=PointReference(position, velocity, acceleration),
+            com=PointReference(com[0], com[1], com[2]),
             pitch_momentum_nms=momentum,
             pitch_momentum_rate_nm=torque,
             swing_angle_rad=angle,

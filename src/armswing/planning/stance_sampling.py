@@ -20,12 +20,13 @@ gathered once per phase (:func:`stance_knots`):
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 
 from armswing.fslip.plan import StanceTrajectory
+from armswing.numba_struct import struct_mirror
 
 
 class StanceKnots(NamedTuple):
@@ -49,15 +50,26 @@ class StanceKnots(NamedTuple):
     leg_length_extended_m: float
 
 
+StanceKnotsStruct = struct_mirror(StanceKnots, globals())
+
+
+@numba.njit(cache=True, nogil=True)
+def _make_stance_knots(*fields):
+    """The :class:`StanceKnots` StructRef of its fields (the mirror's cached maker)."""
+    return StanceKnotsStruct(*fields)
+
+
 def stance_knots(
     stance: StanceTrajectory,
     flywheel_inertia_kg_m2: float,
     leg_length_crouch_m: float,
     leg_length_extended_m: float,
-) -> StanceKnots:
+) -> Any:
     """The knot arrays of ``stance`` (copies, contiguous), with the plan's flywheel inertia
     [kg m^2] for the pitch momentum and the legs' crouch and extended lengths [m] for the
-    extension (the F-SLIP parameters')."""
+    extension (the F-SLIP parameters'), as one StructRef of :class:`StanceKnots`' fields:
+    numba types a NamedTuple argument field by field (about 4 us a call for these 16), a
+    StructRef as one object."""
 
     def column(values: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(values, dtype=np.float64)
@@ -67,7 +79,7 @@ def stance_knots(
         stance.com_velocity_in_world_m_s,
         stance.com_acceleration_in_world_m_s2,
     )
-    return StanceKnots(
+    knots = StanceKnots(
         column(stance.time_s),
         column(com[:, 0]),
         column(com[:, 1]),
@@ -86,6 +98,7 @@ def stance_knots(
         float(leg_length_crouch_m),
         float(leg_length_extended_m),
     )
+    return _make_stance_knots(*knots)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -119,10 +132,11 @@ def interp_at(t: float, j: int, knots_s: np.ndarray, value: np.ndarray) -> float
 @numba.njit(cache=True, nogil=True)
 def sample_stance(
     k: StanceKnots, t_s: float, torque_past_end: bool
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, float, float, float]:
     """The stance at plan time ``t_s`` [s] (see the module docstring): the CoM's position,
-    velocity and acceleration (each (3,), y = 0), the pitch momentum [N m s], its rate (the
-    flywheel torque) [N m], the swing angle [rad] and the legs' extension."""
+    velocity and acceleration (the rows of one new (3, 3) array, y = 0), the pitch momentum
+    [N m s], its rate (the flywheel torque) [N m], the swing angle [rad] and the legs'
+    extension. ``k`` is :func:`stance_knots`' StructRef."""
     ts = k.time_s
     start, end = ts[0], ts[ts.shape[0] - 1]
     t = t_s
@@ -138,12 +152,12 @@ def sample_stance(
     com_vz = quadratic_at(t, i, ts, k.com_vz_m_s, k.com_az_m_s2)
     angle = quadratic_at(t, i, ts, k.flywheel_angle_rad, k.flywheel_rate_rad_s)
     rate = quadratic_at(t, i, ts, k.flywheel_rate_rad_s, k.flywheel_acceleration_rad_s2)
-    position = np.array([com_x, 0.0, com_z])
-    velocity = np.array([com_vx, 0.0, com_vz])
-    acceleration = np.zeros(3)
+    com = np.zeros((3, 3))  # one array returned: each costs its boxing
+    com[0, 0], com[0, 2] = com_x, com_z
+    com[1, 0], com[1, 2] = com_vx, com_vz
     if not t_s > end:
-        acceleration[0] = interp_at(t, j, ts, k.com_ax_m_s2)
-        acceleration[2] = interp_at(t, j, ts, k.com_az_m_s2)
+        com[2, 0] = interp_at(t, j, ts, k.com_ax_m_s2)
+        com[2, 2] = interp_at(t, j, ts, k.com_az_m_s2)
     torque = 0.0
     if torque_past_end or t_s <= end:
         torque = interp_at(t, j, ts, k.flywheel_torque_nm)
@@ -153,4 +167,4 @@ def sample_stance(
     crouch = k.leg_length_crouch_m
     extension = (r - crouch) / (k.leg_length_extended_m - crouch)
     momentum = k.flywheel_inertia_kg_m2 * rate
-    return position, velocity, acceleration, momentum, torque, angle, extension
+    return com, momentum, torque, angle, extension
