@@ -204,8 +204,9 @@ class OrientationTask(Task):
         self._error = self._parameters[ERROR : ERROR + 3]
 
     def prepare(self, state: RobotState) -> None:
-        """Write the rotation error ``log3(R_d R')`` (Pinocchio's) for the kernel."""
-        R = state.frame_placement_in_world(self.frame_id).rotation
+        """Write the rotation error ``log3(R_d R')`` (Pinocchio's) for the kernel (R read
+        once per state update, shared with the tick's other readers of the frame)."""
+        R = state.frame_rotation_to_world(self.frame_id)
         self._error[:] = pin.log3(np.dot(self._reference, R.T))
 
     def value(self, state: RobotState) -> np.ndarray:
@@ -263,7 +264,7 @@ class TorsoPitchBoundTask(TorsoLevelTask):
 
     def update(self, state: RobotState) -> None:
         """Weight ``gains.weight`` and reference ``R_y(+-bound)`` beyond the bound, else 0."""
-        pitch = self.pitch_rad(state.frame_placement_in_world(self.frame_id).rotation)
+        pitch = self.pitch_rad(state.frame_rotation_to_world(self.frame_id))
         self.active = abs(pitch) > self.bound_rad
         if self.active:
             self.active_ticks += 1
