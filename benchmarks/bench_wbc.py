@@ -564,6 +564,7 @@ def _bound(robot: Robot, config: JumpConfig, ticks: list[RecordedTick]) -> np.nd
         dAg = state.centroidal_momentum_matrix_derivative
         kernels, task_struct = table.evaluate_tasks, table.task_struct
         tick_struct = table.tick_struct
+        x_out, tau_out = np.empty(table.n_variables), np.empty(robot.nu)
         acc_reg, force_reg = cfg.acceleration_regularisation, cfg.force_regularisation
         basis_valid, guess, sides = solver.basis_valid, solver.active_guess, solver.active_sides
         t0 = clock()
@@ -575,7 +576,7 @@ def _bound(robot: Robot, config: JumpConfig, ticks: list[RecordedTick]) -> np.nd
         for _ in range(n_log3):
             pin.log3(rotation)
         k = kernels(q, v, com, Ag, dAg, task_struct, acc_reg, force_reg)
-        tick_core(M, h, q, v, k, basis_valid, tick_struct, guess, sides)
+        tick_core(M, h, q, v, k, basis_valid, tick_struct, guess, sides, x_out, tau_out)
         times[i] = clock() - t0
     return times
 

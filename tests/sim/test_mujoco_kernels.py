@@ -35,7 +35,8 @@ def test_pin_state_is_the_index_maps_bit_for_bit(purple: Robot) -> None:
     for _ in range(300):
         qpos = rng.normal(size=sim.model.nq)
         qvel = rng.normal(scale=3.0, size=sim.model.nv)
-        q, v = pin_state_from_qpos(qpos, qvel, sim._q_from_qpos, sim._v_from_qvel)
+        q, v = np.empty(purple.model.nq), np.empty(purple.nv)
+        pin_state_from_qpos(qpos, qvel, sim._q_from_qpos, sim._v_from_qvel, q, v)
         q_ref, v_ref = pin_state_from_mujoco(sim.imap, qpos, qvel)
         np.testing.assert_array_equal(q, q_ref)
         np.testing.assert_array_equal(v, v_ref)

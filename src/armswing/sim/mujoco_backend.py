@@ -110,6 +110,7 @@ class MujocoBackend(Backend):
             [robot.model.frames[fid].placement.translation for fid in robot.foot_frame_ids]
         )
         self._q_from_qpos, self._v_from_qvel = _pin_state_gathers(self.imap)
+        self._nq, self._nv = robot.model.nq, robot.nv
         self._corners_shape = self.imap.corner_geom_ids.shape
         self._pyramidal = bool(self.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL)
         # The command's path into d.ctrl (the actuator model's arrays), gathered once.
@@ -221,7 +222,8 @@ class MujocoBackend(Backend):
         with the base velocity's rotation, :func:`pin_state_from_qpos`), and the soles'
         contacts and wrenches (:meth:`_sole_contacts_and_wrenches`)."""
         d = self.data
-        q, v = pin_state_from_qpos(d.qpos, d.qvel, self._q_from_qpos, self._v_from_qvel)
+        q, v = np.empty(self._nq), np.empty(self._nv)
+        pin_state_from_qpos(d.qpos, d.qvel, self._q_from_qpos, self._v_from_qvel, q, v)
         contacts, wrenches, feet = self._sole_contacts_and_wrenches()
         return Observation(
             time_s=d.time,

@@ -24,16 +24,20 @@ import numpy as np
 
 @numba.njit(cache=True, nogil=True)
 def pin_state_from_qpos(
-    qpos: np.ndarray, qvel: np.ndarray, q_from_qpos: np.ndarray, v_from_qvel: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Pinocchio ``(q, v)`` of MuJoCo's ``(qpos, qvel)``: ``q = qpos[q_from_qpos]``, ``v =
-    qvel[v_from_qvel]`` with the base linear velocity rotated from world into the base frame,
-    ``v_lin = R^T v_lin_world``, ``R`` the normalised base quaternion's rotation (q[3:7] =
-    x, y, z, w). New arrays each call."""
-    q = np.empty(q_from_qpos.shape[0])
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    q_from_qpos: np.ndarray,
+    v_from_qvel: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+) -> None:
+    """Pinocchio ``(q, v)`` of MuJoCo's ``(qpos, qvel)`` into ``q`` (nq,) and ``v`` (nv,):
+    ``q = qpos[q_from_qpos]``, ``v = qvel[v_from_qvel]`` with the base linear velocity
+    rotated from world into the base frame, ``v_lin = R^T v_lin_world``, ``R`` the
+    normalised base quaternion's rotation (q[3:7] = x, y, z, w). The caller allocates them
+    (cheaper than two arrays returned to Python)."""
     for i in range(q.shape[0]):
         q[i] = qpos[q_from_qpos[i]]
-    v = np.empty(v_from_qvel.shape[0])
     for i in range(v.shape[0]):
         v[i] = qvel[v_from_qvel[i]]
     x, y, z, w = q[3], q[4], q[5], q[6]
@@ -50,7 +54,6 @@ def pin_state_from_qpos(
     v[0] = r00 * a + r10 * b + r20 * c
     v[1] = r01 * a + r11 * b + r21 * c
     v[2] = r02 * a + r12 * b + r22 * c
-    return q, v
 
 
 @numba.njit(cache=True, nogil=True)

@@ -358,7 +358,8 @@ class WholeBodyQp:
             stamps = [time.perf_counter_ns()]
         cfg = self.config
         k = table.evaluate(state, cfg.acceleration_regularisation, cfg.force_regularisation, stamps)
-        nn, p, residual, same_basis, solved, x, tau = tick_core(
+        x, tau = np.empty(table.n_variables), np.empty(self.robot.nu)
+        nn, p, residual, same_basis, solved = tick_core(
             state.mass_matrix,
             state.nonlinear_effects,
             state.q,
@@ -368,6 +369,8 @@ class WholeBodyQp:
             table.tick_struct,
             solver.active_guess,
             solver.active_sides,
+            x,
+            tau,
         )
         if stamps is not None:
             stamps.append(time.perf_counter_ns())

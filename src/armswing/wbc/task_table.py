@@ -172,6 +172,8 @@ class TaskTable:
         self.corner_jacobian = self.out.corner_jacobian
         self._views: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
         self._nv_nf = (nv, n - nv)
+        self.n_variables = n
+        """The QP's variable count n (qdd and the corner forces)."""
 
     @property
     def constants(self) -> QpConstants:

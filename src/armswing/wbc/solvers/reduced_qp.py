@@ -438,9 +438,13 @@ def tick_core(
     table: TickTable,
     active_guess: np.ndarray,
     active_sides: np.ndarray,
-) -> tuple[int, int, float, bool, int, np.ndarray, np.ndarray]:
+    x: np.ndarray,
+    tau: np.ndarray,
+) -> tuple[int, int, float, bool, int]:
     """One control tick's reduced QP from its cost terms: :func:`reduced_tick_qp`, then
-    :func:`active_set_solution`, then, when that settled it, the solution's x and torques.
+    :func:`active_set_solution`, then, when that settled it, the solution's x (n,) and
+    torques (nu,) into ``x`` and ``tau`` (the caller's: two arrays returned to Python would
+    cost more than their allocation there).
 
     ``table`` is the :class:`TickTable` of the contact set (a StructRef from
     :func:`tick_table_struct`): its feet (the soles in contact),
@@ -451,12 +455,12 @@ def tick_core(
     by :func:`joint_hold_bounds`.
 
     Returns:
-        ``(nn, p, residual, same_basis, solved, x, tau)``: as :func:`reduced_tick_qp`
-        (results in ``table.out``); :func:`active_set_solution`'s code, 2 or 1 when the
-        solution, written to ``table.solution``, was found from the guessed active set
+        ``(nn, p, residual, same_basis, solved)``: as :func:`reduced_tick_qp` (results in
+        ``table.out``); :func:`active_set_solution`'s code, 2 or 1 when the solution,
+        written to ``table.solution``, was found from the guessed active set
         (``active_guess``, ``active_sides``: the last tick's) or with no constraint active,
         0 when daqp is needed; for 2 and 1 the full x and the torques
-        (:func:`expand_with_torques`), else two empty arrays.
+        (:func:`expand_with_torques`) are in ``x`` and ``tau``, else those are untouched.
     """
     feet, cost, qp, out = table.feet, table.cost, table.constants, table.out
     y_solution = table.solution
@@ -536,9 +540,9 @@ def tick_core(
         y_solution[:nn],
     )
     if solved == 0:
-        return nn, p, residual, same_basis, solved, np.empty(0), np.empty(0)
+        return nn, p, residual, same_basis, solved
     rank = out.rank[0]
-    x, tau = expand_with_torques(
+    x_full, tau_full = expand_with_torques(
         y_solution[:nn],
         out.basic[:rank],
         out.nonbasic[:nn],
@@ -548,7 +552,9 @@ def tick_core(
         h,
         out.corner_jacobian,
     )
-    return nn, p, residual, same_basis, solved, x, tau
+    x[:] = x_full
+    tau[:] = tau_full
+    return nn, p, residual, same_basis, solved
 
 
 __all__ = [
