@@ -345,8 +345,10 @@ class JumpRun:
             spec.contacts(self.ctx, t, contacts),
             release_if_infeasible=spec.may_release(self.ctx, t),
         )
+        # A_r qdd + Adot_r v (eq. 20's rate); np.dot: the same BLAS dot as ``@`` for two
+        # vectors, without matmul's dispatch.
         hg_rate = float(
-            cstate.centroidal_momentum_matrix[ANGULAR_PITCH_ROW] @ solution.qdd
+            np.dot(cstate.centroidal_momentum_matrix[ANGULAR_PITCH_ROW], solution.qdd)
             + cstate.centroidal_drift[ANGULAR_PITCH_ROW]
         )
         # What the motors are sent this tick: the command of `delay` ticks ago.
