@@ -122,6 +122,12 @@ class MujocoBackend(Backend):
         self._slope_span_rad_s = self.actuators.slope_span_rad_s
         self._braking_full_torque = bool(self.actuators.config.braking_full_torque)
         self._applied = np.zeros(robot.nu)
+        # MjData's fixed arrays (allocated with it, never moved) as views made once: each
+        # attribute read makes a new view. The contact and constraint arrays live in its
+        # arena, whose layout changes with every step, and are read anew.
+        d = self.data
+        self._qpos, self._qvel, self._ctrl = d.qpos, d.qvel, d.ctrl
+        self._xpos, self._xmat = d.xpos, d.xmat
 
     def _apply_mismatch(self) -> None:
         """The simulated world's differences from the controller's model (SimConfig)."""
@@ -164,7 +170,7 @@ class MujocoBackend(Backend):
 
     def render_frame(self) -> np.ndarray:
         """MuJoCo's ``qpos`` (what :mod:`armswing.render` draws)."""
-        return self.data.qpos.copy()
+        return self._qpos.copy()
 
     def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> Observation:
         mujoco.mj_resetData(self.model, self.data)
@@ -183,7 +189,7 @@ class MujocoBackend(Backend):
         tau = np.asarray(torques_nm, dtype=float)
         if tau.shape != self._nu_shape or not command_to_ctrl(
             tau,
-            d.qvel,
+            self._qvel,
             self._joint_dof_adr,
             self._actuator_ids,
             self._peak_nm,
@@ -191,7 +197,7 @@ class MujocoBackend(Backend):
             self._slope_span_rad_s,
             self._braking_full_torque,
             self._applied,
-            d.ctrl,
+            self._ctrl,
         ):
             raise SimulationError(
                 f"torque command must be {self.robot.nu} finite values, got shape {tau.shape}"
@@ -204,7 +210,7 @@ class MujocoBackend(Backend):
         else:  # xfrc_applied stays zero (mj_resetData's) without a push
             for _ in range(self.config.substeps):
                 mujoco.mj_step(model, d)
-        if not state_finite(d.qpos, d.qvel):
+        if not state_finite(self._qpos, self._qvel):
             raise SimulationError(f"MuJoCo state diverged at t = {d.time:.4f} s")
         return self.observe()
 
@@ -223,7 +229,7 @@ class MujocoBackend(Backend):
         contacts and wrenches (:meth:`_sole_contacts_and_wrenches`)."""
         d = self.data
         q, v = np.empty(self._nq), np.empty(self._nv)
-        pin_state_from_qpos(d.qpos, d.qvel, self._q_from_qpos, self._v_from_qvel, q, v)
+        pin_state_from_qpos(self._qpos, self._qvel, self._q_from_qpos, self._v_from_qvel, q, v)
         contacts, wrenches, feet = self._sole_contacts_and_wrenches()
         return Observation(
             time_s=d.time,
@@ -262,8 +268,8 @@ class MujocoBackend(Backend):
             con.friction,
             d.efc_force,
             self._pyramidal,
-            d.xpos,
-            d.xmat,
+            self._xpos,
+            self._xmat,
             self._foot_bodies,
             self._sole_in_body,
             self._foot_of_geom,
