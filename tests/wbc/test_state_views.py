@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from random_states import random_state, rng_for
 
 from armswing.robot.robot import Robot
 from armswing.wbc import RobotState
@@ -43,3 +44,24 @@ def test_the_states_arrays_keep_their_data_alive_and_follow_each_update(purple: 
     np.testing.assert_array_equal(state.nonlinear_effects, data.nle)
     np.testing.assert_array_equal(state.centroidal_momentum_matrix, data.Ag)
     assert arrays["mass_matrix"] is state.mass_matrix  # updated in place
+
+
+def test_the_compiled_frame_jacobians_are_pinocchios_bit_for_bit(
+    purple: Robot, minibiped: Robot
+) -> None:
+    """RobotState.fill_frames with the frames' support masks (the task table's way) writes
+    the Jacobians getFrameJacobian gives, to the bit, at random states of two robots, for
+    every frame of the model; drifts and placements are Pinocchio's in both ways."""
+    for robot in (purple, minibiped):
+        rng = rng_for(f"frame jacobians {robot.model.name}")
+        frame_ids = list(range(1, robot.model.nframes))
+        supports = np.array([robot.frame_support_mask(f) for f in frame_ids])
+        n = len(frame_ids)
+        for _ in range(20):
+            state = random_state(robot, rng, tilt=0.5)
+            compiled = [np.full((n, 6, robot.nv), np.nan), np.zeros((n, 6)), np.zeros((n, 4, 4))]
+            reference = [np.zeros((n, 6, robot.nv)), np.zeros((n, 6)), np.zeros((n, 4, 4))]
+            state.fill_frames(frame_ids, *compiled, supports=supports)
+            state.fill_frames(frame_ids, *reference)
+            for got, want in zip(compiled, reference, strict=True):
+                np.testing.assert_array_equal(got, want)

@@ -41,6 +41,39 @@ def all_finite(q: np.ndarray, v: np.ndarray) -> bool:
     return bool(np.isfinite(q).all() and np.isfinite(v).all())
 
 
+@numba.njit(cache=True, nogil=True)
+def frame_jacobians_in_world(
+    joint_jacobians: np.ndarray,
+    placements: np.ndarray,
+    supports: np.ndarray,
+    slots: np.ndarray,
+    jacobians: np.ndarray,
+) -> None:
+    """Frames' Jacobians (6, nv) in world (``LOCAL_WORLD_ALIGNED``) from the joint Jacobians
+    ``data.J`` (6, nv), as Pinocchio's ``getFrameJacobian`` computes them: each column j
+    of the frame's supporting joints (``supports`` (n, nv)) is ``J_j`` with its linear part
+    moved to the frame's origin p, ``v - p x w`` (the cross product's terms as Eigen's
+    ``cross``, in that order), the other columns zero; into ``jacobians[i]`` for each index
+    i of ``slots``, with p from ``placements[i]`` (4, 4)."""
+    nv = joint_jacobians.shape[1]
+    for s in range(slots.shape[0]):
+        i = slots[s]
+        px, py, pz = placements[i, 0, 3], placements[i, 1, 3], placements[i, 2, 3]
+        out = jacobians[i]
+        for j in range(nv):
+            if supports[i, j]:
+                wx, wy, wz = joint_jacobians[3, j], joint_jacobians[4, j], joint_jacobians[5, j]
+                out[0, j] = joint_jacobians[0, j] - (py * wz - pz * wy)
+                out[1, j] = joint_jacobians[1, j] - (pz * wx - px * wz)
+                out[2, j] = joint_jacobians[2, j] - (px * wy - py * wx)
+                out[3, j] = wx
+                out[4, j] = wy
+                out[5, j] = wz
+            else:
+                for r in range(6):
+                    out[r, j] = 0.0
+
+
 class RobotState:
     """Kinematics and dynamics of a :class:`Robot` at one ``(q, v)``.
 
@@ -175,18 +208,33 @@ class RobotState:
         drifts: np.ndarray,
         placements: np.ndarray,
         slots: list[int] | None = None,
+        supports: np.ndarray | None = None,
     ) -> None:
         """Write frames' Jacobian (6, nv), drift (6,) and placement (4, 4) in world, as
         :meth:`frame_jacobian_in_world`, :meth:`frame_drift_in_world` and
         :meth:`frame_placement_in_world` give them (Pinocchio's), into ``jacobians``
         (n, 6, nv), ``drifts`` (n, 6) and ``placements`` (n, 4, 4): each frame of
-        ``frame_ids`` at its index, or only those at the indices ``slots``."""
+        ``frame_ids`` at its index, or only those at the indices ``slots``.
+
+        With ``supports`` (n, nv), each frame's :meth:`Robot.frame_support_mask`, the
+        Jacobians are computed in one compiled pass from the joint Jacobians
+        (:func:`frame_jacobians_in_world`, the same values as ``getFrameJacobian``)."""
         model, data = self.model, self.data
-        for i in range(len(frame_ids)) if slots is None else slots:
+        indices = range(len(frame_ids)) if slots is None else slots
+        if supports is None:
+            for i in indices:
+                fid = frame_ids[i]
+                jacobians[i] = pin.getFrameJacobian(model, data, fid, _LWA)
+                drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
+                placements[i] = self.frame_placement_in_world(fid).homogeneous
+            return
+        for i in indices:
             fid = frame_ids[i]
-            jacobians[i] = pin.getFrameJacobian(model, data, fid, _LWA)
             drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
             placements[i] = self.frame_placement_in_world(fid).homogeneous
+        frame_jacobians_in_world(
+            self._J, placements, supports, np.array(indices, dtype=np.intp), jacobians
+        )
 
     @property
     def joint_jacobians_in_world(self) -> np.ndarray:

@@ -103,6 +103,10 @@ class TaskTable:
         ]
         self.evaluate_tasks = evaluator()
         n_frames = len(self.frame_ids)
+        # (n_frames, nv) each frame's supporting joints (the compiled frame Jacobians').
+        self.frame_supports = np.array(
+            [robot.frame_support_mask(fid) for fid in self.frame_ids], dtype=np.bool_
+        ).reshape(n_frames, nv)
         self.frame_jacobians = np.zeros((n_frames, 6, nv))
         self.frame_drifts = np.zeros((n_frames, 6))
         self.frame_placements = np.zeros((n_frames, 4, 4))
@@ -215,6 +219,7 @@ class TaskTable:
             self.frame_drifts,
             self.frame_placements,
             self.frame_slots(),
+            self.frame_supports,
         )
 
     def evaluate(
