@@ -78,6 +78,9 @@ from armswing.wbc.scaling import RobotScale, scale_wbc
 
 Progress = Callable[[float, float, str], None]  # (time_s, expected_end_s, phase)
 
+_FALL_EXITS, _TIME_EXITS = (FALL,), (TIME_LIMIT,)
+"""The end conditions checked in every phase, first and last (:meth:`JumpRun._switch_after_log`)."""
+
 
 @dataclass(frozen=True)
 class JumpOutcome:
@@ -284,12 +287,17 @@ class JumpRun:
     ) -> Phase:
         """The end conditions, from the state this tick was logged with: a fall, then the
         phase's own after-log exits (at most one switch), then the run's time limit."""
-        for exits in ((FALL,), PHASES[phase].exits_checked(Check.AFTER_LOG), (TIME_LIMIT,)):
-            fired = self._first_exit(loop, exits, t_s, contacts)
-            if fired is not None:
-                phase = self._switch(loop, phase, *fired, t_s)
-                if phase in END_STATES:
+        ctx = self.ctx
+        for exits in (_FALL_EXITS, PHASES[phase].exits_checked(Check.AFTER_LOG), _TIME_EXITS):
+            for exit_ in exits:  # the first exit whose event happened (_first_exit, inlined)
+                event_s = exit_.detect(ctx, loop, t_s, contacts)
+                if event_s is not None:
                     break
+            else:
+                continue
+            phase = self._switch(loop, phase, exit_, event_s, t_s)
+            if phase in END_STATES:
+                break
         return phase
 
     def _first_exit(
@@ -319,7 +327,7 @@ class JumpRun:
 
     def _watch_apex(self, loop: LoopState, phase: Phase, t_s: float) -> None:
         """The flight's apex (the CoM's vertical velocity turns down): a push may be set there."""
-        if phase is not Phase.FLIGHT or loop.apex_seen:
+        if loop.apex_seen or phase is not Phase.FLIGHT:
             return
         if self.state.com_velocity_in_world_m_s[2] <= 0.0:
             loop.apex_seen = True

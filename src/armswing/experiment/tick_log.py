@@ -64,6 +64,7 @@ def log_tick(
     else:
         refs_x = refs_z = refs_vx = refs_vz = math.nan
     left, right = foot_frame_ids
+    R = state.frame_rotation_to_world(state.robot.torso_frame_id)  # torso_pitch_rad's
     write_tick_row(
         log.numeric_columns,
         log.next_index(),
@@ -82,7 +83,7 @@ def log_tick(
         actuators.slope_span_rad_s,
         actuators.config.braking_full_torque,
         qdd_cmd,
-        torso_pitch_rad(state),
+        float(np.arctan2(R[0, 2], R[2, 2])),
         obs.foot_wrenches_in_world,
         state.frame_placement_in_world(left).translation,
         state.frame_placement_in_world(right).translation,
