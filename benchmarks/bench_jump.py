@@ -22,7 +22,8 @@ kernel_load_s, second_process_kernel_load_s, second_process_compiled, and per sc
 (the closed loop's tick), ``physics_us`` (its ``mj_step`` calls) and
 ``tick_over_physics`` (their ratio, measured in the same run). With ``--parts`` each scenario is run once more
 with timers around the parts of the control tick, which adds, per scenario (``as_``,
-``nas_``), the mean wall time per tick [us] of: ``tick_us`` (the whole closed loop),
+``nas_``), the mean wall time per tick [us] of: ``parts_tick_us`` (the whole closed loop
+with the timers on),
 ``mj_step_us`` (MuJoCo's physics steps), ``step_other_us`` (the rest of the backend's step:
 actuator model, checks), ``observe_us`` (the observation after a step), ``state_us`` (the
 robot state update), ``references_us``, ``controller_us`` (the WBC), ``log_us`` (the log
@@ -168,7 +169,10 @@ def main() -> None:
     if args.parts:
         for scenario in ("AS", "NAS"):
             key = scenario.lower()
-            result.update({f"{key}_{k}": v for k, v in tick_parts_us(scenario).items()})
+            parts = tick_parts_us(scenario)
+            # The parts run's own tick (timed with the parts' clocks) beside the ratio's.
+            parts["parts_tick_us"] = parts.pop("tick_us", float("nan"))
+            result.update({f"{key}_{k}": v for k, v in parts.items()})
     if not args.json:
         for key, value in result.items():
             print(f"{key}: {value:.3f}" if isinstance(value, float) else f"{key}: {value}")
