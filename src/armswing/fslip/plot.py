@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -60,26 +61,43 @@ def plot_plan(plan: Plan, path: str | Path, samples: int = 600) -> Path:
         (axes[3, 0], "flywheel torque tau [N m]", [("tau", s["flywheel_torque_nm"])]),
         (axes[3, 1], "leg force Fs [N]", [("Fs", s["leg_force_n"])]),
     ]
-    for ax, ylabel, curves in panels:
-        for phase in PHASES:
-            ax.axvspan(
-                plan.phase_start_s[phase],
-                plan.phase_end_s[phase],
-                color=PHASE_COLOURS[phase],
-                zorder=0,
-            )
-        for label, values in curves:
-            ax.plot(t, values, label=label)
-        ax.set_ylabel(ylabel)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
-    for ax in axes[-1]:
-        ax.set_xlabel("time t [s]")
+    spans = [(plan.phase_start_s[p], plan.phase_end_s[p], PHASE_COLOURS[p]) for p in PHASES]
+    draw_panels(axes, t, panels, spans, legend_size=8)
     arms = "AS (arm swing)" if plan.arm_swing else "NAS (no arm swing)"
     fig.suptitle(
         f"F-SLIP jump plan, {arms}: h = {plan.height_m:g} m, d = {plan.distance_m:g} m, "
         f"cost (eq. 11) = {plan.cost:.4f}; phases: jumping | flight | landing"
     )
+    return save_figure(fig, path)
+
+
+Curves = list[tuple[str, np.ndarray]]
+
+
+def draw_panels(
+    axes: np.ndarray,
+    t_s: np.ndarray,
+    panels: list[tuple[Any, str, Curves]],
+    spans: list[tuple[float, float, str]],
+    legend_size: int,
+) -> None:
+    """Each panel ``(ax, ylabel, [(label, values), ...])`` over time ``t_s``, the phases as
+    shaded ``spans`` ``(start, end, colour)`` behind, a grid and a legend; the bottom row's
+    time axis labelled."""
+    for ax, ylabel, curves in panels:
+        for start, end, colour in spans:
+            ax.axvspan(start, end, color=colour, zorder=0)
+        for label, values in curves:
+            ax.plot(t_s, values, label=label)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=legend_size)
+    for ax in axes[-1]:
+        ax.set_xlabel("time t [s]")
+
+
+def save_figure(fig: Any, path: str | Path) -> Path:
+    """``fig`` laid out and written to ``path`` (its folder made if needed), then closed."""
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from armswing.fslip.plot import draw_panels, save_figure
 from armswing.wholebody import WholeBodyPlan
 from armswing.wholebody.model import N_BASE
 from armswing.wholebody.plan import PHASE_NAMES
@@ -62,25 +63,12 @@ def plot_whole_body_plan(plan: WholeBodyPlan, path: str | Path, samples: int = 4
         ),
     ]
     starts = np.concatenate(([0.0], np.cumsum(plan.phase_durations_s)))
-    for ax, ylabel, curves in panels:
-        for k, phase in enumerate(PHASE_NAMES):
-            ax.axvspan(starts[k], starts[k + 1], color=PHASE_COLOURS[phase], zorder=0)
-        for label, values in curves:
-            ax.plot(t, values, label=label)
-        ax.set_ylabel(ylabel)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=7)
-    for ax in axes[-1]:
-        ax.set_xlabel("time t [s]")
+    spans = [(starts[k], starts[k + 1], PHASE_COLOURS[p]) for k, p in enumerate(PHASE_NAMES)]
+    draw_panels(axes, t, panels, spans, legend_size=7)
     arms = "AS (arm swing)" if plan.arm_swing else "NAS (no arm swing)"
     fig.suptitle(
         f"whole-body jump plan ({plan.robot}), {arms}, least {plan.objective}: "
         f"apex {plan.apex_m:.3f} m, d = {plan.distance_m:g} m, "
         f"joint work {plan.positive_work_j:.1f} J"
     )
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
