@@ -150,6 +150,13 @@ class WholeBodyPlanner:
             guess=self._primal(seed, Objective.APEX, arm_swing),
         )
 
+    def highest_jump_from(self, plan: WholeBodyPlan, distance_m: float) -> WholeBodyPlan:
+        """The highest AS apex at a distance started from ``plan`` (any objective, AS or NAS:
+        a NAS plan holds the arms at a posture the AS program allows)."""
+        return self.plan(
+            distance_m, None, Objective.APEX, True, guess=self._primal(plan, Objective.APEX, True)
+        )
+
     def _primal(self, plan: WholeBodyPlan, objective: Objective, arm_swing: bool) -> np.ndarray:
         """A primal vector of another program (same layout but its slacks) from a plan."""
         source = self.nlp(Objective(plan.objective), plan.arm_swing)
