@@ -10,10 +10,9 @@ option records it beside each closed-loop jump.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 
-from armswing.errors import ArmswingError, ConfigError
+from armswing.errors import ConfigError
 from armswing.robot.robot import Robot
 
 
@@ -26,34 +25,13 @@ def _fslip(robot: Robot, distance_m: float, arm_swing: bool) -> float:
 
 def _wholebody(robot: Robot, distance_m: float, arm_swing: bool) -> float:
     """NAS: the optimiser's highest jump. AS: the better of two starts, the AS program's own
-    and the NAS optimum (feasible for AS: AS frees the arm joints NAS holds), so that a
-    local optimum below NAS's is not taken for what arm swing can do."""
+    and the NAS optimum (:func:`armswing.wholebody.reach.best_as_plan`)."""
     from armswing.wholebody.planner import WholeBodyPlanner
+    from armswing.wholebody.reach import best_as_plan
 
     planner = WholeBodyPlanner(robot)
     held = planner.highest_jump(distance_m, arm_swing=False)
-    if not arm_swing:
-        return float(held.apex_m)
-    return best_of_starts(
-        [
-            lambda: float(planner.highest_jump(distance_m, arm_swing=True).apex_m),
-            lambda: float(planner.highest_jump_from(held, distance_m).apex_m),
-        ]
-    )
-
-
-def best_of_starts(starts: Sequence[Callable[[], float]]) -> float:
-    """The highest of the starts' results; a start whose program finds no jump
-    (:class:`~armswing.errors.ArmswingError`) is left out; all failing raises the last one."""
-    best, error = -math.inf, None
-    for start in starts:
-        try:
-            best = max(best, start())
-        except ArmswingError as e:
-            error = e
-    if best == -math.inf and error is not None:
-        raise error
-    return best
+    return float((best_as_plan(planner, held, distance_m) if arm_swing else held).apex_m)
 
 
 HIGHEST_JUMP: Mapping[str, Callable[[Robot, float, bool], float]] = {
@@ -74,4 +52,4 @@ def highest_planned_jump_m(robot: Robot, planner: str, distance_m: float, arm_sw
     return HIGHEST_JUMP[planner](robot, distance_m, arm_swing)
 
 
-__all__ = ["HIGHEST_JUMP", "best_of_starts", "highest_planned_jump_m"]
+__all__ = ["HIGHEST_JUMP", "highest_planned_jump_m"]

@@ -4,16 +4,40 @@ from __future__ import annotations
 
 import dataclasses
 
+from armswing.errors import InfeasibleJumpError
 from armswing.robot.robot import Robot
 from armswing.wholebody.decomposition import arm_swing_difference, takeoff_budget
+from armswing.wholebody.plan import WholeBodyPlan
 from armswing.wholebody.planner import WholeBodyPlanner
+
+
+def best_as_plan(
+    planner: WholeBodyPlanner, held: WholeBodyPlan, distance_m: float
+) -> WholeBodyPlan:
+    """The higher AS highest jump of two starts: the AS program's own and the NAS optimum
+    ``held`` (feasible for AS, which frees the arm joints NAS holds); a start that finds no
+    jump is left out."""
+    found: list[WholeBodyPlan] = []
+    error: InfeasibleJumpError | None = None
+    for start in (
+        lambda: planner.highest_jump(distance_m, arm_swing=True),
+        lambda: planner.highest_jump_from(held, distance_m),
+    ):
+        try:
+            found.append(start())
+        except InfeasibleJumpError as e:
+            error = e
+    if not found and error is not None:
+        raise error
+    return max(found, key=lambda plan: plan.apex_m)
 
 
 def print_wholebody_reach(robot: Robot, distance_m: float) -> int:
     """Print the highest apex AS and NAS at ``distance_m`` and the AS - NAS decomposition;
     returns the exit code (0)."""
     planner = WholeBodyPlanner(robot)
-    plans = {arms: planner.highest_jump(distance_m, arm_swing=arms) for arms in (True, False)}
+    held = planner.highest_jump(distance_m, arm_swing=False)
+    plans = {True: best_as_plan(planner, held, distance_m), False: held}
     print(
         f"robot {robot.config.name}: highest jump the whole-body optimiser finds at distance "
         f"{distance_m:g} m (CoM apex above standing; a local optimum of a non-convex program)"
