@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from armswing.wbc.config import WbcConfig
-from armswing.wbc.profiles import ControllerProfile, phase_settings
+from armswing.wbc.profiles import ControllerProfile, phase_settings, whole_body_tracking
 
 
 def test_the_phases_use_the_settings_file() -> None:
@@ -20,4 +20,7 @@ def test_the_phases_use_the_settings_file() -> None:
     tracking = ours.with_switches(flywheel_tracking_jumping=True).phase("jumping")
     assert tracking.config.pitch_momentum.kd == table["flywheel_tracking"]["pitch_momentum"]["kd"]
     assert ours.phase("jumping").config.pitch_momentum.kd == WbcConfig().pitch_momentum.kd
-    assert set(table) == {"jumping", "flight", "flywheel_tracking", "rebound"}
+    whole_body = whole_body_tracking(ours.phase("jumping")).config.joint_trajectory.weight
+    assert whole_body == table["whole_body_jumping"]["joint_trajectory"]["weight"]
+    assert whole_body != WbcConfig().joint_trajectory.weight  # the file's, not the default
+    assert set(table) == {"jumping", "flight", "flywheel_tracking", "rebound", "whole_body_jumping"}
