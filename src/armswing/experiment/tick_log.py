@@ -10,7 +10,7 @@ import numba
 import numpy as np
 
 from armswing.experiment.log import LogWriter
-from armswing.robot.actuator import ActuatorModel
+from armswing.robot.actuator import ActuatorModel, torque_bounds_at
 from armswing.robot.info import BASE_NQ, BASE_NV
 from armswing.sim.backend import Observation
 from armswing.wbc import SOLVED_STATUSES, References, RobotState
@@ -158,13 +158,7 @@ def write_tick_row(
         numeric[row, i] = q[BASE_NQ + j]
         numeric[row + 1, i] = w
         numeric[row + 2, i] = tau_cmd[j]
-        fraction = min(max((no_load[j] - abs(w)) / slope_span[j], 0.0), 1.0)
-        available = peak[j] * fraction
-        if not braking_full_torque:
-            lower, upper = -available, available
-        else:
-            upper = available if w > 0.0 else peak[j]
-            lower = -available if w < 0.0 else -peak[j]
+        lower, upper = torque_bounds_at(w, peak[j], no_load[j], slope_span[j], braking_full_torque)
         numeric[row + 3, i] = min(max(tau_sent[j], lower), upper)
         numeric[row + 4, i] = qdd_cmd[BASE_NV + j]
     feet = layout[8]

@@ -110,6 +110,23 @@ class ActuatorModel:
 
 
 @numba.njit(cache=True, nogil=True)
+def torque_bounds_at(
+    w: float, peak: float, no_load: float, slope_span: float, braking_full_torque: bool
+) -> tuple[float, float]:
+    """One joint's (lower, upper) torque bound [N m] at speed ``w`` [rad/s]: the peak torque
+    up to the knee of the torque-speed curve, then linear to 0 at the no-load speed; with
+    ``braking_full_torque`` the full peak against the motion (the compiled form of
+    ``ActuatorModel.torque_bounds_nm``, shared by every compiled caller)."""
+    fraction = min(max((no_load - abs(w)) / slope_span, 0.0), 1.0)
+    available = peak * fraction
+    if not braking_full_torque:
+        return -available, available
+    upper = available if w > 0.0 else peak
+    lower = -available if w < 0.0 else -peak
+    return lower, upper
+
+
+@numba.njit(cache=True, nogil=True)
 def torque_bounds_kernel(
     peak: np.ndarray,
     no_load: np.ndarray,
@@ -122,14 +139,9 @@ def torque_bounds_kernel(
     """``ActuatorModel.torque_bounds_nm`` for each row of ``velocity`` (n, nu), into ``lower``/``upper``."""
     for k in range(velocity.shape[0]):
         for i in range(peak.shape[0]):
-            w = velocity[k, i]
-            fraction = min(max((no_load[i] - abs(w)) / slope_span[i], 0.0), 1.0)
-            available = peak[i] * fraction
-            if not braking_full_torque:
-                lower[k, i], upper[k, i] = -available, available
-            else:
-                upper[k, i] = available if w > 0.0 else peak[i]
-                lower[k, i] = -available if w < 0.0 else -peak[i]
+            lower[k, i], upper[k, i] = torque_bounds_at(
+                velocity[k, i], peak[i], no_load[i], slope_span[i], braking_full_torque
+            )
 
 
 @numba.njit(cache=True, nogil=True)
@@ -145,12 +157,7 @@ def apply_kernel(
     """``ActuatorModel.apply`` for one (nu,) command: the bounds of
     :func:`torque_bounds_kernel` at ``velocity``, and the command clipped to them."""
     for i in range(peak.shape[0]):
-        w = velocity[i]
-        fraction = min(max((no_load[i] - abs(w)) / slope_span[i], 0.0), 1.0)
-        available = peak[i] * fraction
-        if not braking_full_torque:
-            lower, upper = -available, available
-        else:
-            upper = available if w > 0.0 else peak[i]
-            lower = -available if w < 0.0 else -peak[i]
+        lower, upper = torque_bounds_at(
+            velocity[i], peak[i], no_load[i], slope_span[i], braking_full_torque
+        )
         out[i] = min(max(torque[i], lower), upper)

@@ -21,6 +21,8 @@ import math
 import numba
 import numpy as np
 
+from armswing.robot.actuator import torque_bounds_at
+
 
 @numba.njit(cache=True, nogil=True)
 def pin_state_from_qpos(
@@ -159,14 +161,9 @@ def command_to_ctrl(
         if not math.isfinite(torque_nm[i]):
             return False
     for i in range(peak.shape[0]):
-        w = qvel[joint_dof_adr[i]]
-        fraction = min(max((no_load[i] - abs(w)) / slope_span[i], 0.0), 1.0)
-        available = peak[i] * fraction
-        if not braking_full_torque:
-            lower, upper = -available, available
-        else:
-            upper = available if w > 0.0 else peak[i]
-            lower = -available if w < 0.0 else -peak[i]
+        lower, upper = torque_bounds_at(
+            qvel[joint_dof_adr[i]], peak[i], no_load[i], slope_span[i], braking_full_torque
+        )
         applied_nm[i] = min(max(torque_nm[i], lower), upper)
         ctrl[actuator_ids[i]] = applied_nm[i]
     return True

@@ -28,6 +28,15 @@ def checked_joint_mask(joint_mask: np.ndarray, nv: int, what: str) -> tuple[np.n
 
 
 @task_kernel
+def select_joint_row(out: TaskRows, row: int, nv: int, column: int) -> None:
+    """Row ``row`` of ``out`` selects the velocity ``column``: ``J`` a unit row, no drift."""
+    for c in range(nv):
+        out.jacobian[row, c] = 0.0
+    out.jacobian[row, column] = 1.0
+    out.drift[row] = 0.0
+
+
+@task_kernel
 def joint_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) -> None:
     """A joint task's rows, one per selected joint: ``J`` selects its velocity column, the
     drift is 0 and ``qddot_c = K_P (q_d - q) + K_D (0 - qdot)`` [rad/s^2]."""
@@ -37,10 +46,7 @@ def joint_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: TaskRows) ->
     row = 0
     for j in range(nu):
         if p[mask + j] != 0.0:
-            for c in range(kin.v.shape[0]):
-                out.jacobian[row, c] = 0.0
-            out.jacobian[row, BASE_NV + j] = 1.0
-            out.drift[row] = 0.0
+            select_joint_row(out, row, kin.v.shape[0], BASE_NV + j)
             out.command[row] = (
                 kp * (p[POSITIONS + j] - kin.q[BASE_NQ + j]) - kd * kin.v[BASE_NV + j]
             )

@@ -16,7 +16,7 @@ from armswing.robot.info import ANGULAR_ROWS, BASE_NQ, BASE_NV
 from armswing.wbc.config import TaskGains
 from armswing.wbc.state import RobotState
 from armswing.wbc.tasks.base import KD, KP, REFERENCES, Task, TaskKinematics, TaskRows, task_kernel
-from armswing.wbc.tasks.posture import checked_joint_mask
+from armswing.wbc.tasks.posture import checked_joint_mask, select_joint_row
 
 ANGULAR = ANGULAR_ROWS.start  # first angular row of A_g
 
@@ -101,10 +101,7 @@ def joint_trajectory_rows(kin: TaskKinematics, p: np.ndarray, frame: int, out: T
     row = 0
     for j in range(nu):
         if p[mask + j] != 0.0:
-            for c in range(kin.v.shape[0]):
-                out.jacobian[row, c] = 0.0
-            out.jacobian[row, BASE_NV + j] = 1.0
-            out.drift[row] = 0.0
+            select_joint_row(out, row, kin.v.shape[0], BASE_NV + j)
             out.command[row] = (
                 p[accelerations + j]
                 + kp * (p[TRAJECTORY_POSITIONS + j] - kin.q[BASE_NQ + j])
