@@ -132,19 +132,20 @@ def _ipopt_options(settings: PlannerSettings, warm: bool) -> dict[str, Any]:
         "ipopt.hessian_approximation": "exact",
     }
     if warm:
-        opts.update(
-            {
-                "ipopt.warm_start_init_point": "yes",
-                "ipopt.warm_start_bound_push": 1e-6,
-                "ipopt.warm_start_bound_frac": 1e-6,
-                "ipopt.warm_start_slack_bound_push": 1e-6,
-                "ipopt.warm_start_slack_bound_frac": 1e-6,
-                "ipopt.warm_start_mult_bound_push": 1e-6,
-                "ipopt.mu_strategy": "adaptive",
-                "ipopt.mu_init": 1e-6,
-            }
-        )
+        opts.update({**IPOPT_WARM_START, "ipopt.mu_strategy": "adaptive", "ipopt.mu_init": 1e-6})
     return opts
+
+
+IPOPT_WARM_START: dict[str, object] = {
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.warm_start_bound_push": 1e-6,
+    "ipopt.warm_start_bound_frac": 1e-6,
+    "ipopt.warm_start_slack_bound_push": 1e-6,
+    "ipopt.warm_start_slack_bound_frac": 1e-6,
+    "ipopt.warm_start_mult_bound_push": 1e-6,
+}
+"""IPOPT's options for a start from a previous solution's primal and dual values (the
+barrier parameter's start is each program's own)."""
 
 
 class StanceNlp:

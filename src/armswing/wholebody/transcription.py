@@ -65,6 +65,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from armswing.fslip.transcription import IPOPT_WARM_START
 from armswing.wholebody.model import N_BASE, SagittalModel
 from armswing.wholebody.rows import (
     CONTACTS,
@@ -534,17 +535,7 @@ class WholeBodyNlp:
                 "ipopt.mu_strategy": "adaptive",
             }
             if warm:
-                opts.update(
-                    {
-                        "ipopt.warm_start_init_point": "yes",
-                        "ipopt.warm_start_bound_push": 1e-6,
-                        "ipopt.warm_start_bound_frac": 1e-6,
-                        "ipopt.warm_start_slack_bound_push": 1e-6,
-                        "ipopt.warm_start_slack_bound_frac": 1e-6,
-                        "ipopt.warm_start_mult_bound_push": 1e-6,
-                        "ipopt.mu_init": 1e-5,
-                    }
-                )
+                opts.update({**IPOPT_WARM_START, "ipopt.mu_init": 1e-5})
             self._solvers[warm] = ca.nlpsol("wholebody", "ipopt", self._nlp, opts)
         return self._solvers[warm]
 
