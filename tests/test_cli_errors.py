@@ -23,8 +23,8 @@ def parse_error(argv: list[str], capsys: pytest.CaptureFixture[str]) -> list[str
     [
         (
             ["jump", "--height", "abc"],
-            "armswing jump: --height: 'abc' is not a number; give a number in metres, "
-            "e.g. --height 0.15",
+            "armswing jump: --height: 'abc' is not a number or 'highest'; give a number or "
+            "'highest' in metres, e.g. --height 0.15",
         ),
         (
             ["jump", "--ground-height", "low", "--out", "x"],

@@ -96,7 +96,11 @@ class DefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 BAD_VALUE = re.compile(r"argument (?P<option>[^:]+): invalid (?P<type>\w+) value: (?P<value>.*)")
 """argparse's message for a value its ``type`` refused."""
-TYPE_NOUNS = {"float": "a number", "int": "a whole number"}
+TYPE_NOUNS = {
+    "float": "a number",
+    "int": "a whole number",
+    "height_or_highest": "a number or 'highest'",
+}
 UNITS = {
     "[m]": "in metres",
     "[s]": "in seconds",
@@ -158,9 +162,17 @@ def _robot_reach(args: argparse.Namespace) -> int:
 
     robot = load_robot(args.robot)
     if args.planner == "wholebody":
+        from armswing.planning.wholebody import CLOSED_LOOP_SETTINGS, without_smoothing
+        from armswing.wholebody import WholeBodySettings
         from armswing.wholebody.reach import print_wholebody_reach
 
-        return print_wholebody_reach(robot, args.distance)
+        programs = {
+            "the free program (the heels may lift, the controls unsmoothed)": (WholeBodySettings()),
+            "the limits of the program the controller tracks (the soles flat to take-off, "
+            "the final CoM over the soles, the torso's pitch bound; jump --planner wholebody "
+            "--height highest plans 1 mm below)": without_smoothing(CLOSED_LOOP_SETTINGS),
+        }
+        return print_wholebody_reach(robot, args.distance, programs)
     planner = JumpPlanner(fslip_params_from_robot(robot))
     bound = reachable_range(planner.params, planner.settings, 1e-3).height_max_m
     print(
@@ -204,7 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("fslip", "wholebody"),
         default="fslip",
         help="fslip: bisect the F-SLIP planner's height; wholebody: the whole-body "
-        "optimiser's highest apex, with the AS - NAS decomposition",
+        "optimiser's highest apex under its free program and under the program the "
+        "controller tracks (minutes: a NAS program climbs slowly), with the AS - NAS "
+        "decomposition",
     )
     reach.set_defaults(handler=_robot_reach)
     check = robot_sub.add_parser(

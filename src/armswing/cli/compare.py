@@ -21,7 +21,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from armswing.cli.plan import add_planner_argument, add_target_arguments
+from armswing.cli.plan import add_planner_argument, add_target_arguments, height_overrides
 from armswing.errors import ConfigError, OutputError
 from armswing.evaluation.report import METRICS_FILE, REPORT_FILE, write_report
 from armswing.evaluation.spread import ProfileSpread
@@ -220,7 +220,7 @@ def run(args: argparse.Namespace) -> int:
     from armswing.wbc.profiles import ControllerProfile
     from armswing.wbc.warmup import ensure_compiled
 
-    if args.height is not None and not args.height > 0.0:
+    if isinstance(args.height, float) and not args.height > 0.0:
         raise ConfigError(f"--height must be positive, got {args.height}")
     if args.distance is not None and not math.isfinite(args.distance):
         raise ConfigError(f"--distance must be a finite number, got {args.distance}")
@@ -265,7 +265,10 @@ def run(args: argparse.Namespace) -> int:
 
     start = load_jump_config(args.config) if args.config is not None else JumpConfig()
     start = start.with_overrides(
-        height_m=args.height, distance_m=args.distance, robot=args.robot, planner=args.planner
+        **height_overrides(args.height),
+        distance_m=args.distance,
+        robot=args.robot,
+        planner=args.planner,
     )
 
     def config(scenario: str, profile: str, switches: dict[str, bool] | None = None) -> JumpConfig:

@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from armswing.cli.plan import add_planner_argument, add_target_arguments
+from armswing.cli.plan import add_planner_argument, add_target_arguments, height_overrides
 from armswing.errors import ConfigError, SimulationError
 from armswing.experiment.config import JumpConfig, load_jump_config
 from armswing.experiment.perturbations import Perturbations
@@ -241,7 +241,7 @@ def config_from_args(args: argparse.Namespace) -> JumpConfig:
     base = load_jump_config(args.config) if args.config is not None else JumpConfig()
     overrides: dict[str, Any] = {
         "scenario": ARMS_TO_SCENARIO[args.arms] if args.arms is not None else None,
-        "height_m": args.height,
+        **height_overrides(args.height),
         "distance_m": args.distance,
         "robot": args.robot,
         "ground_height_m": args.ground_height,

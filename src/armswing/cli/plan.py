@@ -22,15 +22,40 @@ EXAMPLE = "example: armswing plan --arms on --height 0.15 --distance 0.1 --out r
 """Shown under ``--help``."""
 
 
+HIGHEST = "highest"
+"""``--height highest``: the planner's highest jump at the distance."""
+
+
+def height_or_highest(text: str) -> float | str:
+    """``--height``'s value: a number [m], or ``"highest"`` (:data:`HIGHEST`)."""
+    if text.strip().lower() == HIGHEST:
+        return HIGHEST
+    return float(text)
+
+
+height_or_highest.__name__ = "height_or_highest"  # argparse's name in its error message
+
+
+def height_overrides(height: float | str | None) -> dict[str, float | str | bool]:
+    """The jump config fields of a ``--height`` value: ``height_m`` (a number: not the
+    highest jump), or ``highest_jump``; None: the config's own."""
+    if height is None:
+        return {}
+    if height == HIGHEST:
+        return {"highest_jump": True}
+    return {"height_m": height, "highest_jump": False}
+
+
 def add_target_arguments(parser: argparse.ArgumentParser) -> None:
     """The motion target's ``--height`` and ``--distance`` (the plan's, the jump's, the
     evaluation's; default: the config's, the paper's 0.15 m and 0.1 m)."""
     parser.add_argument(
         "--height",
-        type=float,
+        type=height_or_highest,
         default=None,
         metavar="M",
-        help="motion height h: CoM apex above its standing height [m] (default 0.15)",
+        help="motion height h: CoM apex above its standing height [m] (default 0.15), or "
+        "'highest': the highest jump the planner finds at the distance",
     )
     parser.add_argument(
         "--distance",
@@ -85,12 +110,16 @@ def run(args: argparse.Namespace) -> int:
     height, distance, robot, arms = args.height, args.distance, args.robot, args.arms
     planner = args.planner
     settings = None
+    highest = height == HIGHEST
+    if highest:
+        height = None
     if args.config is not None:  # the same file as jump and compare read
         from armswing.experiment.config import load_jump_config
 
         config = load_jump_config(args.config)
         settings = config.planner_settings
         height = config.height_m if height is None else height
+        highest = highest or (args.height is None and config.highest_jump)
         distance = config.distance_m if distance is None else distance
         robot = config.robot if robot is None else robot
         arms = ("on" if config.arm_swing else "off") if arms is None else arms
@@ -104,7 +133,12 @@ def run(args: argparse.Namespace) -> int:
     chosen = planner_named(planner or DEFAULT_PLANNER)
     plan = chosen.plan(
         PlanTarget(
-            load_robot(robot), target.height_m, target.distance_m, (arms or "on") == "on", settings
+            load_robot(robot),
+            target.height_m,
+            target.distance_m,
+            (arms or "on") == "on",
+            settings,
+            highest=highest,
         )
     )
     with atomic_directory(out) as tmp:

@@ -94,6 +94,11 @@ class JumpConfig:
         replan_mode: ``"deterministic"`` (a replan's wall time is logged against its budget
             but does not change the run, so runs are bit-identical) or ``"realtime"`` (a
             replan over its budget is not used: the robot lands on the current plan).
+        highest_jump: Plan the highest jump the planner finds at ``distance_m`` (the
+            F-SLIP planner's bisection, the whole-body optimiser's highest apex under the
+            program the controller tracks) instead of a jump to ``height_m``, which is
+            then not used; TOML ``jump.highest_jump``, ``--height highest``. Single jumps
+            only.
     """
 
     scenario: str = "AS"
@@ -126,6 +131,7 @@ class JumpConfig:
     jump_count: int = 1
     series_targets: tuple[tuple[float, float], ...] = ()
     replan_mode: str = "deterministic"
+    highest_jump: bool = False
 
     def __post_init__(self) -> None:
         self._check_series()
@@ -247,6 +253,15 @@ class JumpConfig:
         return ((self.height_m, self.distance_m),) * self.jump_count
 
     def _check_series_planner(self) -> None:
+        if not isinstance(self.highest_jump, bool):
+            raise ConfigError(
+                f"jump config field 'highest_jump' must be true or false, got {self.highest_jump!r}"
+            )
+        if self.highest_jump and self.is_series:
+            raise ConfigError(
+                "a jump series plans each jump to its own target; highest_jump (--height "
+                f"highest) is for a single jump, got jump_count = {len(self.targets())}"
+            )
         if self.is_series and not PLANNERS[self.planner].plans_series:
             series = [name for name, p in PLANNERS.items() if p.plans_series]
             raise ConfigError(

@@ -101,7 +101,12 @@ def make_plan(robot: Robot, config: JumpConfig) -> JumpPlan:
     """The plan of a run, by the config's planner (:data:`armswing.planning.PLANNERS`;
     ``fslip``: the F-SLIP plan of eqs. 1-16, flywheel free for AS, locked for NAS)."""
     target = PlanTarget(
-        robot, config.height_m, config.distance_m, config.arm_swing, config.planner_settings
+        robot,
+        config.height_m,
+        config.distance_m,
+        config.arm_swing,
+        config.planner_settings,
+        highest=config.highest_jump,
     )
     return planner_named(config.planner).plan(target)
 

@@ -174,6 +174,15 @@ class JumpPlanner:
 
         Returns 0.0 if no jump at all (1 mm) is feasible at that distance.
         """
+        plan = self.highest_plan(distance_m, arm_swing, tol_m)
+        return 0.0 if plan is None else plan.height_m
+
+    def highest_plan(
+        self, distance_m: float = 0.0, arm_swing: bool = True, tol_m: float = 1e-3
+    ) -> Plan | None:
+        """The plan of the highest jump :meth:`max_height_m` finds (the bisection's last
+        feasible plan, each solve warm-started from the previous feasible one); None if no
+        jump is feasible at that distance."""
         lo = 0.0
         hi = reachable_range(self.params, self.settings, 1e-3).height_max_m
         warm: Plan | None = None
@@ -185,7 +194,7 @@ class JumpPlanner:
                 hi = mid
             else:
                 lo = mid
-        return lo
+        return warm
 
     def _plans_without_speed_limits(self, target: JumpTarget) -> bool:
         """Whether the target plans once the legs' speed limits are dropped."""

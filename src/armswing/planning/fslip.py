@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from armswing.errors import InfeasibleJumpError
 from armswing.fslip.flight import FlightPhase
 from armswing.fslip.params import FslipParams, fslip_params_from_robot
 from armswing.fslip.plan import Plan
@@ -267,6 +268,17 @@ class FslipPlanner:
 
     def plan(self, target: PlanTarget) -> JumpPlan:
         params = fslip_params_from_robot(target.robot)
+        if target.highest:
+            highest = JumpPlanner(params, target.settings).highest_plan(
+                target.distance_m, target.arm_swing
+            )
+            if highest is None:
+                raise InfeasibleJumpError(
+                    f"no F-SLIP jump at distance {target.distance_m:g} m "
+                    f"({'AS' if target.arm_swing else 'NAS'}, {target.robot.config.name}) "
+                    "within the limits, not even 1 mm high"
+                )
+            return FslipJumpPlan(highest)
         return FslipJumpPlan(
             plan_jump(
                 params,

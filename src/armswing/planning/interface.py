@@ -46,6 +46,8 @@ class PlanTarget:
         arm_swing: AS (the arms free) or NAS (the arms held at their posture).
         settings: The planner's settings (durations, knots, limits' fractions); None: the
             defaults.
+        highest: The highest jump the planner finds at ``distance_m`` instead of a jump to
+            ``height_m`` (not used then); the plan's ``height_m`` is its apex.
     """
 
     robot: Robot
@@ -53,6 +55,7 @@ class PlanTarget:
     distance_m: float
     arm_swing: bool = True
     settings: PlannerSettings | None = None
+    highest: bool = False
 
 
 @dataclass(frozen=True)

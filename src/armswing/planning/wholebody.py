@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +54,7 @@ from armswing.wholebody import (
     WholeBodySettings,
 )
 from armswing.wholebody.model import N_BASE
+from armswing.wholebody.reach import best_as_plan
 
 NAME = "wholebody"
 FINITE_DIFFERENCE_S = 1e-3
@@ -321,10 +322,53 @@ class WholeBodyJumpPlan:
         )
 
 
+HIGHEST_MARGIN_M = 1e-3
+"""The highest jump a run tracks is planned this far below the highest apex (the
+F-SLIP planner's bisection tolerance): a target inside the feasible set, not on its edge."""
+
+
+def without_smoothing(settings: WholeBodySettings) -> WholeBodySettings:
+    """The program of ``settings`` with the smoothing costs of :data:`CLOSED_LOOP_SETTINGS`
+    at the defaults (none on the controls' changes): the same variables and limits."""
+    defaults = WholeBodySettings()
+    return replace(
+        settings,
+        rate_regularization=defaults.rate_regularization,
+        acceleration_regularization=defaults.acceleration_regularization,
+    )
+
+
+def highest_tracked_jump(
+    planner: WholeBodyPlanner, distance_m: float, arm_swing: bool
+) -> WholeBodyPlan:
+    """The highest jump at ``distance_m`` a run tracks, in two stages:
+
+    1. the highest apex within ``planner``'s limits (objective (a) of the program
+       :func:`without_smoothing`: a smoothing cost in the apex objective would trade height
+       for smoothness by a robot-dependent exchange rate); NAS the optimiser's, AS the
+       better of its own start and the NAS optimum
+       (:func:`~armswing.wholebody.reach.best_as_plan`), as ``armswing robot reach`` gives
+       it under "the program the controller tracks";
+    2. the jump a target of that height gets (:data:`JUMP_OBJECTIVE`, ``planner``'s own
+       smoothing), :data:`HIGHEST_MARGIN_M` lower, started from stage 1's optimum.
+    """
+    top_planner = WholeBodyPlanner(planner.robot, without_smoothing(planner.settings))
+    held = top_planner.highest_jump(distance_m, arm_swing=False)
+    top = best_as_plan(top_planner, held, distance_m) if arm_swing else held
+    return planner.plan_from(
+        top,
+        distance_m,
+        float(top.apex_m) - HIGHEST_MARGIN_M,
+        JUMP_OBJECTIVE,
+        arm_swing,
+        source=top_planner,
+    )
+
+
 class WholeBodyJumpPlanner:
     """The whole-body optimiser as a planner: the least joint work for a target
-    (:data:`JUMP_OBJECTIVE`) under :data:`CLOSED_LOOP_SETTINGS`; AS with every joint free,
-    NAS with the arms held."""
+    (:data:`JUMP_OBJECTIVE`), or the highest jump (:func:`highest_tracked_jump`), under
+    :data:`CLOSED_LOOP_SETTINGS`; AS with every joint free, NAS with the arms held."""
 
     name = NAME
     plans_series = False
@@ -341,9 +385,12 @@ class WholeBodyJumpPlanner:
 
     def plan(self, target: PlanTarget) -> JumpPlan:
         planner = self._planner(target.robot)
-        optimum = planner.plan(
-            target.distance_m, target.height_m, JUMP_OBJECTIVE, arm_swing=target.arm_swing
-        )
+        if target.highest:
+            optimum = highest_tracked_jump(planner, target.distance_m, target.arm_swing)
+        else:
+            optimum = planner.plan(
+                target.distance_m, target.height_m, JUMP_OBJECTIVE, arm_swing=target.arm_swing
+            )
         params = fslip_params_from_robot(target.robot)
         return WholeBodyJumpPlan(optimum, planner.model, params.leg_length_standing_m)
 
@@ -356,7 +403,10 @@ class WholeBodyJumpPlanner:
 __all__ = [
     "CLOSED_LOOP_SETTINGS",
     "FINITE_DIFFERENCE_S",
+    "HIGHEST_MARGIN_M",
     "JUMP_OBJECTIVE",
     "WholeBodyJumpPlan",
     "WholeBodyJumpPlanner",
+    "highest_tracked_jump",
+    "without_smoothing",
 ]

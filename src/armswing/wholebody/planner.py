@@ -157,9 +157,31 @@ class WholeBodyPlanner:
             distance_m, None, Objective.APEX, True, guess=self._primal(plan, Objective.APEX, True)
         )
 
-    def _primal(self, plan: WholeBodyPlan, objective: Objective, arm_swing: bool) -> np.ndarray:
-        """A primal vector of another program (same layout but its slacks) from a plan."""
-        source = self.nlp(Objective(plan.objective), plan.arm_swing)
+    def plan_from(
+        self,
+        start: WholeBodyPlan,
+        distance_m: float,
+        height_m: float | None,
+        objective: Objective,
+        arm_swing: bool,
+        source: WholeBodyPlanner | None = None,
+    ) -> WholeBodyPlan:
+        """:meth:`plan` started from the plan ``start`` of another program (another
+        objective, AS or NAS) of this planner, or of ``source``, a planner of the same
+        variables (its settings change costs only, as the smoothing's weights do)."""
+        guess = self._primal(start, objective, arm_swing, source)
+        return self.plan(distance_m, height_m, objective, arm_swing, guess=guess)
+
+    def _primal(
+        self,
+        plan: WholeBodyPlan,
+        objective: Objective,
+        arm_swing: bool,
+        source_planner: WholeBodyPlanner | None = None,
+    ) -> np.ndarray:
+        """A primal vector of another program (same layout but its slacks) from a plan of
+        this planner's (or ``source_planner``'s) programs."""
+        source = (source_planner or self).nlp(Objective(plan.objective), plan.arm_swing)
         target = self.nlp(objective, arm_swing)
         w = np.zeros(target.n_w)
         for name, sl in target.index.items():
