@@ -355,12 +355,22 @@ def highest_tracked_jump(
     top_planner = WholeBodyPlanner(planner.robot, without_smoothing(planner.settings))
     held = top_planner.highest_jump(distance_m, arm_swing=False)
     top = best_as_plan(top_planner, held, distance_m) if arm_swing else held
+    return tracked_jump_below(planner, top_planner, top)
+
+
+def tracked_jump_below(
+    planner: WholeBodyPlanner, top_planner: WholeBodyPlanner, top: WholeBodyPlan
+) -> WholeBodyPlan:
+    """Stage 2 of :func:`highest_tracked_jump`: the jump ``planner`` plans for a target
+    :data:`HIGHEST_MARGIN_M` below the apex of ``top`` (a highest jump of ``top_planner``,
+    the program :func:`without_smoothing`), at its distance, AS or NAS as ``top``, started
+    from it."""
     return planner.plan_from(
         top,
-        distance_m,
+        float(top.distance_m),
         float(top.apex_m) - HIGHEST_MARGIN_M,
         JUMP_OBJECTIVE,
-        arm_swing,
+        bool(top.arm_swing),
         source=top_planner,
     )
 
@@ -408,5 +418,6 @@ __all__ = [
     "WholeBodyJumpPlan",
     "WholeBodyJumpPlanner",
     "highest_tracked_jump",
+    "tracked_jump_below",
     "without_smoothing",
 ]
