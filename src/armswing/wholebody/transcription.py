@@ -89,8 +89,11 @@ __all__ = [
 ]
 
 INF = math.inf
-# The program is an MX graph of calls to the model's SX functions: its derivatives are built
-# per function (fast to build), not over one expanded expression (SX: ~10 s to build).
+# The program's variables are SX symbols: the model's SX functions called on them are
+# inlined, so the program is one SX expression whose derivatives CasADi builds over it
+# (``cold_build_s`` of benchmarks/bench_wholebody.py, 5-7 s) and evaluates in its SX virtual
+# machine; the Hessian of the Lagrangian is most of a solve (0.59 s of a 1.0 s warm solve
+# of Purple's jump, 37 evaluations).
 SYM = ca.SX
 FORCE_BOUND = 20.0  # box bound on each contact force component [m g] (far from active)
 NOMINAL_DT_S = 0.03  # scale of the dynamics rows (of the order of the knot spacing)
