@@ -2,7 +2,8 @@
 (:data:`armswing.planning.wholebody.CLOSED_LOOP_SETTINGS`), each of its settings where it
 binds: both soles flat until take-off (the heel's point on the ground, its force free,
 through ``push_toe``); the final rest's CoM above the soles' midpoint, the torso upright;
-the base's pitch inside its bound; the controls' changes between intervals penalised (the
+the base's pitch inside its bound, and iCub's torso frame above its trunk joint; the
+controls' changes between intervals penalised (the
 forces alternate less than without)."""
 
 from __future__ import annotations
@@ -81,3 +82,25 @@ def test_the_rate_regularisation_smooths_the_forces(
     _, smooth = closed_loop
     _, free = _plan(purple, rate_regularization=0.0)
     assert _alternation(smooth) < 0.5 * _alternation(free)
+
+
+def test_the_torso_frame_above_a_trunk_joint_stays_in_the_bound() -> None:
+    """iCub's torso frame (its chest, above the trunk's pitch joint) is the frame whose pitch
+    the push-off controller bounds: the plan keeps it, measured by Pinocchio on the plan's
+    configurations, within the bound, and the bound binds at iCub's own jump."""
+    import pinocchio as pin
+
+    from armswing.robot.robot import load_robot
+    from armswing.wbc.tasks.frame import TorsoPitchBoundTask
+
+    robot = load_robot("icub")
+    planner = WholeBodyPlanner(robot, CLOSED_LOOP_SETTINGS)
+    plan = planner.plan(0.033, 0.05, JUMP_OBJECTIVE, arm_swing=True)
+    data = robot.model.createData()
+    pitches = []
+    for q in plan.q:
+        pin.framesForwardKinematics(robot.model, data, planner.model.to_3d(q))
+        pitches.append(TorsoPitchBoundTask.pitch_rad(data.oMf[robot.torso_frame_id].rotation))
+    bound = CLOSED_LOOP_SETTINGS.pitch_bound_rad
+    assert max(np.abs(pitches)) <= bound + 1e-7
+    assert max(np.abs(pitches)) >= bound - 1e-4  # binds

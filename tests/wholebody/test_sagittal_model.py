@@ -115,3 +115,21 @@ def test_the_merged_state_is_symmetric_and_planar(model: SagittalModel) -> None:
     for j in range(1, robot.model.njoints):
         twist = pin.getVelocity(robot.model, data, j, pin.LOCAL_WORLD_ALIGNED)
         assert abs(twist.linear[1]) < TOL and np.abs(twist.angular[[0, 2]]).max() < TOL
+
+
+def test_the_torso_frame_pitch_matches_pinocchio(model: SagittalModel) -> None:
+    """The pitch the plan bounds is the pitch of the frame the push-off controller bounds
+    (``TorsoPitchBoundTask.pitch_rad`` of the torso frame), for a torso on the base (Purple,
+    the minibiped) and above a trunk joint (iCub's chest, Romeo's)."""
+    import casadi as ca
+
+    from armswing.wbc.tasks.frame import TorsoPitchBoundTask
+
+    robot = model.robot
+    data = robot.model.createData()
+    q_sym = ca.SX.sym("q", model.nq)
+    pitch_fn = ca.Function("pitch", [q_sym], [model.torso_pitch_rad(q_sym)])
+    for q, _, _ in _states(model):
+        pin.framesForwardKinematics(robot.model, data, model.to_3d(q))
+        expected = TorsoPitchBoundTask.pitch_rad(data.oMf[robot.torso_frame_id].rotation)
+        assert float(pitch_fn(q)) == pytest.approx(expected, abs=TOL)

@@ -33,6 +33,7 @@ with ``J_cb`` the Jacobian of body b's CoM and ``J_thb`` of its angle. It equals
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -135,6 +136,9 @@ class SagittalModel:
         toe_in_foot_m, heel_in_foot_m: The sole's toe and heel points (x, z) in the foot
             body's frame [m] (the x-extremes of ``corners_in_foot_m``).
         foot_body: Index of the body carrying the soles.
+        torso_body: Index of the body carrying the torso frame (0: the base).
+        torso_pitch_standing_rad: The torso frame's pitch about world y at the standing
+            posture.
     """
 
     def __init__(self, robot: Robot) -> None:
@@ -228,6 +232,10 @@ class SagittalModel:
         self.joint_names = tuple(j.name for j in joints)
         foot = model.frames[robot.foot_frame_ids[0]]
         self.foot_body = body_of[group[foot.parentJoint]]
+        torso = model.frames[robot.torso_frame_id]
+        self.torso_body = body_of[group[torso.parentJoint]]
+        rot = data.oMf[robot.torso_frame_id].rotation
+        self.torso_pitch_standing_rad = math.atan2(float(rot[0, 2]), float(rot[2, 2]))
         foot_origin = origin[[1, *reps][self.foot_body]]
         corners = np.asarray(robot.config.corners_in_foot_m, dtype=float)
         placement = data.oMf[robot.foot_frame_ids[0]]
@@ -292,6 +300,11 @@ class SagittalModel:
             angle = p_angle + joint.axis_sign * (q[b.coordinate] - joint.standing_rad)
             poses.append((p_origin + rot2(p_angle) @ ca.DM(b.origin_in_parent_m), angle))
         return poses
+
+    def torso_pitch_rad(self, q: Any) -> Any:
+        """The pitch about world y of the robot's torso frame (the frame whose pitch the
+        push-off controller bounds): its body's angle plus the frame's standing pitch."""
+        return self.torso_pitch_standing_rad + self.body_poses(q)[self.torso_body][1]
 
     def point_in_world(self, q: Any, body: int, point_in_body_m: tuple[float, float]) -> Any:
         """A point fixed to a body, (x, z) in the world [m]."""

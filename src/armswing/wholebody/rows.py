@@ -70,8 +70,10 @@ class WholeBodySettings:
             controller's torso-level task holds it); else anywhere the static equilibrium
             allows (a CoP at the toe, a torso leaning 0.3 rad: rests the controller cannot
             hold).
-        pitch_bound_rad: The base's pitch stays within +- this [rad] (the controller's
-            push-off bounds the torso's pitch: :class:`armswing.wbc.config.TorsoBoundGains`).
+        pitch_bound_rad: The base's pitch, and the torso frame's where a trunk joint turns
+            it against the base (iCub's chest), stay within +- this [rad] (the controller's
+            push-off bounds the torso frame's pitch:
+            :class:`armswing.wbc.config.TorsoBoundGains`).
         rate_regularization: ``eps_r`` on the changes of the controls between consecutive
             intervals of the same contacts, ``sum (|f_{i+1} - f_i|^2 / (m g)^2 +
             |(tau_{i+1} - tau_i) / tau_peak|^2)``: piecewise-constant controls of a

@@ -41,6 +41,9 @@ binds and its multiplier):
   both ends of each interval (the torque is constant over it);
 - joint position limits (bounds), the joints' no-load speeds (bounds);
 - NAS: the arm joints held at their start angles (rows ``arm held``);
+- the pitch bound (:attr:`WholeBodySettings.pitch_bound_rad`): the base's (a variable
+  bound) and, where a trunk joint turns the torso frame against the base, the torso
+  frame's (rows at every knot, :meth:`SagittalModel.torso_pitch_rad`);
 - the take-off: ``vz >= 0``; the apex ``z_to + vz^2 / 2g`` (eq. 6-7's ballistic flight)
   is the objective (a) or equals ``z_stand + h`` (b, c);
 - the landing: soles flat at ``x_start + d``, final ``v = 0``, the CoM at its standing
@@ -363,6 +366,19 @@ class WholeBodyNlp:
                     )
                     rdd_i = rdd_fn(q_mid, vc_mid, acc_com)
                     cost += (settings.c1 * rdd_i**2 + settings.c2 * ca.sumsqr(tau_swing)) * dt
+        # The torso frame's pitch within the bound, where a joint turns it against the base
+        # (the bound of the base's pitch is a variable bound, :meth:`bounds`).
+        bound = settings.pitch_bound_rad
+        if model.torso_body != 0 and bound < math.pi / 2:
+            for k in range(1, self.n_knots):
+                add(
+                    model.torso_pitch_rad(Q[k]),
+                    -bound,
+                    bound,
+                    "torso frame pitch within the bound",
+                    None,
+                    k,
+                )
         # The final rest: static equilibrium of the last knot within the limits.
         q_end = Q[-1]
         zero = ca.DM.zeros(nq)
