@@ -69,6 +69,7 @@ import casadi as ca
 import numpy as np
 
 from armswing.fslip.transcription import IPOPT_WARM_START
+from armswing.wholebody.interval import interval_function
 from armswing.wholebody.model import N_BASE, SagittalModel
 from armswing.wholebody.rows import (
     CONTACTS,
@@ -99,7 +100,6 @@ INF = math.inf
 # of Purple's jump, 37 evaluations).
 SYM = ca.SX
 FORCE_BOUND = 20.0  # box bound on each contact force component [m g] (far from active)
-NOMINAL_DT_S = 0.03  # scale of the dynamics rows (of the order of the knot spacing)
 # IPOPT ends that count as solved when the rows are then met (checked by the caller).
 ACCEPTED_STATUS = (
     "Solved_To_Acceptable_Level",
@@ -253,7 +253,9 @@ class WholeBodyNlp:
                 add(mu * fz + fx, 0.0, INF, f"friction cone {c} -mu fz <= fx (eq. 10)", p, i)
 
         interval_fn = {
-            phase: self._interval_function(self.contacts[phase], B, peaks, mg, g0)
+            phase: interval_function(
+                model, self._com_vel_fn, self.contacts[phase], B, peaks, mg, g0
+            )
             for phase in PHASES
         }
 
@@ -429,40 +431,6 @@ class WholeBodyNlp:
         self._g_fn = ca.Function("g", [w, par], [g_all])
         self._solvers: dict[bool, Any] = {}
         self.peaks, self.no_load, self.span = peaks, no_load, span
-
-    def _interval_function(
-        self, contacts: tuple[str, ...], B: Any, peaks: np.ndarray, mg: float, g0: float
-    ) -> Any:
-        """One interval's equality rows as an SX function (called once per interval):
-        trapezoidal q (pitch, joints), midpoint dynamics (pitch, joints), CoM position and
-        velocity under the constant forces."""
-        model, nq, nj = self.model, self.nq, self.nj
-        q0, v0, q1, v1 = (ca.SX.sym(n, nq) for n in ("q0", "v0", "q1", "v1"))
-        u = ca.SX.sym("u", nj)
-        forces = [ca.SX.sym(f"f_{c}", 2) for c in contacts]
-        dt = ca.SX.sym("dt")
-        q_mid, v_mid, dv = 0.5 * (q0 + q1), 0.5 * (v0 + v1), v1 - v0
-        jac = {"toe": model.toe_jacobian_fn, "heel": model.heel_jacobian_fn}
-        rhs = B @ (peaks * u)
-        f_total: Any = ca.DM.zeros(2)
-        for c, f in zip(contacts, forces, strict=True):
-            rhs = rhs + jac[c](q_mid).T @ (mg * f)
-            f_total = f_total + f
-        # dt ID(q_m, v_m, dv / dt) = M(q_m) dv + dt h(q_m, v_m) (dt > 0: the durations'
-        # lower bounds are > 0).
-        dyn = dt * (model.inverse_dynamics(q_mid, v_mid, dv / dt) - rhs) / (mg * NOMINAL_DT_S)
-        trap = (q1 - q0 - 0.5 * dt * (v0 + v1))[N_BASE - 1 :]
-        # The CoM under the interval's constant forces, exactly (Newton's law, the linear
-        # rows of the dynamics): these replace the base x, z rows.
-        acc_com = g0 * f_total + ca.DM([0.0, -g0])
-        vc0, vc1 = self._com_vel_fn(q0, v0), self._com_vel_fn(q1, v1)
-        com_pos = model.com_fn(q1) - model.com_fn(q0) - dt * vc0 - 0.5 * dt**2 * acc_com
-        com_v = vc1 - vc0 - dt * acc_com
-        return ca.Function(
-            f"interval_{'_'.join(contacts) or 'flight'}",
-            [q0, v0, q1, v1, u, *forces, dt],
-            [trap, dyn[N_BASE - 1 :], com_pos, com_v],
-        )
 
     # ---------------------------------------------------------------- layout
     def block(self, w: np.ndarray, name: str) -> np.ndarray:
