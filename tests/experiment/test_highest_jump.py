@@ -59,3 +59,14 @@ def test_the_fslip_highest_jump_is_the_edge_of_the_feasible_set() -> None:
     assert plan.distance_m == pytest.approx(0.1)
     with pytest.raises(InfeasibleJumpError):
         planner.plan(JumpTarget(plan.height_m + 2e-3, 0.1), arm_swing=True)
+
+
+def test_the_report_states_a_highest_jumps_target_as_its_plan() -> None:
+    from armswing.evaluation.report import target_height_text
+
+    fixed = {"config": {"height_m": 0.15, "highest_jump": False}, "plan": {"apex_m": 0.2}}
+    assert target_height_text(fixed) == "0.15 m"
+    highest = {"config": {"height_m": 0.15, "highest_jump": True}, "plan": {"apex_m": 0.9819}}
+    assert target_height_text(highest) == "the planner's highest (0.9819 m planned)"
+    fslip = {"config": {"highest_jump": True}, "plan": {"height_m": 0.3244}}
+    assert target_height_text(fslip) == "the planner's highest (0.3244 m planned)"

@@ -27,6 +27,7 @@ import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 from armswing.evaluation import paper
 from armswing.evaluation import report_kit as kit
@@ -61,6 +62,17 @@ TITLE = "armswing: AS vs NAS against the paper"
 # --------------------------------------------------------------------------- HTML
 
 
+def target_height_text(metadata: Mapping[str, Any]) -> str:
+    """A run's target height as the report states it: the config's height, or for a
+    highest jump (``highest_jump``) the planned apex of the plan it tracked."""
+    config = metadata.get("config") or {}
+    if config.get("highest_jump"):
+        plan = metadata.get("plan") or {}
+        planned = plan.get("apex_m", plan.get("height_m"))
+        return "the planner's highest" + (f" ({planned:.4g} m planned)" if planned else "")
+    return f"{config.get('height_m', '?')} m"
+
+
 def _run_description(runs: Mapping[str, Run]) -> Markup:
     items = []
     for scenario, run in runs.items():
@@ -69,7 +81,7 @@ def _run_description(runs: Mapping[str, Run]) -> Markup:
         items.append(
             Markup(
                 "<strong>{}</strong>: robot {}, mass {:.4g} kg, standing CoM height {:.4g} m, "
-                "armswing {}, target height {} m, distance {} m, {} samples; run directory "
+                "armswing {}, target height {}, distance {} m, {} samples; run directory "
                 "<code>{}</code>"
             ).format(
                 scenario,
@@ -77,7 +89,7 @@ def _run_description(runs: Mapping[str, Run]) -> Markup:
                 run.mass_kg,
                 run.com_height_standing_m,
                 meta.get("armswing_version", "?"),
-                config.get("height_m", "?"),
+                target_height_text(meta),
                 config.get("distance_m", "?"),
                 len(run.time_s),
                 str(run.path) if run.path else "-",
