@@ -13,6 +13,7 @@ from armswing.errors import ConfigError
 from armswing.sweep.cell import reach_columns
 from armswing.sweep.engine import RESULTS_FILE, run_sweep
 from armswing.sweep.spec import sweep_spec_from_table
+from short_jumps import SHORT_BASE
 
 pytestmark = pytest.mark.xdist_group("sweep")
 
@@ -76,15 +77,8 @@ def test_a_reach_cell_gives_the_planned_highest_jump_and_the_budget(tmp_path: Pa
 name = "reach"
 scenarios = ["NAS"]
 reach = true
-[base.jump]
-stand_s = 0.05
-crouch_s = 0.4
-settle_s = 0.05
-timeout_after_touchdown_s = 1.0
-record_after_rest_s = 0.0
-landing_tolerance_m = 0.04
-height_m = 0.08
 """
+    text += SHORT_BASE + "height_m = 0.08\n"
     spec = sweep_spec_from_table(tomllib.loads(text))
     run_sweep(spec, tmp_path / "reach", workers=0, quiet=True)
     row = pq.read_table(tmp_path / "reach" / RESULTS_FILE).to_pylist()[0]

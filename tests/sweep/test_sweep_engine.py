@@ -22,21 +22,10 @@ import pytest
 from armswing.errors import ConfigError
 from armswing.sweep.engine import CELLS_DIR, RESULTS_FILE, run_sweep
 from armswing.sweep.spec import latin_hypercube, load_sweep_spec, sweep_spec_from_table
+from short_jumps import SHORT_BASE
 
 pytestmark = pytest.mark.xdist_group("sweep")
 
-SHORT_BASE = """
-[base.jump]
-stand_s = 0.05
-crouch_s = 0.4
-settle_s = 0.05
-timeout_after_touchdown_s = 1.0
-record_after_rest_s = 0.0
-landing_tolerance_m = 0.04
-"""
-"""Short jumps that come to rest (0.62 s after touch-down) within the time-out; this short
-run-up lands Purple's 0.08 m jump up to 0.025 m short of d = 0.1 m (NAS; AS 0.017 m), so
-the cells' target tolerance is 0.04 m (the sweep's mechanics are tested, not accuracy)."""
 # 8 cells: ok (at rest within the time-out, on target), fell (an 80 N s backward push at the
 # apex) and error (an unreachable height).
 MIXED_SPEC = (
