@@ -4,6 +4,7 @@ consistent, and a scripted jump on the physics-free mock backend goes through it
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from armswing.errors import SimulationError
@@ -22,6 +23,7 @@ from armswing.experiment.phases import (
 )
 from armswing.experiment.run import JumpRun
 from armswing.robot.robot import Robot
+from armswing.sim.backend import Observation
 from armswing.sim.mock_backend import MockBackend
 from armswing.wbc import CONTROLLER_PHASES
 from scripted_flight import scripted_flight
@@ -209,3 +211,32 @@ def test_a_scripted_jump_that_never_takes_off_lands_after_the_guard(purple: Robo
     result = outcome.metadata["result"]
     assert not result["took_off"] and result["phase_switch_times_s"]["flight"] is None
     assert [e["kind"] for e in outcome.metadata["events"]].count("no_takeoff") == 1
+
+
+class _SinkingBackend(MockBackend):
+    """The mock backend with the base moving at a constant vertical speed from the reset."""
+
+    def __init__(self, robot: Robot, vz_m_s: float, **kwargs: object) -> None:
+        super().__init__(robot, **kwargs)  # type: ignore[arg-type]
+        self.vz_m_s = vz_m_s
+
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> Observation:
+        moving = np.zeros(self.robot.nv)
+        moving[2] = self.vz_m_s  # the base's z rate (the base is upright: world z)
+        return super().reset(q, moving)
+
+
+@pytest.mark.parametrize(("vz_m_s", "takes_off"), [(-0.05, False), (0.05, True)])
+def test_the_soles_leaving_the_ground_while_the_com_sinks_is_no_take_off(
+    purple: Robot, vz_m_s: float, takes_off: bool
+) -> None:
+    """A plan's countermovement may press the soles lightly; tracked with an error, the
+    soles lose the ground while the CoM still moves down. That is no take-off: the push-off
+    goes on until its guard. The same contact loss with the CoM rising is one."""
+    plan, takeoff, _, contacts = scripted_flight(CONFIG, purple)
+    backend = _SinkingBackend(purple, vz_m_s, foot_contacts=contacts)
+    run = JumpRun(CONFIG, plan=plan, backend=backend)
+    run.run()
+    events = [s.event for s in run.phase_switches]
+    assert (Event.TAKEOFF in events) is takes_off
+    assert (Event.NO_TAKEOFF in events) is not takes_off

@@ -73,8 +73,16 @@ def took_off(
     ctx: PhaseContext, loop: LoopState, t_s: float, contacts: tuple[bool, bool]
 ) -> float | None:
     """The take-off (debounced): the first tick of a stretch of ``takeoff_debounce_s`` with
-    no foot in contact in the second half of the planned push-off."""
-    lifted = not any(contacts) and t_s - ctx.t_jump_s > 0.5 * ctx.plan.takeoff_s
+    no foot in contact in the second half of the planned push-off, the CoM not sinking.
+
+    A sole that loses the ground while the CoM still moves down (a plan's countermovement
+    pressing the soles lightly, tracked with an error) has not taken off: the push-off
+    goes on, and a push-off that never lifts ends by :func:`no_takeoff`."""
+    lifted = (
+        not any(contacts)
+        and t_s - ctx.t_jump_s > 0.5 * ctx.plan.takeoff_s
+        and ctx.state.com_velocity_in_world_m_s[2] >= 0.0
+    )
     if not lifted:
         loop.airborne_since_s = None
     elif loop.airborne_since_s is None:

@@ -9,7 +9,7 @@ and the phase that follows. :class:`~armswing.experiment.run.JumpRun` runs the t
 new phase is a new record::
 
     stand --(stand_s)--> crouch --(crouch_s)--> settle --(settle_s)--> jumping
-    jumping --(take-off: no foot in contact for takeoff_debounce_s)--> flight
+    jumping --(take-off: no foot in contact for takeoff_debounce_s, CoM vz >= 0)--> flight
     jumping --(no_takeoff: in contact takeoff_guard_s after the planned take-off)--> landing
     flight --(touch-down: a contact, touchdown_min_flight_s after take-off)--> landing
            (a jump series' ``on_touchdown`` rebounds into its next ``jumping`` instead)
@@ -80,7 +80,7 @@ class Event(StrEnum):
     """``stand_s + crouch_s + settle_s`` elapsed: the push-off begins."""
     TAKEOFF = "takeoff"
     """No foot in contact for ``takeoff_debounce_s``, in the second half of the planned
-    push-off; the event's time is the first tick of that stretch."""
+    push-off, the CoM not sinking; the event's time is the first tick of that stretch."""
     NO_TAKEOFF = "no_takeoff"
     """Still in contact ``takeoff_guard_s`` after the planned take-off."""
     TOUCHDOWN = "touchdown"

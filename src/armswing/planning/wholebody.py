@@ -69,6 +69,9 @@ CLOSED_LOOP_SETTINGS = WholeBodySettings(
     rest_over_soles=True,
     rate_regularization=1.0,
     acceleration_regularization=1e-3,
+    min_normal_force_fraction=0.5,
+    max_force_change_fraction=0.5,
+    max_torque_change_fraction=0.2,
     pitch_bound_rad=TorsoBoundGains().bound_rad - PITCH_MARGIN_RAD,
 )
 """The program of a jump the controller tracks: the soles flat until take-off (the

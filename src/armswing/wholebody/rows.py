@@ -79,6 +79,25 @@ class WholeBodySettings:
             |(tau_{i+1} - tau_i) / tau_peak|^2)``: piecewise-constant controls of a
             trapezoidal program may alternate from one interval to the next at little cost
             (forces of 0.3 and 1.8 m g in turn), which a controller cannot follow.
+        min_normal_force_fraction: Every interval on the ground (push-off, landing) presses
+            the soles with a total normal force of at least this fraction of the weight
+            ``m g``: with 0 the optimiser may unload the soles in the push-off (a free fall
+            into a deeper crouch), which a controller cannot follow, its feet leaving the
+            ground at the first error; >= 0.
+        max_force_change_fraction: The contact forces (each point's x and z, in units of
+            ``m g``) change by at most this much from one interval to the next of the same
+            contacts, and the push-off's first interval's total force by at most this
+            much from the weight it stands on (inf: no bound). A controller follows a
+            force profile only as fast as its feedback and the contacts can change it; a
+            plan at the edge of the feasible set is otherwise bang-bang (the force
+            alternating between 0.9 and 6 m g from one interval to the next), which no
+            smoothing cost can remove there, since the edge leaves no freedom; > 0.
+        max_torque_change_fraction: Each joint's torque changes by at most this fraction of
+            its peak torque from one interval to the next of the same contacts (inf: no
+            bound): at the edge the torques alternate too, and with them the knot
+            velocities (a hip at 4, 0, 9.5, 3 rad/s on consecutive knots), so that the
+            joints of the closed loop, which cannot follow, run faster than the plan's
+            and lose torque on their torque-speed curve; > 0.
 
     The defaults are those of a plan the closed loop can track: the push-off at <= 20 ms an
     interval (``push_flat`` 20 over <= 0.4 s, ``push_toe`` 5 over <= 0.1 s), its duration
@@ -105,6 +124,9 @@ class WholeBodySettings:
     rest_over_soles: bool = False
     pitch_bound_rad: float = math.pi / 2
     rate_regularization: float = 0.0
+    min_normal_force_fraction: float = 0.0
+    max_force_change_fraction: float = math.inf
+    max_torque_change_fraction: float = math.inf
     torque_regularization: float = 1e-3
     acceleration_regularization: float = 1e-6
     apex_weight: float = 100.0
@@ -119,11 +141,20 @@ class WholeBodySettings:
     """Friction coefficient of the cone (None: the robot config's)."""
 
     def __post_init__(self) -> None:
-        names = ("joint_limit_margin_rad", "knee_bend_min_rad", "rate_regularization")
+        names = (
+            "joint_limit_margin_rad",
+            "knee_bend_min_rad",
+            "rate_regularization",
+            "min_normal_force_fraction",
+        )
         for name in (*names, "pitch_bound_rad"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"WholeBodySettings.{name} = {value!r} must be a number >= 0")
+        for name in ("max_force_change_fraction", "max_torque_change_fraction"):
+            change = getattr(self, name)
+            if not (isinstance(change, int | float) and change > 0.0):
+                raise ValueError(f"WholeBodySettings.{name} = {change!r} must be a number > 0")
         a = self.torque_fraction
         if not (isinstance(a, int | float) and math.isfinite(a) and 0.0 < a <= 1.0):
             raise ValueError(f"WholeBodySettings.torque_fraction = {a!r} must be in (0, 1]")
