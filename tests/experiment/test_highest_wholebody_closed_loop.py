@@ -16,8 +16,8 @@ from armswing.experiment.config import JumpConfig
 from armswing.experiment.run import JumpOutcome, JumpRun
 from armswing.fslip.params import fslip_params_from_robot
 from armswing.planning.wholebody import (
-    CLOSED_LOOP_SETTINGS,
     HIGHEST_MARGIN_M,
+    HIGHEST_SETTINGS,
     WholeBodyJumpPlan,
     tracked_jump_below,
     without_smoothing,
@@ -32,9 +32,9 @@ DISTANCE_M = 0.1
 @pytest.fixture(scope="module")
 def highest() -> tuple[float, JumpOutcome]:
     robot = load_robot("purple")
-    top_planner = WholeBodyPlanner(robot, without_smoothing(CLOSED_LOOP_SETTINGS))
+    top_planner = WholeBodyPlanner(robot, without_smoothing(HIGHEST_SETTINGS))
     top = top_planner.highest_jump(DISTANCE_M, arm_swing=True)
-    optimum = tracked_jump_below(WholeBodyPlanner(robot, CLOSED_LOOP_SETTINGS), top_planner, top)
+    optimum = tracked_jump_below(WholeBodyPlanner(robot, HIGHEST_SETTINGS), top_planner, top)
     plan = WholeBodyJumpPlan(
         optimum, top_planner.model, fslip_params_from_robot(robot).leg_length_standing_m
     )

@@ -233,7 +233,7 @@ def test_the_soles_leaving_the_ground_while_the_com_sinks_is_no_take_off(
     """A plan's countermovement may press the soles lightly; tracked with an error, the
     soles lose the ground while the CoM still moves down. That is no take-off: the push-off
     goes on until its guard. The same contact loss with the CoM rising is one."""
-    plan, takeoff, _, contacts = scripted_flight(CONFIG, purple)
+    plan, _, _, contacts = scripted_flight(CONFIG, purple)
     backend = _SinkingBackend(purple, vz_m_s, foot_contacts=contacts)
     run = JumpRun(CONFIG, plan=plan, backend=backend)
     run.run()

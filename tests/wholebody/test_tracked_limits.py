@@ -3,12 +3,14 @@
 At the edge of the feasible set the optimum is bang-bang: the soles unloaded in the
 push-off (a free fall into a deeper crouch), the ground force and the joint torques
 alternating from one interval to the next. The program the controller tracks therefore
-bounds them (:data:`armswing.planning.wholebody.CLOSED_LOOP_SETTINGS`): the soles pressed
+bounds them in the program of the highest jump a run tracks
+(:data:`armswing.planning.wholebody.HIGHEST_SETTINGS`): the soles pressed
 with at least ``min_normal_force_fraction`` of the weight, the contact forces' and the
 torques' changes between intervals of the same contacts within ``max_force_change_fraction``
 (of ``m g``) and ``max_torque_change_fraction`` (of each joint's peak). Each test plans the
-minibiped's highest NAS jump on a short program with the limit and without it: with it, the
-limit holds everywhere and is reached; without it, the plan goes past it (so it binds).
+minibiped's highest AS jump on a short program of the closed loop's limits, with the one
+limit and without the three: with it, the limit holds everywhere and is reached; without,
+the plan goes past it (so it binds).
 """
 
 from __future__ import annotations
@@ -19,7 +21,11 @@ from functools import cache
 import numpy as np
 import pytest
 
-from armswing.planning.wholebody import CLOSED_LOOP_SETTINGS, without_smoothing
+from armswing.planning.wholebody import (
+    CLOSED_LOOP_SETTINGS,
+    HIGHEST_SETTINGS,
+    without_smoothing,
+)
 from armswing.robot.robot import load_robot
 from armswing.wholebody import WholeBodyPlan, WholeBodyPlanner, WholeBodySettings
 from armswing.wholebody.plan import PHASE_NAMES
@@ -32,15 +38,15 @@ STANCE = (PHASE_NAMES.index("push_flat"), PHASE_NAMES.index("push_toe"))
 
 @cache
 def _highest(**changes: float) -> tuple[WholeBodyPlan, float]:
-    """The minibiped's highest NAS jump under the tracked program with ``changes``, and
-    the weight m g [N]."""
+    """The minibiped's highest AS jump under the closed loop's program (none of the three
+    limits) with ``changes``, and the weight m g [N]."""
     robot = load_robot("minibiped")
     settings: WholeBodySettings = replace(
         without_smoothing(CLOSED_LOOP_SETTINGS), intervals=INTERVALS, **changes
     )  # type: ignore[arg-type]
     planner = WholeBodyPlanner(robot, settings)
     weight_n = planner.model.mass_kg * planner.model.gravity_m_s2
-    return planner.highest_jump(DISTANCE_M, arm_swing=False), weight_n
+    return planner.highest_jump(DISTANCE_M, arm_swing=True), weight_n
 
 
 def _push_off(plan: WholeBodyPlan) -> np.ndarray:
@@ -68,33 +74,33 @@ def _torque_changes_over_peak(plan: WholeBodyPlan) -> np.ndarray:
     return np.abs(np.diff(plan.tau_nm[_push_off(plan)], axis=0)) / peaks
 
 
-@pytest.mark.parametrize("fraction", [CLOSED_LOOP_SETTINGS.min_normal_force_fraction])
-def test_the_soles_stay_pressed_in_the_push_off(fraction: float) -> None:
-    limited, weight_n = _highest()
+def test_the_soles_stay_pressed_in_the_push_off() -> None:
+    fraction = HIGHEST_SETTINGS.min_normal_force_fraction
+    limited, weight_n = _highest(min_normal_force_fraction=fraction)
     pressed = _normal_force_over_weight(limited, weight_n)
     assert pressed.min() >= fraction - TOL
     assert pressed.min() <= fraction + 1e-3  # reached
-    free, _ = _highest(min_normal_force_fraction=0.0)
+    free, _ = _highest()
     assert _normal_force_over_weight(free, weight_n).min() < fraction - 0.05  # it binds
 
 
 def test_the_forces_change_within_the_bound() -> None:
-    bound = CLOSED_LOOP_SETTINGS.max_force_change_fraction
-    limited, weight_n = _highest()
+    bound = HIGHEST_SETTINGS.max_force_change_fraction
+    limited, weight_n = _highest(max_force_change_fraction=bound)
     changes = _force_changes_over_weight(limited, weight_n)
     assert changes.max() <= bound + TOL
     assert changes.max() >= bound - 1e-3  # reached
-    free, _ = _highest(max_force_change_fraction=float("inf"))
+    free, _ = _highest()
     assert _force_changes_over_weight(free, weight_n).max() > bound + 0.05  # it binds
 
 
 def test_the_torques_change_within_the_bound() -> None:
-    bound = CLOSED_LOOP_SETTINGS.max_torque_change_fraction
-    limited, _ = _highest()
+    bound = HIGHEST_SETTINGS.max_torque_change_fraction
+    limited, _ = _highest(max_torque_change_fraction=bound)
     changes = _torque_changes_over_peak(limited)
     assert changes.max() <= bound + TOL
     assert changes.max() >= bound - 1e-3  # reached
-    free, _ = _highest(max_torque_change_fraction=float("inf"))
+    free, _ = _highest()
     assert _torque_changes_over_peak(free).max() > bound + 0.05  # it binds
 
 

@@ -162,15 +162,16 @@ def _robot_reach(args: argparse.Namespace) -> int:
 
     robot = load_robot(args.robot)
     if args.planner == "wholebody":
-        from armswing.planning.wholebody import CLOSED_LOOP_SETTINGS, without_smoothing
+        from armswing.planning.wholebody import HIGHEST_SETTINGS, without_smoothing
         from armswing.wholebody import WholeBodySettings
         from armswing.wholebody.reach import print_wholebody_reach
 
         programs = {
             "the free program (the heels may lift, the controls unsmoothed)": (WholeBodySettings()),
-            "the limits of the program the controller tracks (the soles flat to take-off, "
-            "the final CoM over the soles, the torso's pitch bound; jump --planner wholebody "
-            "--height highest plans 1 mm below)": without_smoothing(CLOSED_LOOP_SETTINGS),
+            "the limits of the program the controller tracks (the soles flat and pressed to "
+            "take-off, the controls' changes bounded, the final CoM over the soles, the "
+            "torso's pitch bound; jump --planner wholebody --height highest plans 1 mm "
+            "below)": without_smoothing(HIGHEST_SETTINGS),
         }
         return print_wholebody_reach(robot, args.distance, programs)
     planner = JumpPlanner(fslip_params_from_robot(robot))

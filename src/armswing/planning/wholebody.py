@@ -69,9 +69,6 @@ CLOSED_LOOP_SETTINGS = WholeBodySettings(
     rest_over_soles=True,
     rate_regularization=1.0,
     acceleration_regularization=1e-3,
-    min_normal_force_fraction=0.5,
-    max_force_change_fraction=0.5,
-    max_torque_change_fraction=0.2,
     pitch_bound_rad=TorsoBoundGains().bound_rad - PITCH_MARGIN_RAD,
 )
 """The program of a jump the controller tracks: the soles flat until take-off (the
@@ -83,6 +80,21 @@ torso's pitch :data:`PITCH_MARGIN_RAD` inside the push-off controller's torso bo
 plan pitched to 0.36 rad woke the bound's task, which pulled the torso back against the
 plan and cost the take-off half its forward speed).
 docs/paper-notes.md, "Tracking a whole-body plan in closed loop"."""
+
+HIGHEST_SETTINGS = replace(
+    CLOSED_LOOP_SETTINGS,
+    min_normal_force_fraction=0.5,
+    max_force_change_fraction=0.5,
+    max_torque_change_fraction=0.2,
+)
+"""The program of the highest jump a run tracks: :data:`CLOSED_LOOP_SETTINGS` with the
+soles pressed (at least 0.5 m g in every interval on the ground) and the controls'
+changes bounded (each point's force by 0.5 m g, each torque by 0.2 of its peak, an interval
+to the next). At the edge of the feasible set the optimum is otherwise bang-bang (the soles
+unloaded into a free fall, forces and torques alternating), and no smoothing cost can help
+there: the edge leaves no freedom. A target inside the set leaves the smoothing costs room,
+so the target jumps keep :data:`CLOSED_LOOP_SETTINGS`.
+docs/paper-notes.md, "A highest jump the controller can follow"."""
 
 
 def _xz(vector_2: np.ndarray) -> np.ndarray:
@@ -380,24 +392,27 @@ def tracked_jump_below(
 
 class WholeBodyJumpPlanner:
     """The whole-body optimiser as a planner: the least joint work for a target
-    (:data:`JUMP_OBJECTIVE`), or the highest jump (:func:`highest_tracked_jump`), under
-    :data:`CLOSED_LOOP_SETTINGS`; AS with every joint free, NAS with the arms held."""
+    (:data:`JUMP_OBJECTIVE`) under :data:`CLOSED_LOOP_SETTINGS`, or the highest jump
+    (:func:`highest_tracked_jump`) under :data:`HIGHEST_SETTINGS`; AS with every joint
+    free, NAS with the arms held."""
 
     name = NAME
     plans_series = False
 
     def __init__(self) -> None:
-        self._planners: dict[int, WholeBodyPlanner] = {}
+        self._planners: dict[tuple[int, bool], WholeBodyPlanner] = {}
 
-    def _planner(self, robot: Robot) -> WholeBodyPlanner:
-        key = id(robot)
+    def _planner(self, robot: Robot, highest: bool) -> WholeBodyPlanner:
+        key = (id(robot), highest)
         if key not in self._planners:
-            # one robot's programs at a time
-            self._planners = {key: WholeBodyPlanner(robot, CLOSED_LOOP_SETTINGS)}
+            if any(k[0] != id(robot) for k in self._planners):  # one robot's at a time
+                self._planners = {}
+            settings = HIGHEST_SETTINGS if highest else CLOSED_LOOP_SETTINGS
+            self._planners[key] = WholeBodyPlanner(robot, settings)
         return self._planners[key]
 
     def plan(self, target: PlanTarget) -> JumpPlan:
-        planner = self._planner(target.robot)
+        planner = self._planner(target.robot, target.highest)
         if target.highest:
             optimum = highest_tracked_jump(planner, target.distance_m, target.arm_swing)
         else:
@@ -417,6 +432,7 @@ __all__ = [
     "CLOSED_LOOP_SETTINGS",
     "FINITE_DIFFERENCE_S",
     "HIGHEST_MARGIN_M",
+    "HIGHEST_SETTINGS",
     "JUMP_OBJECTIVE",
     "WholeBodyJumpPlan",
     "WholeBodyJumpPlanner",

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Any
 
+import numpy as np
+
 INF = math.inf
 
 PHASES = ("push_flat", "push_toe", "flight", "landing")
@@ -204,4 +206,38 @@ def torque_speed_rows(
             (a * (no_load + w) / span - tau / peak, "torque-speed curve, braking backward"),
             (a * (no_load - w) / span + tau / peak, "torque-speed curve, braking forward"),
         ]
+    return rows
+
+
+def control_change_rows(
+    settings: WholeBodySettings,
+    forces: list[Any],
+    next_forces: list[Any] | None,
+    torques: Any | None,
+    next_torques: Any | None,
+    first: bool,
+    points: tuple[str, ...],
+) -> list[tuple[Any, float, float, str]]:
+    """The bounds on the controls' changes from one interval to the next
+    (:attr:`WholeBodySettings.max_force_change_fraction`, ``max_torque_change_fraction``)
+    as ``(expression, lower, upper, label)``: each contact point's force (x, z; in ``m g``)
+    of ``points``, then the scaled torques (``tau / tau_peak``); ``next_*`` None where the
+    next interval has other contacts. ``first``: the push-off's first interval, whose total
+    force is bounded against the standing weight ``(0, 1)`` instead."""
+    rows: list[tuple[Any, float, float, str]] = []
+    force_change = settings.max_force_change_fraction
+    torque_change = settings.max_torque_change_fraction
+    if next_forces is not None and math.isfinite(force_change):
+        for point, now, nxt in zip(points, forces, next_forces, strict=True):
+            label = f"{point} force change to the next interval <= max"
+            rows.append((nxt - now, -force_change, force_change, label))
+    if next_torques is not None and torques is not None and math.isfinite(torque_change):
+        label = "torque change to the next interval <= max (fraction of peak)"
+        rows.append((next_torques - torques, -torque_change, torque_change, label))
+    if first and math.isfinite(force_change):
+        total = forces[0]
+        for force in forces[1:]:
+            total = total + force
+        label = "first push-off force from the standing weight <= max change"
+        rows.append((total - np.array([0.0, 1.0]), -force_change, force_change, label))
     return rows

@@ -77,6 +77,7 @@ from armswing.wholebody.rows import (
     Objective,
     Row,
     WholeBodySettings,
+    control_change_rows,
     phase_contacts,
     torque_speed_rows,
 )
@@ -252,10 +253,9 @@ class WholeBodyNlp:
                 add(mu * fz - fx, 0.0, INF, f"friction cone {c} fx <= mu fz (eq. 10)", p, i)
                 add(mu * fz + fx, 0.0, INF, f"friction cone {c} -mu fz <= fx (eq. 10)", p, i)
             contacts = self.contacts[PHASES[p]]
-            f_min = settings.min_normal_force_fraction
-            if f_min > 0.0 and contacts and i >= 0:  # forces in units of m g
+            if settings.min_normal_force_fraction > 0.0 and contacts and i >= 0:  # in m g
                 fz_total = ca.sum1(ca.vertcat(*[Fc[p, i, c][1] for c in contacts]))
-                add(fz_total, f_min, INF, "soles pressed: sum f_z >= min", p, i)
+                add(fz_total, settings.min_normal_force_fraction, INF, "soles pressed", p, i)
 
         interval_fn = {
             phase: interval_function(
@@ -353,37 +353,17 @@ class WholeBodyNlp:
                 same = nxt[0] < len(PHASES) and (
                     nxt[0] == p or self.contacts[PHASES[nxt[0]]] == self.contacts[phase]
                 )
-                change_max = settings.max_force_change_fraction
-                if same and math.isfinite(change_max):
-                    for c in self.contacts[phase]:
-                        add(
-                            Fc[(*nxt, c)] - Fc[p, i, c],
-                            -change_max,
-                            change_max,
-                            f"{c} force change to the next interval <= max",
-                            p,
-                            i,
-                        )
-                torque_change = settings.max_torque_change_fraction
-                if same and nj and math.isfinite(torque_change):
-                    add(
-                        U[nxt] - U[p, i],
-                        -torque_change,
-                        torque_change,
-                        "torque change to the next interval <= max (fraction of peak)",
-                        p,
-                        i,
-                    )
-                if p == 0 and i == 0 and math.isfinite(settings.max_force_change_fraction):
-                    f_first = sum((Fc[p, i, c] for c in self.contacts[phase]), ca.DM.zeros(2))
-                    add(
-                        f_first - ca.DM([0.0, 1.0]),
-                        -settings.max_force_change_fraction,
-                        settings.max_force_change_fraction,
-                        "first push-off force from the standing weight <= max change",
-                        p,
-                        i,
-                    )
+                contacts = self.contacts[phase]
+                for expr, lo, hi, label in control_change_rows(
+                    settings,
+                    [Fc[p, i, c] for c in contacts],
+                    [Fc[(*nxt, c)] for c in contacts] if same else None,
+                    U[p, i] if nj else None,
+                    U[nxt] if same and nj else None,
+                    p == 0 and i == 0,
+                    contacts,
+                ):
+                    add(expr, lo, hi, label, p, i)
                 if settings.rate_regularization > 0.0 and same:
                     change = ca.sumsqr(U[nxt] - U[p, i]) if nj else 0
                     for c in self.contacts[phase]:
