@@ -96,7 +96,8 @@ class WholeBodySettings:
             smoothing cost can remove there, since the edge leaves no freedom; > 0.
         max_torque_change_fraction: Each joint's torque changes by at most this fraction of
             its peak torque from one interval to the next of the same contacts (inf: no
-            bound): at the edge the torques alternate too, and with them the knot
+            bound; NAS's held arm joints are free of it, their torques follow the body's
+            motion): at the edge the torques alternate too, and with them the knot
             velocities (a hip at 4, 0, 9.5, 3 rad/s on consecutive knots), so that the
             joints of the closed loop, which cannot follow, run faster than the plan's
             and lose torque on their torque-speed curve; > 0.

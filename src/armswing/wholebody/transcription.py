@@ -245,6 +245,9 @@ class WholeBodyNlp:
         cost: Any = 0
         eps = settings.torque_regularization
         arms = [N_BASE + j for j in range(nj) if model.joints[j].is_arm]
+        # The joints whose torque changes are bounded: all but NAS's held arms (whose
+        # torques follow the body's motion; the controller holds them by their own rule).
+        moving = [j for j in range(nj) if arm_swing or not model.joints[j].is_arm]
 
         def friction_rows(p: int, i: int) -> None:
             """Friction rows of the contact forces of interval i (or the hold, -1)."""
@@ -358,8 +361,8 @@ class WholeBodyNlp:
                     settings,
                     [Fc[p, i, c] for c in contacts],
                     [Fc[(*nxt, c)] for c in contacts] if same else None,
-                    U[p, i] if nj else None,
-                    U[nxt] if same and nj else None,
+                    U[p, i][moving] if moving else None,
+                    U[nxt][moving] if same and moving else None,
                     p == 0 and i == 0,
                     contacts,
                 ):
