@@ -13,6 +13,7 @@ from random_states import random_state, rng_for
 
 from armswing.robot.robot import Robot
 from armswing.wbc import RobotState
+from armswing.wbc.state import placement_rows
 
 
 def _holds(array: np.ndarray, data: pin.Data) -> bool:
@@ -65,3 +66,26 @@ def test_the_compiled_frame_jacobians_are_pinocchios_bit_for_bit(
             state.fill_frames(frame_ids, *reference)
             for got, want in zip(compiled, reference, strict=True):
                 np.testing.assert_array_equal(got, want)
+
+
+def test_the_placements_view_follows_omf_and_its_fallback_fills_the_same(purple: Robot) -> None:
+    """``placement_rows`` views ``oMf`` in place (each row a frame's rotation, column-major,
+    then its translation, following every update); a state without the view (``oMf`` laid
+    out otherwise) copies the placements one by one, to the same bits."""
+    state = random_state(purple, rng_for("placement rows"), tilt=0.5)
+    rows = placement_rows(state.data)
+    assert rows is not None and _holds(rows, state.data)
+    for fid in range(purple.model.nframes):
+        placement = state.data.oMf[fid]
+        np.testing.assert_array_equal(rows[fid, :9].reshape(3, 3).T, placement.rotation)
+        np.testing.assert_array_equal(rows[fid, 9:], placement.translation)
+    frame_ids = list(range(1, purple.model.nframes))
+    supports = np.array([purple.frame_support_mask(f) for f in frame_ids])
+    n = len(frame_ids)
+    viewed = [np.zeros((n, 6, purple.nv)), np.zeros((n, 6)), np.zeros((n, 4, 4))]
+    copied = [np.zeros((n, 6, purple.nv)), np.zeros((n, 6)), np.zeros((n, 4, 4))]
+    state.fill_frames(frame_ids, *viewed, supports=supports)
+    state._placement_rows = None
+    state.fill_frames(frame_ids, *copied, supports=supports)
+    for got, want in zip(copied, viewed, strict=True):
+        np.testing.assert_array_equal(got, want)

@@ -9,6 +9,9 @@ given here is expressed in the world frame at the point named (Pinocchio's
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
 import numba
 import numpy as np
 import pinocchio as pin
@@ -41,24 +44,83 @@ def all_finite(q: np.ndarray, v: np.ndarray) -> bool:
     return bool(np.isfinite(q).all() and np.isfinite(v).all())
 
 
+_SE3_DOUBLES = 12
+"""An ``SE3`` of ``data.oMf`` in memory: its rotation (column-major), then its translation."""
+
+
+def placement_rows(data: pin.Data) -> np.ndarray | None:
+    """``data.oMf`` as one (n_frames, 12) array over its storage (each row a frame's
+    rotation, column-major, then its translation), that keeps ``data`` alive; None where
+    the frames' placements are not laid out so (then they are read one by one).
+
+    Pinocchio sizes ``oMf`` once, when the data is made, so the view follows every
+    ``updateFramePlacements`` without a copy: the compiled tick copies the placements it
+    needs from it, instead of building each frame's ``homogeneous`` matrix in Python.
+    """
+    frames = data.oMf
+    n = len(frames)
+    row_bytes = 8 * _SE3_DOUBLES
+    base = frames[0].rotation.__array_interface__["data"][0]
+    for i in range(n):
+        rotation = frames[i].rotation.__array_interface__
+        translation = frames[i].translation.__array_interface__
+        laid_out = (
+            rotation["data"][0] == base + i * row_bytes
+            and rotation["strides"] == (8, 24)
+            and translation["data"][0] == base + i * row_bytes + 72
+        )
+        if not laid_out:
+            return None
+    interface = {
+        "data": (base, False),
+        "shape": (n, _SE3_DOUBLES),
+        "strides": (row_bytes, 8),
+        "typestr": "<f8",
+        "version": 3,
+    }
+    return np.asarray(_DataInterface(interface, data))
+
+
+class _DataInterface:
+    """An array interface over a ``pinocchio.Data``'s memory, keeping that data alive."""
+
+    def __init__(self, interface: dict[str, Any], data: pin.Data) -> None:
+        self.__array_interface__ = interface
+        self.data = data
+
+
 @numba.njit(cache=True, nogil=True)
-def frame_jacobians_in_world(
+def frames_in_world(
     joint_jacobians: np.ndarray,
-    placements: np.ndarray,
+    placement_rows: np.ndarray,
+    frame_ids: np.ndarray,
     supports: np.ndarray,
     slots: np.ndarray,
+    placements: np.ndarray,
     jacobians: np.ndarray,
 ) -> None:
-    """Frames' Jacobians (6, nv) in world (``LOCAL_WORLD_ALIGNED``) from the joint Jacobians
-    ``data.J`` (6, nv), as Pinocchio's ``getFrameJacobian`` computes them: each column j
-    of the frame's supporting joints (``supports`` (n, nv)) is ``J_j`` with its linear part
+    """Frames' placements (4, 4) and Jacobians (6, nv) in world (``LOCAL_WORLD_ALIGNED``),
+    into ``placements[i]`` and ``jacobians[i]`` for each index i of ``slots``, frame
+    ``frame_ids[i]``.
+
+    The placement is ``oMf``'s ``homogeneous`` matrix, copied from its row of
+    ``placement_rows`` (:func:`placement_rows`); the Jacobian is computed from the joint
+    Jacobians ``data.J`` (6, nv) as Pinocchio's ``getFrameJacobian`` does: each column j of
+    the frame's supporting joints (``supports`` (n, nv)) is ``J_j`` with its linear part
     moved to the frame's origin p, ``v - p x w`` (the cross product's terms as Eigen's
-    ``cross``, in that order), the other columns zero; into ``jacobians[i]`` for each index
-    i of ``slots``, with p from ``placements[i]`` (4, 4)."""
+    ``cross``, in that order), the other columns zero."""
     nv = joint_jacobians.shape[1]
     for s in range(slots.shape[0]):
         i = slots[s]
-        px, py, pz = placements[i, 0, 3], placements[i, 1, 3], placements[i, 2, 3]
+        row = placement_rows[frame_ids[i]]
+        placement = placements[i]
+        for r in range(3):
+            for c in range(3):
+                placement[r, c] = row[3 * c + r]
+            placement[r, 3] = row[9 + r]
+            placement[3, r] = 0.0
+        placement[3, 3] = 1.0
+        px, py, pz = placement[0, 3], placement[1, 3], placement[2, 3]
         out = jacobians[i]
         for j in range(nv):
             if supports[i, j]:
@@ -72,6 +134,24 @@ def frame_jacobians_in_world(
             else:
                 for r in range(6):
                     out[r, j] = 0.0
+
+
+class FrameSlots(NamedTuple):
+    """Which frames a compiled fill writes (:meth:`RobotState.fill_frames`), in the forms
+    its two halves read: the Python loop over Pinocchio's drifts and the compiled copy."""
+
+    indices: list[int]
+    """The indices written (into the frame arrays and of the frame ids)."""
+    slots: np.ndarray
+    """The same (n,), ``np.intp``."""
+    frame_ids: np.ndarray
+    """Every frame id of the arrays (n_frames,), ``np.intp``."""
+
+    @classmethod
+    def of(cls, frame_ids: Sequence[int], indices: Sequence[int]) -> FrameSlots:
+        return cls(
+            list(indices), np.array(indices, dtype=np.intp), np.array(frame_ids, dtype=np.intp)
+        )
 
 
 class RobotState:
@@ -119,6 +199,7 @@ class RobotState:
         self.mass_matrix = data_view(data.M, data)  # symmetric (computeAllTerms fills both)
         self.nonlinear_effects = data_view(data.nle, data)
         self._oMf = data.oMf
+        self._placement_rows = placement_rows(data)
         self._placements: dict[int, pin.SE3] = {}  # references into oMf, kept
         self._J, self._dJ = data_view(data.J, data), data_view(data.dJ, data)
         self._com = data_view(data.com[0], data)
@@ -207,7 +288,7 @@ class RobotState:
         jacobians: np.ndarray,
         drifts: np.ndarray,
         placements: np.ndarray,
-        slots: list[int] | None = None,
+        slots: list[int] | FrameSlots | None = None,
         supports: np.ndarray | None = None,
     ) -> None:
         """Write frames' Jacobian (6, nv), drift (6,) and placement (4, 4) in world, as
@@ -217,24 +298,38 @@ class RobotState:
         ``frame_ids`` at its index, or only those at the indices ``slots``.
 
         With ``supports`` (n, nv), each frame's :meth:`Robot.frame_support_mask`, the
-        Jacobians are computed in one compiled pass from the joint Jacobians
-        (:func:`frame_jacobians_in_world`, the same values as ``getFrameJacobian``)."""
+        placements and Jacobians are written in one compiled pass from ``oMf`` and the joint
+        Jacobians (:func:`frames_in_world`, the same values as ``homogeneous`` and
+        ``getFrameJacobian``); a caller that fills the same frames every tick hands
+        ``slots`` as a :class:`FrameSlots` made once."""
         model, data = self.model, self.data
-        indices = range(len(frame_ids)) if slots is None else slots
+        fill = slots
+        if isinstance(slots, FrameSlots):
+            slots = slots.indices
         if supports is None:
-            for i in indices:
+            for i in range(len(frame_ids)) if slots is None else slots:
                 fid = frame_ids[i]
                 jacobians[i] = pin.getFrameJacobian(model, data, fid, _LWA)
                 drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
                 placements[i] = self.frame_placement_in_world(fid).homogeneous
             return
+        if not isinstance(fill, FrameSlots):
+            fill = FrameSlots.of(frame_ids, range(len(frame_ids)) if slots is None else slots)
+        for i in fill.indices:
+            drifts[i] = pin.getFrameClassicalAcceleration(model, data, frame_ids[i], _LWA).vector
+        rows = self._placement_rows
+        if rows is None:  # oMf not laid out as one array: its placements copied one by one
+            rows = self._copied_placement_rows(frame_ids, fill.indices)
+        frames_in_world(self._J, rows, fill.frame_ids, supports, fill.slots, placements, jacobians)
+
+    def _copied_placement_rows(self, frame_ids: list[int], indices: list[int]) -> np.ndarray:
+        """:func:`placement_rows`' rows of these frames, copied from ``oMf`` (the others 0)."""
+        rows = np.zeros((self.model.nframes, _SE3_DOUBLES))
         for i in indices:
-            fid = frame_ids[i]
-            drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
-            placements[i] = self.frame_placement_in_world(fid).homogeneous
-        frame_jacobians_in_world(
-            self._J, placements, supports, np.array(indices, dtype=np.intp), jacobians
-        )
+            placement = self._oMf[frame_ids[i]]
+            rows[frame_ids[i], :9] = placement.rotation.ravel(order="F")
+            rows[frame_ids[i], 9:] = placement.translation
+        return rows
 
     @property
     def joint_jacobians_in_world(self) -> np.ndarray:

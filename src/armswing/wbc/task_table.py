@@ -26,7 +26,7 @@ from armswing.wbc.solvers.reduced_qp import (
     reduced_buffers,
     tick_table_struct,
 )
-from armswing.wbc.state import RobotState
+from armswing.wbc.state import FrameSlots, RobotState
 from armswing.wbc.tasks.base import WEIGHT, Task, TaskKinematics, bindings
 from armswing.wbc.tasks.compose import TaskArrays, TaskTableArrays, evaluator, task_table_struct
 
@@ -108,6 +108,7 @@ class TaskTable:
             [robot.frame_support_mask(fid) for fid in self.frame_ids], dtype=np.bool_
         ).reshape(n_frames, nv)
         self.frame_jacobians = np.zeros((n_frames, 6, nv))
+        self._fills: dict[tuple[int, ...], FrameSlots] = {}
         self.frame_drifts = np.zeros((n_frames, 6))
         self.frame_placements = np.zeros((n_frames, 4, 4))
         self.centroidal_momentum = np.zeros(6)
@@ -213,12 +214,16 @@ class TaskTable:
     def fill_frames(self, state: RobotState) -> None:
         """Fill the table's frames of :meth:`frame_slots` from ``state`` (Pinocchio's
         Jacobians, drifts and placements); the others keep their last values."""
+        slots = self.frame_slots()
+        fill = self._fills.get(tuple(slots))
+        if fill is None:  # the slot arrays of this set of frames, made once
+            fill = self._fills[tuple(slots)] = FrameSlots.of(self.frame_ids, slots)
         state.fill_frames(
             self.frame_ids,
             self.frame_jacobians,
             self.frame_drifts,
             self.frame_placements,
-            self.frame_slots(),
+            fill,
             self.frame_supports,
         )
 
