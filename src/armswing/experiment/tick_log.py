@@ -15,6 +15,9 @@ from armswing.robot.info import BASE_NQ, BASE_NV
 from armswing.sim.backend import Observation
 from armswing.wbc import SOLVED_STATUSES, References, RobotState
 
+_NAN3 = np.full(3, math.nan)
+"""The CoM reference's entries logged when a tick has none."""
+
 
 def _torso_rotation(state: RobotState) -> np.ndarray:
     """(3, 3) the torso frame's rotation to world (read from the state's frame placements)."""
@@ -54,15 +57,14 @@ def log_tick(
     through ``actuators`` gives the applied torque), the references and the solver's status.
 
     The values go straight into the log's preallocated column ``log.n`` in one compiled
-    pass (:func:`write_tick_row`; the row's layout is :class:`~armswing.experiment.log.LogRow`'s);
-    only the torso pitch, the CoM reference's components and the two strings are read here.
+    pass (:func:`write_tick_row`; the row's layout is :class:`~armswing.experiment.log.LogRow`'s),
+    which reads the soles' positions from the state's placements and the CoM reference's
+    components from its arrays; only the torso pitch and the two strings are read here.
     """
     com_ref = refs.com
-    if com_ref is not None:
-        p, v = com_ref.position_m, com_ref.velocity_m_s
-        refs_x, refs_z, refs_vx, refs_vz = p[0], p[2], v[0], v[2]
-    else:
-        refs_x = refs_z = refs_vx = refs_vz = math.nan
+    com_ref_m, com_ref_m_s = (
+        (com_ref.position_m, com_ref.velocity_m_s) if com_ref is not None else (_NAN3, _NAN3)
+    )
     left, right = foot_frame_ids
     R = state.frame_rotation_to_world(state.robot.torso_frame_id)  # torso_pitch_rad's
     write_tick_row(
@@ -85,14 +87,13 @@ def log_tick(
         qdd_cmd,
         float(np.arctan2(R[0, 2], R[2, 2])),
         obs.foot_wrenches_in_world,
-        state.frame_placement_in_world(left).translation,
-        state.frame_placement_in_world(right).translation,
+        state.frame_placement_rows,
+        left,
+        right,
         contacts[0],
         contacts[1],
-        refs_x,
-        refs_z,
-        refs_vx,
-        refs_vz,
+        com_ref_m,
+        com_ref_m_s,
         momentum_ref,
         theta_ref,
         status not in SOLVED_STATUSES,
@@ -121,14 +122,13 @@ def write_tick_row(
     qdd_cmd: np.ndarray,
     torso_pitch: float,
     wrenches: np.ndarray,
-    foot_left_m: np.ndarray,
-    foot_right_m: np.ndarray,
+    placement_rows: np.ndarray,
+    left_frame: int,
+    right_frame: int,
     contact_left: bool,
     contact_right: bool,
-    ref_com_x_m: float,
-    ref_com_z_m: float,
-    ref_com_vx_m_s: float,
-    ref_com_vz_m_s: float,
+    ref_com_m: np.ndarray,
+    ref_com_m_s: np.ndarray,
     ref_momentum: float,
     ref_theta: float,
     fallback: bool,
@@ -137,7 +137,10 @@ def write_tick_row(
     at the rows ``layout`` gives (:attr:`~armswing.experiment.log.LogWriter.row_layout`):
     the values :func:`log_tick` logs, and the applied torque, the actuator model
     (:meth:`~armswing.robot.actuator.ActuatorModel.apply`) of ``tau_sent`` at the joint
-    speeds ``v[6:]``."""
+    speeds ``v[6:]``. The soles' positions are the translations of the frames
+    ``left_frame`` and ``right_frame`` in ``placement_rows``
+    (:attr:`~armswing.wbc.state.RobotState.frame_placement_rows`), the CoM reference's x
+    and z (position, velocity) entries 0 and 2 of ``ref_com_m`` and ``ref_com_m_s``."""
     numeric[layout[0], i] = time_s
     com = layout[1]
     for k in range(3):
@@ -164,16 +167,16 @@ def write_tick_row(
     feet = layout[8]
     for k in range(3):
         numeric[feet + k, i] = wrenches[0, k]
-        numeric[feet + 3 + k, i] = foot_left_m[k]
+        numeric[feet + 3 + k, i] = placement_rows[left_frame, 9 + k]
         numeric[feet + 7 + k, i] = wrenches[1, k]
-        numeric[feet + 10 + k, i] = foot_right_m[k]
+        numeric[feet + 10 + k, i] = placement_rows[right_frame, 9 + k]
     numeric[feet + 6, i] = 1.0 if contact_left else 0.0
     numeric[feet + 13, i] = 1.0 if contact_right else 0.0
     refs = layout[9]
-    numeric[refs, i] = ref_com_x_m
-    numeric[refs + 1, i] = ref_com_z_m
-    numeric[refs + 2, i] = ref_com_vx_m_s
-    numeric[refs + 3, i] = ref_com_vz_m_s
+    numeric[refs, i] = ref_com_m[0]
+    numeric[refs + 1, i] = ref_com_m[2]
+    numeric[refs + 2, i] = ref_com_m_s[0]
+    numeric[refs + 3, i] = ref_com_m_s[2]
     numeric[refs + 4, i] = ref_momentum
     numeric[refs + 5, i] = ref_theta
     numeric[layout[10], i] = 1.0 if fallback else 0.0

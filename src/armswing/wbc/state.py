@@ -231,7 +231,6 @@ class RobotState:
         self._derived.clear()
         self._frames.clear()
         self._velocities.clear()
-        self._rotations.clear()
         return self
 
     # --------------------------------------------------------------- centroidal
@@ -363,12 +362,25 @@ class RobotState:
         return placement
 
     def frame_rotation_to_world(self, frame_id: int) -> np.ndarray:
-        """(3, 3) the frame's rotation to world (``oMf``'s, from :meth:`update`), read once
-        per update (the array is the state's until the next one: do not write to it)."""
+        """(3, 3) the frame's rotation to world (``oMf``'s, from :meth:`update`): Pinocchio's
+        view of it, made on first use and kept, since it follows every update in place (the
+        array is the state's: do not write to it)."""
         rotation = self._rotations.get(frame_id)
         if rotation is None:
             rotation = self._rotations[frame_id] = self.frame_placement_in_world(frame_id).rotation
         return rotation
+
+    @property
+    def frame_placement_rows(self) -> np.ndarray:
+        """(n_frames, 12) every frame's placement in world (``oMf``, from :meth:`update`), a
+        row per frame: its rotation, column-major, then its translation. A view that follows
+        every update (:func:`placement_rows`), for compiled code to read placements from;
+        where ``oMf`` is not laid out so, a copy of this update's."""
+        rows = self._placement_rows
+        if rows is None:
+            every_frame = list(range(self.model.nframes))
+            rows = self._copied_placement_rows(every_frame, every_frame)
+        return rows
 
     def frame_velocity_in_world(self, frame_id: int) -> np.ndarray:
         """Velocity (6,) [linear of the origin; angular] in world axes, ``J v``."""
