@@ -89,3 +89,16 @@ def test_the_placements_view_follows_omf_and_its_fallback_fills_the_same(purple:
     state.fill_frames(frame_ids, *copied, supports=supports)
     for got, want in zip(copied, viewed, strict=True):
         np.testing.assert_array_equal(got, want)
+
+
+def test_the_centroidal_rates_are_matmuls_bits(purple: Robot, minibiped: Robot) -> None:
+    """``h_g`` and ``Adot_g v`` (one BLAS product each, not through matmul) are ``A @ v``
+    to the bit, at random states of two robots."""
+    for robot in (purple, minibiped):
+        rng = rng_for(f"centroidal rates {robot.model.name}")
+        for _ in range(50):
+            state = random_state(robot, rng, tilt=0.5)
+            momentum = state.centroidal_momentum_matrix @ state.v
+            drift = state.centroidal_momentum_matrix_derivative @ state.v
+            assert state.centroidal_momentum.tobytes() == momentum.tobytes()
+            assert state.centroidal_drift.tobytes() == drift.tobytes()

@@ -234,12 +234,14 @@ class RobotState:
         return self
 
     # --------------------------------------------------------------- centroidal
+    # ``A.dot(v)``: the same BLAS matrix-vector product as ``A @ v`` (the same bits,
+    # tests/wbc/test_state_views.py), without matmul's dispatch, twice a tick.
     @property
     def centroidal_momentum(self) -> np.ndarray:
         """h_g = A_g v (6,) [N s; N m s]."""
         h = self._derived.get("h")
         if h is None:
-            h = self._derived["h"] = self._Ag @ self.v
+            h = self._derived["h"] = self._Ag.dot(self.v)
         return h
 
     @property
@@ -247,7 +249,7 @@ class RobotState:
         """Adot_g v (6,)."""
         d = self._derived.get("dh")
         if d is None:
-            d = self._derived["dh"] = self._dAg @ self.v
+            d = self._derived["dh"] = self._dAg.dot(self.v)
         return d
 
     @property

@@ -207,7 +207,8 @@ class OrientationTask(Task):
         """Write the rotation error ``log3(R_d R')`` (Pinocchio's) for the kernel (R read
         once per state update, shared with the tick's other readers of the frame)."""
         R = state.frame_rotation_to_world(self.frame_id)
-        self._error[:] = pin.log3(np.dot(self._reference, R.T))
+        # ndarray.dot: np.dot's product (the same call) without its dispatch.
+        self._error[:] = pin.log3(self._reference.dot(R.T))
 
     def value(self, state: RobotState) -> np.ndarray:
         return state.frame_placement_in_world(self.frame_id).rotation
