@@ -213,3 +213,50 @@ def test_past_the_take_off_the_reference_is_the_planned_flight(
         assert ref.position_m[1] == y and tuple(ref.acceleration_m_s2) == (0.0, 0.0, -g)
         z_free = end.position_m[2] + end.velocity_m_s[2] * s - 0.5 * g * s * s
         assert ref.position_m[2] == pytest.approx(z_free, abs=1e-12)
+
+
+def test_references_that_stop_changing_are_made_once_to_the_same_bits() -> None:
+    """The standing hold, the crouch's held end and the landing past its plan's end are
+    the same references every tick (made once, ``PhaseContext.held``): each is the object
+    of the tick before, with the values a fresh build gives."""
+    from armswing.experiment.phase_references import (
+        _crouch_references_at,
+        _landing_references_of,
+        crouch_references,
+        landing_references,
+        stand_references,
+    )
+    from armswing.experiment.run import JumpRun
+
+    run = JumpRun(JumpConfig(scenario="AS"))
+    run._update_states(run.sim.reset(run.standing_q))
+    ctx, cfg = run.ctx, run.config
+    ctx.start()
+    ctx.begin_landing(2.0)
+    plan = ctx.plan
+    assert isinstance(plan, FslipJumpPlan)
+    end_s = 2.0 + plan.fslip.landing.end_s - plan.touchdown_s
+    crouch_end_s = cfg.stand_s + cfg.crouch_s
+    for made, fresh, times in (
+        (stand_references, lambda t: stand_references(ctx, t), (0.0, 0.1)),
+        (
+            crouch_references,
+            lambda t: _crouch_references_at(ctx, t - cfg.stand_s),
+            (crouch_end_s, crouch_end_s + 0.05, crouch_end_s + 0.25),
+        ),
+        (
+            landing_references,
+            lambda t: _landing_references_of(
+                ctx, plan._sampled("landing", plan.touchdown_s + (t - 2.0), False)
+            ),
+            (end_s + 0.001, end_s + 0.2, end_s + 0.5),
+        ),
+    ):
+        first = made(ctx, times[0])
+        for t in times:
+            refs = made(ctx, t)
+            assert refs is first
+            want = fresh(t).references
+            assert_same_reference(refs.references.com, want.com)
+            assert_same_array(refs.references.posture_rad, want.posture_rad)
+            assert refs.references.pitch_momentum_nms == want.pitch_momentum_nms

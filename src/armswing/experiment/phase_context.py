@@ -13,6 +13,8 @@ series' hooks).
 from __future__ import annotations
 
 import math
+import operator
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any, NamedTuple, Protocol
 
@@ -101,6 +103,9 @@ class PhaseContext:
     feet_released: bool = False
     feet_down: bool = False
     rebound: bool = False
+    _held: dict[str, tuple[tuple[object, ...], TickReferences]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def foot_midpoint_xz(self) -> np.ndarray:
         """(x, z) the soles' midpoint, as the controller sees it."""
@@ -110,6 +115,21 @@ class PhaseContext:
         )
         mid = 0.5 * (left + right)
         return np.array([mid[0], mid[2]])
+
+    def held(
+        self, name: str, inputs: tuple[object, ...], build: Callable[[], TickReferences]
+    ) -> TickReferences:
+        """The references ``build`` makes from ``inputs``, made once while every input is
+        the same object as at the last call for ``name`` (a phase whose references stop
+        changing: the standing hold, the crouch's held end, the landing past its plan's
+        end). The context's inputs are replaced when they change, never written in place,
+        so the same objects give the same references."""
+        entry = self._held.get(name)
+        if entry is not None and all(map(operator.is_, entry[0], inputs)):
+            return entry[1]
+        references = build()
+        self._held[name] = (inputs, references)
+        return references
 
     def start(self) -> None:
         """Where the references start, from the state at the reset: the CoM held standing,

@@ -96,15 +96,33 @@ def with_whole_body(refs: References, extras: WholeBodyExtras) -> References:
 
 
 def stand_references(ctx: PhaseContext, t_s: float) -> TickReferences:
-    """Standing: the CoM held where it was at the reset, the standing posture."""
-    return TickReferences(References(com=ctx.hold_com, posture_rad=ctx.postures.standing_rad))
+    """Standing: the CoM held where it was at the reset, the standing posture (the same
+    every tick: made once, :meth:`PhaseContext.held`)."""
+    return ctx.held(
+        "stand",
+        (ctx.hold_com, ctx.postures),
+        lambda: TickReferences(References(com=ctx.hold_com, posture_rad=ctx.postures.standing_rad)),
+    )
 
 
 def crouch_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     """The crouch (and the settle, its end held): a quintic from the standing CoM to the
-    plan's crouch, the joints from standing to crouched."""
+    plan's crouch, the joints from standing to crouched. From the crouch's end on (the
+    blend's fraction clipped to 1) they are the same every tick: made once."""
     cfg = ctx.config
     t = t_s - cfg.stand_s
+    if cfg.crouch_s > 0 and t / cfg.crouch_s >= 1.0:
+        return ctx.held(
+            "crouch_end",
+            (ctx.hold_com, ctx.crouch_com_m, ctx.postures),
+            lambda: _crouch_references_at(ctx, t),
+        )
+    return _crouch_references_at(ctx, t)
+
+
+def _crouch_references_at(ctx: PhaseContext, t: float) -> TickReferences:
+    """The crouch's references ``t`` [s] into it."""
+    cfg = ctx.config
     com = blend_reference(ctx.hold_com.position_m, ctx.crouch_com_m, t, cfg.crouch_s)
     fraction = t / cfg.crouch_s if cfg.crouch_s > 0 else 1.0
     posture = posture_blend_rad(ctx.postures.standing_rad, ctx.postures.crouch_rad, fraction)
@@ -162,9 +180,20 @@ def flight_references(ctx: PhaseContext, t_s: float) -> TickReferences:
 
 def landing_references(ctx: PhaseContext, t_s: float) -> TickReferences:
     """The landing (and the rest): the plan's CoM placed at the landing feet, the standing
-    posture (or the plan's), the arms at the swing angle when tracked."""
+    posture (or the plan's), the arms at the swing angle when tracked. A plan that gives
+    the same sample again (the F-SLIP plan past its landing's end) gives the references
+    made from it again (:meth:`PhaseContext.held`)."""
     t_plan = ctx.plan.touchdown_s + (t_s - ctx.t_touchdown_s)
     sample = ctx.plan.landing(t_plan)
+    return ctx.held(
+        "landing",
+        (sample, ctx.landing_offset_m, ctx.com_y_m, ctx.postures),
+        lambda: _landing_references_of(ctx, sample),
+    )
+
+
+def _landing_references_of(ctx: PhaseContext, sample: StanceSample) -> TickReferences:
+    """The landing's references from the plan's sample."""
     com = placed_point(sample.com, ctx.landing_offset_m, ctx.com_y_m)
     posture = sample.extras.posture_rad
     posture = ctx.postures.standing_rad if posture is None else posture

@@ -169,9 +169,32 @@ class FslipJumpPlan:
             for phase, stance in (("jumping", self.fslip.jumping), ("landing", self.fslip.landing))
         }
 
+    @cached_property
+    def _stance_ends(self) -> dict[str, float]:
+        """Each stance phase's last knot time [s], and its samples past it, each made once
+        (:meth:`_stance`)."""
+        return {"jumping": self.fslip.jumping.end_s, "landing": self.fslip.landing.end_s}
+
+    @cached_property
+    def _held_samples(self) -> dict[tuple[str, bool], StanceSample]:
+        return {}
+
     def _stance(self, phase: str, t_s: float, torque_past_end: bool) -> StanceSample:
+        t_s = float(t_s)
+        if t_s > self._stance_ends[phase]:
+            # Past the end the sample is the end's, whatever the time (sample_stance clips
+            # it and holds the acceleration at zero): one sample, made once.
+            held = self._held_samples.get((phase, torque_past_end))
+            if held is None:
+                held = self._held_samples[(phase, torque_past_end)] = self._sampled(
+                    phase, t_s, torque_past_end
+                )
+            return held
+        return self._sampled(phase, t_s, torque_past_end)
+
+    def _sampled(self, phase: str, t_s: float, torque_past_end: bool) -> StanceSample:
         com, momentum, torque, angle, extension = sample_stance(
-            self._stance_knots[phase], float(t_s), torque_past_end
+            self._stance_knots[phase], t_s, torque_past_end
         )
         return StanceSample(
             com=PointReference(com[0], com[1], com[2]),
