@@ -209,3 +209,21 @@ def test_a_scripted_jump_that_never_takes_off_lands_after_the_guard(purple: Robo
     result = outcome.metadata["result"]
     assert not result["took_off"] and result["phase_switch_times_s"]["flight"] is None
     assert [e["kind"] for e in outcome.metadata["events"]].count("no_takeoff") == 1
+
+
+def test_at_rest_needs_every_component_below_its_threshold() -> None:
+    """``at_rest``: each of the three CoM velocity and the three angular momentum
+    components strictly below its threshold in absolute value; NaN is never still."""
+    import numpy as np
+
+    from armswing.experiment.phase_events import at_rest
+
+    still_v, still_h = np.array([0.01, -0.01, 0.0]), np.array([0.0, -0.02, 0.02])
+    assert at_rest(still_v, still_h, 0.05, 0.05)
+    for k in range(3):
+        for bad in (0.05, -0.06, np.nan):
+            v, h = still_v.copy(), still_h.copy()
+            v[k] = bad
+            assert not at_rest(v, still_h, 0.05, 0.05)
+            h[k] = bad
+            assert not at_rest(still_v, h, 0.05, 0.05)

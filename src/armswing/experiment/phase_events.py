@@ -40,12 +40,15 @@ def at_rest(
     """Whether one tick is still: each of the CoM velocity's three components below
     ``speed_threshold_m_per_s`` and each of the centroidal angular momentum's three below
     ``momentum_threshold_n_m_s``, in absolute value."""
-    # Each component below its threshold: max(|x|) < threshold, NaN never still.
-    return all(
-        abs(x) < speed_threshold_m_per_s for x in np.asarray(com_velocity_m_s).tolist()
-    ) and all(
-        abs(x) < momentum_threshold_n_m_s for x in np.asarray(angular_momentum_n_m_s).tolist()
-    )
+    # Each component below its threshold: max(|x|) < threshold, NaN never still (plain
+    # loops: this runs every landing tick, where generators cost more than the tests).
+    for x in np.asarray(com_velocity_m_s).tolist():
+        if not abs(x) < speed_threshold_m_per_s:
+            return False
+    for x in np.asarray(angular_momentum_n_m_s).tolist():
+        if not abs(x) < momentum_threshold_n_m_s:
+            return False
+    return True
 
 
 def _half_tick(ctx: PhaseContext) -> float:

@@ -81,6 +81,11 @@ Progress = Callable[[float, float, str], None]  # (time_s, expected_end_s, phase
 
 _FALL_EXITS, _TIME_EXITS = (FALL,), (TIME_LIMIT,)
 """The end conditions checked in every phase, first and last (:meth:`JumpRun._switch_after_log`)."""
+_AFTER_LOG_EXITS = {
+    phase: (_FALL_EXITS, spec.exits_checked(Check.AFTER_LOG), _TIME_EXITS)
+    for phase, spec in PHASES.items()
+}
+"""Each phase's exits checked after the log, in the order checked (gathered once)."""
 
 
 @dataclass(frozen=True)
@@ -302,7 +307,7 @@ class JumpRun:
         """The end conditions, from the state this tick was logged with: a fall, then the
         phase's own after-log exits (at most one switch), then the run's time limit."""
         ctx = self.ctx
-        for exits in (_FALL_EXITS, PHASES[phase].exits_checked(Check.AFTER_LOG), _TIME_EXITS):
+        for exits in _AFTER_LOG_EXITS[phase]:
             for exit_ in exits:  # the first exit whose event happened (_first_exit, inlined)
                 event_s = exit_.detect(ctx, loop, t_s, contacts)
                 if event_s is not None:
