@@ -372,10 +372,10 @@ class JumpRun:
             spec.contacts(self.ctx, t, contacts),
             release_if_infeasible=spec.may_release(self.ctx, t),
         )
-        # A_r qdd + Adot_r v (eq. 20's rate); np.dot: the same BLAS dot as ``@`` for two
-        # vectors, without matmul's dispatch.
+        # A_r qdd + Adot_r v (eq. 20's rate); ndarray.dot: the same BLAS dot as ``@`` for
+        # two vectors, without matmul's (or np.dot's) dispatch.
         hg_rate = float(
-            np.dot(cstate.centroidal_momentum_matrix[ANGULAR_PITCH_ROW], solution.qdd)
+            cstate.centroidal_momentum_matrix[ANGULAR_PITCH_ROW].dot(solution.qdd)
             + cstate.centroidal_drift[ANGULAR_PITCH_ROW]
         )
         # What the motors are sent this tick: the command of `delay` ticks ago.

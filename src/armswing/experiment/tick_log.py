@@ -73,8 +73,8 @@ def log_tick(
         log.row_layout,
         obs.time_s,
         state.com_position_in_world_m,
-        state.com_velocity_in_world_m_s,
         state.centroidal_momentum,
+        state.inverse_mass_1_kg,
         hg_rate,
         obs.q,
         obs.v,
@@ -108,8 +108,8 @@ def write_tick_row(
     layout: np.ndarray,
     time_s: float,
     com_m: np.ndarray,
-    com_v_m_s: np.ndarray,
     momentum: np.ndarray,
+    inverse_mass_1_kg: float,
     hg_rate: float,
     q: np.ndarray,
     v: np.ndarray,
@@ -137,7 +137,9 @@ def write_tick_row(
     at the rows ``layout`` gives (:attr:`~armswing.experiment.log.LogWriter.row_layout`):
     the values :func:`log_tick` logs, and the applied torque, the actuator model
     (:meth:`~armswing.robot.actuator.ActuatorModel.apply`) of ``tau_sent`` at the joint
-    speeds ``v[6:]``. The soles' positions are the translations of the frames
+    speeds ``v[6:]``. The CoM velocity is the linear momentum times the inverse mass, the
+    product :attr:`~armswing.wbc.state.RobotState.com_velocity_in_world_m_s` makes (the
+    log needs no array of it). The soles' positions are the translations of the frames
     ``left_frame`` and ``right_frame`` in ``placement_rows``
     (:attr:`~armswing.wbc.state.RobotState.frame_placement_rows`), the CoM reference's x
     and z (position, velocity) entries 0 and 2 of ``ref_com_m`` and ``ref_com_m_s``."""
@@ -145,7 +147,7 @@ def write_tick_row(
     com = layout[1]
     for k in range(3):
         numeric[com + k, i] = com_m[k]
-        numeric[com + 3 + k, i] = com_v_m_s[k]
+        numeric[com + 3 + k, i] = momentum[k] * inverse_mass_1_kg  # the state's CoM velocity
     numeric[layout[2], i] = momentum[4]  # pitch
     numeric[layout[3], i] = hg_rate
     numeric[layout[4], i] = momentum[3]  # roll

@@ -177,6 +177,7 @@ class RobotState:
             world axes; its pitch (y) angular row is A_r of eq. (20).
         centroidal_momentum: h_g = A_g v, (6,) [N s; N m s].
         centroidal_drift: Adot_g v, (6,).
+        inverse_mass_1_kg: 1 / m [1/kg], the factor of the CoM velocity and Jacobian.
     """
 
     def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None):
@@ -190,7 +191,7 @@ class RobotState:
         self._rotations: dict[int, np.ndarray] = {}
         self._derived: dict[str, np.ndarray] = {}
         self._shapes = ((robot.model.nq,), (robot.model.nv,))
-        self._inverse_mass = 1.0 / robot.mass_kg
+        self._inverse_mass = self.inverse_mass_1_kg = 1.0 / robot.mass_kg
         # Views into the data that computeAllTerms overwrites (no copy is made of them),
         # each keeping the data alive.
         data = self.data
