@@ -24,18 +24,18 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 class _DataView:
-    """Exposes an array of a ``pinocchio.Data`` while keeping that data alive: Pinocchio's own
-    views of its members do not (their base is None), so one kept past its state would read
-    freed memory."""
+    """Exposes memory of a ``pinocchio.Data`` (an array interface) while keeping that data
+    alive: Pinocchio's own views of its members do not (their base is None), so one kept
+    past its state would read freed memory."""
 
-    def __init__(self, view: np.ndarray, data: pin.Data) -> None:
-        self.__array_interface__ = view.__array_interface__
+    def __init__(self, interface: dict[str, Any], data: pin.Data) -> None:
+        self.__array_interface__ = interface
         self.data = data
 
 
 def data_view(view: np.ndarray, data: pin.Data) -> np.ndarray:
     """``view`` (an array of ``data``'s members) as an array that keeps ``data`` alive."""
-    return np.asarray(_DataView(view, data))
+    return np.asarray(_DataView(view.__array_interface__, data))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -78,15 +78,7 @@ def placement_rows(data: pin.Data) -> np.ndarray | None:
         "typestr": "<f8",
         "version": 3,
     }
-    return np.asarray(_DataInterface(interface, data))
-
-
-class _DataInterface:
-    """An array interface over a ``pinocchio.Data``'s memory, keeping that data alive."""
-
-    def __init__(self, interface: dict[str, Any], data: pin.Data) -> None:
-        self.__array_interface__ = interface
-        self.data = data
+    return np.asarray(_DataView(interface, data))
 
 
 @numba.njit(cache=True, nogil=True)
