@@ -9,6 +9,9 @@ given here is expressed in the world frame at the point named (Pinocchio's
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
 import numba
 import numpy as np
 import pinocchio as pin
@@ -21,18 +24,18 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 class _DataView:
-    """Exposes an array of a ``pinocchio.Data`` while keeping that data alive: Pinocchio's own
-    views of its members do not (their base is None), so one kept past its state would read
-    freed memory."""
+    """Exposes memory of a ``pinocchio.Data`` (an array interface) while keeping that data
+    alive: Pinocchio's own views of its members do not (their base is None), so one kept
+    past its state would read freed memory."""
 
-    def __init__(self, view: np.ndarray, data: pin.Data) -> None:
-        self.__array_interface__ = view.__array_interface__
+    def __init__(self, interface: dict[str, Any], data: pin.Data) -> None:
+        self.__array_interface__ = interface
         self.data = data
 
 
 def data_view(view: np.ndarray, data: pin.Data) -> np.ndarray:
     """``view`` (an array of ``data``'s members) as an array that keeps ``data`` alive."""
-    return np.asarray(_DataView(view, data))
+    return np.asarray(_DataView(view.__array_interface__, data))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -41,24 +44,75 @@ def all_finite(q: np.ndarray, v: np.ndarray) -> bool:
     return bool(np.isfinite(q).all() and np.isfinite(v).all())
 
 
+_SE3_DOUBLES = 12
+"""An ``SE3`` of ``data.oMf`` in memory: its rotation (column-major), then its translation."""
+
+
+def placement_rows(data: pin.Data) -> np.ndarray | None:
+    """``data.oMf`` as one (n_frames, 12) array over its storage (each row a frame's
+    rotation, column-major, then its translation), that keeps ``data`` alive; None where
+    the frames' placements are not laid out so (then they are read one by one).
+
+    Pinocchio sizes ``oMf`` once, when the data is made, so the view follows every
+    ``updateFramePlacements`` without a copy: the compiled tick copies the placements it
+    needs from it, instead of building each frame's ``homogeneous`` matrix in Python.
+    """
+    frames = data.oMf
+    n = len(frames)
+    row_bytes = 8 * _SE3_DOUBLES
+    base = frames[0].rotation.__array_interface__["data"][0]
+    for i in range(n):
+        rotation = frames[i].rotation.__array_interface__
+        translation = frames[i].translation.__array_interface__
+        laid_out = (
+            rotation["data"][0] == base + i * row_bytes
+            and rotation["strides"] == (8, 24)
+            and translation["data"][0] == base + i * row_bytes + 72
+        )
+        if not laid_out:
+            return None
+    interface = {
+        "data": (base, False),
+        "shape": (n, _SE3_DOUBLES),
+        "strides": (row_bytes, 8),
+        "typestr": "<f8",
+        "version": 3,
+    }
+    return np.asarray(_DataView(interface, data))
+
+
 @numba.njit(cache=True, nogil=True)
-def frame_jacobians_in_world(
+def frames_in_world(
     joint_jacobians: np.ndarray,
-    placements: np.ndarray,
+    placement_rows: np.ndarray,
+    frame_ids: np.ndarray,
     supports: np.ndarray,
     slots: np.ndarray,
+    placements: np.ndarray,
     jacobians: np.ndarray,
 ) -> None:
-    """Frames' Jacobians (6, nv) in world (``LOCAL_WORLD_ALIGNED``) from the joint Jacobians
-    ``data.J`` (6, nv), as Pinocchio's ``getFrameJacobian`` computes them: each column j
-    of the frame's supporting joints (``supports`` (n, nv)) is ``J_j`` with its linear part
+    """Frames' placements (4, 4) and Jacobians (6, nv) in world (``LOCAL_WORLD_ALIGNED``),
+    into ``placements[i]`` and ``jacobians[i]`` for each index i of ``slots``, frame
+    ``frame_ids[i]``.
+
+    The placement is ``oMf``'s ``homogeneous`` matrix, copied from its row of
+    ``placement_rows`` (:func:`placement_rows`); the Jacobian is computed from the joint
+    Jacobians ``data.J`` (6, nv) as Pinocchio's ``getFrameJacobian`` does: each column j of
+    the frame's supporting joints (``supports`` (n, nv)) is ``J_j`` with its linear part
     moved to the frame's origin p, ``v - p x w`` (the cross product's terms as Eigen's
-    ``cross``, in that order), the other columns zero; into ``jacobians[i]`` for each index
-    i of ``slots``, with p from ``placements[i]`` (4, 4)."""
+    ``cross``, in that order), the other columns zero."""
     nv = joint_jacobians.shape[1]
     for s in range(slots.shape[0]):
         i = slots[s]
-        px, py, pz = placements[i, 0, 3], placements[i, 1, 3], placements[i, 2, 3]
+        row = placement_rows[frame_ids[i]]
+        placement = placements[i]
+        for r in range(3):
+            for c in range(3):
+                placement[r, c] = row[3 * c + r]
+            placement[r, 3] = row[9 + r]
+            placement[3, r] = 0.0
+        placement[3, 3] = 1.0
+        px, py, pz = placement[0, 3], placement[1, 3], placement[2, 3]
         out = jacobians[i]
         for j in range(nv):
             if supports[i, j]:
@@ -72,6 +126,24 @@ def frame_jacobians_in_world(
             else:
                 for r in range(6):
                     out[r, j] = 0.0
+
+
+class FrameSlots(NamedTuple):
+    """Which frames a compiled fill writes (:meth:`RobotState.fill_frames`), in the forms
+    its two halves read: the Python loop over Pinocchio's drifts and the compiled copy."""
+
+    indices: list[int]
+    """The indices written (into the frame arrays and of the frame ids)."""
+    slots: np.ndarray
+    """The same (n,), ``np.intp``."""
+    frame_ids: np.ndarray
+    """Every frame id of the arrays (n_frames,), ``np.intp``."""
+
+    @classmethod
+    def of(cls, frame_ids: Sequence[int], indices: Sequence[int]) -> FrameSlots:
+        return cls(
+            list(indices), np.array(indices, dtype=np.intp), np.array(frame_ids, dtype=np.intp)
+        )
 
 
 class RobotState:
@@ -97,6 +169,7 @@ class RobotState:
             world axes; its pitch (y) angular row is A_r of eq. (20).
         centroidal_momentum: h_g = A_g v, (6,) [N s; N m s].
         centroidal_drift: Adot_g v, (6,).
+        inverse_mass_1_kg: 1 / m [1/kg], the factor of the CoM velocity and Jacobian.
     """
 
     def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None):
@@ -110,7 +183,7 @@ class RobotState:
         self._rotations: dict[int, np.ndarray] = {}
         self._derived: dict[str, np.ndarray] = {}
         self._shapes = ((robot.model.nq,), (robot.model.nv,))
-        self._inverse_mass = 1.0 / robot.mass_kg
+        self._inverse_mass = self.inverse_mass_1_kg = 1.0 / robot.mass_kg
         # Views into the data that computeAllTerms overwrites (no copy is made of them),
         # each keeping the data alive.
         data = self.data
@@ -119,6 +192,7 @@ class RobotState:
         self.mass_matrix = data_view(data.M, data)  # symmetric (computeAllTerms fills both)
         self.nonlinear_effects = data_view(data.nle, data)
         self._oMf = data.oMf
+        self._placement_rows = placement_rows(data)
         self._placements: dict[int, pin.SE3] = {}  # references into oMf, kept
         self._J, self._dJ = data_view(data.J, data), data_view(data.dJ, data)
         self._com = data_view(data.com[0], data)
@@ -150,16 +224,17 @@ class RobotState:
         self._derived.clear()
         self._frames.clear()
         self._velocities.clear()
-        self._rotations.clear()
         return self
 
     # --------------------------------------------------------------- centroidal
+    # ``A.dot(v)``: the same BLAS matrix-vector product as ``A @ v`` (the same bits,
+    # tests/wbc/test_state_views.py), without matmul's dispatch, twice a tick.
     @property
     def centroidal_momentum(self) -> np.ndarray:
         """h_g = A_g v (6,) [N s; N m s]."""
         h = self._derived.get("h")
         if h is None:
-            h = self._derived["h"] = self._Ag @ self.v
+            h = self._derived["h"] = self._Ag.dot(self.v)
         return h
 
     @property
@@ -167,7 +242,7 @@ class RobotState:
         """Adot_g v (6,)."""
         d = self._derived.get("dh")
         if d is None:
-            d = self._derived["dh"] = self._dAg @ self.v
+            d = self._derived["dh"] = self._dAg.dot(self.v)
         return d
 
     @property
@@ -207,7 +282,7 @@ class RobotState:
         jacobians: np.ndarray,
         drifts: np.ndarray,
         placements: np.ndarray,
-        slots: list[int] | None = None,
+        slots: list[int] | FrameSlots | None = None,
         supports: np.ndarray | None = None,
     ) -> None:
         """Write frames' Jacobian (6, nv), drift (6,) and placement (4, 4) in world, as
@@ -217,24 +292,38 @@ class RobotState:
         ``frame_ids`` at its index, or only those at the indices ``slots``.
 
         With ``supports`` (n, nv), each frame's :meth:`Robot.frame_support_mask`, the
-        Jacobians are computed in one compiled pass from the joint Jacobians
-        (:func:`frame_jacobians_in_world`, the same values as ``getFrameJacobian``)."""
+        placements and Jacobians are written in one compiled pass from ``oMf`` and the joint
+        Jacobians (:func:`frames_in_world`, the same values as ``homogeneous`` and
+        ``getFrameJacobian``); a caller that fills the same frames every tick hands
+        ``slots`` as a :class:`FrameSlots` made once."""
         model, data = self.model, self.data
-        indices = range(len(frame_ids)) if slots is None else slots
+        fill = slots
+        if isinstance(slots, FrameSlots):
+            slots = slots.indices
         if supports is None:
-            for i in indices:
+            for i in range(len(frame_ids)) if slots is None else slots:
                 fid = frame_ids[i]
                 jacobians[i] = pin.getFrameJacobian(model, data, fid, _LWA)
                 drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
                 placements[i] = self.frame_placement_in_world(fid).homogeneous
             return
+        if not isinstance(fill, FrameSlots):
+            fill = FrameSlots.of(frame_ids, range(len(frame_ids)) if slots is None else slots)
+        for i in fill.indices:
+            drifts[i] = pin.getFrameClassicalAcceleration(model, data, frame_ids[i], _LWA).vector
+        rows = self._placement_rows
+        if rows is None:  # oMf not laid out as one array: its placements copied one by one
+            rows = self._copied_placement_rows(frame_ids, fill.indices)
+        frames_in_world(self._J, rows, fill.frame_ids, supports, fill.slots, placements, jacobians)
+
+    def _copied_placement_rows(self, frame_ids: list[int], indices: list[int]) -> np.ndarray:
+        """:func:`placement_rows`' rows of these frames, copied from ``oMf`` (the others 0)."""
+        rows = np.zeros((self.model.nframes, _SE3_DOUBLES))
         for i in indices:
-            fid = frame_ids[i]
-            drifts[i] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
-            placements[i] = self.frame_placement_in_world(fid).homogeneous
-        frame_jacobians_in_world(
-            self._J, placements, supports, np.array(indices, dtype=np.intp), jacobians
-        )
+            placement = self._oMf[frame_ids[i]]
+            rows[frame_ids[i], :9] = placement.rotation.ravel(order="F")
+            rows[frame_ids[i], 9:] = placement.translation
+        return rows
 
     @property
     def joint_jacobians_in_world(self) -> np.ndarray:
@@ -268,12 +357,25 @@ class RobotState:
         return placement
 
     def frame_rotation_to_world(self, frame_id: int) -> np.ndarray:
-        """(3, 3) the frame's rotation to world (``oMf``'s, from :meth:`update`), read once
-        per update (the array is the state's until the next one: do not write to it)."""
+        """(3, 3) the frame's rotation to world (``oMf``'s, from :meth:`update`): Pinocchio's
+        view of it, made on first use and kept, since it follows every update in place (the
+        array is the state's: do not write to it)."""
         rotation = self._rotations.get(frame_id)
         if rotation is None:
             rotation = self._rotations[frame_id] = self.frame_placement_in_world(frame_id).rotation
         return rotation
+
+    @property
+    def frame_placement_rows(self) -> np.ndarray:
+        """(n_frames, 12) every frame's placement in world (``oMf``, from :meth:`update`), a
+        row per frame: its rotation, column-major, then its translation. A view that follows
+        every update (:func:`placement_rows`), for compiled code to read placements from;
+        where ``oMf`` is not laid out so, a copy of this update's."""
+        rows = self._placement_rows
+        if rows is None:
+            every_frame = list(range(self.model.nframes))
+            rows = self._copied_placement_rows(every_frame, every_frame)
+        return rows
 
     def frame_velocity_in_world(self, frame_id: int) -> np.ndarray:
         """Velocity (6,) [linear of the origin; angular] in world axes, ``J v``."""
